@@ -1,0 +1,1 @@
+//! nav-agents (skeleton; filled by its issue).

@@ -1,0 +1,1 @@
+//! nav-global (skeleton; filled by its issue).

@@ -1,0 +1,1 @@
+//! nav-local (skeleton; filled by its issue).

@@ -1,0 +1,76 @@
+//! Plane geometry vocabulary. SI units throughout: metres, seconds, radians.
+
+pub use glam::DVec2 as Vec2;
+
+/// A planar pose: position in metres, yaw in radians (counter-clockwise from +x).
+#[derive(Debug, Clone, Copy, PartialEq, Default, serde::Serialize, serde::Deserialize)]
+pub struct Pose {
+    pub x: f64,
+    pub y: f64,
+    pub yaw: f64,
+}
+
+impl Pose {
+    pub const fn new(x: f64, y: f64, yaw: f64) -> Self {
+        Self { x, y, yaw }
+    }
+    pub fn pos(&self) -> Vec2 {
+        Vec2::new(self.x, self.y)
+    }
+}
+
+/// A body-frame velocity command: forward `vx`, lateral `vy` (m/s), yaw rate `omega` (rad/s).
+#[derive(Debug, Clone, Copy, PartialEq, Default, serde::Serialize, serde::Deserialize)]
+pub struct Twist {
+    pub vx: f64,
+    pub vy: f64,
+    pub omega: f64,
+}
+
+impl Twist {
+    pub const fn new(vx: f64, vy: f64, omega: f64) -> Self {
+        Self { vx, vy, omega }
+    }
+}
+
+/// Wraps an angle to (-pi, pi] the way the original does: atan2(sin a, cos a).
+pub fn wrap_angle(a: f64) -> f64 {
+    libm::atan2(libm::sin(a), libm::cos(a))
+}
+
+/// Rotates a vector by `angle` (counter-clockwise).
+pub fn rotate(v: Vec2, angle: f64) -> Vec2 {
+    let (s, c) = (libm::sin(angle), libm::cos(angle));
+    Vec2::new(c * v.x - s * v.y, s * v.x + c * v.y)
+}
+
+/// World vector into the robot frame: rotation by -yaw.
+pub fn to_robot_frame(v: Vec2, yaw: f64) -> Vec2 {
+    let (s, c) = (libm::sin(yaw), libm::cos(yaw));
+    Vec2::new(c * v.x + s * v.y, -s * v.x + c * v.y)
+}
+
+/// Euclidean length with libm, so results do not depend on the platform's maths library.
+pub fn norm(v: Vec2) -> f64 {
+    libm::sqrt(v.x * v.x + v.y * v.y)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use std::f64::consts::PI;
+
+    #[test]
+    fn wrap_keeps_pi_and_maps_minus_pi_to_pi_side() {
+        assert!((wrap_angle(3.0 * PI) - PI).abs() < 1e-9);
+        assert!((wrap_angle(0.5) - 0.5).abs() < 1e-15);
+        assert!((wrap_angle(-0.5 - 2.0 * PI) + 0.5).abs() < 1e-12);
+    }
+
+    #[test]
+    fn robot_frame_inverts_rotation() {
+        let v = Vec2::new(1.2, -0.7);
+        let r = to_robot_frame(rotate(v, 0.9), 0.9);
+        assert!((r - v).length() < 1e-12);
+    }
+}

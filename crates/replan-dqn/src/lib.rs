@@ -1,0 +1,1 @@
+//! replan-dqn (skeleton; filled by its issue).

@@ -1,0 +1,1 @@
+//! replan-eval (skeleton; filled by its issue).

@@ -1,0 +1,1 @@
+//! replan-pomdp (skeleton; filled by its issue).
