@@ -1,1 +1,8 @@
-//! replan-pomdp (skeleton; filled by its issue).
+//! The replanning POMDP: simulator stepping, the scenario feasibility loop, the Gymnasium-style
+//! environment, the 62-value observation, the reward, and the rule-based replanning policies.
+
+mod env_api;
+mod policy;
+
+pub use crate::env_api::{Action, Env, Step, OBS_DIM};
+pub use crate::policy::{PolicyContext, ReplanPolicy};

@@ -1,0 +1,26 @@
+use nav_world::{BlockedGrid, Vec2};
+
+/// The result of one planning call.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct Plan {
+    /// World points from the start to the goal, in the order the local planner walks them.
+    /// Fewer than two points means the planner failed (spec 6).
+    pub path: Vec<Vec2>,
+}
+
+impl Plan {
+    pub fn success(&self) -> bool {
+        self.path.len() >= 2
+    }
+}
+
+/// A global planner. `&mut self` lets sampling planners keep their RNG (and optionally their
+/// roadmap) across calls.
+pub trait GlobalPlanner: Send {
+    /// Plans from `start` to `goal` on `map`.
+    fn plan(&mut self, map: &BlockedGrid, start: Vec2, goal: Vec2) -> Plan;
+    /// Restarts the planner's random stream (and forgets any roadmap) for a new episode.
+    fn reseed(&mut self, seed: u64);
+    /// The CLI name: `dijkstra`, `prm` or `rrt-star`.
+    fn name(&self) -> &'static str;
+}
