@@ -3,6 +3,10 @@
 
 mod env_api;
 mod policy;
+pub mod strategies;
+mod stuck;
 
 pub use crate::env_api::{Action, Env, Step, OBS_DIM};
 pub use crate::policy::{PolicyContext, ReplanPolicy};
+pub use crate::strategies::{build_rule, ALL_BUILTIN, RULE_STRATEGIES};
+pub use crate::stuck::{StuckDetector, StuckParams};
