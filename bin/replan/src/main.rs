@@ -1,1 +1,14 @@
-fn main() {}
+//! `replan`: reproduce and extend "When to Replan?" (ICRA 2024) from one command line.
+
+use std::process::ExitCode;
+
+mod cli;
+mod cmd;
+mod failure;
+mod maps;
+mod output;
+mod policies;
+
+fn main() -> ExitCode {
+    failure::exit_code(cli::run())
+}

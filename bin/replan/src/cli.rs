@@ -1,0 +1,59 @@
+//! Argument parsing (clap derive) and dispatch.
+
+use clap::{Parser, Subcommand};
+
+use crate::cmd;
+
+#[derive(Debug, Parser)]
+#[command(name = "replan", version, about = "When to replan? Train, evaluate and sweep replanning strategies for hierarchical robot navigation (ICRA 2024 reproduction).")]
+pub struct Cli {
+    /// Hide progress bars.
+    #[arg(long, global = true)]
+    pub quiet: bool,
+    /// Worker threads for episodes (default: all cores).
+    #[arg(long, global = true)]
+    pub threads: Option<usize>,
+    #[command(subcommand)]
+    pub command: Command,
+}
+
+#[derive(Debug, Subcommand)]
+pub enum Command {
+    /// Map helpers: statistics and export of built-in or ROS maps.
+    Map(cmd::map::MapArgs),
+    /// Plan one global path and report its length and time.
+    Plan(cmd::plan::PlanArgs),
+    /// Drive a global + local planner pair on a map without obstacles, never replanning.
+    Drive(cmd::drive::DriveArgs),
+    /// Evaluate replanning strategies over seeded episodes and print the paper's table.
+    Eval(cmd::eval::EvalArgs),
+    /// Train the DQN replanner (prioritized replay with the Q-value-difference priority).
+    Train(cmd::train::TrainArgs),
+}
+
+pub fn run() -> anyhow::Result<()> {
+    // candle reads RAYON_NUM_THREADS for its kernels; environments get their own sized pool.
+    cmd::threads::pin_candle_to_one_thread();
+    let cli = match Cli::try_parse() {
+        Ok(c) => c,
+        Err(e) => {
+            // clap prints help/version (exit 0) or a usage error (exit 2) itself.
+            e.exit();
+        }
+    };
+    init_tracing();
+    let common = cmd::Common { quiet: cli.quiet, threads: cli.threads };
+    match cli.command {
+        Command::Map(a) => cmd::map::run(a, &common),
+        Command::Plan(a) => cmd::plan::run(a, &common),
+        Command::Drive(a) => cmd::drive::run(a, &common),
+        Command::Eval(a) => cmd::eval::run(a, &common),
+        Command::Train(a) => cmd::train::run(a, &common),
+    }
+}
+
+fn init_tracing() {
+    let filter = tracing_subscriber::EnvFilter::try_from_env("REPLAN_LOG")
+        .unwrap_or_else(|_| tracing_subscriber::EnvFilter::new("warn"));
+    let _ = tracing_subscriber::fmt().with_env_filter(filter).with_writer(std::io::stderr).try_init();
+}

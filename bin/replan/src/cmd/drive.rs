@@ -1,0 +1,100 @@
+//! `replan drive`: a planner pair on a bare map, never replanning.
+
+use anyhow::Result;
+use clap::Args;
+use nav_global::{build_global, GlobalPlannerKind};
+use nav_local::{build_local, LocalContext, LocalPlannerKind};
+use nav_world::{Pose, RobotState, Twist};
+use serde::Serialize;
+
+use super::plan::preset;
+use super::{parse_point, Common};
+use crate::failure::bad_input;
+use crate::maps::resolve_map;
+use crate::output::{print_json, print_text};
+
+#[derive(Debug, Args)]
+pub struct DriveArgs {
+    #[arg(long, default_value = "16")]
+    pub map: String,
+    #[arg(long = "global", default_value = "dijkstra")]
+    pub global: String,
+    /// Local planner: dwa or mpc.
+    #[arg(long = "local", default_value = "dwa")]
+    pub local: String,
+    #[arg(long, value_parser = parse_point, allow_hyphen_values = true)]
+    pub from: nav_world::Vec2,
+    #[arg(long, value_parser = parse_point, allow_hyphen_values = true)]
+    pub to: nav_world::Vec2,
+    /// Initial yaw in radians (default: facing the goal).
+    #[arg(long, allow_hyphen_values = true)]
+    pub yaw: Option<f64>,
+    #[arg(long, default_value_t = 0)]
+    pub seed: u64,
+    /// Control-step limit (0.1 s each).
+    #[arg(long, default_value_t = 500)]
+    pub max_steps: u32,
+    #[arg(long, default_value = "original")]
+    pub preset: String,
+    #[arg(long)]
+    pub json: bool,
+}
+
+#[derive(Debug, Serialize)]
+struct DriveReport {
+    planned: bool,
+    reached_goal: bool,
+    collision: bool,
+    steps: u32,
+    travelled_m: f64,
+}
+
+pub fn run(a: DriveArgs, _common: &Common) -> Result<()> {
+    let map = resolve_map(&a.map)?;
+    let gk: GlobalPlannerKind = a.global.parse().map_err(|e| bad_input(format!("--global: {e}")))?;
+    let lk: LocalPlannerKind = a.local.parse().map_err(|e| bad_input(format!("--local: {e}")))?;
+    let fidelity = preset(&a.preset)?;
+    let layer = map.layer();
+    let mut global = build_global(gk, &fidelity.global_options(), a.seed);
+    global.reseed(a.seed);
+    let mut local = build_local(lk, a.seed);
+    local.reseed(a.seed);
+    let plan = global.plan(&layer.inflated, a.from, a.to);
+    let d = a.to - a.from;
+    let yaw = a.yaw.unwrap_or_else(|| libm::atan2(d.y, d.x));
+    let mut robot = RobotState { pose: Pose::new(a.from.x, a.from.y, yaw), velocity: Twist::default() };
+    let mut r = DriveReport { planned: plan.success(), reached_goal: false, collision: false, steps: 0, travelled_m: 0.0 };
+    if r.planned {
+        let merged = nav_world::MergedMap::new(layer.clone());
+        while r.steps < a.max_steps {
+            let ctx = LocalContext {
+                map: &layer.inflated,
+                pose: robot.pose,
+                velocity: robot.velocity,
+                goal: a.to,
+                path: &plan.path,
+            };
+            let out = local.step(&ctx);
+            if out.goal_reached {
+                r.reached_goal = true;
+                break;
+            }
+            let p0 = robot.pose.pos();
+            robot.step(out.command, 0.1);
+            r.steps += 1;
+            r.travelled_m += nav_world::math::norm(robot.pose.pos() - p0);
+            if merged.collision(robot.pose.pos(), 1.0) {
+                r.collision = true;
+                break;
+            }
+        }
+    }
+    if a.json {
+        print_json(&r)
+    } else {
+        print_text(&format!(
+            "{gk} + {lk} on map {}: planned {}, reached goal {}, collision {}, {} steps, {:.2} m",
+            map.label, r.planned, r.reached_goal, r.collision, r.steps, r.travelled_m
+        ))
+    }
+}

@@ -1,0 +1,26 @@
+//! One module per subcommand.
+
+pub mod drive;
+pub mod eval;
+pub mod map;
+pub mod plan;
+pub mod threads;
+pub mod train;
+
+/// Options shared by every subcommand.
+#[derive(Debug, Clone, Copy)]
+pub struct Common {
+    pub quiet: bool,
+    pub threads: Option<usize>,
+}
+
+/// Parses "X,Y" into a point.
+pub fn parse_point(s: &str) -> Result<nav_world::Vec2, String> {
+    let mut it = s.split(',').map(|t| t.trim().parse::<f64>());
+    match (it.next(), it.next(), it.next()) {
+        (Some(Ok(x)), Some(Ok(y)), None) if x.is_finite() && y.is_finite() => {
+            Ok(nav_world::Vec2::new(x, y))
+        }
+        _ => Err(format!("expected X,Y in metres (e.g. 1,24), got {s:?}")),
+    }
+}

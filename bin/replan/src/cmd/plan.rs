@@ -1,0 +1,83 @@
+//! `replan plan`: one global plan on a bare map.
+
+use std::time::Instant;
+
+use anyhow::Result;
+use clap::Args;
+use nav_global::{build_global, path_length, smoothed_length, GlobalPlannerKind};
+use replan_pomdp::Fidelity;
+use serde::Serialize;
+
+use super::{parse_point, Common};
+use crate::failure::bad_input;
+use crate::maps::resolve_map;
+use crate::output::{print_json, print_text};
+
+#[derive(Debug, Args)]
+pub struct PlanArgs {
+    /// A built-in pillar map (4, 9, 16, 25, 32) or a ROS map YAML.
+    #[arg(long, default_value = "16")]
+    pub map: String,
+    /// Global planner: dijkstra, prm or rrt-star.
+    #[arg(long = "global", default_value = "dijkstra")]
+    pub global: String,
+    /// Start X,Y in metres.
+    #[arg(long, value_parser = parse_point, allow_hyphen_values = true)]
+    pub from: nav_world::Vec2,
+    /// Goal X,Y in metres.
+    #[arg(long, value_parser = parse_point, allow_hyphen_values = true)]
+    pub to: nav_world::Vec2,
+    /// Seed of the planner's random stream (PRM, RRT*, Dijkstra tie-breaks).
+    #[arg(long, default_value_t = 0)]
+    pub seed: u64,
+    /// Fidelity preset: original (default) or fixed.
+    #[arg(long, default_value = "original")]
+    pub preset: String,
+    #[arg(long)]
+    pub json: bool,
+}
+
+#[derive(Debug, Serialize)]
+struct PlanReport {
+    success: bool,
+    points: usize,
+    raw_length_m: f64,
+    smoothed_length_m: f64,
+    plan_ms: f64,
+}
+
+pub fn run(a: PlanArgs, _common: &Common) -> Result<()> {
+    let map = resolve_map(&a.map)?;
+    let kind: GlobalPlannerKind = a.global.parse().map_err(|e| bad_input(format!("--global: {e}")))?;
+    let fidelity = preset(&a.preset)?;
+    let layer = map.layer();
+    let mut planner = build_global(kind, &fidelity.global_options(), a.seed);
+    planner.reseed(a.seed);
+    let t0 = Instant::now();
+    let plan = planner.plan(&layer.inflated, a.from, a.to);
+    let plan_ms = t0.elapsed().as_secs_f64() * 1e3;
+    let ok = plan.success();
+    let r = PlanReport {
+        success: ok,
+        points: plan.path.len(),
+        raw_length_m: if ok { path_length(&plan.path) } else { 0.0 },
+        smoothed_length_m: if ok { smoothed_length(&plan.path) } else { 0.0 },
+        plan_ms,
+    };
+    if a.json {
+        print_json(&r)
+    } else if ok {
+        print_text(&format!(
+            "{} on map {}: {} points, raw {:.2} m, smoothed {:.2} m, {:.3} ms",
+            kind, map.label, r.points, r.raw_length_m, r.smoothed_length_m, r.plan_ms
+        ))
+    } else {
+        print_text(&format!("{} on map {}: no path ({:.3} ms)", kind, map.label, r.plan_ms))
+    }
+}
+
+/// `--preset original|fixed`.
+pub fn preset(name: &str) -> Result<Fidelity> {
+    Fidelity::preset(name)
+        .ok_or_else(|| bad_input(format!("--preset {name}: expected original or fixed")))
+}

@@ -1,0 +1,38 @@
+//! Exit codes: 0 success, 2 bad usage or bad input (one line naming the file and field),
+//! 1 a failure while running.
+
+use std::fmt::Display;
+use std::process::ExitCode;
+
+/// Marks an error caused by user input (exit code 2).
+#[derive(Debug)]
+pub struct InputError(pub String);
+
+impl Display for InputError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(&self.0)
+    }
+}
+
+impl std::error::Error for InputError {}
+
+/// Wraps any displayable error as an input error.
+pub fn bad_input(e: impl Display) -> anyhow::Error {
+    anyhow::Error::new(InputError(e.to_string()))
+}
+
+#[allow(clippy::print_stderr)] // the binary's one error line
+pub fn exit_code(r: anyhow::Result<()>) -> ExitCode {
+    match r {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            let line = format!("{e:#}").replace('\n', " ");
+            eprintln!("replan: error: {line}");
+            if e.chain().any(|c| c.is::<InputError>()) {
+                ExitCode::from(2)
+            } else {
+                ExitCode::from(1)
+            }
+        }
+    }
+}

@@ -1,0 +1,126 @@
+//! Environment configuration: timing, radii, planners and the fidelity switches.
+
+use nav_global::{GlobalOptions, GlobalPlannerKind};
+use nav_local::LocalPlannerKind;
+use serde::{Deserialize, Serialize};
+
+/// Switches for the original's quirks. `true` everywhere is the original's behaviour (the
+/// default, preset `original`); [`Fidelity::fixed`] turns every one the other way.
+/// docs/fidelity.md lists each with the test that pins it.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct Fidelity {
+    /// The observation, its collision flag and the goal flag describe the state one control step
+    /// before the simulator's (spec 9.2). Default: true.
+    pub observation_lag: bool,
+    /// Scan points in the rear sector of width |yaw| are dropped (unwrapped bearing filter,
+    /// spec 5.3). Default: true.
+    pub scan_blind_sector: bool,
+    /// Dijkstra's path descent never resets its diagonal-blocking flags (spec 6.1). Default: true.
+    pub dijkstra_sticky_flags: bool,
+    /// PRM samples a fresh roadmap at every plan (spec 6.2). Default: true.
+    pub prm_resample_each_plan: bool,
+    /// RRT* rewiring never happens (spec 6.3). Default: true.
+    pub rrt_star_noop_rewire: bool,
+    /// RRT* path reconstruction skips the last vertex, repeats the start and returns a path to
+    /// the vertex nearest the goal when the goal was never reached (spec 6.3). Default: true.
+    pub rrt_star_reconstruction_quirk: bool,
+    /// A collision during a replan's 9 old-path steps does not end the episode when the extra
+    /// control step leaves the collision zone (spec 12.3). Default: true.
+    pub replan_collision_lost: bool,
+}
+
+impl Default for Fidelity {
+    fn default() -> Self {
+        Self::original()
+    }
+}
+
+impl Fidelity {
+    pub const fn original() -> Self {
+        Self {
+            observation_lag: true,
+            scan_blind_sector: true,
+            dijkstra_sticky_flags: true,
+            prm_resample_each_plan: true,
+            rrt_star_noop_rewire: true,
+            rrt_star_reconstruction_quirk: true,
+            replan_collision_lost: true,
+        }
+    }
+
+    pub const fn fixed() -> Self {
+        Self {
+            observation_lag: false,
+            scan_blind_sector: false,
+            dijkstra_sticky_flags: false,
+            prm_resample_each_plan: false,
+            rrt_star_noop_rewire: false,
+            rrt_star_reconstruction_quirk: false,
+            replan_collision_lost: false,
+        }
+    }
+
+    /// `original` or `fixed`.
+    pub fn preset(name: &str) -> Option<Self> {
+        match name {
+            "original" => Some(Self::original()),
+            "fixed" => Some(Self::fixed()),
+            _ => None,
+        }
+    }
+
+    pub fn global_options(&self) -> GlobalOptions {
+        GlobalOptions {
+            sticky_flags: self.dijkstra_sticky_flags,
+            prm_keep_roadmap: !self.prm_resample_each_plan,
+            rrt_real_rewire: !self.rrt_star_noop_rewire,
+            rrt_fix_reconstruction: !self.rrt_star_reconstruction_quirk,
+        }
+    }
+}
+
+/// The POMDP's constants and planner choice. Defaults are the original's.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct EnvConfig {
+    /// Control interval, seconds (default 0.1).
+    pub dt: f64,
+    /// Episode limit in control steps (default 500). A replan started before the limit runs to
+    /// its end, so episodes can last up to `max_steps + replan_steps - 1`.
+    pub max_steps: u32,
+    /// Control steps of a replan POMDP step, K (default 10): K - 1 on the old path, 1 on the new.
+    pub replan_steps: u32,
+    /// Robot radius for the collision test, metres (default 1.0).
+    pub robot_radius_m: f64,
+    /// Extra clearance of start and goal at spawn, metres (default 0.3: tested at 1.3 m).
+    pub spawn_margin_m: f64,
+    /// Goal test distance for the lag-free goal flag, metres (default 1.0, the local planners' own
+    /// tolerance).
+    pub goal_tolerance_m: f64,
+    /// Most scenario draws tried by the feasibility loop before reset gives up (default 100 000).
+    pub max_reset_attempts: u32,
+    /// Global planner (default dijkstra).
+    pub global: GlobalPlannerKind,
+    /// Local planner (default dwa).
+    pub local: LocalPlannerKind,
+    /// The original's quirks (default: all reproduced).
+    pub fidelity: Fidelity,
+}
+
+impl Default for EnvConfig {
+    fn default() -> Self {
+        Self {
+            dt: 0.1,
+            max_steps: 500,
+            replan_steps: 10,
+            robot_radius_m: 1.0,
+            spawn_margin_m: 0.3,
+            goal_tolerance_m: 1.0,
+            max_reset_attempts: 100_000,
+            global: GlobalPlannerKind::Dijkstra,
+            local: LocalPlannerKind::Dwa,
+            fidelity: Fidelity::original(),
+        }
+    }
+}

@@ -1,0 +1,439 @@
+//! The replanning POMDP (spec 6.5, 9): reset with the feasibility loop, variable-length steps,
+//! the lagged observation, reward and episode bookkeeping.
+
+use std::collections::VecDeque;
+use std::sync::Arc;
+
+use nav_agents::{Scenario, ScenarioSampler};
+use nav_global::{build_global, smoothed_length, Dijkstra, DijkstraOptions, GlobalPlanner};
+use nav_local::{build_local, LocalContext, LocalPlanner};
+use nav_world::rng::{self, stream};
+use nav_world::{downsample_scan, scan_points, Costmap, Pose, StaticLayer, Vec2};
+
+use crate::config::EnvConfig;
+use crate::env_api::{Action, Env, Step, OBS_DIM};
+use crate::error::EnvError;
+use crate::observation::{build_observation, TRAJECTORY_WINDOW};
+use crate::policy::PolicyContext;
+use crate::reward::reward;
+use crate::sim::{SimObservation, Simulator};
+use crate::stuck::{StuckDetector, StuckParams};
+use crate::trace::EpisodeTrace;
+
+/// How an episode ended.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum EpisodeEnd {
+    Success,
+    Collision,
+    Timeout,
+}
+
+/// Everything the metrics need about a finished (or running) episode.
+#[derive(Debug, Clone, PartialEq)]
+pub struct EpisodeInfo {
+    pub seed: u64,
+    /// Set once the episode is done.
+    pub end: Option<EpisodeEnd>,
+    pub reached_goal: bool,
+    pub collision: bool,
+    /// Control steps elapsed (the reset step included), the basis of AT.
+    pub control_steps: u32,
+    /// Actual time AT = control steps x dt, seconds.
+    pub at_s: f64,
+    /// Optimal time OT = OL / the local planner's max speed, seconds.
+    pub ot_s: f64,
+    /// Optimal length OL: the smoothed Dijkstra path at reset, metres.
+    pub ol_m: f64,
+    /// Travelled length AL, metres.
+    pub al_m: f64,
+    /// Replans requested by the policy (the reset plan is not counted).
+    pub replans: u32,
+    /// Of those, the plans that failed (the old path was kept).
+    pub failed_plans: u32,
+    /// Scenario draws rejected by the feasibility loop.
+    pub rejected_draws: u32,
+    /// POMDP steps taken after reset.
+    pub decisions: u32,
+    /// Replan steps whose pre-rollout stopped on a collision flag that the extra control step
+    /// then cleared, so the episode went on (spec 12.3; original behaviour only).
+    pub lost_collisions: u32,
+}
+
+/// Gymnasium-style result of one POMDP step.
+#[derive(Debug, Clone, PartialEq)]
+pub struct StepOutcome {
+    pub obs: [f32; OBS_DIM],
+    pub reward: f64,
+    pub terminated: bool,
+    pub truncated: bool,
+}
+
+/// The navigation POMDP of the paper.
+pub struct ReplanEnv {
+    cfg: EnvConfig,
+    sampler: ScenarioSampler,
+    required_length_m: f64,
+    sim: Simulator,
+    global: Box<dyn GlobalPlanner>,
+    /// The optimal-length planner when the configured one is not Dijkstra.
+    reference: Option<Dijkstra>,
+    local: Box<dyn LocalPlanner>,
+    local_map: Costmap,
+    global_map: Costmap,
+    goal: Vec2,
+    path: Vec<Vec2>,
+    ol_path: Vec<Vec2>,
+    o_prev: SimObservation,
+    last_goal_reached: bool,
+    trajectory: VecDeque<Vec2>,
+    stuck: StuckDetector,
+    obs: [f32; OBS_DIM],
+    info: EpisodeInfo,
+    done: bool,
+    trace: Option<EpisodeTrace>,
+    /// Wall time spent in the global planner this episode (reporting only, never in results).
+    plan_wall: std::time::Duration,
+}
+
+impl ReplanEnv {
+    /// Builds an environment on a static map shared by all environments of a run.
+    ///
+    /// # Errors
+    /// When the scenario does not validate or does not fit the map.
+    pub fn new(cfg: EnvConfig, scenario: &Scenario, layer: Arc<StaticLayer>) -> Result<Self, EnvError> {
+        let sampler = ScenarioSampler::new(scenario).map_err(EnvError::Scenario)?;
+        let width_m = layer.grid.geom.extent_m().x;
+        let opts = cfg.fidelity.global_options();
+        let global = build_global(cfg.global, &opts, 0);
+        let reference = (global.name() != "dijkstra")
+            .then(|| Dijkstra::new(DijkstraOptions { sticky_flags: opts.sticky_flags }, 0));
+        Ok(Self {
+            required_length_m: scenario.required_path_length_m(width_m),
+            sampler,
+            sim: Simulator::new(layer.clone(), cfg.dt, cfg.robot_radius_m),
+            global,
+            reference,
+            local: build_local(cfg.local, 0),
+            local_map: Costmap::new(layer.clone()),
+            global_map: Costmap::new(layer),
+            goal: Vec2::ZERO,
+            path: Vec::new(),
+            ol_path: Vec::new(),
+            o_prev: SimObservation::default(),
+            last_goal_reached: false,
+            trajectory: VecDeque::with_capacity(TRAJECTORY_WINDOW + 1),
+            stuck: StuckDetector::new(StuckParams { dt: cfg.dt, ..StuckParams::default() }),
+            obs: [0.0; OBS_DIM],
+            info: empty_info(0),
+            done: true,
+            trace: None,
+            plan_wall: std::time::Duration::ZERO,
+            cfg,
+        })
+    }
+
+    pub fn config(&self) -> &EnvConfig {
+        &self.cfg
+    }
+
+    /// Records every control step of the following episodes (for figures).
+    pub fn enable_trace(&mut self, on: bool) {
+        self.trace = on.then(EpisodeTrace::default);
+    }
+
+    pub fn trace(&self) -> Option<&EpisodeTrace> {
+        self.trace.as_ref()
+    }
+
+    /// Starts the episode of `seed`: feasibility loop (spec 2.4), then the reset plan and its
+    /// control step (spec 9.1).
+    ///
+    /// # Errors
+    /// When no feasible scenario is found within `max_reset_attempts` draws.
+    pub fn try_reset(&mut self, seed: u64) -> Result<[f32; OBS_DIM], EnvError> {
+        self.global.reseed(seed);
+        if let Some(d) = self.reference.as_mut() {
+            d.reseed(seed);
+        }
+        self.local.reseed(seed);
+        let mut rng = rng::stream_rng(seed, stream::SCENARIO);
+        let clearance = self.cfg.robot_radius_m + self.cfg.spawn_margin_m;
+        let mut rejected = 0u32;
+        let (start, goal, path, length) = loop {
+            if rejected >= self.cfg.max_reset_attempts {
+                return Err(EnvError::Infeasible { seed, attempts: rejected });
+            }
+            let draw = self.sampler.sample(&mut rng);
+            self.sim.reset(draw.start, &draw.obstacles);
+            let merged = self.sim.merged();
+            if merged.collision(draw.start.pos(), clearance) || merged.collision(draw.goal, clearance) {
+                rejected += 1;
+                continue;
+            }
+            self.global_map.update(&self.sim.observation().hits);
+            let plan = self.global.plan(self.global_map.grid(), draw.start.pos(), draw.goal);
+            if !plan.success() {
+                rejected += 1;
+                continue;
+            }
+            let reference = match self.reference.as_mut() {
+                None => plan.path,
+                Some(d) => d.plan(self.global_map.grid(), draw.start.pos(), draw.goal).path,
+            };
+            let length = if reference.len() >= 2 { smoothed_length(&reference) } else { 0.0 };
+            if length < self.required_length_m {
+                rejected += 1;
+                continue;
+            }
+            break (draw.start, draw.goal, reference, length);
+        };
+        self.goal = goal;
+        self.ol_path.clone_from(&path);
+        self.path = path;
+        self.info = empty_info(seed);
+        self.plan_wall = std::time::Duration::ZERO;
+        self.info.rejected_draws = rejected;
+        self.info.ol_m = length;
+        self.info.ot_s = length / self.local.max_speed();
+        self.o_prev = self.sim.observation().clone();
+        self.last_goal_reached = false;
+        self.trajectory.clear();
+        self.trajectory.push_back(start.pos());
+        self.stuck = StuckDetector::new(StuckParams { dt: self.cfg.dt, ..StuckParams::default() });
+        self.done = false;
+        if let Some(t) = self.trace.as_mut() {
+            t.begin(start, goal, self.sim.obstacles(), &self.path);
+        }
+        let out = self.advance(Action::Replan);
+        // The reset plan is not a decision of the policy.
+        self.info.replans = 0;
+        self.info.failed_plans = 0;
+        self.info.decisions = 0;
+        if let Some(t) = self.trace.as_mut() {
+            t.restart_paths(&self.path);
+        }
+        Ok(out.obs)
+    }
+
+    /// One POMDP step with `action`.
+    pub fn step_action(&mut self, action: Action) -> StepOutcome {
+        let out = self.advance(action);
+        self.info.decisions += 1;
+        out
+    }
+
+    fn advance(&mut self, action: Action) -> StepOutcome {
+        debug_assert!(!self.done, "step after the episode ended");
+        let mut lost_guard = false;
+        let mut prerollout_collision = false;
+        match action {
+            Action::Keep => {
+                self.rollout(1);
+            }
+            Action::Replan => {
+                let o_k = self.sim.observation().clone();
+                if self.info.control_steps > 0 {
+                    let (collided, _) = self.rollout(self.cfg.replan_steps.saturating_sub(1));
+                    prerollout_collision = collided;
+                    lost_guard = collided && !self.cfg.fidelity.replan_collision_lost;
+                }
+                if !lost_guard {
+                    let t0 = std::time::Instant::now();
+                    self.global_map.update(&o_k.hits);
+                    let plan = self.global.plan(self.global_map.grid(), o_k.pose.pos(), self.goal);
+                    self.plan_wall += t0.elapsed();
+                    self.info.replans += 1;
+                    let ok = plan.success();
+                    if ok {
+                        self.path = plan.path;
+                    } else {
+                        self.info.failed_plans += 1;
+                    }
+                    if let Some(t) = self.trace.as_mut() {
+                        t.replan(o_k.pose.pos(), self.info.control_steps, ok, &self.path);
+                    }
+                    self.rollout(1);
+                }
+            }
+        };
+        let out = self.finish_step(lost_guard);
+        if prerollout_collision && !self.info.collision {
+            self.info.lost_collisions += 1;
+        }
+        out
+    }
+
+    /// Runs up to `n` control steps; stops early on the collision or goal flag of the
+    /// pre-step observation. Returns those two flags of the last step.
+    fn rollout(&mut self, n: u32) -> (bool, bool) {
+        let mut flags = (false, false);
+        for _ in 0..n {
+            flags = self.control_step();
+            if flags.0 || flags.1 {
+                break;
+            }
+        }
+        flags
+    }
+
+    fn control_step(&mut self) -> (bool, bool) {
+        self.info.control_steps += 1;
+        self.o_prev.clone_from(self.sim.observation());
+        self.local_map.update(&self.o_prev.hits);
+        let ctx = LocalContext {
+            map: self.local_map.grid(),
+            pose: self.o_prev.pose,
+            velocity: self.o_prev.velocity,
+            goal: self.goal,
+            path: &self.path,
+        };
+        let out = self.local.step(&ctx);
+        let p_prev = self.sim.robot().pose.pos();
+        self.sim.step(out.command);
+        let p_new = self.sim.robot().pose.pos();
+        self.info.al_m += nav_world::math::norm(p_new - p_prev);
+        if self.trajectory.len() == TRAJECTORY_WINDOW {
+            self.trajectory.pop_front();
+        }
+        self.trajectory.push_back(p_new);
+        self.stuck.update(self.o_prev.pose.pos());
+        self.last_goal_reached = out.goal_reached;
+        if let Some(t) = self.trace.as_mut() {
+            t.control_step(self.sim.robot().pose, self.sim.obstacles());
+        }
+        (self.o_prev.collision, out.goal_reached)
+    }
+
+    fn finish_step(&mut self, collided_in_prerollout: bool) -> StepOutcome {
+        let lag = self.cfg.fidelity.observation_lag;
+        let (pose, collision, goal_reached) = if lag {
+            (self.o_prev.pose, self.o_prev.collision, self.last_goal_reached)
+        } else {
+            let cur = self.sim.observation();
+            let reached = nav_world::math::norm(cur.pose.pos() - self.goal) < self.cfg.goal_tolerance_m;
+            (cur.pose, cur.collision || collided_in_prerollout, reached)
+        };
+        let truncated = self.info.control_steps >= self.cfg.max_steps;
+        let terminated = goal_reached || collision;
+        let done = terminated || truncated;
+        let at_s = self.info.control_steps as f64 * self.cfg.dt;
+        self.info.at_s = at_s;
+        let r = reward(done, goal_reached, collision, at_s, self.info.ot_s);
+        if done {
+            self.done = true;
+            self.info.reached_goal = goal_reached;
+            self.info.collision = collision;
+            self.info.end = Some(if goal_reached {
+                EpisodeEnd::Success
+            } else if collision {
+                EpisodeEnd::Collision
+            } else {
+                EpisodeEnd::Timeout
+            });
+        }
+        self.obs = self.observe(&pose, lag);
+        StepOutcome { obs: self.obs, reward: r, terminated, truncated }
+    }
+
+    fn observe(&self, pose: &Pose, lag: bool) -> [f32; OBS_DIM] {
+        let hits = if lag { &self.o_prev.hits } else { &self.sim.observation().hits };
+        let mut pts = Vec::with_capacity(hits.len());
+        scan_points(self.sim.merged().geom(), hits, *pose, self.cfg.fidelity.scan_blind_sector, &mut pts);
+        let scan = downsample_scan(&pts, pose.yaw);
+        let (a, b) = self.trajectory.as_slices();
+        let traj: Vec<Vec2> = a.iter().chain(b).copied().collect();
+        build_observation(pose, self.goal, &scan, &traj, &self.path)
+    }
+
+    /// The context a replanning policy decides on.
+    pub fn policy_context(&self) -> PolicyContext<'_> {
+        PolicyContext {
+            obs: &self.obs,
+            step_count: self.info.control_steps,
+            stuck_time: self.stuck.stuck_time(),
+            travelled: self.info.al_m,
+            dist_to_goal: nav_world::math::norm(self.sim.robot().pose.pos() - self.goal),
+        }
+    }
+
+    /// Wall time of this episode's replans (the reset plan included); for timings only.
+    pub fn plan_wall_time(&self) -> std::time::Duration {
+        self.plan_wall
+    }
+
+    pub fn info(&self) -> &EpisodeInfo {
+        &self.info
+    }
+
+    pub fn is_done(&self) -> bool {
+        self.done
+    }
+
+    pub fn observation(&self) -> &[f32; OBS_DIM] {
+        &self.obs
+    }
+
+    /// The optimal (Dijkstra) path of the feasibility check, whose smoothed length is OL.
+    pub fn reset_path(&self) -> &[Vec2] {
+        &self.ol_path
+    }
+
+    pub fn path(&self) -> &[Vec2] {
+        &self.path
+    }
+
+    pub fn goal(&self) -> Vec2 {
+        self.goal
+    }
+
+    pub fn simulator(&self) -> &Simulator {
+        &self.sim
+    }
+}
+
+fn empty_info(seed: u64) -> EpisodeInfo {
+    EpisodeInfo {
+        seed,
+        end: None,
+        reached_goal: false,
+        collision: false,
+        control_steps: 0,
+        at_s: 0.0,
+        ot_s: 0.0,
+        ol_m: 0.0,
+        al_m: 0.0,
+        replans: 0,
+        failed_plans: 0,
+        rejected_draws: 0,
+        decisions: 0,
+        lost_collisions: 0,
+    }
+}
+
+impl Env for ReplanEnv {
+    fn obs_dim(&self) -> usize {
+        OBS_DIM
+    }
+
+    fn num_actions(&self) -> usize {
+        2
+    }
+
+    /// # Panics
+    /// When no feasible scenario exists; `ReplanEnv::new` callers probe with `try_reset` first.
+    fn reset(&mut self, seed: u64) -> Vec<f32> {
+        match self.try_reset(seed) {
+            Ok(o) => o.to_vec(),
+            Err(e) => panic!("{e}"),
+        }
+    }
+
+    fn step(&mut self, action: usize) -> Step {
+        let o = self.step_action(Action::from_index(action));
+        Step { obs: o.obs.to_vec(), reward: o.reward, terminated: o.terminated, truncated: o.truncated }
+    }
+
+    fn last_success(&self) -> bool {
+        self.info.reached_goal
+    }
+}

@@ -1,0 +1,95 @@
+//! The simulator: robot then obstacles per step (spec 3.1), merged map, lidar, collision flag.
+
+use std::sync::Arc;
+
+use nav_agents::{step_all_with, MotionParams, Obstacle};
+use nav_world::{Cell, Lidar, MergedMap, Pose, RobotState, StaticLayer, Twist, Vec2};
+
+/// What the simulator observes of one state (the original's per-step observation).
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct SimObservation {
+    pub pose: Pose,
+    pub velocity: Twist,
+    /// Lidar hit cells of the merged map, i-major then j-minor.
+    pub hits: Vec<Cell>,
+    /// The robot cell is within the collision radius of a pillar or obstacle cell.
+    pub collision: bool,
+}
+
+/// Robot, moving obstacles and the ground-truth merged map.
+#[derive(Debug, Clone)]
+pub struct Simulator {
+    merged: MergedMap,
+    lidar: Lidar,
+    robot: RobotState,
+    obstacles: Vec<Obstacle>,
+    motion: MotionParams,
+    dt: f64,
+    robot_radius_m: f64,
+    obs: SimObservation,
+    centres: Vec<Vec2>,
+}
+
+impl Simulator {
+    pub fn new(layer: Arc<StaticLayer>, dt: f64, robot_radius_m: f64) -> Self {
+        Self {
+            merged: MergedMap::new(layer),
+            lidar: Lidar::default(),
+            robot: RobotState::default(),
+            obstacles: Vec::new(),
+            motion: MotionParams::default(),
+            dt,
+            robot_radius_m,
+            obs: SimObservation::default(),
+            centres: Vec::new(),
+        }
+    }
+
+    /// Places the robot (at rest) and the obstacles, and observes.
+    pub fn reset(&mut self, start: Pose, obstacles: &[Obstacle]) {
+        self.robot = RobotState { pose: start, velocity: Twist::default() };
+        self.obstacles.clear();
+        self.obstacles.extend_from_slice(obstacles);
+        self.paint_obstacles();
+        self.observe();
+    }
+
+    /// One control step: the robot moves with `cmd`, then every obstacle reacts to its new position.
+    pub fn step(&mut self, cmd: Twist) {
+        self.robot.step(cmd, self.dt);
+        step_all_with(&mut self.obstacles, self.robot.pose.pos(), self.dt, &self.motion);
+        self.paint_obstacles();
+        self.observe();
+    }
+
+    fn paint_obstacles(&mut self) {
+        self.centres.clear();
+        self.centres.extend(self.obstacles.iter().map(|o| o.pos));
+        self.merged.set_obstacles(&self.centres);
+    }
+
+    fn observe(&mut self) {
+        let pos = self.robot.pose.pos();
+        self.obs.pose = self.robot.pose;
+        self.obs.velocity = self.robot.velocity;
+        self.lidar.scan(&self.merged, pos, &mut self.obs.hits);
+        self.obs.collision = self.merged.collision(pos, self.robot_radius_m);
+    }
+
+    /// The observation of the current state.
+    pub fn observation(&self) -> &SimObservation {
+        &self.obs
+    }
+
+    pub fn robot(&self) -> &RobotState {
+        &self.robot
+    }
+
+    pub fn obstacles(&self) -> &[Obstacle] {
+        &self.obstacles
+    }
+
+    pub fn merged(&self) -> &MergedMap {
+        &self.merged
+    }
+}

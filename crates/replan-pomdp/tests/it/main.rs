@@ -1,0 +1,6 @@
+//! Integration tests of the replanning POMDP on the built-in maps.
+
+mod common;
+mod env_episode;
+mod feasibility;
+mod timing;
