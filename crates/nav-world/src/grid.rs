@@ -34,7 +34,12 @@ pub struct GridGeometry {
 impl GridGeometry {
     /// The original's 250 x 250 floor of 0.1 m cells at the origin.
     pub const fn floor_25m() -> Self {
-        Self { width: 250, height: 250, resolution: 0.1, origin: Vec2::ZERO }
+        Self {
+            width: 250,
+            height: 250,
+            resolution: 0.1,
+            origin: Vec2::ZERO,
+        }
     }
 
     /// Resolution as the double the original reads back (0.10000000149011612 for 0.1).
@@ -86,12 +91,18 @@ impl GridGeometry {
     /// Cell centre in world coordinates, in float64 with the float32 resolution (pymap2d `ij_to_xy`).
     pub fn cell_center(&self, c: Cell) -> Vec2 {
         let r = self.res();
-        Vec2::new((c.i as f64 + 0.5) * r + self.origin.x, (c.j as f64 + 0.5) * r + self.origin.y)
+        Vec2::new(
+            (c.i as f64 + 0.5) * r + self.origin.x,
+            (c.j as f64 + 0.5) * r + self.origin.y,
+        )
     }
 
     /// Width and height of the floor in metres.
     pub fn extent_m(&self) -> Vec2 {
-        Vec2::new(self.width as f64 * self.res(), self.height as f64 * self.res())
+        Vec2::new(
+            self.width as f64 * self.res(),
+            self.height as f64 * self.res(),
+        )
     }
 
     /// Metres to whole pixels as the original: int(m / res) with the float32 resolution (1.5 m -> 14).
@@ -126,7 +137,10 @@ pub struct OccupancyGrid {
 
 impl OccupancyGrid {
     pub fn new_free(geom: GridGeometry) -> Self {
-        Self { geom, cells: vec![occ::FREE; geom.len()] }
+        Self {
+            geom,
+            cells: vec![occ::FREE; geom.len()],
+        }
     }
 
     pub fn get(&self, c: Cell) -> u8 {
@@ -167,7 +181,10 @@ pub struct BlockedGrid {
 
 impl BlockedGrid {
     pub fn new_free(geom: GridGeometry) -> Self {
-        Self { geom, cells: vec![blocked::FREE; geom.len()] }
+        Self {
+            geom,
+            cells: vec![blocked::FREE; geom.len()],
+        }
     }
 
     #[inline]
@@ -199,7 +216,10 @@ mod tests {
         assert_eq!(g.world_to_cell(Vec2::new(-0.05, 0.15)), Cell::new(0, 1));
         // 12.4 / 0.1f32 = 123.99999...: the float32 resolution moves the cell down by one.
         assert_eq!(g.world_to_cell(Vec2::new(12.4, 12.4)), Cell::new(123, 123));
-        assert_eq!(g.world_to_cell(Vec2::new(12.45, 12.45)), Cell::new(124, 124));
+        assert_eq!(
+            g.world_to_cell(Vec2::new(12.45, 12.45)),
+            Cell::new(124, 124)
+        );
         assert_eq!(g.world_to_cell_checked(Vec2::new(25.01, 1.0)), None);
     }
 

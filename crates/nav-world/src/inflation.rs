@@ -4,7 +4,7 @@
 //! therefore a test on the integer d^2 to the nearest obstacle cell; these functions find the
 //! largest d^2 that passes by evaluating the original's float expression for each integer.
 
-use crate::grid::{blocked, occ, BlockedGrid, OccupancyGrid};
+use crate::grid::{BlockedGrid, OccupancyGrid, blocked, occ};
 
 fn sdf_f32(d2: u64, res: f32) -> f32 {
     (d2 as f32).sqrt() * res

@@ -3,13 +3,16 @@
 //! Each pillar is the Cartesian product of one inclusive i-range and one inclusive j-range of
 //! cells on the 250 x 250, 0.1 m floor. The ranges were decoded from the original's PGMs.
 
-use crate::grid::{occ, Cell, GridGeometry, OccupancyGrid};
+use crate::grid::{Cell, GridGeometry, OccupancyGrid, occ};
 
 /// Pillar counts with a built-in map.
 pub const PILLAR_COUNTS: [u32; 5] = [4, 9, 16, 25, 32];
 
+/// Inclusive (lo, hi) cell index ranges of the pillars along one axis.
+pub type CellRanges = &'static [(usize, usize)];
+
 /// Inclusive (lo, hi) cell ranges along i (x) and j (y) for a pillar count.
-pub fn pillar_ranges(count: u32) -> Option<(&'static [(usize, usize)], &'static [(usize, usize)])> {
+pub fn pillar_ranges(count: u32) -> Option<(CellRanges, CellRanges)> {
     const R4: [(usize, usize); 2] = [(32, 92), (157, 217)];
     const I9: [(usize, usize); 3] = [(26, 56), (109, 139), (192, 222)];
     const J9: [(usize, usize); 3] = [(27, 57), (110, 140), (193, 223)];
@@ -17,8 +20,16 @@ pub fn pillar_ranges(count: u32) -> Option<(&'static [(usize, usize)], &'static 
     const J16: [(usize, usize); 4] = [(22, 42), (84, 104), (146, 166), (208, 228)];
     const I25: [(usize, usize); 5] = [(20, 30), (70, 80), (120, 130), (170, 180), (220, 230)];
     const J25: [(usize, usize); 5] = [(19, 29), (69, 79), (119, 129), (169, 179), (219, 229)];
-    const I32: [(usize, usize); 8] =
-        [(12, 18), (43, 49), (74, 80), (105, 111), (136, 142), (167, 173), (198, 204), (229, 235)];
+    const I32: [(usize, usize); 8] = [
+        (12, 18),
+        (43, 49),
+        (74, 80),
+        (105, 111),
+        (136, 142),
+        (167, 173),
+        (198, 204),
+        (229, 235),
+    ];
     const J32: [(usize, usize); 4] = [(29, 35), (91, 97), (153, 159), (215, 221)];
     Some(match count {
         4 => (&R4, &R4),
@@ -64,9 +75,19 @@ mod tests {
 
     #[test]
     fn occupied_counts_match_the_spec() {
-        let expect = [(4, 14_884), (9, 8_649), (16, 7_056), (25, 3_025), (32, 1_568)];
+        let expect = [
+            (4, 14_884),
+            (9, 8_649),
+            (16, 7_056),
+            (25, 3_025),
+            (32, 1_568),
+        ];
         for (n, cells) in expect {
-            assert_eq!(pillar_map(n).unwrap().count(occ::OCCUPIED), cells, "{n} pillars");
+            assert_eq!(
+                pillar_map(n).unwrap().count(occ::OCCUPIED),
+                cells,
+                "{n} pillars"
+            );
         }
         assert!(pillar_map(7).is_none());
     }
