@@ -1,9 +1,39 @@
-//! Global planners: the `GlobalPlanner` trait, Dijkstra, PRM and RRT*.
+//! Global planners: the `GlobalPlanner` trait, Dijkstra, PRM and RRT*, as the original runs
+//! them (spec 6), with named options that fix the original's bugs.
 //!
 //! Planners see only the map they are given (a `BlockedGrid`: pillars plus scan hits, inflated by
-//! 1.1 m) and own their random stream. A failed search is a normal result (`Plan::path` empty or
-//! one point), not an error.
+//! 1.1 m) and own their random stream, keyed by the seed given at construction or `reseed`. A
+//! failed search is a normal result (`Plan::path` empty or one point), not an error.
+//!
+//! ```
+//! use nav_global::{build_global, GlobalOptions, GlobalPlannerKind};
+//! use nav_world::{inflate_brute, pillar_map, Vec2};
+//!
+//! let map = inflate_brute(&pillar_map(16).unwrap(), 120);
+//! let mut planner = build_global(GlobalPlannerKind::Dijkstra, &GlobalOptions::original(), 7);
+//! let plan = planner.plan(&map, Vec2::new(1.0, 24.0), Vec2::new(24.0, 1.0));
+//! assert!(plan.success());
+//! let l = nav_global::smoothed_length(&plan.path);
+//! assert!((l - 35.73).abs() < 0.2, "{l}");
+//! ```
 
+mod buckets;
+mod dijkstra;
+mod kind;
 mod planner;
+mod prm;
+mod resample;
+mod rrt_star;
+mod segment;
+mod smoothing;
+#[cfg(test)]
+mod testutil;
 
+pub use crate::dijkstra::{Dijkstra, DijkstraOptions};
+pub use crate::kind::{GlobalOptions, GlobalPlannerKind, UnknownPlanner, build_global};
 pub use crate::planner::{GlobalPlanner, Plan};
+pub use crate::prm::{Prm, PrmOptions};
+pub use crate::resample::{RESAMPLE_STEP_M, downsample, interpolate, resample};
+pub use crate::rrt_star::{NEAR_GAMMA, RrtStar, RrtStarOptions};
+pub use crate::segment::{SEGMENT_CHECK_POINTS, segment_free};
+pub use crate::smoothing::{SMOOTHING_HALF_WINDOW, path_length, smooth, smoothed_length};

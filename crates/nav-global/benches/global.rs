@@ -1,0 +1,77 @@
+//! Planner benches on the bare 16-pillar map, (1, 24) -> (24, 1). Each bench asserts its output.
+
+use divan::{Bencher, black_box};
+use nav_global::{
+    Dijkstra, DijkstraOptions, GlobalPlanner, Prm, PrmOptions, RrtStar, RrtStarOptions,
+    smoothed_length,
+};
+use nav_world::{BlockedGrid, Vec2, inflate_brute, pillar_map};
+
+fn main() {
+    divan::main();
+}
+
+fn map16() -> BlockedGrid {
+    inflate_brute(&pillar_map(16).expect("built-in map"), 120)
+}
+
+const START: Vec2 = Vec2::new(1.0, 24.0);
+const GOAL: Vec2 = Vec2::new(24.0, 1.0);
+
+#[divan::bench(args = [true, false])]
+fn dijkstra_16_pillar(b: Bencher<'_, '_>, sticky_flags: bool) {
+    let map = map16();
+    let mut p = Dijkstra::new(DijkstraOptions { sticky_flags }, 1);
+    b.bench_local(|| {
+        let plan = p.plan(black_box(&map), START, GOAL);
+        assert!(plan.success());
+        assert!((smoothed_length(&plan.path) - 35.73).abs() < 0.5);
+        plan
+    });
+}
+
+#[divan::bench(sample_count = 20)]
+fn dijkstra_16_pillar_near_goal(b: Bencher<'_, '_>) {
+    // Early termination: a start 5 m from the goal settles a fraction of the grid.
+    let map = map16();
+    let mut p = Dijkstra::new(DijkstraOptions::default(), 1);
+    b.bench_local(|| {
+        let plan = p.plan(black_box(&map), Vec2::new(19.0, 1.0), GOAL);
+        assert!(plan.success());
+        plan
+    });
+}
+
+#[divan::bench(sample_count = 20)]
+fn prm_16_pillar(b: Bencher<'_, '_>) {
+    let map = map16();
+    let mut p = Prm::new(PrmOptions::default(), 1);
+    b.bench_local(|| {
+        let plan = p.plan(black_box(&map), START, GOAL);
+        assert!(plan.success());
+        assert!(
+            plan.path
+                .iter()
+                .all(|q| !map.is_blocked_world(*q) || q.distance(START) < 0.2)
+        );
+        plan
+    });
+}
+
+#[divan::bench(sample_count = 20, args = [false, true])]
+fn rrt_star_16_pillar(b: Bencher<'_, '_>, real_rewire: bool) {
+    let map = map16();
+    let mut p = RrtStar::new(
+        RrtStarOptions {
+            real_rewire,
+            ..RrtStarOptions::default()
+        },
+        1,
+    );
+    b.bench_local(|| {
+        let plan = p.plan(black_box(&map), START, GOAL);
+        assert!(plan.success());
+        assert!(p.last_reached_goal());
+        plan
+    });
+}

@@ -1,0 +1,242 @@
+//! Probabilistic roadmap (spec 6.2): 2000 rejection samples, 20 valid directed edges per node,
+//! Dijkstra over the roadmap, then down-sampling and 0.1 m interpolation.
+
+use std::cmp::Reverse;
+use std::collections::BinaryHeap;
+
+use nav_world::rng::{self, SimRng, stream};
+use nav_world::{BlockedGrid, GridGeometry, Vec2};
+use serde::{Deserialize, Serialize};
+
+use crate::buckets::PointIndex;
+use crate::planner::{GlobalPlanner, Plan};
+use crate::resample::resample;
+use crate::segment::segment_free;
+use crate::smoothing::seg_len;
+
+/// Bucket side of the neighbour index, metres (about 3 samples per bucket on the 25 m floor).
+const BUCKET_M: f64 = 1.0;
+/// Rejection sampling gives up after this many draws per requested sample (the original would
+/// loop forever on a fully blocked map); the roadmap then has fewer samples.
+const MAX_DRAWS_PER_SAMPLE: usize = 100;
+
+/// Options of [`Prm`].
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct PrmOptions {
+    /// Free samples in the roadmap. Default 2000 (the original).
+    pub samples: usize,
+    /// Valid directed edges kept per node, nearest first. Default 20 (the original).
+    pub k_edges: usize,
+    /// Keep the roadmap's samples across plans until `reseed` (or a map of another size).
+    /// Default `false`: the original's **QUIRK / PAPER!=CODE**, 2000 fresh samples at every plan
+    /// (the rng keeps running), so consecutive paths differ. With `true` the samples are drawn
+    /// once, on the first plan's map; each later plan drops the samples that are blocked on its
+    /// map and rebuilds the edges for its map, start and goal, so two plans with the same
+    /// inputs give the same path.
+    pub keep_roadmap: bool,
+}
+
+impl Default for PrmOptions {
+    fn default() -> Self {
+        Self {
+            samples: 2000,
+            k_edges: 20,
+            keep_roadmap: false,
+        }
+    }
+}
+
+/// The original's PRM planner (spec 6.2). Nodes are the start (index 0, not checked), the free
+/// samples, and the goal (last, not checked); a start or goal in the band has no valid edge.
+pub struct Prm {
+    opts: PrmOptions,
+    seed: u64,
+    rng: SimRng,
+    /// Samples of the kept roadmap and the geometry they were drawn on.
+    kept: Option<(GridGeometry, Vec<Vec2>)>,
+    index: Option<PointIndex>,
+    /// Directed edges, `k_edges` slots per node; `edge_count[i]` are used.
+    edges: Vec<u32>,
+    edge_count: Vec<u32>,
+    waypoints: Vec<Vec2>,
+}
+
+impl Prm {
+    /// A planner whose sampling stream is `(seed, stream::PRM)`.
+    pub fn new(opts: PrmOptions, seed: u64) -> Self {
+        Self {
+            opts,
+            seed,
+            rng: rng::stream_rng(seed, stream::PRM),
+            kept: None,
+            index: None,
+            edges: Vec::new(),
+            edge_count: Vec::new(),
+            waypoints: Vec::new(),
+        }
+    }
+
+    pub fn options(&self) -> &PrmOptions {
+        &self.opts
+    }
+
+    /// Roadmap nodes of the last path (start ... goal) before interpolation; empty on failure.
+    pub fn last_waypoints(&self) -> &[Vec2] {
+        &self.waypoints
+    }
+
+    /// The seed given to `new` or the last `reseed`.
+    pub fn seed(&self) -> u64 {
+        self.seed
+    }
+
+    fn draw_samples(&mut self, map: &BlockedGrid) -> Vec<Vec2> {
+        let g = map.geom;
+        let ext = g.extent_m();
+        let mut out = Vec::with_capacity(self.opts.samples);
+        let max_draws = self.opts.samples.saturating_mul(MAX_DRAWS_PER_SAMPLE);
+        let mut draws = 0;
+        while out.len() < self.opts.samples && draws < max_draws {
+            draws += 1;
+            let x = g.origin.x + rng::uniform(&mut self.rng, 0.0, ext.x);
+            let y = g.origin.y + rng::uniform(&mut self.rng, 0.0, ext.y);
+            let p = Vec2::new(x, y);
+            if !map.is_blocked_world(p) {
+                out.push(p);
+            }
+        }
+        out
+    }
+
+    /// Node positions for this plan: start, samples, goal.
+    fn nodes(&mut self, map: &BlockedGrid, start: Vec2, goal: Vec2) -> Vec<Vec2> {
+        let mut nodes = vec![start];
+        if self.opts.keep_roadmap {
+            if !matches!(&self.kept, Some((g, _)) if *g == map.geom) {
+                let s = self.draw_samples(map);
+                self.kept = Some((map.geom, s));
+            }
+            let (_, s) = self.kept.as_ref().expect("kept roadmap was just set");
+            nodes.extend(s.iter().copied().filter(|&p| !map.is_blocked_world(p)));
+        } else {
+            nodes.extend(self.draw_samples(map));
+        }
+        nodes.push(goal);
+        nodes
+    }
+
+    /// For every node, the first `k_edges` valid edges in (distance, index) order.
+    fn build_edges(&mut self, map: &BlockedGrid, nodes: &[Vec2]) {
+        let g = map.geom;
+        let (origin, ext) = (g.origin, g.extent_m());
+        let index = match self.index.take() {
+            Some(mut ix) if ix.fits(origin, ext, BUCKET_M) => {
+                ix.clear();
+                ix
+            }
+            _ => PointIndex::new(origin, ext, BUCKET_M),
+        };
+        let mut index = index;
+        for &p in nodes {
+            index.insert(p);
+        }
+        let k = self.opts.k_edges;
+        self.edges.clear();
+        self.edges.resize(nodes.len() * k, 0);
+        self.edge_count.clear();
+        self.edge_count.resize(nodes.len(), 0);
+        for i in 0..nodes.len() {
+            let slots = &mut self.edges[i * k..(i + 1) * k];
+            let mut kept = 0usize;
+            if k > 0 {
+                index.sorted_from(nodes[i], |j| {
+                    if j != i && segment_free(map, nodes[i], nodes[j]) {
+                        slots[kept] = j as u32;
+                        kept += 1;
+                    }
+                    kept < k
+                });
+            }
+            self.edge_count[i] = kept as u32;
+        }
+        self.index = Some(index);
+    }
+
+    /// Dijkstra from node 0 to the last node. The open-set minimum is the first in insertion
+    /// order among equal costs (the original's dict), hence the (cost, first-insertion) key.
+    fn search(&self, nodes: &[Vec2]) -> Option<Vec<usize>> {
+        let n = nodes.len();
+        let goal = n - 1;
+        let k = self.opts.k_edges;
+        let mut cost = vec![f64::INFINITY; n];
+        let mut parent = vec![usize::MAX; n];
+        let mut seq = vec![u32::MAX; n];
+        let mut closed = vec![false; n];
+        let mut heap: BinaryHeap<Reverse<(u64, u32, u32)>> = BinaryHeap::new();
+        let mut next_seq = 0u32;
+        cost[0] = 0.0;
+        seq[0] = next_seq;
+        next_seq += 1;
+        heap.push(Reverse((0f64.to_bits(), 0, 0)));
+        while let Some(Reverse((cb, _, c))) = heap.pop() {
+            let c = c as usize;
+            if closed[c] || cb != cost[c].to_bits() {
+                continue; // stale
+            }
+            if c == goal {
+                let mut path = vec![goal];
+                let mut v = goal;
+                while parent[v] != usize::MAX {
+                    v = parent[v];
+                    path.push(v);
+                }
+                path.reverse();
+                return Some(path);
+            }
+            closed[c] = true;
+            for &j in &self.edges[c * k..c * k + self.edge_count[c] as usize] {
+                let j = j as usize;
+                if closed[j] {
+                    continue;
+                }
+                let new = cost[c] + seg_len(nodes[c], nodes[j]);
+                if seq[j] == u32::MAX {
+                    seq[j] = next_seq;
+                    next_seq += 1;
+                } else if new >= cost[j] {
+                    continue;
+                }
+                cost[j] = new;
+                parent[j] = c;
+                heap.push(Reverse((new.to_bits(), seq[j], j as u32)));
+            }
+        }
+        None
+    }
+}
+
+impl GlobalPlanner for Prm {
+    fn plan(&mut self, map: &BlockedGrid, start: Vec2, goal: Vec2) -> Plan {
+        let nodes = self.nodes(map, start, goal);
+        self.build_edges(map, &nodes);
+        self.waypoints.clear();
+        let Some(ids) = self.search(&nodes) else {
+            return Plan::default();
+        };
+        self.waypoints.extend(ids.iter().map(|&i| nodes[i]));
+        Plan {
+            path: resample(&self.waypoints),
+        }
+    }
+
+    fn reseed(&mut self, seed: u64) {
+        self.seed = seed;
+        self.rng = rng::stream_rng(seed, stream::PRM);
+        self.kept = None;
+    }
+
+    fn name(&self) -> &'static str {
+        "prm"
+    }
+}

@@ -1,0 +1,272 @@
+//! RRT* as the original runs it (spec 6.3): uniform samples without goal bias, a fixed 0.5 m
+//! steer, best-parent choice over the near set, a rewire step that never fires (QUIRK), the
+//! original's path reconstruction (QUIRK), 0.1 m interpolation and moving-average smoothing.
+
+use nav_world::rng::{self, SimRng, stream};
+use nav_world::{BlockedGrid, Vec2};
+use serde::{Deserialize, Serialize};
+
+use crate::buckets::PointIndex;
+use crate::planner::{GlobalPlanner, Plan};
+use crate::resample::resample;
+use crate::segment::segment_free;
+use crate::smoothing::{seg_len, smooth};
+
+/// Bucket side of the vertex index, metres (the steer length).
+const BUCKET_M: f64 = 0.5;
+/// The near-set radius is `NEAR_GAMMA * sqrt(ln n / n)` metres, n = vertex count.
+pub const NEAR_GAMMA: f64 = 5.0;
+const NONE: usize = usize::MAX;
+
+/// Options of [`RrtStar`].
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct RrtStarOptions {
+    /// Sampling iterations per plan. Default 10 000 (the original).
+    pub iterations: usize,
+    /// Steer length and goal-connection distance, metres. Default 0.5 (the original).
+    pub step: f64,
+    /// Textbook RRT*: the parent choice starts from the nearest vertex (whose edge is known to
+    /// be valid) and near vertices are rewired through the new vertex when that is cheaper,
+    /// with the subtree costs updated. Default `false`: the original's **QUIRK**, where the
+    /// rewire test also requires the new vertex not to coincide with a tree vertex, which the
+    /// just-added vertex always does, so no rewire ever happens (best-parent RRT), and where
+    /// a new vertex whose near set has no valid edge takes the first near vertex as parent
+    /// with infinite cost.
+    pub real_rewire: bool,
+    /// Reconstruct the path as goal <- last vertex <- ancestors <- start, and fail when the
+    /// goal was never connected. Default `false`: the original's **QUIRK**, which starts from
+    /// the goal, skips the last vertex (its parent is connected to the goal by an unchecked
+    /// segment of up to 1 m), lists the start twice, and when the goal was never reached
+    /// replaces it with the vertex nearest to the goal (so a failed search may return a path).
+    pub fix_reconstruction: bool,
+}
+
+impl Default for RrtStarOptions {
+    fn default() -> Self {
+        Self {
+            iterations: 10_000,
+            step: 0.5,
+            real_rewire: false,
+            fix_reconstruction: false,
+        }
+    }
+}
+
+/// The tree of one plan.
+struct Tree {
+    parent: Vec<usize>,
+    cost: Vec<f64>,
+    children: Vec<Vec<u32>>,
+}
+
+/// The original's RRT* planner (spec 6.3).
+pub struct RrtStar {
+    opts: RrtStarOptions,
+    rng: SimRng,
+    index: Option<PointIndex>,
+    near: Vec<usize>,
+    waypoints: Vec<Vec2>,
+    last_vertices: usize,
+    last_reached: bool,
+}
+
+impl RrtStar {
+    /// A planner whose sampling stream is `(seed, stream::RRT_STAR)`.
+    pub fn new(opts: RrtStarOptions, seed: u64) -> Self {
+        Self {
+            opts,
+            rng: rng::stream_rng(seed, stream::RRT_STAR),
+            index: None,
+            near: Vec::new(),
+            waypoints: Vec::new(),
+            last_vertices: 0,
+            last_reached: false,
+        }
+    }
+
+    pub fn options(&self) -> &RrtStarOptions {
+        &self.opts
+    }
+
+    /// The reconstructed vertex chain of the last plan (start ... goal), before
+    /// interpolation and smoothing.
+    pub fn last_waypoints(&self) -> &[Vec2] {
+        &self.waypoints
+    }
+
+    /// Tree size of the last plan.
+    pub fn last_vertex_count(&self) -> usize {
+        self.last_vertices
+    }
+
+    /// Whether the last plan connected the goal.
+    pub fn last_reached_goal(&self) -> bool {
+        self.last_reached
+    }
+
+    fn reparent(
+        &self,
+        tree: &mut Tree,
+        pts: &PointIndex,
+        v: usize,
+        new_parent: usize,
+        new_cost: f64,
+    ) {
+        let old = tree.parent[v];
+        if old != NONE {
+            let ch = &mut tree.children[old];
+            if let Some(pos) = ch.iter().position(|&c| c as usize == v) {
+                ch.swap_remove(pos);
+            }
+        }
+        tree.parent[v] = new_parent;
+        tree.children[new_parent].push(v as u32);
+        tree.cost[v] = new_cost;
+        // Costs below v follow their parents.
+        let mut stack = vec![v];
+        while let Some(u) = stack.pop() {
+            for ci in 0..tree.children[u].len() {
+                let c = tree.children[u][ci] as usize;
+                tree.cost[c] = tree.cost[u] + seg_len(pts.point(u), pts.point(c));
+                stack.push(c);
+            }
+        }
+    }
+}
+
+impl GlobalPlanner for RrtStar {
+    fn plan(&mut self, map: &BlockedGrid, start: Vec2, goal: Vec2) -> Plan {
+        let g = map.geom;
+        let (origin, ext) = (g.origin, g.extent_m());
+        let mut pts = match self.index.take() {
+            Some(mut ix) if ix.fits(origin, ext, BUCKET_M) => {
+                ix.clear();
+                ix
+            }
+            _ => PointIndex::new(origin, ext, BUCKET_M),
+        };
+        let mut near = std::mem::take(&mut self.near);
+        let step = self.opts.step;
+        let mut tree = Tree {
+            parent: vec![NONE],
+            cost: vec![0.0],
+            children: vec![Vec::new()],
+        };
+        pts.insert(start);
+        let mut last = 0usize;
+        let mut reached = false;
+        for _ in 0..self.opts.iterations {
+            let x = origin.x + rng::uniform(&mut self.rng, 0.0, ext.x);
+            let y = origin.y + rng::uniform(&mut self.rng, 0.0, ext.y);
+            let sample = Vec2::new(x, y);
+            let nearest = pts.nearest(sample).expect("the tree holds the start");
+            let pn = pts.point(nearest);
+            let d = seg_len(pn, sample);
+            if d == 0.0 {
+                continue; // no direction to steer in
+            }
+            let new = pn + (sample - pn) / d * step;
+            if !segment_free(map, pn, new) || pts.contains_exact(new) {
+                continue;
+            }
+            let n = pts.len() as f64;
+            let radius = NEAR_GAMMA * libm::sqrt(libm::log(n) / n);
+            pts.within(new, radius, &mut near);
+            if near.is_empty() {
+                near.push(nearest);
+            }
+            let (mut best, mut best_cost) = if self.opts.real_rewire {
+                (nearest, tree.cost[nearest] + seg_len(pn, new))
+            } else {
+                (near[0], f64::INFINITY)
+            };
+            for &c in &near {
+                let pc = pts.point(c);
+                if c == best && self.opts.real_rewire {
+                    continue;
+                }
+                if segment_free(map, pc, new) {
+                    let cc = tree.cost[c] + seg_len(pc, new);
+                    if cc < best_cost {
+                        best = c;
+                        best_cost = cc;
+                    }
+                }
+            }
+            let k = pts.insert(new);
+            tree.parent.push(best);
+            tree.cost.push(best_cost);
+            tree.children.push(Vec::new());
+            tree.children[best].push(k as u32);
+            last = k;
+            // QUIRK: the original's rewire also requires `new` not to be a tree vertex, which it
+            // now is, so only the real rewire does anything.
+            if self.opts.real_rewire {
+                for &v in &near {
+                    if v == best {
+                        continue;
+                    }
+                    let pv = pts.point(v);
+                    let c_new = tree.cost[k] + seg_len(new, pv);
+                    if c_new < tree.cost[v] && segment_free(map, new, pv) {
+                        self.reparent(&mut tree, &pts, v, k, c_new);
+                    }
+                }
+            }
+            if seg_len(goal, new) <= step && segment_free(map, new, goal) {
+                reached = true;
+                break;
+            }
+        }
+        self.last_vertices = pts.len();
+        self.last_reached = reached;
+        self.waypoints.clear();
+        let plan = if self.opts.fix_reconstruction {
+            if reached {
+                let mut v = last;
+                self.waypoints.push(goal);
+                while v != NONE {
+                    self.waypoints.push(pts.point(v));
+                    v = tree.parent[v];
+                }
+                self.waypoints.reverse();
+                Plan {
+                    path: smooth(&resample(&self.waypoints)),
+                }
+            } else {
+                Plan::default()
+            }
+        } else {
+            // QUIRK: goal (or the vertex nearest to it), then the parent of the last vertex and
+            // its ancestors, then the start again.
+            let target = if reached {
+                goal
+            } else {
+                pts.point(pts.nearest(goal).expect("the tree holds the start"))
+            };
+            self.waypoints.push(target);
+            let mut v = tree.parent[last];
+            while v != NONE {
+                self.waypoints.push(pts.point(v));
+                v = tree.parent[v];
+            }
+            self.waypoints.push(start);
+            self.waypoints.reverse();
+            let path = smooth(&resample(&self.waypoints));
+            // One point (a start in the band: no vertex was ever added) is a failure as is.
+            Plan { path }
+        };
+        self.index = Some(pts);
+        self.near = near;
+        plan
+    }
+
+    fn reseed(&mut self, seed: u64) {
+        self.rng = rng::stream_rng(seed, stream::RRT_STAR);
+    }
+
+    fn name(&self) -> &'static str {
+        "rrt-star"
+    }
+}
