@@ -1,0 +1,72 @@
+//! Benches (divan): one gradient step (batch 128, 62-128-128-2, single-threaded candle is
+//! the intended setting: run with RAYON_NUM_THREADS=1), one QMlp decision, one PER sample of
+//! 128. Each bench asserts its output so a broken build cannot report a fast time.
+
+use divan::Bencher;
+use nav_world::rng::{stream_rng, uniform};
+use replan_dqn::adam::Adam;
+use replan_dqn::config::IsWeights;
+use replan_dqn::init::pytorch_default_init;
+use replan_dqn::learner::{Learner, LossSettings, PriorityError};
+use replan_dqn::replay::{PerParams, PerReplay, VecTransition};
+
+fn main() {
+    divan::main();
+}
+
+fn filled_per() -> PerReplay {
+    let (slots, envs, d) = (5000, 20, 62);
+    let mut r = PerReplay::new(slots, envs, d, PerParams::default());
+    let mut rng = stream_rng(1, 1);
+    for _ in 0..slots {
+        let obs: Vec<f32> = (0..envs * d).map(|_| uniform(&mut rng, -5.0, 5.0) as f32).collect();
+        let actions: Vec<u32> = (0..envs).map(|k| (k % 2) as u32).collect();
+        r.add(&VecTransition { obs: &obs, next_obs: &obs, actions: &actions, rewards: &vec![0.5; envs], dones: &vec![false; envs], timeouts: &vec![false; envs] });
+    }
+    let mut rng = stream_rng(2, 2);
+    for _ in 0..50 {
+        let b = r.sample(128, &mut rng);
+        let errs: Vec<f64> = (0..128).map(|_| uniform(&mut rng, 0.0, 2.0)).collect();
+        r.update_priorities(&b.tree_idx, &errs);
+    }
+    r
+}
+
+#[divan::bench(sample_count = 200)]
+fn gradient_step_batch128(b: Bencher<'_, '_>) {
+    let m = pytorch_default_init(&[62, 128, 128, 2], 0);
+    let adam = Adam::new(1e-4, 0.9, 0.999, 1e-8, &Learner::param_sizes(&m));
+    let mut learner = Learner::new(m.clone(), m, adam).unwrap();
+    let mut per = filled_per();
+    let mut rng = stream_rng(3, 3);
+    let batch = per.sample(128, &mut rng);
+    let loss = LossSettings { gamma: 0.99, max_grad_norm: 10.0, is_weights: IsWeights::Scalar };
+    b.bench_local(|| {
+        let r = learner.step(&batch, loss, Some(PriorityError::QDiff)).unwrap();
+        assert!(r.loss.is_finite() && r.priority_errors.len() == 128);
+        r
+    });
+}
+
+#[divan::bench(sample_count = 1000)]
+fn qmlp_decision(b: Bencher<'_, '_>) {
+    let m = pytorch_default_init(&[62, 128, 128, 2], 0);
+    let obs: Vec<f32> = (0..62).map(|k| 3.0 * (0.37 * k as f32).sin()).collect();
+    let expect = m.act(&obs);
+    b.bench_local(|| {
+        let a = m.act(divan::black_box(&obs));
+        assert_eq!(a, expect);
+        a
+    });
+}
+
+#[divan::bench(sample_count = 500)]
+fn per_sample_128(b: Bencher<'_, '_>) {
+    let mut per = filled_per();
+    let mut rng = stream_rng(4, 4);
+    b.bench_local(|| {
+        let s = per.sample(128, &mut rng);
+        assert_eq!(s.n, 128);
+        s
+    });
+}

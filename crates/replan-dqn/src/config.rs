@@ -1,0 +1,209 @@
+//! `DqnConfig`: every training hyper-parameter, defaults = the paper's settings (spec 10.1).
+
+use serde::{Deserialize, Serialize};
+
+use crate::error::DqnError;
+
+/// Which replay buffer the trainer uses (CLI names `per-q`, `per-td`, `uniform`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum ReplayKind {
+    /// Prioritized replay, priority = |Q(s,0) - Q(s,1)| (the paper's "q_error"; default).
+    PerQ,
+    /// Prioritized replay, priority = |Q(s,a) - target| ("td_error", the "w/ PER-TDerror" ablation).
+    PerTd,
+    /// SB3's uniform `ReplayBuffer` with timeout handling (the "w/o PER" ablation).
+    Uniform,
+}
+
+impl ReplayKind {
+    /// The CLI name.
+    pub fn cli_name(self) -> &'static str {
+        match self {
+            ReplayKind::PerQ => "per-q",
+            ReplayKind::PerTd => "per-td",
+            ReplayKind::Uniform => "uniform",
+        }
+    }
+
+    /// Parses a CLI name (`per-q`, `per-td`, `uniform`).
+    pub fn from_cli_name(s: &str) -> Option<Self> {
+        match s {
+            "per-q" => Some(ReplayKind::PerQ),
+            "per-td" => Some(ReplayKind::PerTd),
+            "uniform" => Some(ReplayKind::Uniform),
+            _ => None,
+        }
+    }
+
+    /// Whether the buffer is prioritized.
+    pub fn is_prioritized(self) -> bool {
+        !matches!(self, ReplayKind::Uniform)
+    }
+}
+
+/// How PER importance-sampling weights enter the loss.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum IsWeights {
+    /// The original (QUIRK, spec 10.2): loss = mean(w) * batch-mean MSE; weights only scale the loss.
+    Scalar,
+    /// Textbook PER: loss = mean(w_i * (q_i - y_i)^2).
+    PerSample,
+}
+
+/// DQN training configuration. Defaults reproduce `config/train/default.yaml` of the original
+/// (spec 10.1); the units are env transitions (POMDP steps summed over all envs) unless noted.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct DqnConfig {
+    /// Run seed: weight init, exploration, replay sampling and episode seeds derive from it (default 0).
+    pub seed: u64,
+    /// Parallel environments (default 20).
+    pub n_envs: usize,
+    /// Total env transitions to collect (default 100 000 = 5000 vector steps at 20 envs).
+    pub total_timesteps: u64,
+    /// Uniform random actions while fewer transitions than this have been collected; training
+    /// starts once num_timesteps > learning_starts (default 4000).
+    pub learning_starts: u64,
+    /// Vector steps per roll-out; training happens after each roll-out (default 2).
+    pub train_freq: u64,
+    /// Gradient steps per training call; -1 = as many as transitions collected in the roll-out
+    /// (train_freq * n_envs = 40 at the defaults) (default -1).
+    pub gradient_steps: i64,
+    /// Hard target copy interval in transitions; divided by n_envs into vector steps like SB3
+    /// (3000 / 20 = 150 vector steps) (default 3000).
+    pub target_update_interval: u64,
+    /// Fraction of total_timesteps over which epsilon decays linearly (default 0.1).
+    pub exploration_fraction: f64,
+    /// Initial epsilon (default 1.0).
+    pub exploration_initial_eps: f64,
+    /// Final epsilon (default 0.05).
+    pub exploration_final_eps: f64,
+    /// Adam learning rate, constant (default 1e-4).
+    pub learning_rate: f64,
+    /// Adam beta1 (default 0.9).
+    pub adam_beta1: f64,
+    /// Adam beta2 (default 0.999).
+    pub adam_beta2: f64,
+    /// Adam epsilon (default 1e-8).
+    pub adam_eps: f64,
+    /// Global gradient-norm clip (default 10).
+    pub max_grad_norm: f64,
+    /// Discount (default 0.99).
+    pub gamma: f64,
+    /// Mini-batch size (default 128).
+    pub batch_size: usize,
+    /// Replay capacity in transitions; slots = buffer_size / n_envs (default 100 000; the
+    /// shipped models used 800 000).
+    pub buffer_size: usize,
+    /// Hidden layer widths (default [128, 128]).
+    pub net_arch: Vec<usize>,
+    /// Replay kind (default per-q).
+    pub replay: ReplayKind,
+    /// PER priority exponent alpha (default 0.6).
+    pub per_alpha: f64,
+    /// PER initial beta (default 0.4).
+    pub per_beta0: f64,
+    /// PER beta increment per sample call, capped at 1 (default 1e-5).
+    pub per_beta_increment: f64,
+    /// PER epsilon: initial node value and priority offset (default 1e-6).
+    pub per_eps: f64,
+    /// Reproduce the original's off-by-one leaf payload (leaf k -> slot k+1) (default true, QUIRK).
+    pub per_off_by_one: bool,
+    /// How IS weights enter the loss (default scalar, QUIRK).
+    pub is_weights: IsWeights,
+    /// Write a progress.csv row every this many transitions (default 1000).
+    pub log_interval: u64,
+    /// Episodes averaged in rollout/ep_rew_mean etc. (SB3's stats_window_size, default 100).
+    pub stats_window: usize,
+    /// Env-pool threads when the trainer builds its own pool; 0 = available parallelism (default 0).
+    pub threads: usize,
+}
+
+impl Default for DqnConfig {
+    fn default() -> Self {
+        DqnConfig {
+            seed: 0,
+            n_envs: 20,
+            total_timesteps: 100_000,
+            learning_starts: 4000,
+            train_freq: 2,
+            gradient_steps: -1,
+            target_update_interval: 3000,
+            exploration_fraction: 0.1,
+            exploration_initial_eps: 1.0,
+            exploration_final_eps: 0.05,
+            learning_rate: 1e-4,
+            adam_beta1: 0.9,
+            adam_beta2: 0.999,
+            adam_eps: 1e-8,
+            max_grad_norm: 10.0,
+            gamma: 0.99,
+            batch_size: 128,
+            buffer_size: 100_000,
+            net_arch: vec![128, 128],
+            replay: ReplayKind::PerQ,
+            per_alpha: 0.6,
+            per_beta0: 0.4,
+            per_beta_increment: 1e-5,
+            per_eps: 1e-6,
+            per_off_by_one: true,
+            is_weights: IsWeights::Scalar,
+            log_interval: 1000,
+            stats_window: 100,
+            threads: 0,
+        }
+    }
+}
+
+impl DqnConfig {
+    /// Replay slots (one slot holds one vector step, i.e. n_envs transitions).
+    pub fn replay_slots(&self) -> usize {
+        (self.buffer_size / self.n_envs.max(1)).max(1)
+    }
+
+    /// Checks ranges; returns the first offending field.
+    pub fn validate(&self) -> Result<(), DqnError> {
+        let bad = |field: &'static str, detail: &str| {
+            Err(DqnError::Config {
+                field,
+                detail: detail.to_string(),
+            })
+        };
+        if self.n_envs == 0 {
+            return bad("n_envs", "must be >= 1");
+        }
+        if self.train_freq == 0 {
+            return bad("train_freq", "must be >= 1");
+        }
+        if self.gradient_steps < -1 {
+            return bad("gradient_steps", "must be -1 or >= 0");
+        }
+        if self.batch_size == 0 {
+            return bad("batch_size", "must be >= 1");
+        }
+        if self.buffer_size < self.n_envs {
+            return bad("buffer_size", "must be >= n_envs");
+        }
+        if !(0.0..=1.0).contains(&self.exploration_fraction) {
+            return bad("exploration_fraction", "must be in [0, 1]");
+        }
+        if !(self.learning_rate > 0.0) {
+            return bad("learning_rate", "must be > 0");
+        }
+        if !(self.max_grad_norm > 0.0) {
+            return bad("max_grad_norm", "must be > 0");
+        }
+        if self.net_arch.iter().any(|&w| w == 0) {
+            return bad("net_arch", "widths must be >= 1");
+        }
+        if !(self.per_eps > 0.0) {
+            return bad("per_eps", "must be > 0");
+        }
+        if self.log_interval == 0 {
+            return bad("log_interval", "must be >= 1");
+        }
+        Ok(())
+    }
+}

@@ -1,0 +1,61 @@
+//! Replay buffers: SB3's uniform buffer and the original's prioritized buffer, plus their
+//! binary snapshot format for resumable checkpoints.
+
+pub mod codec;
+pub mod per;
+pub mod storage;
+pub mod sum_tree;
+pub mod uniform;
+
+use nav_world::rng::SimRng;
+
+pub use per::{PerParams, PerReplay};
+pub use storage::{Batch, VecTransition};
+pub use sum_tree::SumTree;
+pub use uniform::UniformReplay;
+
+/// The trainer's buffer.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Replay {
+    Uniform(UniformReplay),
+    Per(PerReplay),
+}
+
+impl Replay {
+    /// Stores one vector step.
+    pub fn add(&mut self, t: &VecTransition<'_>) {
+        match self {
+            Replay::Uniform(r) => r.add(t),
+            Replay::Per(r) => r.add(t),
+        }
+    }
+
+    /// Samples a batch; `None` only for an empty uniform buffer.
+    pub fn sample(&mut self, n: usize, rng: &mut SimRng) -> Option<Batch> {
+        match self {
+            Replay::Uniform(r) => r.sample(n, rng),
+            Replay::Per(r) => Some(r.sample(n, rng)),
+        }
+    }
+
+    /// Transitions stored.
+    pub fn len(&self) -> usize {
+        match self {
+            Replay::Uniform(r) => r.len(),
+            Replay::Per(r) => r.len(),
+        }
+    }
+
+    /// Whether nothing is stored.
+    pub fn is_empty(&self) -> bool {
+        self.len() == 0
+    }
+
+    /// PER beta (None for uniform).
+    pub fn beta(&self) -> Option<f64> {
+        match self {
+            Replay::Uniform(_) => None,
+            Replay::Per(r) => Some(r.beta()),
+        }
+    }
+}

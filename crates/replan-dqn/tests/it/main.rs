@@ -1,0 +1,5 @@
+//! Integration tests of replan-dqn (one test binary).
+
+mod chain_env;
+mod models;
+mod training;
