@@ -240,3 +240,142 @@ impl GlobalPlanner for Prm {
         "prm"
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::buckets::dist2;
+    use crate::testutil::ascii_map;
+    use nav_world::{inflate_brute, pillar_map};
+
+    fn map16() -> BlockedGrid {
+        inflate_brute(&pillar_map(16).unwrap(), 120)
+    }
+
+    #[test]
+    fn plans_from_start_to_goal_through_free_nodes() {
+        let map = map16();
+        let (s, t) = (Vec2::new(1.0, 24.0), Vec2::new(24.0, 1.0));
+        let mut p = Prm::new(PrmOptions::default(), 4);
+        let plan = p.plan(&map, s, t);
+        assert!(plan.success());
+        assert_eq!(plan.path[0], s);
+        assert_eq!(*plan.path.last().unwrap(), t);
+        assert!(p.last_waypoints().iter().all(|&q| !map.is_blocked_world(q)));
+        // Interpolated spacing is >= 0.1 m and < 0.2 m.
+        for w in plan.path.windows(2) {
+            let d = w[0].distance(w[1]);
+            assert!((0.1 - 1e-9..0.2).contains(&d), "{d}");
+        }
+        let l = crate::path_length(&plan.path);
+        assert!(l > 32.6 && l < 45.0, "{l}");
+    }
+
+    #[test]
+    fn knn_edges_match_a_full_sort() {
+        let map = map16();
+        let mut p = Prm::new(
+            PrmOptions {
+                samples: 400,
+                ..PrmOptions::default()
+            },
+            8,
+        );
+        let nodes = p.nodes(&map, Vec2::new(1.0, 1.0), Vec2::new(12.4, 12.4));
+        p.build_edges(&map, &nodes);
+        let k = p.opts.k_edges;
+        for i in 0..nodes.len() {
+            let mut order: Vec<usize> = (0..nodes.len()).filter(|&j| j != i).collect();
+            order.sort_by(|&a, &b| {
+                dist2(nodes[a], nodes[i])
+                    .total_cmp(&dist2(nodes[b], nodes[i]))
+                    .then(a.cmp(&b))
+            });
+            let want: Vec<u32> = order
+                .into_iter()
+                .filter(|&j| segment_free(&map, nodes[i], nodes[j]))
+                .take(k)
+                .map(|j| j as u32)
+                .collect();
+            let got = &p.edges[i * k..i * k + p.edge_count[i] as usize];
+            assert_eq!(got, &want[..], "node {i}");
+        }
+    }
+
+    #[test]
+    fn search_ties_go_to_the_first_inserted_node() {
+        // Two equal-cost routes 0 -> 1 -> 3 and 0 -> 2 -> 3: the node inserted first into the
+        // open set is expanded first and becomes the goal's parent.
+        let nodes = [
+            Vec2::new(0.0, 0.0),
+            Vec2::new(1.0, 1.0),
+            Vec2::new(1.0, -1.0),
+            Vec2::new(2.0, 0.0),
+        ];
+        for (first, second) in [(1u32, 2u32), (2, 1)] {
+            let mut p = Prm::new(
+                PrmOptions {
+                    k_edges: 2,
+                    ..PrmOptions::default()
+                },
+                0,
+            );
+            p.edges = vec![first, second, 3, 0, 3, 0, 0, 0];
+            p.edge_count = vec![2, 1, 1, 0];
+            assert_eq!(p.search(&nodes), Some(vec![0, first as usize, 3]));
+        }
+    }
+
+    #[test]
+    fn quirk_prm_resamples_every_plan() {
+        let map = map16();
+        let (s, t) = (Vec2::new(1.0, 24.0), Vec2::new(24.0, 1.0));
+        let mut fresh = Prm::new(PrmOptions::default(), 2);
+        let a = fresh.plan(&map, s, t);
+        let b = fresh.plan(&map, s, t);
+        assert!(a.success() && b.success());
+        assert_ne!(a, b, "the original draws a new roadmap at every plan");
+        let mut kept = Prm::new(
+            PrmOptions {
+                keep_roadmap: true,
+                ..PrmOptions::default()
+            },
+            2,
+        );
+        let c = kept.plan(&map, s, t);
+        let d = kept.plan(&map, s, t);
+        assert_eq!(c, d);
+        // The first kept plan draws exactly what a fresh planner draws.
+        assert_eq!(c, a);
+        // A reseed forgets the roadmap.
+        kept.reseed(3);
+        assert_ne!(kept.plan(&map, s, t), c);
+    }
+
+    #[test]
+    fn start_in_the_band_fails() {
+        let map = map16();
+        // 1.0 m left of the pillar at x in [2.1, 4.2], y in [2.2, 4.3]: inside the band.
+        let s = Vec2::new(1.15, 3.0);
+        assert!(map.is_blocked_world(s));
+        let mut p = Prm::new(PrmOptions::default(), 0);
+        assert!(p.plan(&map, s, Vec2::new(24.0, 1.0)).path.is_empty());
+        assert!(p.last_waypoints().is_empty());
+    }
+
+    #[test]
+    fn sampling_gives_up_on_a_blocked_map() {
+        let map = ascii_map("ooo\nooo");
+        let mut p = Prm::new(
+            PrmOptions {
+                samples: 50,
+                ..PrmOptions::default()
+            },
+            0,
+        );
+        assert!(
+            !p.plan(&map, Vec2::new(0.05, 0.05), Vec2::new(0.25, 0.15))
+                .success()
+        );
+    }
+}

@@ -34,8 +34,11 @@ pub fn interpolate(path: &[Vec2]) -> Vec<Vec2> {
     for w in path.windows(2) {
         let (a, b) = (w[0], w[1]);
         let m = (seg_len(a, b) / RESAMPLE_STEP_M).floor() as usize;
-        for s in 1..=m {
+        for s in 1..m {
             out.push(a + (b - a) * (s as f64 / m as f64));
+        }
+        if m > 0 {
+            out.push(b); // exactly, so the path ends on the goal
         }
     }
     out

@@ -270,3 +270,224 @@ impl GlobalPlanner for RrtStar {
         "rrt-star"
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::buckets::dist2;
+    use crate::smoothing::path_length;
+    use nav_world::{Cell, GridGeometry, OccupancyGrid, inflate_brute, occ, pillar_map};
+
+    /// A 10 m floor with one 2 m square pillar in the middle, inflated by 0.3 m.
+    fn small_map() -> BlockedGrid {
+        let g = GridGeometry {
+            width: 100,
+            height: 100,
+            resolution: 0.1,
+            origin: Vec2::ZERO,
+        };
+        let mut m = OccupancyGrid::new_free(g);
+        for i in 40..60 {
+            for j in 40..60 {
+                m.set(Cell::new(i, j), occ::OCCUPIED);
+            }
+        }
+        inflate_brute(&m, 9)
+    }
+
+    /// Best-parent RRT written plainly (brute-force nearest and near set, no rewire): the
+    /// original's RRT* with its no-op rewire. Returns the waypoints of the quirky reconstruction.
+    fn reference_best_parent_rrt(
+        map: &BlockedGrid,
+        start: Vec2,
+        goal: Vec2,
+        iters: usize,
+        seed: u64,
+    ) -> Vec<Vec2> {
+        let mut rng = rng::stream_rng(seed, stream::RRT_STAR);
+        let ext = map.geom.extent_m();
+        let (mut pts, mut parent, mut cost) = (vec![start], vec![NONE], vec![0.0f64]);
+        let nearest_of = |pts: &[Vec2], q: Vec2| {
+            (0..pts.len())
+                .min_by(|&a, &b| {
+                    dist2(pts[a], q)
+                        .total_cmp(&dist2(pts[b], q))
+                        .then(a.cmp(&b))
+                })
+                .unwrap()
+        };
+        let mut reached = false;
+        for _ in 0..iters {
+            let x = rng::uniform(&mut rng, 0.0, ext.x);
+            let y = rng::uniform(&mut rng, 0.0, ext.y);
+            let s = Vec2::new(x, y);
+            let nn = nearest_of(&pts, s);
+            let d = seg_len(pts[nn], s);
+            if d == 0.0 {
+                continue;
+            }
+            let new = pts[nn] + (s - pts[nn]) / d * 0.5;
+            if !segment_free(map, pts[nn], new) || pts.contains(&new) {
+                continue;
+            }
+            let n = pts.len() as f64;
+            let r = 5.0 * (n.ln() / n).sqrt();
+            let mut near: Vec<usize> = (0..pts.len())
+                .filter(|&k| seg_len(pts[k], new) < r)
+                .collect();
+            if near.is_empty() {
+                near.push(nn);
+            }
+            let costs: Vec<f64> = near
+                .iter()
+                .map(|&c| {
+                    if segment_free(map, pts[c], new) {
+                        cost[c] + seg_len(pts[c], new)
+                    } else {
+                        f64::INFINITY
+                    }
+                })
+                .collect();
+            let mut bi = 0;
+            for (k, &c) in costs.iter().enumerate() {
+                if c < costs[bi] {
+                    bi = k;
+                }
+            }
+            pts.push(new);
+            parent.push(near[bi]);
+            cost.push(costs[bi]);
+            if seg_len(goal, new) <= 0.5 && segment_free(map, new, goal) {
+                reached = true;
+                break;
+            }
+        }
+        let mut out = vec![if reached {
+            goal
+        } else {
+            pts[nearest_of(&pts, goal)]
+        }];
+        let mut v = parent[pts.len() - 1];
+        while v != NONE {
+            out.push(pts[v]);
+            v = parent[v];
+        }
+        out.push(start);
+        out.reverse();
+        out
+    }
+
+    #[test]
+    fn default_equals_best_parent_rrt() {
+        let map = small_map();
+        for seed in 0..4 {
+            let (s, t) = (Vec2::new(1.0, 1.0), Vec2::new(9.0, 9.0));
+            let mut p = RrtStar::new(
+                RrtStarOptions {
+                    iterations: 3000,
+                    ..RrtStarOptions::default()
+                },
+                seed,
+            );
+            let plan = p.plan(&map, s, t);
+            assert_eq!(
+                p.last_waypoints(),
+                &reference_best_parent_rrt(&map, s, t, 3000, seed)[..],
+                "seed {seed}"
+            );
+            assert!(plan.success());
+        }
+    }
+
+    #[test]
+    fn quirk_rrt_reconstruction_doubles_the_start_and_skips_the_last_vertex() {
+        let map = small_map();
+        let (s, t) = (Vec2::new(1.0, 1.0), Vec2::new(9.0, 9.0));
+        let mut q = RrtStar::new(RrtStarOptions::default(), 1);
+        q.plan(&map, s, t);
+        assert!(q.last_reached_goal());
+        let w = q.last_waypoints();
+        assert_eq!((w[0], w[1]), (s, s), "the start appears twice");
+        assert_eq!(*w.last().unwrap(), t);
+        let mut f = RrtStar::new(
+            RrtStarOptions {
+                fix_reconstruction: true,
+                ..RrtStarOptions::default()
+            },
+            1,
+        );
+        f.plan(&map, s, t);
+        let wf = f.last_waypoints();
+        // Same tree (same stream): the fixed chain has the last vertex that the quirk skipped.
+        assert_eq!(wf.len(), w.len());
+        assert_ne!(wf[1], s);
+        assert!(wf[wf.len() - 2].distance(t) <= 0.5);
+        assert_eq!(&wf[..wf.len() - 2], &w[1..w.len() - 1]);
+    }
+
+    #[test]
+    fn unreached_goal_returns_a_path_only_in_original_mode() {
+        let map = small_map();
+        let (s, t) = (Vec2::new(1.0, 1.0), Vec2::new(9.0, 9.0));
+        let opts = RrtStarOptions {
+            iterations: 30,
+            ..RrtStarOptions::default()
+        };
+        let mut q = RrtStar::new(opts, 1);
+        let plan = q.plan(&map, s, t);
+        assert!(!q.last_reached_goal());
+        assert!(
+            plan.success(),
+            "QUIRK: a path towards the vertex nearest the goal"
+        );
+        let mut f = RrtStar::new(
+            RrtStarOptions {
+                fix_reconstruction: true,
+                ..opts
+            },
+            1,
+        );
+        assert!(!f.plan(&map, s, t).success());
+    }
+
+    #[test]
+    fn real_rewire_lowers_the_median_cost() {
+        let map = small_map();
+        let (s, t) = (Vec2::new(1.0, 1.0), Vec2::new(9.0, 9.0));
+        let median = |real_rewire: bool| {
+            let mut costs: Vec<f64> = (0..50)
+                .map(|seed| {
+                    let opts = RrtStarOptions {
+                        real_rewire,
+                        fix_reconstruction: true,
+                        ..RrtStarOptions::default()
+                    };
+                    let mut p = RrtStar::new(opts, seed);
+                    p.plan(&map, s, t);
+                    assert!(p.last_reached_goal());
+                    path_length(p.last_waypoints())
+                })
+                .collect();
+            costs.sort_by(f64::total_cmp);
+            costs[25]
+        };
+        let (plain, real) = (median(false), median(true));
+        assert!(real < plain - 0.2, "rewired {real} vs best-parent {plain}");
+    }
+
+    #[test]
+    fn start_in_the_band_fails() {
+        let map = inflate_brute(&pillar_map(16).unwrap(), 120);
+        let s = Vec2::new(1.15, 3.0);
+        assert!(map.is_blocked_world(s));
+        let mut p = RrtStar::new(
+            RrtStarOptions {
+                iterations: 500,
+                ..RrtStarOptions::default()
+            },
+            0,
+        );
+        assert_eq!(p.plan(&map, s, Vec2::new(24.0, 1.0)).path.len(), 1);
+        assert_eq!(p.last_vertex_count(), 1);
+    }
+}
