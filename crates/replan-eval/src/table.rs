@@ -1,0 +1,514 @@
+//! Results tables in the paper's layout (Tables I-III): rows = strategies, columns SR, CR, SGT,
+//! SGT(paper alpha = 4, beta = 8), SPL, NR, one block per (map, planner pair).
+//!
+//! Every cell is `point [lo, hi]` with the 95 % interval. SR and CR are percent with one decimal,
+//! SGT and SPL three decimals, NR the total over the block's episodes with no decimals. The best
+//! point value of each column within a block (higher SR, SGT, SPL; lower CR, NR), compared at
+//! the printed precision, is bold; ties are all bold; a block of one row has no bold.
+//! Renderers write into `fmt::Write` (or `io::Write` through [`Table::write_io`]) and never print.
+
+use std::fmt;
+use std::io;
+
+use crate::metrics::Summary;
+
+/// Output format of a [`Table`].
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum TableFormat {
+    /// GitHub-flavoured Markdown, one `###` heading and table per block.
+    Markdown,
+    /// LaTeX with booktabs (`\toprule`, `\midrule`, `\bottomrule`) and `\textbf` for the best.
+    Latex,
+    /// CSV, one row per strategy with rounded point values, bounds and a `best` column.
+    Csv,
+}
+
+/// One column of the table.
+struct Column {
+    md: &'static str,
+    tex: &'static str,
+    key: &'static str,
+    higher_is_better: bool,
+    decimals: usize,
+    get: fn(&Summary) -> [f64; 3],
+}
+
+const COLUMNS: [Column; 6] = [
+    Column {
+        md: "SR [%] ↑",
+        tex: r"SR [\%]$\uparrow$",
+        key: "sr",
+        higher_is_better: true,
+        decimals: 1,
+        get: |s| [s.sr, s.sr_lo, s.sr_hi],
+    },
+    Column {
+        md: "CR [%] ↓",
+        tex: r"CR [\%]$\downarrow$",
+        key: "cr",
+        higher_is_better: false,
+        decimals: 1,
+        get: |s| [s.cr, s.cr_lo, s.cr_hi],
+    },
+    Column {
+        md: "SGT ↑",
+        tex: r"SGT$\uparrow$",
+        key: "sgt",
+        higher_is_better: true,
+        decimals: 3,
+        get: |s| [s.sgt, s.sgt_lo, s.sgt_hi],
+    },
+    Column {
+        md: "SGT α=4,β=8 ↑",
+        tex: r"SGT$_{\alpha=4,\beta=8}\uparrow$",
+        key: "sgt_paper",
+        higher_is_better: true,
+        decimals: 3,
+        get: |s| [s.sgt_paper, s.sgt_paper_lo, s.sgt_paper_hi],
+    },
+    Column {
+        md: "SPL ↑",
+        tex: r"SPL$\uparrow$",
+        key: "spl",
+        higher_is_better: true,
+        decimals: 3,
+        get: |s| [s.spl, s.spl_lo, s.spl_hi],
+    },
+    Column {
+        md: "NR ↓",
+        tex: r"NR$\downarrow$",
+        key: "nr",
+        higher_is_better: false,
+        decimals: 0,
+        get: |s| {
+            let ci = s.nr_total_interval();
+            [s.nr_total as f64, ci.lo, ci.hi]
+        },
+    },
+];
+
+/// A rendered-on-demand results table over summaries (already in display order, e.g. from
+/// `summarise`). Blocks follow the first appearance of each (map, global, local).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Table {
+    blocks: Vec<Block>,
+}
+
+#[derive(Debug, Clone, PartialEq)]
+struct Block {
+    map: String,
+    global: String,
+    local: String,
+    rows: Vec<Summary>,
+}
+
+impl Block {
+    fn episodes_label(&self) -> String {
+        let min = self.rows.iter().map(|s| s.episodes).min().unwrap_or(0);
+        let max = self.rows.iter().map(|s| s.episodes).max().unwrap_or(0);
+        if min == max {
+            format!("{min} episodes")
+        } else {
+            format!("{min}-{max} episodes")
+        }
+    }
+
+    /// `best[row][col]`: the row's printed value is the best of its column in this block.
+    fn best(&self) -> Vec<[bool; 6]> {
+        let mut best = vec![[false; 6]; self.rows.len()];
+        if self.rows.len() < 2 {
+            return best;
+        }
+        for (c, col) in COLUMNS.iter().enumerate() {
+            let printed: Vec<f64> = self
+                .rows
+                .iter()
+                .map(|s| rounded((col.get)(s)[0], col.decimals))
+                .collect();
+            let target = printed.iter().copied().reduce(|a, b| {
+                let better = if col.higher_is_better { b > a } else { b < a };
+                if better { b } else { a }
+            });
+            for (r, v) in printed.iter().enumerate() {
+                best[r][c] = Some(*v) == target;
+            }
+        }
+        best
+    }
+}
+
+/// `v` rounded to `decimals` exactly as it is printed.
+fn rounded(v: f64, decimals: usize) -> f64 {
+    format!("{v:.decimals$}").parse().unwrap_or(v)
+}
+
+impl Table {
+    /// Groups the summaries into blocks by (map, global, local), keeping their order.
+    pub fn new(summaries: &[Summary]) -> Table {
+        let mut blocks: Vec<Block> = Vec::new();
+        for s in summaries {
+            let found = blocks
+                .iter_mut()
+                .find(|b| b.map == s.map && b.global == s.global && b.local == s.local);
+            match found {
+                Some(b) => b.rows.push(s.clone()),
+                None => blocks.push(Block {
+                    map: s.map.clone(),
+                    global: s.global.clone(),
+                    local: s.local.clone(),
+                    rows: vec![s.clone()],
+                }),
+            }
+        }
+        Table { blocks }
+    }
+
+    /// Writes the table in `format`.
+    pub fn render(&self, format: TableFormat, out: &mut dyn fmt::Write) -> fmt::Result {
+        match format {
+            TableFormat::Markdown => self.markdown(out),
+            TableFormat::Latex => self.latex(out),
+            TableFormat::Csv => self.csv(out),
+        }
+    }
+
+    /// The table in `format` as a `String`.
+    pub fn to_string_in(&self, format: TableFormat) -> String {
+        let mut s = String::new();
+        // Writing into a String cannot fail.
+        let _ = self.render(format, &mut s);
+        s
+    }
+
+    /// Writes the table in `format` into an `io::Write`.
+    ///
+    /// # Errors
+    /// The writer's I/O error.
+    pub fn write_io(&self, format: TableFormat, out: &mut dyn io::Write) -> io::Result<()> {
+        out.write_all(self.to_string_in(format).as_bytes())
+    }
+
+    fn markdown(&self, out: &mut dyn fmt::Write) -> fmt::Result {
+        for (i, b) in self.blocks.iter().enumerate() {
+            if i > 0 {
+                writeln!(out)?;
+            }
+            writeln!(
+                out,
+                "### Map {}, {} + {} ({})\n",
+                md_escape(&b.map),
+                md_escape(&b.global),
+                md_escape(&b.local),
+                b.episodes_label()
+            )?;
+            write!(out, "| Strategy |")?;
+            for c in &COLUMNS {
+                write!(out, " {} |", c.md)?;
+            }
+            write!(out, "\n|:--|")?;
+            for _ in &COLUMNS {
+                write!(out, "--:|")?;
+            }
+            writeln!(out)?;
+            for (s, best) in b.rows.iter().zip(b.best()) {
+                write!(out, "| {} |", md_escape(&s.strategy))?;
+                for (c, col) in COLUMNS.iter().enumerate() {
+                    let [v, lo, hi] = (col.get)(s);
+                    let d = col.decimals;
+                    if best[c] {
+                        write!(out, " **{v:.d$}** [{lo:.d$}, {hi:.d$}] |")?;
+                    } else {
+                        write!(out, " {v:.d$} [{lo:.d$}, {hi:.d$}] |")?;
+                    }
+                }
+                writeln!(out)?;
+            }
+        }
+        writeln!(out, "\n{NOTE}")
+    }
+
+    fn latex(&self, out: &mut dyn fmt::Write) -> fmt::Result {
+        let ncols = COLUMNS.len() + 1;
+        writeln!(
+            out,
+            "% Generated by replan-eval; needs \\usepackage{{booktabs}}."
+        )?;
+        writeln!(out, "\\begin{{table}}[t]\n\\centering")?;
+        writeln!(out, "\\caption{{{}}}", tex_escape(NOTE))?;
+        writeln!(out, "\\begin{{tabular}}{{l{}}}", "r".repeat(COLUMNS.len()))?;
+        writeln!(out, "\\toprule")?;
+        write!(out, "Strategy")?;
+        for c in &COLUMNS {
+            write!(out, " & {}", c.tex)?;
+        }
+        writeln!(out, " \\\\")?;
+        for b in &self.blocks {
+            writeln!(out, "\\midrule")?;
+            writeln!(
+                out,
+                "\\multicolumn{{{ncols}}}{{l}}{{\\emph{{Map {}, {} + {} ({})}}}} \\\\",
+                tex_escape(&b.map),
+                tex_escape(&b.global),
+                tex_escape(&b.local),
+                b.episodes_label()
+            )?;
+            for (s, best) in b.rows.iter().zip(b.best()) {
+                write!(out, "{}", tex_escape(&s.strategy))?;
+                for (c, col) in COLUMNS.iter().enumerate() {
+                    let [v, lo, hi] = (col.get)(s);
+                    let d = col.decimals;
+                    if best[c] {
+                        write!(out, " & \\textbf{{{v:.d$}}} [{lo:.d$}, {hi:.d$}]")?;
+                    } else {
+                        write!(out, " & {v:.d$} [{lo:.d$}, {hi:.d$}]")?;
+                    }
+                }
+                writeln!(out, " \\\\")?;
+            }
+        }
+        writeln!(out, "\\bottomrule\n\\end{{tabular}}\n\\end{{table}}")
+    }
+
+    fn csv(&self, out: &mut dyn fmt::Write) -> fmt::Result {
+        write!(out, "map,global,local,strategy,episodes")?;
+        for c in &COLUMNS {
+            write!(out, ",{k},{k}_lo,{k}_hi", k = c.key)?;
+        }
+        writeln!(out, ",best")?;
+        for b in &self.blocks {
+            for (s, best) in b.rows.iter().zip(b.best()) {
+                write!(
+                    out,
+                    "{},{},{},{},{}",
+                    csv_field(&s.map),
+                    csv_field(&s.global),
+                    csv_field(&s.local),
+                    csv_field(&s.strategy),
+                    s.episodes
+                )?;
+                for col in &COLUMNS {
+                    let [v, lo, hi] = (col.get)(s);
+                    let d = col.decimals;
+                    write!(out, ",{v:.d$},{lo:.d$},{hi:.d$}")?;
+                }
+                let names: Vec<&str> = COLUMNS
+                    .iter()
+                    .zip(best)
+                    .filter(|(_, b)| *b)
+                    .map(|(c, _)| c.key)
+                    .collect();
+                writeln!(out, ",{}", names.join(" "))?;
+            }
+        }
+        Ok(())
+    }
+}
+
+const NOTE: &str = "Point estimate [95 % interval]. SR, CR: percent, Wilson interval. \
+SGT (the code's: OT/clip(AT, OT, 4 OT), time-outs included), SGT alpha=4,beta=8 (the paper's \
+formula, successes only), SPL: means with percentile bootstrap intervals. NR: replans summed over \
+the episodes, bootstrap interval. Best per column in bold.";
+
+fn md_escape(s: &str) -> String {
+    s.replace('|', "\\|")
+}
+
+fn tex_escape(s: &str) -> String {
+    let mut o = String::with_capacity(s.len());
+    for ch in s.chars() {
+        match ch {
+            '\\' => o.push_str(r"\textbackslash{}"),
+            '&' | '%' | '$' | '#' | '_' | '{' | '}' => {
+                o.push('\\');
+                o.push(ch);
+            }
+            '~' => o.push_str(r"\textasciitilde{}"),
+            '^' => o.push_str(r"\textasciicircum{}"),
+            _ => o.push(ch),
+        }
+    }
+    o
+}
+
+/// RFC 4180 quoting when the field needs it.
+fn csv_field(s: &str) -> String {
+    if s.contains([',', '"', '\n', '\r']) {
+        let mut o = String::from("\"");
+        for ch in s.chars() {
+            if ch == '"' {
+                o.push('"');
+            }
+            o.push(ch);
+        }
+        o.push('"');
+        o
+    } else {
+        s.to_string()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A hand-made summary; the intervals are arbitrary but ordered.
+    fn row(strategy: &str, sr: f64, cr: f64, sgt: f64, spl: f64, nr: u64) -> Summary {
+        Summary {
+            map: "16".into(),
+            global: "dijkstra".into(),
+            local: "dwa".into(),
+            strategy: strategy.into(),
+            episodes: 100,
+            successes: sr as u64,
+            collisions: cr as u64,
+            timeouts: 100 - sr as u64 - cr as u64,
+            sr,
+            sr_lo: sr - 9.4,
+            sr_hi: sr + 9.8,
+            cr,
+            cr_lo: cr - 4.5,
+            cr_hi: cr + 7.1,
+            sgt,
+            sgt_lo: sgt - 0.0314,
+            sgt_hi: sgt + 0.0286,
+            sgt_paper: sgt / 4.0,
+            sgt_paper_lo: sgt / 4.0 - 0.01,
+            sgt_paper_hi: sgt / 4.0 + 0.01,
+            spl,
+            spl_lo: spl - 0.05,
+            spl_hi: spl + 0.05,
+            nr_total: nr,
+            nr_per_episode: nr as f64 / 100.0,
+            nr_per_episode_lo: nr as f64 / 100.0 * 0.9,
+            nr_per_episode_hi: nr as f64 / 100.0 * 1.1,
+            mean_control_steps: 300.0,
+            failed_plans_total: 0,
+        }
+    }
+
+    fn two_rows() -> Vec<Summary> {
+        vec![
+            row("stuck-based", 64.0, 13.0, 0.493, 0.605, 739),
+            row("dqn", 77.0, 4.0, 0.563, 0.605, 2577),
+        ]
+    }
+
+    #[test]
+    fn markdown_snapshot() {
+        let got = Table::new(&two_rows()).to_string_in(TableFormat::Markdown);
+        let expected = "\
+### Map 16, dijkstra + dwa (100 episodes)
+
+| Strategy | SR [%] ↑ | CR [%] ↓ | SGT ↑ | SGT α=4,β=8 ↑ | SPL ↑ | NR ↓ |
+|:--|--:|--:|--:|--:|--:|--:|
+| stuck-based | 64.0 [54.6, 73.8] | 13.0 [8.5, 20.1] | 0.493 [0.462, 0.522] | 0.123 [0.113, 0.133] | **0.605** [0.555, 0.655] | **739** [665, 813] |
+| dqn | **77.0** [67.6, 86.8] | **4.0** [-0.5, 11.1] | **0.563** [0.532, 0.592] | **0.141** [0.131, 0.151] | **0.605** [0.555, 0.655] | 2577 [2319, 2835] |
+";
+        assert_eq!(got, format!("{expected}\n{NOTE}\n"));
+    }
+
+    #[test]
+    fn latex_snapshot() {
+        let got = Table::new(&two_rows()).to_string_in(TableFormat::Latex);
+        let expected = format!(
+            "\
+% Generated by replan-eval; needs \\usepackage{{booktabs}}.
+\\begin{{table}}[t]
+\\centering
+\\caption{{{}}}
+\\begin{{tabular}}{{lrrrrrr}}
+\\toprule
+Strategy & SR [\\%]$\\uparrow$ & CR [\\%]$\\downarrow$ & SGT$\\uparrow$ & SGT$_{{\\alpha=4,\\beta=8}}\\uparrow$ & SPL$\\uparrow$ & NR$\\downarrow$ \\\\
+\\midrule
+\\multicolumn{{7}}{{l}}{{\\emph{{Map 16, dijkstra + dwa (100 episodes)}}}} \\\\
+stuck-based & 64.0 [54.6, 73.8] & 13.0 [8.5, 20.1] & 0.493 [0.462, 0.522] & 0.123 [0.113, 0.133] & \\textbf{{0.605}} [0.555, 0.655] & \\textbf{{739}} [665, 813] \\\\
+dqn & \\textbf{{77.0}} [67.6, 86.8] & \\textbf{{4.0}} [-0.5, 11.1] & \\textbf{{0.563}} [0.532, 0.592] & \\textbf{{0.141}} [0.131, 0.151] & \\textbf{{0.605}} [0.555, 0.655] & 2577 [2319, 2835] \\\\
+\\bottomrule
+\\end{{tabular}}
+\\end{{table}}
+",
+            tex_escape(NOTE)
+        );
+        assert_eq!(got, expected);
+        assert!(tex_escape(NOTE).contains(r"95 \% interval"));
+    }
+
+    #[test]
+    fn csv_snapshot() {
+        let got = Table::new(&two_rows()).to_string_in(TableFormat::Csv);
+        let expected = "\
+map,global,local,strategy,episodes,sr,sr_lo,sr_hi,cr,cr_lo,cr_hi,sgt,sgt_lo,sgt_hi,sgt_paper,sgt_paper_lo,sgt_paper_hi,spl,spl_lo,spl_hi,nr,nr_lo,nr_hi,best
+16,dijkstra,dwa,stuck-based,100,64.0,54.6,73.8,13.0,8.5,20.1,0.493,0.462,0.522,0.123,0.113,0.133,0.605,0.555,0.655,739,665,813,spl nr
+16,dijkstra,dwa,dqn,100,77.0,67.6,86.8,4.0,-0.5,11.1,0.563,0.532,0.592,0.141,0.131,0.151,0.605,0.555,0.655,2577,2319,2835,sr cr sgt sgt_paper spl
+";
+        assert_eq!(got, expected);
+    }
+
+    #[test]
+    fn blocks_per_map_and_planner_pair() {
+        let mut rows = two_rows();
+        rows.push(Summary {
+            map: "9".into(),
+            ..row("dqn", 50.0, 5.0, 0.4, 0.5, 10)
+        });
+        rows.push(Summary {
+            local: "mpc".into(),
+            ..row("dqn", 50.0, 5.0, 0.4, 0.5, 10)
+        });
+        rows.push(Summary {
+            map: "9".into(),
+            episodes: 90,
+            ..row("x", 1.0, 5.0, 0.4, 0.5, 10)
+        });
+        let t = Table::new(&rows);
+        let md = t.to_string_in(TableFormat::Markdown);
+        let headings: Vec<&str> = md.lines().filter(|l| l.starts_with("###")).collect();
+        assert_eq!(
+            headings,
+            [
+                "### Map 16, dijkstra + dwa (100 episodes)",
+                "### Map 9, dijkstra + dwa (90-100 episodes)",
+                "### Map 16, dijkstra + mpc (100 episodes)",
+            ]
+        );
+        // A block of one row has nothing to compare, so no bold.
+        let mpc_block = md.split("### ").nth(3).unwrap();
+        assert!(
+            !mpc_block.lines().take(5).any(|l| l.contains("**")),
+            "{mpc_block}"
+        );
+        let tex = t.to_string_in(TableFormat::Latex);
+        assert_eq!(tex.matches("\\multicolumn{7}").count(), 3);
+        assert_eq!(tex.matches("\\midrule").count(), 3);
+        let mut io_out = Vec::new();
+        t.write_io(TableFormat::Csv, &mut io_out).unwrap();
+        assert_eq!(String::from_utf8(io_out).unwrap().lines().count(), 6);
+    }
+
+    #[test]
+    fn best_compares_printed_values() {
+        // 0.5004 and 0.4996 both print as 0.500: a tie, both bold; 0.499 is not.
+        let rows = vec![
+            row("a", 10.0, 1.0, 0.5004, 0.1, 5),
+            row("b", 10.0, 1.0, 0.4996, 0.1, 5),
+            row("c", 10.0, 1.0, 0.499, 0.1, 5),
+        ];
+        let best = Table::new(&rows).blocks[0].best();
+        assert_eq!(
+            best.iter().map(|b| b[2]).collect::<Vec<_>>(),
+            [true, true, false]
+        );
+        assert!(best.iter().all(|b| b[0] && b[1] && b[5]));
+    }
+
+    #[test]
+    fn escaping() {
+        assert_eq!(
+            tex_escape("maps/my_map.yaml & 50%"),
+            r"maps/my\_map.yaml \& 50\%"
+        );
+        assert_eq!(md_escape("a|b"), "a\\|b");
+        assert_eq!(csv_field("a,\"b\""), "\"a,\"\"b\"\"\"");
+        assert_eq!(csv_field("plain"), "plain");
+    }
+}
