@@ -19,9 +19,18 @@ fn filled_per() -> PerReplay {
     let mut r = PerReplay::new(slots, envs, d, PerParams::default());
     let mut rng = stream_rng(1, 1);
     for _ in 0..slots {
-        let obs: Vec<f32> = (0..envs * d).map(|_| uniform(&mut rng, -5.0, 5.0) as f32).collect();
+        let obs: Vec<f32> = (0..envs * d)
+            .map(|_| uniform(&mut rng, -5.0, 5.0) as f32)
+            .collect();
         let actions: Vec<u32> = (0..envs).map(|k| (k % 2) as u32).collect();
-        r.add(&VecTransition { obs: &obs, next_obs: &obs, actions: &actions, rewards: &vec![0.5; envs], dones: &vec![false; envs], timeouts: &vec![false; envs] });
+        r.add(&VecTransition {
+            obs: &obs,
+            next_obs: &obs,
+            actions: &actions,
+            rewards: &vec![0.5; envs],
+            dones: &vec![false; envs],
+            timeouts: &vec![false; envs],
+        });
     }
     let mut rng = stream_rng(2, 2);
     for _ in 0..50 {
@@ -40,9 +49,15 @@ fn gradient_step_batch128(b: Bencher<'_, '_>) {
     let mut per = filled_per();
     let mut rng = stream_rng(3, 3);
     let batch = per.sample(128, &mut rng);
-    let loss = LossSettings { gamma: 0.99, max_grad_norm: 10.0, is_weights: IsWeights::Scalar };
+    let loss = LossSettings {
+        gamma: 0.99,
+        max_grad_norm: 10.0,
+        is_weights: IsWeights::Scalar,
+    };
     b.bench_local(|| {
-        let r = learner.step(&batch, loss, Some(PriorityError::QDiff)).unwrap();
+        let r = learner
+            .step(&batch, loss, Some(PriorityError::QDiff))
+            .unwrap();
         assert!(r.loss.is_finite() && r.priority_errors.len() == 128);
         r
     });

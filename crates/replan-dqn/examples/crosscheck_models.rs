@@ -44,7 +44,11 @@ fn main() -> ExitCode {
             return ExitCode::from(1);
         }
     };
-    let Some(models) = doc.get("q_values").and_then(|v| v.as_object()).filter(|m| !m.is_empty()) else {
+    let Some(models) = doc
+        .get("q_values")
+        .and_then(|v| v.as_object())
+        .filter(|m| !m.is_empty())
+    else {
         eprintln!("{}: no `q_values` object", json_path.display());
         return ExitCode::from(1);
     };
@@ -70,7 +74,15 @@ fn main() -> ExitCode {
                 problem = Some(format!("unknown input `{kind}`"));
                 break;
             };
-            let want: Vec<f32> = expect.as_array().map(|a| a.iter().filter_map(|v| v.as_f64()).map(|v| v as f32).collect()).unwrap_or_default();
+            let want: Vec<f32> = expect
+                .as_array()
+                .map(|a| {
+                    a.iter()
+                        .filter_map(|v| v.as_f64())
+                        .map(|v| v as f32)
+                        .collect()
+                })
+                .unwrap_or_default();
             if want.len() != 2 {
                 problem = Some(format!("`{kind}`: expected two values"));
                 break;
@@ -89,7 +101,10 @@ fn main() -> ExitCode {
                 println!("FAIL {name}: max |dQ| = {worst:.2e} > {TOL:.0e}");
                 failures += 1;
             }
-            None => println!("ok   {name}: {} inputs, max |dQ| = {worst:.2e}", cases.len()),
+            None => println!(
+                "ok   {name}: {} inputs, max |dQ| = {worst:.2e}",
+                cases.len()
+            ),
         }
     }
     if failures > 0 {

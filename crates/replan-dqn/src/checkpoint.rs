@@ -20,7 +20,9 @@ use crate::adam::Adam;
 use crate::config::DqnConfig;
 use crate::error::DqnError;
 use crate::mlp_infer::{Dense, QMlp};
-use crate::params::{ONLINE_PREFIX, TARGET_PREFIX, dims_of, param_name, param_values, sorted_params};
+use crate::params::{
+    ONLINE_PREFIX, TARGET_PREFIX, dims_of, param_name, param_values, sorted_params,
+};
 
 /// File names inside a checkpoint directory.
 pub const MODEL_FILE: &str = "model.safetensors";
@@ -116,10 +118,13 @@ pub struct CheckpointMeta {
 pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), DqnError> {
     let dir = path.parent().unwrap_or(Path::new("."));
     std::fs::create_dir_all(dir).map_err(|e| DqnError::io(dir, e))?;
-    let name = path.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default();
+    let name = path
+        .file_name()
+        .map(|n| n.to_string_lossy().into_owned())
+        .unwrap_or_default();
     let tmp = dir.join(format!(".{name}.tmp"));
     let mut f = std::fs::File::create(&tmp).map_err(|e| DqnError::io(&tmp, e))?;
-    f.write_all(&bytes[..]).map_err(|e| DqnError::io(&tmp, e))?;
+    f.write_all(bytes).map_err(|e| DqnError::io(&tmp, e))?;
     f.sync_all().map_err(|e| DqnError::io(&tmp, e))?;
     drop(f);
     std::fs::rename(&tmp, path).map_err(|e| DqnError::io(path, e))
@@ -129,16 +134,22 @@ fn le_bytes(v: &[f32]) -> Vec<u8> {
     v.iter().flat_map(|x| x.to_le_bytes()).collect()
 }
 
-fn serialize_tensors(path: &Path, named: Vec<(String, Vec<usize>, Vec<u8>)>) -> Result<Vec<u8>, DqnError> {
+fn serialize_tensors(
+    path: &Path,
+    named: Vec<(String, Vec<usize>, Vec<u8>)>,
+) -> Result<Vec<u8>, DqnError> {
     let views: Vec<(String, TensorView<'_>)> = named
         .iter()
-        .map(|(n, s, b)| {
-            TensorView::new(Dtype::F32, s.clone(), b).map(|v| (n.clone(), v))
-        })
+        .map(|(n, s, b)| TensorView::new(Dtype::F32, s.clone(), b).map(|v| (n.clone(), v)))
         .collect::<Result<_, _>>()
-        .map_err(|e| DqnError::Safetensors { path: path.to_path_buf(), detail: e.to_string() })?;
-    safetensors::tensor::serialize(views, None)
-        .map_err(|e| DqnError::Safetensors { path: path.to_path_buf(), detail: e.to_string() })
+        .map_err(|e| DqnError::Safetensors {
+            path: path.to_path_buf(),
+            detail: e.to_string(),
+        })?;
+    safetensors::tensor::serialize(views, None).map_err(|e| DqnError::Safetensors {
+        path: path.to_path_buf(),
+        detail: e.to_string(),
+    })
 }
 
 fn net_tensors(m: &QMlp, prefix: &str) -> Vec<(String, Vec<usize>, Vec<u8>)> {
@@ -168,8 +179,16 @@ pub fn write_optimizer(path: &Path, online: &QMlp, adam: &Adam) -> Result<(), Dq
     let params = sorted_params(&dims_of(online), ONLINE_PREFIX);
     let mut t = Vec::new();
     for (k, p) in params.iter().enumerate() {
-        t.push((format!("adam.m.{}", p.name), p.shape.clone(), le_bytes(&adam.m[k])));
-        t.push((format!("adam.v.{}", p.name), p.shape.clone(), le_bytes(&adam.v[k])));
+        t.push((
+            format!("adam.m.{}", p.name),
+            p.shape.clone(),
+            le_bytes(&adam.m[k]),
+        ));
+        t.push((
+            format!("adam.v.{}", p.name),
+            p.shape.clone(),
+            le_bytes(&adam.v[k]),
+        ));
     }
     write_atomic(path, &serialize_tensors(path, t)?)
 }
@@ -180,13 +199,19 @@ pub fn read_file(path: &Path) -> Result<Vec<u8>, DqnError> {
 }
 
 fn st_err(path: &Path, e: impl ToString) -> DqnError {
-    DqnError::Safetensors { path: path.to_path_buf(), detail: e.to_string() }
+    DqnError::Safetensors {
+        path: path.to_path_buf(),
+        detail: e.to_string(),
+    }
 }
+
+/// A tensor's shape and values.
+pub type ShapedValues = (Vec<usize>, Vec<f32>);
 
 /// A named f32 tensor source (safetensors file or a torch state dict).
 pub trait TensorSource {
     /// The tensor's shape and values, or None if absent. Err for a present tensor of another dtype.
-    fn get(&self, name: &str) -> Result<Option<(Vec<usize>, Vec<f32>)>, DqnError>;
+    fn get(&self, name: &str) -> Result<Option<ShapedValues>, DqnError>;
 }
 
 /// A parsed safetensors file.
@@ -198,13 +223,18 @@ pub struct SafetensorsSource<'a> {
 impl<'a> SafetensorsSource<'a> {
     /// Parses `bytes` read from `path`.
     pub fn new(path: &Path, bytes: &'a [u8]) -> Result<Self, DqnError> {
-        Ok(SafetensorsSource { path: path.to_path_buf(), st: SafeTensors::deserialize(bytes).map_err(|e| st_err(path, e))? })
+        Ok(SafetensorsSource {
+            path: path.to_path_buf(),
+            st: SafeTensors::deserialize(bytes).map_err(|e| st_err(path, e))?,
+        })
     }
 }
 
 impl TensorSource for SafetensorsSource<'_> {
-    fn get(&self, name: &str) -> Result<Option<(Vec<usize>, Vec<f32>)>, DqnError> {
-        let Ok(v) = self.st.tensor(name) else { return Ok(None) };
+    fn get(&self, name: &str) -> Result<Option<ShapedValues>, DqnError> {
+        let Ok(v) = self.st.tensor(name) else {
+            return Ok(None);
+        };
         if v.dtype() != Dtype::F32 {
             return Err(DqnError::WrongShape {
                 path: self.path.clone(),
@@ -213,7 +243,11 @@ impl TensorSource for SafetensorsSource<'_> {
                 found: v.shape().to_vec(),
             });
         }
-        let vals = v.data().chunks_exact(4).map(|c| f32::from_le_bytes([c[0], c[1], c[2], c[3]])).collect();
+        let vals = v
+            .data()
+            .chunks_exact(4)
+            .map(|c| f32::from_le_bytes([c[0], c[1], c[2], c[3]]))
+            .collect();
         Ok(Some((v.shape().to_vec(), vals)))
     }
 }
@@ -233,27 +267,52 @@ pub fn mlp_from_source(
         let wname = param_name(prefix, k, false);
         let Some((ws, w)) = src.get(&wname)? else {
             if k == 0 {
-                return Err(DqnError::MissingTensor { path: path.to_path_buf(), name: wname });
+                return Err(DqnError::MissingTensor {
+                    path: path.to_path_buf(),
+                    name: wname,
+                });
             }
             break;
         };
-        let want_in = if k == 0 { expect_in } else { Some(layers[k - 1].out_dim) };
+        let want_in = if k == 0 {
+            expect_in
+        } else {
+            Some(layers[k - 1].out_dim)
+        };
         let ok = ws.len() == 2 && want_in.is_none_or(|i| ws[1] == i);
         if !ok {
             let expected = match want_in {
                 Some(i) => format!("[_, {i}]"),
                 None => "[out, in]".into(),
             };
-            return Err(DqnError::WrongShape { path: path.to_path_buf(), name: wname, expected, found: ws });
+            return Err(DqnError::WrongShape {
+                path: path.to_path_buf(),
+                name: wname,
+                expected,
+                found: ws,
+            });
         }
         let bname = param_name(prefix, k, true);
         let Some((bs, b)) = src.get(&bname)? else {
-            return Err(DqnError::MissingTensor { path: path.to_path_buf(), name: bname });
+            return Err(DqnError::MissingTensor {
+                path: path.to_path_buf(),
+                name: bname,
+            });
         };
         if bs != [ws[0]] {
-            return Err(DqnError::WrongShape { path: path.to_path_buf(), name: bname, expected: format!("[{}]", ws[0]), found: bs });
+            return Err(DqnError::WrongShape {
+                path: path.to_path_buf(),
+                name: bname,
+                expected: format!("[{}]", ws[0]),
+                found: bs,
+            });
         }
-        layers.push(Dense { out_dim: ws[0], in_dim: ws[1], weight: w, bias: b });
+        layers.push(Dense {
+            out_dim: ws[0],
+            in_dim: ws[1],
+            weight: w,
+            bias: b,
+        });
     }
     if let Some(o) = expect_out {
         let last = layers.len() - 1;
@@ -266,7 +325,10 @@ pub fn mlp_from_source(
             });
         }
     }
-    QMlp::new(layers).map_err(|detail| DqnError::Checkpoint { path: path.to_path_buf(), detail })
+    QMlp::new(layers).map_err(|detail| DqnError::Checkpoint {
+        path: path.to_path_buf(),
+        detail,
+    })
 }
 
 /// Reads model.safetensors: (online, target). The target is None if absent.
@@ -275,7 +337,13 @@ pub fn read_model(path: &Path) -> Result<(QMlp, Option<QMlp>), DqnError> {
     let src = SafetensorsSource::new(path, &bytes)?;
     let online = mlp_from_source(&src, path, ONLINE_PREFIX, None, None)?;
     let target = match src.get(&param_name(TARGET_PREFIX, 0, false))? {
-        Some(_) => Some(mlp_from_source(&src, path, TARGET_PREFIX, Some(online.in_dim()), Some(online.out_dim()))?),
+        Some(_) => Some(mlp_from_source(
+            &src,
+            path,
+            TARGET_PREFIX,
+            Some(online.in_dim()),
+            Some(online.out_dim()),
+        )?),
         None => None,
     };
     Ok((online, target))
@@ -285,14 +353,25 @@ pub fn read_model(path: &Path) -> Result<(QMlp, Option<QMlp>), DqnError> {
 pub fn read_optimizer(path: &Path, online: &QMlp, mut adam: Adam) -> Result<Adam, DqnError> {
     let bytes = read_file(path)?;
     let src = SafetensorsSource::new(path, &bytes)?;
-    for (k, p) in sorted_params(&dims_of(online), ONLINE_PREFIX).iter().enumerate() {
+    for (k, p) in sorted_params(&dims_of(online), ONLINE_PREFIX)
+        .iter()
+        .enumerate()
+    {
         for (which, dst) in [("m", &mut adam.m[k]), ("v", &mut adam.v[k])] {
             let name = format!("adam.{which}.{}", p.name);
             let Some((shape, vals)) = src.get(&name)? else {
-                return Err(DqnError::MissingTensor { path: path.to_path_buf(), name });
+                return Err(DqnError::MissingTensor {
+                    path: path.to_path_buf(),
+                    name,
+                });
             };
             if shape != p.shape {
-                return Err(DqnError::WrongShape { path: path.to_path_buf(), name, expected: format!("{:?}", p.shape), found: shape });
+                return Err(DqnError::WrongShape {
+                    path: path.to_path_buf(),
+                    name,
+                    expected: format!("{:?}", p.shape),
+                    found: shape,
+                });
             }
             *dst = vals;
         }
@@ -303,18 +382,26 @@ pub fn read_optimizer(path: &Path, online: &QMlp, mut adam: Adam) -> Result<Adam
 /// Reads checkpoint.json.
 pub fn read_meta(path: &Path) -> Result<CheckpointMeta, DqnError> {
     let bytes = read_file(path)?;
-    let meta: CheckpointMeta = serde_json::from_slice(&bytes)
-        .map_err(|e| DqnError::Checkpoint { path: path.to_path_buf(), detail: e.to_string() })?;
+    let meta: CheckpointMeta =
+        serde_json::from_slice(&bytes).map_err(|e| DqnError::Checkpoint {
+            path: path.to_path_buf(),
+            detail: e.to_string(),
+        })?;
     if meta.format != FORMAT {
-        return Err(DqnError::Checkpoint { path: path.to_path_buf(), detail: format!("format `{}`, expected `{FORMAT}`", meta.format) });
+        return Err(DqnError::Checkpoint {
+            path: path.to_path_buf(),
+            detail: format!("format `{}`, expected `{FORMAT}`", meta.format),
+        });
     }
     Ok(meta)
 }
 
 /// Writes checkpoint.json.
 pub fn write_meta(path: &Path, meta: &CheckpointMeta) -> Result<(), DqnError> {
-    let s = serde_json::to_vec_pretty(meta)
-        .map_err(|e| DqnError::Checkpoint { path: path.to_path_buf(), detail: e.to_string() })?;
+    let s = serde_json::to_vec_pretty(meta).map_err(|e| DqnError::Checkpoint {
+        path: path.to_path_buf(),
+        detail: e.to_string(),
+    })?;
     write_atomic(path, &s)
 }
 
@@ -334,7 +421,10 @@ mod tests {
         assert_eq!(a2, a);
         assert_eq!(b2.unwrap(), b);
         // no temp file left behind
-        let names: Vec<_> = std::fs::read_dir(dir.path()).unwrap().map(|e| e.unwrap().file_name()).collect();
+        let names: Vec<_> = std::fs::read_dir(dir.path())
+            .unwrap()
+            .map(|e| e.unwrap().file_name())
+            .collect();
         assert_eq!(names.len(), 1);
         // deterministic bytes
         assert_eq!(model_bytes(&a, &b).unwrap(), model_bytes(&a, &b).unwrap());

@@ -189,16 +189,16 @@ impl DqnConfig {
         if !(0.0..=1.0).contains(&self.exploration_fraction) {
             return bad("exploration_fraction", "must be in [0, 1]");
         }
-        if !(self.learning_rate > 0.0) {
+        if self.learning_rate.is_nan() || self.learning_rate <= 0.0 {
             return bad("learning_rate", "must be > 0");
         }
-        if !(self.max_grad_norm > 0.0) {
+        if self.max_grad_norm.is_nan() || self.max_grad_norm <= 0.0 {
             return bad("max_grad_norm", "must be > 0");
         }
-        if self.net_arch.iter().any(|&w| w == 0) {
+        if self.net_arch.contains(&0) {
             return bad("net_arch", "widths must be >= 1");
         }
-        if !(self.per_eps > 0.0) {
+        if self.per_eps.is_nan() || self.per_eps <= 0.0 {
             return bad("per_eps", "must be > 0");
         }
         if self.log_interval == 0 {

@@ -14,7 +14,10 @@ use crate::params::{ONLINE_PREFIX, param_values_mut, sorted_params};
 
 /// A freshly initialised MLP with layer sizes `dims` = [in, hidden.., out].
 pub fn pytorch_default_init(dims: &[usize], seed: u64) -> QMlp {
-    assert!(dims.len() >= 2, "an MLP needs at least input and output sizes");
+    assert!(
+        dims.len() >= 2,
+        "an MLP needs at least input and output sizes"
+    );
     let layers = dims
         .windows(2)
         .map(|w| Dense {

@@ -10,7 +10,9 @@ use crate::adam::{Adam, clip_grad_norm};
 use crate::config::IsWeights;
 use crate::error::DqnError;
 use crate::mlp_infer::QMlp;
-use crate::params::{ONLINE_PREFIX, TARGET_PREFIX, dims_of, param_values, param_values_mut, sorted_params};
+use crate::params::{
+    ONLINE_PREFIX, TARGET_PREFIX, dims_of, param_values, param_values_mut, sorted_params,
+};
 use crate::qnet::QNet;
 use crate::replay::Batch;
 
@@ -91,7 +93,12 @@ impl Learner {
     }
 
     /// One gradient step on `batch`.
-    pub fn step(&mut self, batch: &Batch, loss: LossSettings, priorities: Option<PriorityError>) -> Result<StepResult, DqnError> {
+    pub fn step(
+        &mut self,
+        batch: &Batch,
+        loss: LossSettings,
+        priorities: Option<PriorityError>,
+    ) -> Result<StepResult, DqnError> {
         let (n, d) = (batch.n, batch.obs_dim);
         let dev = &self.device;
         let obs = Tensor::from_slice(&batch.obs, (n, d), dev)?;
@@ -119,7 +126,10 @@ impl Learner {
                 .collect(),
             Some(PriorityError::Td) => {
                 let (qv, yv) = (q.detach().to_vec1::<f32>()?, y.to_vec1::<f32>()?);
-                qv.iter().zip(&yv).map(|(a, b)| f64::from((a - b).abs())).collect()
+                qv.iter()
+                    .zip(&yv)
+                    .map(|(a, b)| f64::from((a - b).abs()))
+                    .collect()
             }
         };
 
@@ -140,10 +150,14 @@ impl Learner {
         // Adam over the host mirror, in sorted-name order
         self.adam.tick();
         for (k, p) in params.iter().enumerate() {
-            self.adam.update(k, param_values_mut(&mut self.online_host, p), &g[k]);
+            self.adam
+                .update(k, param_values_mut(&mut self.online_host, p), &g[k]);
         }
         self.online.set_from(&self.online_host)?;
-        Ok(StepResult { loss: loss_value, priority_errors })
+        Ok(StepResult {
+            loss: loss_value,
+            priority_errors,
+        })
     }
 
     /// Sizes of the online parameters in sorted-name order (for a fresh Adam).
@@ -167,9 +181,15 @@ mod tests {
         let w = Tensor::new(&[1.0f32, 0.5, 0.25, 0.25], &dev).unwrap();
         let mse = (1.0 + 0.25 + 0.0 + 4.0) / 4.0;
         let mean_w = 2.0 / 4.0;
-        let scalar = td_loss(&q, &y, &w, IsWeights::Scalar).unwrap().to_scalar::<f32>().unwrap();
+        let scalar = td_loss(&q, &y, &w, IsWeights::Scalar)
+            .unwrap()
+            .to_scalar::<f32>()
+            .unwrap();
         assert!((scalar - mean_w * mse).abs() < 1e-6, "{scalar}");
-        let per = td_loss(&q, &y, &w, IsWeights::PerSample).unwrap().to_scalar::<f32>().unwrap();
+        let per = td_loss(&q, &y, &w, IsWeights::PerSample)
+            .unwrap()
+            .to_scalar::<f32>()
+            .unwrap();
         let expect = (1.0 * 1.0 + 0.5 * 0.25 + 0.0 + 0.25 * 4.0) / 4.0;
         assert!((per - expect).abs() < 1e-6, "{per}");
         assert!((per - scalar).abs() > 0.01);

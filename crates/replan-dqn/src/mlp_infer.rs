@@ -31,7 +31,10 @@ impl QMlp {
         }
         for (k, l) in layers.iter().enumerate() {
             if l.weight.len() != l.out_dim * l.in_dim || l.bias.len() != l.out_dim {
-                return Err(format!("layer {k}: buffer sizes do not match [{}, {}]", l.out_dim, l.in_dim));
+                return Err(format!(
+                    "layer {k}: buffer sizes do not match [{}, {}]",
+                    l.out_dim, l.in_dim
+                ));
             }
             if k > 0 && layers[k - 1].out_dim != l.in_dim {
                 return Err(format!(
@@ -180,8 +183,18 @@ mod tests {
 
     #[test]
     fn shape_mismatch_is_reported() {
-        let l0 = Dense { out_dim: 3, in_dim: 2, weight: vec![0.0; 6], bias: vec![0.0; 3] };
-        let l1 = Dense { out_dim: 2, in_dim: 4, weight: vec![0.0; 8], bias: vec![0.0; 2] };
+        let l0 = Dense {
+            out_dim: 3,
+            in_dim: 2,
+            weight: vec![0.0; 6],
+            bias: vec![0.0; 3],
+        };
+        let l1 = Dense {
+            out_dim: 2,
+            in_dim: 4,
+            weight: vec![0.0; 8],
+            bias: vec![0.0; 2],
+        };
         assert!(QMlp::new(vec![l0, l1]).unwrap_err().contains("layer 1"));
     }
 }

@@ -26,7 +26,11 @@ pub struct ParamRef {
 
 /// Key of layer `layer`'s weight or bias.
 pub fn param_name(prefix: &str, layer: usize, bias: bool) -> String {
-    format!("{prefix}.{}.{}", 2 * layer, if bias { "bias" } else { "weight" })
+    format!(
+        "{prefix}.{}.{}",
+        2 * layer,
+        if bias { "bias" } else { "weight" }
+    )
 }
 
 /// The parameters of an MLP with layer sizes `dims` = [in, hidden.., out], sorted by name.

@@ -66,7 +66,8 @@ impl Rd<'_> {
         Ok(s)
     }
     fn string(&mut self, n: usize) -> Result<String, String> {
-        String::from_utf8(self.take(n)?.to_vec()).map_err(|_| "invalid utf-8 in pickle string".to_string())
+        String::from_utf8(self.take(n)?.to_vec())
+            .map_err(|_| "invalid utf-8 in pickle string".to_string())
     }
 }
 
@@ -84,17 +85,25 @@ fn as_usize_vec(v: &V) -> Result<Vec<usize>, String> {
 }
 
 fn rebuild_tensor(args: V) -> Result<V, String> {
-    let V::Tuple(a) = args else { return Err("_rebuild_tensor_v2 args are not a tuple".into()) };
+    let V::Tuple(a) = args else {
+        return Err("_rebuild_tensor_v2 args are not a tuple".into());
+    };
     if a.len() < 4 {
         return Err("_rebuild_tensor_v2 with fewer than 4 args".into());
     }
-    let V::PersId(pid) = &a[0] else { return Err("tensor storage is not a persistent id".into()) };
-    let V::Tuple(p) = pid.as_ref() else { return Err("persistent id is not a tuple".into()) };
+    let V::PersId(pid) = &a[0] else {
+        return Err("tensor storage is not a persistent id".into());
+    };
+    let V::Tuple(p) = pid.as_ref() else {
+        return Err("persistent id is not a tuple".into());
+    };
     let (storage_type, storage_key) = match (p.get(1), p.get(2)) {
         (Some(V::Global(_, t)), Some(V::Str(k))) => (t.clone(), k.clone()),
         _ => return Err("unexpected persistent id layout".into()),
     };
-    let V::Int(offset) = a[1] else { return Err("storage offset is not an int".into()) };
+    let V::Int(offset) = a[1] else {
+        return Err("storage offset is not an int".into());
+    };
     Ok(V::Tensor(TensorRef {
         storage_type,
         storage_key,
@@ -111,7 +120,10 @@ pub fn parse_state_dict(bytes: &[u8]) -> Result<Vec<(String, TensorRef)>, String
     let mut memo: HashMap<u32, V> = HashMap::new();
     let pop = |st: &mut Vec<V>| st.pop().ok_or_else(|| "pickle stack underflow".to_string());
     fn pop_mark(st: &mut Vec<V>) -> Result<Vec<V>, String> {
-        let k = st.iter().rposition(|v| *v == V::Mark).ok_or("MARK not found")?;
+        let k = st
+            .iter()
+            .rposition(|v| *v == V::Mark)
+            .ok_or("MARK not found")?;
         let items = st.split_off(k + 1);
         st.pop();
         Ok(items)
@@ -199,7 +211,9 @@ pub fn parse_state_dict(bytes: &[u8]) -> Result<Vec<(String, TensorRef)>, String
                 }
                 st.push(V::Int(v));
             }
-            b'G' => st.push(V::Float(f64::from_be_bytes(r.take(8)?.try_into().expect("8")))),
+            b'G' => st.push(V::Float(f64::from_be_bytes(
+                r.take(8)?.try_into().expect("8"),
+            ))),
             b't' => {
                 let items = pop_mark(&mut st)?;
                 st.push(V::Tuple(items));
@@ -230,8 +244,12 @@ pub fn parse_state_dict(bytes: &[u8]) -> Result<Vec<(String, TensorRef)>, String
                 let args = pop(&mut st)?;
                 let f = pop(&mut st)?;
                 let v = match &f {
-                    V::Global(m, n) if m == "torch._utils" && n == "_rebuild_tensor_v2" => rebuild_tensor(args)?,
-                    V::Global(m, n) if m == "collections" && n == "OrderedDict" => V::Dict(Vec::new()),
+                    V::Global(m, n) if m == "torch._utils" && n == "_rebuild_tensor_v2" => {
+                        rebuild_tensor(args)?
+                    }
+                    V::Global(m, n) if m == "collections" && n == "OrderedDict" => {
+                        V::Dict(Vec::new())
+                    }
                     V::Global(m, n) => V::Obj(format!("{m}.{n}")),
                     _ => V::Obj("?".into()),
                 };
@@ -274,10 +292,17 @@ pub fn parse_state_dict(bytes: &[u8]) -> Result<Vec<(String, TensorRef)>, String
                 }
             }
             b'.' => break,
-            other => return Err(format!("unsupported pickle opcode 0x{other:02x} at byte {}", r.i - 1)),
+            other => {
+                return Err(format!(
+                    "unsupported pickle opcode 0x{other:02x} at byte {}",
+                    r.i - 1
+                ));
+            }
         }
     }
-    let Some(V::Dict(d)) = st.pop() else { return Err("the pickle does not hold a dict".into()) };
+    let Some(V::Dict(d)) = st.pop() else {
+        return Err("the pickle does not hold a dict".into());
+    };
     Ok(d.into_iter()
         .filter_map(|(k, v)| match (k, v) {
             (V::Str(k), V::Tensor(t)) => Some((k, t)),
@@ -355,6 +380,10 @@ mod tests {
         assert_eq!(d[1].1.storage_key, "1");
         assert_eq!(d[1].1.storage_type, "FloatStorage");
         assert!(parse_state_dict(&p[..p.len() - 3]).is_err());
-        assert!(parse_state_dict(b"\x80\x02\xff").unwrap_err().contains("0xff"));
+        assert!(
+            parse_state_dict(b"\x80\x02\xff")
+                .unwrap_err()
+                .contains("0xff")
+        );
     }
 }

@@ -8,7 +8,9 @@ use std::path::{Path, PathBuf};
 
 use replan_pomdp::{Action, OBS_DIM, PolicyContext, ReplanPolicy};
 
-use crate::checkpoint::{self, CheckpointMeta, META_FILE, MODEL_FILE, SafetensorsSource, mlp_from_source};
+use crate::checkpoint::{
+    self, CheckpointMeta, META_FILE, MODEL_FILE, SafetensorsSource, mlp_from_source,
+};
 use crate::error::DqnError;
 use crate::mlp_infer::QMlp;
 use crate::params::ONLINE_PREFIX;
@@ -37,21 +39,35 @@ pub fn sniff_format(bytes: &[u8]) -> Option<ModelFormat> {
 
 /// Loads the online Q-network from a model file (either format) or checkpoint directory.
 /// `expect_in`/`expect_out` check the observation and action counts.
-pub fn load_qmlp(path: &Path, expect_in: Option<usize>, expect_out: Option<usize>) -> Result<(QMlp, ModelFormat), DqnError> {
+pub fn load_qmlp(
+    path: &Path,
+    expect_in: Option<usize>,
+    expect_out: Option<usize>,
+) -> Result<(QMlp, ModelFormat), DqnError> {
     let file = model_file(path);
     let bytes = checkpoint::read_file(&file)?;
     match sniff_format(&bytes) {
-        Some(ModelFormat::Sb3Zip) => Ok((load_sb3(&file, &bytes, expect_in, expect_out)?.online, ModelFormat::Sb3Zip)),
+        Some(ModelFormat::Sb3Zip) => Ok((
+            load_sb3(&file, &bytes, expect_in, expect_out)?.online,
+            ModelFormat::Sb3Zip,
+        )),
         Some(ModelFormat::Safetensors) => {
             let src = SafetensorsSource::new(&file, &bytes)?;
-            Ok((mlp_from_source(&src, &file, ONLINE_PREFIX, expect_in, expect_out)?, ModelFormat::Safetensors))
+            Ok((
+                mlp_from_source(&src, &file, ONLINE_PREFIX, expect_in, expect_out)?,
+                ModelFormat::Safetensors,
+            ))
         }
         None => Err(DqnError::UnknownFormat { path: file }),
     }
 }
 
 fn model_file(path: &Path) -> PathBuf {
-    if path.is_dir() { path.join(MODEL_FILE) } else { path.to_path_buf() }
+    if path.is_dir() {
+        path.join(MODEL_FILE)
+    } else {
+        path.to_path_buf()
+    }
 }
 
 /// Greedy DQN replanning policy.
@@ -73,15 +89,30 @@ impl DqnPolicy {
         } else {
             None
         };
-        Ok(DqnPolicy { net, format: Some(format), meta })
+        Ok(DqnPolicy {
+            net,
+            format: Some(format),
+            meta,
+        })
     }
 
     /// A policy from an in-memory network (62 inputs, 2 outputs).
     pub fn from_qmlp(net: QMlp) -> Result<Self, DqnError> {
         if net.in_dim() != OBS_DIM || net.out_dim() != 2 {
-            return Err(DqnError::Config { field: "net", detail: format!("expected 62 inputs and 2 outputs, found {} and {}", net.in_dim(), net.out_dim()) });
+            return Err(DqnError::Config {
+                field: "net",
+                detail: format!(
+                    "expected 62 inputs and 2 outputs, found {} and {}",
+                    net.in_dim(),
+                    net.out_dim()
+                ),
+            });
         }
-        Ok(DqnPolicy { net, format: None, meta: None })
+        Ok(DqnPolicy {
+            net,
+            format: None,
+            meta: None,
+        })
     }
 
     /// The network.

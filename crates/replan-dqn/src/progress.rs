@@ -51,7 +51,9 @@ pub struct ProgressWriter {
 impl ProgressWriter {
     /// Opens `path` for appending; writes the header if the file is new or empty.
     pub fn open(path: &Path) -> Result<Self, DqnError> {
-        let fresh = std::fs::metadata(path).map(|m| m.len() == 0).unwrap_or(true);
+        let fresh = std::fs::metadata(path)
+            .map(|m| m.len() == 0)
+            .unwrap_or(true);
         let f = OpenOptions::new()
             .create(true)
             .append(true)
@@ -59,9 +61,13 @@ impl ProgressWriter {
             .map_err(|e| DqnError::io(path, e))?;
         let mut w = csv::WriterBuilder::new().has_headers(false).from_writer(f);
         if fresh {
-            w.write_record(PROGRESS_KEYS).map_err(|e| csv_err(path, e))?;
+            w.write_record(PROGRESS_KEYS)
+                .map_err(|e| csv_err(path, e))?;
         }
-        Ok(ProgressWriter { path: path.to_path_buf(), w })
+        Ok(ProgressWriter {
+            path: path.to_path_buf(),
+            w,
+        })
     }
 
     /// Writes one row and flushes.
@@ -77,11 +83,16 @@ impl ProgressWriter {
             opt(p.loss),
             p.n_updates.to_string(),
         ];
-        self.w.write_record(&row).map_err(|e| csv_err(&self.path, e))?;
+        self.w
+            .write_record(&row)
+            .map_err(|e| csv_err(&self.path, e))?;
         self.w.flush().map_err(|e| DqnError::io(&self.path, e))
     }
 }
 
 fn csv_err(path: &Path, e: csv::Error) -> DqnError {
-    DqnError::Csv { path: path.to_path_buf(), detail: e.to_string() }
+    DqnError::Csv {
+        path: path.to_path_buf(),
+        detail: e.to_string(),
+    }
 }

@@ -109,7 +109,14 @@ mod tests {
                 assert!((q[i][a] - r[a]).abs() < 1e-5, "{} vs {}", q[i][a], r[a]);
             }
         }
-        let mut names: Vec<_> = net.varmap().data().lock().unwrap().keys().cloned().collect();
+        let mut names: Vec<_> = net
+            .varmap()
+            .data()
+            .lock()
+            .unwrap()
+            .keys()
+            .cloned()
+            .collect();
         names.sort();
         assert_eq!(names[0], "q_net.q_net.0.bias");
         assert_eq!(names.len(), 6);

@@ -7,7 +7,7 @@ use std::collections::BTreeMap;
 use std::io::{Cursor, Read};
 use std::path::{Path, PathBuf};
 
-use crate::checkpoint::{TensorSource, mlp_from_source};
+use crate::checkpoint::{ShapedValues, TensorSource, mlp_from_source};
 use crate::error::DqnError;
 use crate::mlp_infer::QMlp;
 use crate::params::{ONLINE_PREFIX, TARGET_PREFIX, param_name};
@@ -22,19 +22,30 @@ pub struct Sb3Model {
 }
 
 fn bad_zip(path: &Path, detail: impl ToString) -> DqnError {
-    DqnError::BadZip { path: path.to_path_buf(), detail: detail.to_string() }
+    DqnError::BadZip {
+        path: path.to_path_buf(),
+        detail: detail.to_string(),
+    }
 }
 
-fn read_entry<R: Read + std::io::Seek>(z: &mut zip::ZipArchive<R>, path: &Path, name: &str) -> Result<Vec<u8>, DqnError> {
+fn read_entry<R: Read + std::io::Seek>(
+    z: &mut zip::ZipArchive<R>,
+    path: &Path,
+    name: &str,
+) -> Result<Vec<u8>, DqnError> {
     let mut f = match z.by_name(name) {
         Ok(f) => f,
         Err(zip::result::ZipError::FileNotFound) => {
-            return Err(DqnError::MissingEntry { path: path.to_path_buf(), entry: name.to_string() });
+            return Err(DqnError::MissingEntry {
+                path: path.to_path_buf(),
+                entry: name.to_string(),
+            });
         }
         Err(e) => return Err(bad_zip(path, format!("{name}: {e}"))),
     };
     let mut v = Vec::new();
-    f.read_to_end(&mut v).map_err(|e| bad_zip(path, format!("{name}: {e}")))?;
+    f.read_to_end(&mut v)
+        .map_err(|e| bad_zip(path, format!("{name}: {e}")))?;
     Ok(v)
 }
 
@@ -45,46 +56,81 @@ struct PthSource {
 }
 
 impl TensorSource for PthSource {
-    fn get(&self, name: &str) -> Result<Option<(Vec<usize>, Vec<f32>)>, DqnError> {
-        let Some(t) = self.tensors.get(name) else { return Ok(None) };
-        let wrong = |expected: String| DqnError::WrongShape { path: self.path.clone(), name: name.to_string(), expected, found: t.shape.clone() };
+    fn get(&self, name: &str) -> Result<Option<ShapedValues>, DqnError> {
+        let Some(t) = self.tensors.get(name) else {
+            return Ok(None);
+        };
+        let wrong = |expected: String| DqnError::WrongShape {
+            path: self.path.clone(),
+            name: name.to_string(),
+            expected,
+            found: t.shape.clone(),
+        };
         if t.storage_type != "FloatStorage" {
-            return Err(wrong(format!("a FloatStorage tensor (found {})", t.storage_type)));
+            return Err(wrong(format!(
+                "a FloatStorage tensor (found {})",
+                t.storage_type
+            )));
         }
         let mut stride = vec![1usize; t.shape.len()];
         for k in (0..t.shape.len().saturating_sub(1)).rev() {
             stride[k] = stride[k + 1] * t.shape[k + 1];
         }
         if t.stride != stride {
-            return Err(wrong(format!("a contiguous tensor (stride {:?}, found {:?})", stride, t.stride)));
+            return Err(wrong(format!(
+                "a contiguous tensor (stride {:?}, found {:?})",
+                stride, t.stride
+            )));
         }
         let numel: usize = t.shape.iter().product();
         let bytes = &self.storages[&t.storage_key];
         let (a, b) = (t.offset * 4, (t.offset + numel) * 4);
         if b > bytes.len() {
-            return Err(wrong(format!("storage data/{} of at least {b} bytes (found {})", t.storage_key, bytes.len())));
+            return Err(wrong(format!(
+                "storage data/{} of at least {b} bytes (found {})",
+                t.storage_key,
+                bytes.len()
+            )));
         }
-        let vals = bytes[a..b].chunks_exact(4).map(|c| f32::from_le_bytes([c[0], c[1], c[2], c[3]])).collect();
+        let vals = bytes[a..b]
+            .chunks_exact(4)
+            .map(|c| f32::from_le_bytes([c[0], c[1], c[2], c[3]]))
+            .collect();
         Ok(Some((t.shape.clone(), vals)))
     }
 }
 
 /// Loads an SB3 DQN zip (`bytes` read from `path`). `expect_in`/`expect_out` check the
 /// observation and action counts of the online network.
-pub fn load_sb3(path: &Path, bytes: &[u8], expect_in: Option<usize>, expect_out: Option<usize>) -> Result<Sb3Model, DqnError> {
+pub fn load_sb3(
+    path: &Path,
+    bytes: &[u8],
+    expect_in: Option<usize>,
+    expect_out: Option<usize>,
+) -> Result<Sb3Model, DqnError> {
     let mut outer = zip::ZipArchive::new(Cursor::new(bytes)).map_err(|e| bad_zip(path, e))?;
     let pth = read_entry(&mut outer, path, "policy.pth")?;
-    let mut inner = zip::ZipArchive::new(Cursor::new(pth)).map_err(|e| bad_zip(path, format!("policy.pth: {e}")))?;
-    let names: Vec<String> = inner.file_names().filter_map(|n| n.ok().map(|s| s.into_owned())).collect();
+    let mut inner = zip::ZipArchive::new(Cursor::new(pth))
+        .map_err(|e| bad_zip(path, format!("policy.pth: {e}")))?;
+    let names: Vec<String> = inner
+        .file_names()
+        .filter_map(|n| n.ok().map(|s| s.into_owned()))
+        .collect();
     let pkl_name = names
         .iter()
         .filter(|n| n.ends_with("data.pkl"))
         .min()
         .cloned()
-        .ok_or_else(|| DqnError::MissingEntry { path: path.to_path_buf(), entry: "policy.pth/<archive>/data.pkl".into() })?;
+        .ok_or_else(|| DqnError::MissingEntry {
+            path: path.to_path_buf(),
+            entry: "policy.pth/<archive>/data.pkl".into(),
+        })?;
     let prefix = pkl_name.trim_end_matches("data.pkl").to_string();
     let pkl = read_entry(&mut inner, path, &pkl_name)?;
-    let dict = parse_state_dict(&pkl).map_err(|detail| DqnError::Pickle { path: path.to_path_buf(), detail })?;
+    let dict = parse_state_dict(&pkl).map_err(|detail| DqnError::Pickle {
+        path: path.to_path_buf(),
+        detail,
+    })?;
     let tensors: BTreeMap<String, TensorRef> = dict.into_iter().collect();
     let mut storages = BTreeMap::new();
     for t in tensors.values() {
@@ -93,10 +139,20 @@ pub fn load_sb3(path: &Path, bytes: &[u8], expect_in: Option<usize>, expect_out:
             storages.insert(t.storage_key.clone(), read_entry(&mut inner, path, &entry)?);
         }
     }
-    let src = PthSource { path: path.to_path_buf(), tensors, storages };
+    let src = PthSource {
+        path: path.to_path_buf(),
+        tensors,
+        storages,
+    };
     let online = mlp_from_source(&src, path, ONLINE_PREFIX, expect_in, expect_out)?;
     let target = match src.get(&param_name(TARGET_PREFIX, 0, false))? {
-        Some(_) => Some(mlp_from_source(&src, path, TARGET_PREFIX, Some(online.in_dim()), Some(online.out_dim()))?),
+        Some(_) => Some(mlp_from_source(
+            &src,
+            path,
+            TARGET_PREFIX,
+            Some(online.in_dim()),
+            Some(online.out_dim()),
+        )?),
         None => None,
     };
     Ok(Sb3Model { online, target })

@@ -67,23 +67,27 @@ impl Schedule {
     /// Whether the run is finished: SB3 checks only between roll-outs, so a run ends on the
     /// first roll-out boundary with num_timesteps >= total.
     pub fn finished(&self, vector_steps: u64, num_timesteps: u64) -> bool {
-        vector_steps % self.train_freq == 0 && num_timesteps >= self.total_timesteps
+        vector_steps.is_multiple_of(self.train_freq) && num_timesteps >= self.total_timesteps
     }
 
     /// Events after vector step number `vector_steps` (1-based) with `num_timesteps` collected.
     pub fn after_vector_step(&self, vector_steps: u64, num_timesteps: u64) -> StepEvents {
-        let target_copy = vector_steps % self.target_every == 0;
-        let rollout_end = vector_steps % self.train_freq == 0;
-        let gradient_steps = if rollout_end && num_timesteps > 0 && num_timesteps > self.learning_starts {
-            if self.gradient_steps >= 0 {
-                self.gradient_steps as u64
+        let target_copy = vector_steps.is_multiple_of(self.target_every);
+        let rollout_end = vector_steps.is_multiple_of(self.train_freq);
+        let gradient_steps =
+            if rollout_end && num_timesteps > 0 && num_timesteps > self.learning_starts {
+                if self.gradient_steps >= 0 {
+                    self.gradient_steps as u64
+                } else {
+                    self.train_freq * self.n_envs
+                }
             } else {
-                self.train_freq * self.n_envs
-            }
-        } else {
-            0
-        };
-        StepEvents { target_copy, gradient_steps }
+                0
+            };
+        StepEvents {
+            target_copy,
+            gradient_steps,
+        }
     }
 }
 

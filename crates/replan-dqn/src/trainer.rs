@@ -30,8 +30,8 @@ use replan_pomdp::Env;
 
 use crate::adam::Adam;
 use crate::checkpoint::{
-    self, CheckpointMeta, Counters, EnvResume, EpisodeStat, FORMAT, META_FILE, MODEL_FILE, OPTIMIZER_FILE,
-    REPLAY_FILE, ResumeState, RunMeta,
+    self, CheckpointMeta, Counters, EnvResume, EpisodeStat, FORMAT, META_FILE, MODEL_FILE,
+    OPTIMIZER_FILE, REPLAY_FILE, ResumeState, RunMeta,
 };
 use crate::config::{DqnConfig, ReplayKind};
 use crate::error::DqnError;
@@ -44,7 +44,10 @@ use crate::schedule::Schedule;
 
 /// Seed of episode `episode` (0-based count) of env `env_index`.
 pub fn episode_seed(run_seed: u64, env_index: usize, episode: u64) -> u64 {
-    mix(run_seed, &[stream::TRAIN_EPISODE, env_index as u64, episode])
+    mix(
+        run_seed,
+        &[stream::TRAIN_EPISODE, env_index as u64, episode],
+    )
 }
 
 /// How `run` ended.
@@ -88,7 +91,11 @@ impl<E: Env> Slot<E> {
     fn step(&mut self, action: u32, run_seed: u64, obs_dim: usize) -> Result<StepOut, DqnError> {
         let st = self.env.step(action as usize);
         if st.obs.len() != obs_dim {
-            return Err(DqnError::ObsDim { env: self.index, found: st.obs.len(), expected: obs_dim });
+            return Err(DqnError::ObsDim {
+                env: self.index,
+                found: st.obs.len(),
+                expected: obs_dim,
+            });
         }
         self.actions.push(action);
         self.ep_reward += st.reward;
@@ -96,12 +103,20 @@ impl<E: Env> Slot<E> {
         let done = st.done();
         let mut finished = None;
         if done {
-            finished = Some(EpisodeStat { reward: self.ep_reward, length: self.ep_len, success: self.env.last_success() });
+            finished = Some(EpisodeStat {
+                reward: self.ep_reward,
+                length: self.ep_len,
+                success: self.env.last_success(),
+            });
             self.episode += 1;
             self.seed = episode_seed(run_seed, self.index, self.episode);
             self.obs = self.env.reset(self.seed);
             if self.obs.len() != obs_dim {
-                return Err(DqnError::ObsDim { env: self.index, found: self.obs.len(), expected: obs_dim });
+                return Err(DqnError::ObsDim {
+                    env: self.index,
+                    found: self.obs.len(),
+                    expected: obs_dim,
+                });
             }
             self.actions.clear();
             self.ep_reward = 0.0;
@@ -109,7 +124,13 @@ impl<E: Env> Slot<E> {
         } else {
             self.obs.clone_from(&st.obs);
         }
-        Ok(StepOut { next_obs: st.obs, reward: st.reward as f32, done, timeout: st.truncated, finished })
+        Ok(StepOut {
+            next_obs: st.obs,
+            reward: st.reward as f32,
+            done,
+            timeout: st.truncated,
+            finished,
+        })
     }
 }
 
@@ -138,27 +159,56 @@ pub struct Trainer<E: Env> {
 impl<E: Env> Trainer<E> {
     /// A fresh run: builds `cfg.n_envs` envs with `factory(index)` and resets them (in parallel
     /// on `pool`). With `out_dir`, progress.csv and checkpoints are written there.
-    pub fn new<F>(cfg: DqnConfig, factory: F, pool: &rayon::ThreadPool, meta: RunMeta, out_dir: Option<&Path>) -> Result<Self, DqnError>
+    pub fn new<F>(
+        cfg: DqnConfig,
+        factory: F,
+        pool: &rayon::ThreadPool,
+        meta: RunMeta,
+        out_dir: Option<&Path>,
+    ) -> Result<Self, DqnError>
     where
         F: Fn(usize) -> E + Sync,
     {
         cfg.validate()?;
         let seed = cfg.seed;
         let mut slots: Vec<Slot<E>> = (0..cfg.n_envs)
-            .map(|i| Slot { env: factory(i), index: i, episode: 0, seed: episode_seed(seed, i, 0), actions: Vec::new(), ep_reward: 0.0, ep_len: 0, obs: Vec::new() })
+            .map(|i| Slot {
+                env: factory(i),
+                index: i,
+                episode: 0,
+                seed: episode_seed(seed, i, 0),
+                actions: Vec::new(),
+                ep_reward: 0.0,
+                ep_len: 0,
+                obs: Vec::new(),
+            })
             .collect();
-        pool.install(|| slots.par_iter_mut().for_each(|s| s.obs = s.env.reset(s.seed)));
+        pool.install(|| {
+            slots
+                .par_iter_mut()
+                .for_each(|s| s.obs = s.env.reset(s.seed))
+        });
         let (obs_dim, num_actions) = (slots[0].env.obs_dim(), slots[0].env.num_actions());
         for s in &slots {
             if s.obs.len() != obs_dim {
-                return Err(DqnError::ObsDim { env: s.index, found: s.obs.len(), expected: obs_dim });
+                return Err(DqnError::ObsDim {
+                    env: s.index,
+                    found: s.obs.len(),
+                    expected: obs_dim,
+                });
             }
         }
         let mut dims = vec![obs_dim];
         dims.extend(&cfg.net_arch);
         dims.push(num_actions);
         let online = pytorch_default_init(&dims, seed);
-        let adam = Adam::new(cfg.learning_rate, cfg.adam_beta1, cfg.adam_beta2, cfg.adam_eps, &Learner::param_sizes(&online));
+        let adam = Adam::new(
+            cfg.learning_rate,
+            cfg.adam_beta1,
+            cfg.adam_beta2,
+            cfg.adam_eps,
+            &Learner::param_sizes(&online),
+        );
         let learner = Learner::new(online.clone(), online, adam)?;
         let replay = new_replay(&cfg, obs_dim);
         let schedule = Schedule::new(&cfg);
@@ -199,8 +249,14 @@ impl<E: Env> Trainer<E> {
     {
         let meta_path = dir.join(META_FILE);
         let meta = checkpoint::read_meta(&meta_path)?;
-        let bad = |detail: &str| DqnError::Checkpoint { path: meta_path.clone(), detail: detail.to_string() };
-        let rs = meta.resume.clone().ok_or_else(|| bad("not resumable (no optimizer/replay state was saved)"))?;
+        let bad = |detail: &str| DqnError::Checkpoint {
+            path: meta_path.clone(),
+            detail: detail.to_string(),
+        };
+        let rs = meta
+            .resume
+            .clone()
+            .ok_or_else(|| bad("not resumable (no optimizer/replay state was saved)"))?;
         let cfg = meta.config.clone();
         cfg.validate()?;
         if rs.envs.len() != cfg.n_envs {
@@ -208,18 +264,37 @@ impl<E: Env> Trainer<E> {
         }
         let (online, target) = checkpoint::read_model(&dir.join(MODEL_FILE))?;
         let target = target.ok_or_else(|| bad("model.safetensors has no target network"))?;
-        let mut adam = Adam::new(cfg.learning_rate, cfg.adam_beta1, cfg.adam_beta2, cfg.adam_eps, &Learner::param_sizes(&online));
+        let mut adam = Adam::new(
+            cfg.learning_rate,
+            cfg.adam_beta1,
+            cfg.adam_beta2,
+            cfg.adam_eps,
+            &Learner::param_sizes(&online),
+        );
         adam = checkpoint::read_optimizer(&dir.join(OPTIMIZER_FILE), &online, adam)?;
         adam.t = rs.adam_t;
         let replay_path = dir.join(REPLAY_FILE);
-        let replay = codec::decode(&checkpoint::read_file(&replay_path)?)
-            .map_err(|detail| DqnError::Checkpoint { path: replay_path.clone(), detail })?;
+        let replay = codec::decode(&checkpoint::read_file(&replay_path)?).map_err(|detail| {
+            DqnError::Checkpoint {
+                path: replay_path.clone(),
+                detail,
+            }
+        })?;
         let seed = cfg.seed;
         let mut slots: Vec<Slot<E>> = rs
             .envs
             .iter()
             .enumerate()
-            .map(|(i, r)| Slot { env: factory(i), index: i, episode: r.episode, seed: r.seed, actions: r.actions.clone(), ep_reward: r.ep_reward, ep_len: r.ep_len, obs: Vec::new() })
+            .map(|(i, r)| Slot {
+                env: factory(i),
+                index: i,
+                episode: r.episode,
+                seed: r.seed,
+                actions: r.actions.clone(),
+                ep_reward: r.ep_reward,
+                ep_len: r.ep_len,
+                obs: Vec::new(),
+            })
             .collect();
         // restart every in-progress episode from its seed and replay its actions
         pool.install(|| {
@@ -231,7 +306,11 @@ impl<E: Env> Trainer<E> {
             })
         });
         for (s, r) in slots.iter().zip(&rs.envs) {
-            let same = s.obs.len() == r.obs.len() && s.obs.iter().zip(&r.obs).all(|(a, b)| a.to_bits() == b.to_bits());
+            let same = s.obs.len() == r.obs.len()
+                && s.obs
+                    .iter()
+                    .zip(&r.obs)
+                    .all(|(a, b)| a.to_bits() == b.to_bits());
             if !same {
                 return Err(DqnError::NonDeterministicEnv { env: s.index });
             }
@@ -301,13 +380,19 @@ impl<E: Env> Trainer<E> {
 
     fn progress_info(&self) -> ProgressInfo {
         let n = self.ep_buffer.len();
-        let mean = |f: &dyn Fn(&EpisodeStat) -> f64| (n > 0).then(|| self.ep_buffer.iter().map(f).sum::<f64>() / n as f64);
+        let mean = |f: &dyn Fn(&EpisodeStat) -> f64| {
+            (n > 0).then(|| self.ep_buffer.iter().map(f).sum::<f64>() / n as f64)
+        };
         let secs = self.session_start.0.elapsed().as_secs_f64();
         ProgressInfo {
             total_timesteps: self.counters.num_timesteps,
             target_timesteps: self.cfg.total_timesteps,
             episodes: self.counters.episodes,
-            fps: if secs > 0.0 { (self.counters.num_timesteps - self.session_start.1) as f64 / secs } else { 0.0 },
+            fps: if secs > 0.0 {
+                (self.counters.num_timesteps - self.session_start.1) as f64 / secs
+            } else {
+                0.0
+            },
             ep_rew_mean: mean(&|e| e.reward),
             ep_len_mean: mean(&|e| e.length as f64),
             success_rate: mean(&|e| f64::from(u8::from(e.success))),
@@ -320,9 +405,12 @@ impl<E: Env> Trainer<E> {
     fn choose_actions(&mut self) -> Vec<u32> {
         let n = self.slots.len();
         let a = self.num_actions as u64;
-        let random = self.schedule.warmup(self.counters.num_timesteps) || uniform01(&mut self.explore_rng) < self.epsilon;
+        let random = self.schedule.warmup(self.counters.num_timesteps)
+            || uniform01(&mut self.explore_rng) < self.epsilon;
         if random {
-            (0..n).map(|_| below(&mut self.explore_rng, a) as u32).collect()
+            (0..n)
+                .map(|_| below(&mut self.explore_rng, a) as u32)
+                .collect()
         } else {
             let m = &self.learner.online_host;
             self.slots.iter().map(|s| m.act(&s.obs) as u32).collect()
@@ -332,16 +420,35 @@ impl<E: Env> Trainer<E> {
     /// One vector step, its target copy and its training. Returns true when the run is finished.
     fn vector_step(&mut self, pool: &rayon::ThreadPool) -> Result<bool, DqnError> {
         let actions = self.choose_actions();
-        let obs: Vec<f32> = self.slots.iter().flat_map(|s| s.obs.iter().copied()).collect();
+        let obs: Vec<f32> = self
+            .slots
+            .iter()
+            .flat_map(|s| s.obs.iter().copied())
+            .collect();
         let (seed, d) = (self.cfg.seed, self.obs_dim);
-        let outs: Vec<Result<StepOut, DqnError>> =
-            pool.install(|| self.slots.par_iter_mut().zip(actions.par_iter()).map(|(s, &a)| s.step(a, seed, d)).collect());
+        let outs: Vec<Result<StepOut, DqnError>> = pool.install(|| {
+            self.slots
+                .par_iter_mut()
+                .zip(actions.par_iter())
+                .map(|(s, &a)| s.step(a, seed, d))
+                .collect()
+        });
         let outs: Vec<StepOut> = outs.into_iter().collect::<Result<_, _>>()?;
-        let next_obs: Vec<f32> = outs.iter().flat_map(|o| o.next_obs.iter().copied()).collect();
+        let next_obs: Vec<f32> = outs
+            .iter()
+            .flat_map(|o| o.next_obs.iter().copied())
+            .collect();
         let rewards: Vec<f32> = outs.iter().map(|o| o.reward).collect();
         let dones: Vec<bool> = outs.iter().map(|o| o.done).collect();
         let timeouts: Vec<bool> = outs.iter().map(|o| o.timeout).collect();
-        self.replay.add(&VecTransition { obs: &obs, next_obs: &next_obs, actions: &actions, rewards: &rewards, dones: &dones, timeouts: &timeouts });
+        self.replay.add(&VecTransition {
+            obs: &obs,
+            next_obs: &next_obs,
+            actions: &actions,
+            rewards: &rewards,
+            dones: &dones,
+            timeouts: &timeouts,
+        });
         for o in &outs {
             if let Some(e) = o.finished {
                 self.counters.episodes += 1;
@@ -354,18 +461,26 @@ impl<E: Env> Trainer<E> {
         self.counters.num_timesteps += self.slots.len() as u64;
         self.counters.vector_steps += 1;
         self.epsilon = self.schedule.epsilon(self.counters.num_timesteps);
-        let ev = self.schedule.after_vector_step(self.counters.vector_steps, self.counters.num_timesteps);
+        let ev = self
+            .schedule
+            .after_vector_step(self.counters.vector_steps, self.counters.num_timesteps);
         if ev.target_copy {
             self.learner.copy_target()?;
         }
         if ev.gradient_steps > 0 {
             self.train(ev.gradient_steps)?;
         }
-        Ok(self.schedule.finished(self.counters.vector_steps, self.counters.num_timesteps))
+        Ok(self
+            .schedule
+            .finished(self.counters.vector_steps, self.counters.num_timesteps))
     }
 
     fn train(&mut self, steps: u64) -> Result<(), DqnError> {
-        let loss = LossSettings { gamma: self.cfg.gamma, max_grad_norm: self.cfg.max_grad_norm, is_weights: self.cfg.is_weights };
+        let loss = LossSettings {
+            gamma: self.cfg.gamma,
+            max_grad_norm: self.cfg.max_grad_norm,
+            is_weights: self.cfg.is_weights,
+        };
         let prio = match self.cfg.replay {
             ReplayKind::PerQ => Some(PriorityError::QDiff),
             ReplayKind::PerTd => Some(PriorityError::Td),
@@ -373,7 +488,10 @@ impl<E: Env> Trainer<E> {
         };
         let mut sum = 0.0;
         for _ in 0..steps {
-            let Some(batch) = self.replay.sample(self.cfg.batch_size, &mut self.replay_rng) else {
+            let Some(batch) = self
+                .replay
+                .sample(self.cfg.batch_size, &mut self.replay_rng)
+            else {
                 return Ok(());
             };
             let r = self.learner.step(&batch, loss, prio)?;
@@ -390,9 +508,16 @@ impl<E: Env> Trainer<E> {
     }
 
     /// Runs until total_timesteps or until the stop flag is seen.
-    pub fn run(&mut self, pool: &rayon::ThreadPool, mut ctl: RunControl<'_>) -> Result<RunStatus, DqnError> {
+    pub fn run(
+        &mut self,
+        pool: &rayon::ThreadPool,
+        mut ctl: RunControl<'_>,
+    ) -> Result<RunStatus, DqnError> {
         self.session_start = (Instant::now(), self.counters.num_timesteps);
-        if self.schedule.finished(self.counters.vector_steps, self.counters.num_timesteps) {
+        if self
+            .schedule
+            .finished(self.counters.vector_steps, self.counters.num_timesteps)
+        {
             return Ok(RunStatus::Finished);
         }
         loop {
@@ -425,9 +550,17 @@ impl<E: Env> Trainer<E> {
     /// Writes a checkpoint into `dir`: model + metadata, and with `resumable` also the Adam
     /// moments, the replay contents and the resume state.
     pub fn save_checkpoint(&self, dir: &Path, resumable: bool) -> Result<(), DqnError> {
-        checkpoint::write_model(&dir.join(MODEL_FILE), &self.learner.online_host, &self.learner.target_host)?;
+        checkpoint::write_model(
+            &dir.join(MODEL_FILE),
+            &self.learner.online_host,
+            &self.learner.target_host,
+        )?;
         let resume = if resumable {
-            checkpoint::write_optimizer(&dir.join(OPTIMIZER_FILE), &self.learner.online_host, &self.learner.adam)?;
+            checkpoint::write_optimizer(
+                &dir.join(OPTIMIZER_FILE),
+                &self.learner.online_host,
+                &self.learner.adam,
+            )?;
             checkpoint::write_atomic(&dir.join(REPLAY_FILE), &codec::encode(&self.replay))?;
             Some(ResumeState {
                 epsilon: self.epsilon,
@@ -440,7 +573,14 @@ impl<E: Env> Trainer<E> {
                 envs: self
                     .slots
                     .iter()
-                    .map(|s| EnvResume { episode: s.episode, seed: s.seed, actions: s.actions.clone(), ep_reward: s.ep_reward, ep_len: s.ep_len, obs: s.obs.clone() })
+                    .map(|s| EnvResume {
+                        episode: s.episode,
+                        seed: s.seed,
+                        actions: s.actions.clone(),
+                        ep_reward: s.ep_reward,
+                        ep_len: s.ep_len,
+                        obs: s.obs.clone(),
+                    })
                     .collect(),
             })
         } else {
@@ -455,7 +595,9 @@ impl<E: Env> Trainer<E> {
             num_actions: self.num_actions,
             counters: self.counters,
             beta: self.replay.beta(),
-            finished: self.schedule.finished(self.counters.vector_steps, self.counters.num_timesteps),
+            finished: self
+                .schedule
+                .finished(self.counters.vector_steps, self.counters.num_timesteps),
             resume,
         };
         checkpoint::write_meta(&dir.join(META_FILE), &meta)
@@ -470,7 +612,13 @@ fn new_replay(cfg: &DqnConfig, obs_dim: usize) -> Replay {
             slots,
             cfg.n_envs,
             obs_dim,
-            PerParams { alpha: cfg.per_alpha, beta0: cfg.per_beta0, beta_increment: cfg.per_beta_increment, eps: cfg.per_eps, off_by_one: cfg.per_off_by_one },
+            PerParams {
+                alpha: cfg.per_alpha,
+                beta0: cfg.per_beta0,
+                beta_increment: cfg.per_beta_increment,
+                eps: cfg.per_eps,
+                off_by_one: cfg.per_off_by_one,
+            },
         )),
     }
 }
@@ -481,5 +629,8 @@ pub fn build_pool(threads: usize) -> Result<rayon::ThreadPool, DqnError> {
     if threads > 0 {
         b = b.num_threads(threads);
     }
-    b.build().map_err(|e| DqnError::Config { field: "threads", detail: e.to_string() })
+    b.build().map_err(|e| DqnError::Config {
+        field: "threads",
+        detail: e.to_string(),
+    })
 }

@@ -5,11 +5,11 @@
 //! timeouts (f32); PER adds alpha, beta0, beta_increment, eps (f64), off_by_one u8, beta,
 //! max_priority (f64), the tree nodes (f64), payloads, write, n_entries (u64).
 
+use super::Replay;
 use super::per::{PerParams, PerReplay};
 use super::storage::Storage;
 use super::sum_tree::SumTree;
 use super::uniform::UniformReplay;
-use super::Replay;
 
 const MAGIC: &[u8; 8] = b"RPLNRB01";
 
@@ -50,13 +50,17 @@ impl R<'_> {
         Ok(self.take(1)?[0])
     }
     fn u64(&mut self) -> Result<u64, String> {
-        Ok(u64::from_le_bytes(self.take(8)?.try_into().expect("8 bytes")))
+        Ok(u64::from_le_bytes(
+            self.take(8)?.try_into().expect("8 bytes"),
+        ))
     }
     fn usize(&mut self) -> Result<usize, String> {
         usize::try_from(self.u64()?).map_err(|_| "value too large".to_string())
     }
     fn f64(&mut self) -> Result<f64, String> {
-        Ok(f64::from_le_bytes(self.take(8)?.try_into().expect("8 bytes")))
+        Ok(f64::from_le_bytes(
+            self.take(8)?.try_into().expect("8 bytes"),
+        ))
     }
     fn f32s_into(&mut self, out: &mut [f32]) -> Result<(), String> {
         let b = self.take(out.len() * 4)?;
@@ -93,7 +97,11 @@ fn write_storage(w: &mut W, s: &Storage) {
 fn read_storage(r: &mut R<'_>) -> Result<Storage, String> {
     let (slots, n_envs, obs_dim, pos) = (r.usize()?, r.usize()?, r.usize()?, r.usize()?);
     let full = r.u8()? != 0;
-    if slots == 0 || n_envs == 0 || pos >= slots || slots.saturating_mul(n_envs).saturating_mul(obs_dim) > (1 << 34) {
+    if slots == 0
+        || n_envs == 0
+        || pos >= slots
+        || slots.saturating_mul(n_envs).saturating_mul(obs_dim) > (1 << 34)
+    {
         return Err("implausible replay dimensions".into());
     }
     let mut s = Storage::new(slots, n_envs, obs_dim);
@@ -148,7 +156,9 @@ pub fn decode(bytes: &[u8]) -> Result<Replay, String> {
         return Err("not a replay snapshot (bad magic)".into());
     }
     let out = match r.u8()? {
-        0 => Replay::Uniform(UniformReplay { storage: read_storage(&mut r)? }),
+        0 => Replay::Uniform(UniformReplay {
+            storage: read_storage(&mut r)?,
+        }),
         1 => {
             let storage = read_storage(&mut r)?;
             let (alpha, beta0, beta_increment, eps) = (r.f64()?, r.f64()?, r.f64()?, r.f64()?);
@@ -164,11 +174,18 @@ pub fn decode(bytes: &[u8]) -> Result<Replay, String> {
                 payload.push(r.usize()?);
             }
             let (write, n_entries) = (r.usize()?, r.usize()?);
-            let tree = SumTree::from_raw(nodes, payload, write, n_entries).ok_or("inconsistent sum tree")?;
+            let tree = SumTree::from_raw(nodes, payload, write, n_entries)
+                .ok_or("inconsistent sum tree")?;
             Replay::Per(PerReplay {
                 storage,
                 tree,
-                params: PerParams { alpha, beta0, beta_increment, eps, off_by_one },
+                params: PerParams {
+                    alpha,
+                    beta0,
+                    beta_increment,
+                    eps,
+                    off_by_one,
+                },
                 beta,
                 max_priority,
             })

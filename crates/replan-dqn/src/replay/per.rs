@@ -23,7 +23,13 @@ pub struct PerParams {
 
 impl Default for PerParams {
     fn default() -> Self {
-        PerParams { alpha: 0.6, beta0: 0.4, beta_increment: 1e-5, eps: 1e-6, off_by_one: true }
+        PerParams {
+            alpha: 0.6,
+            beta0: 0.4,
+            beta_increment: 1e-5,
+            eps: 1e-6,
+            off_by_one: true,
+        }
     }
 }
 
@@ -79,7 +85,11 @@ impl PerReplay {
     /// Stores one vector step and adds its leaf.
     pub fn add(&mut self, t: &VecTransition<'_>) {
         let written = self.storage.add(t);
-        let payload = if self.params.off_by_one { self.storage.pos } else { written };
+        let payload = if self.params.off_by_one {
+            self.storage.pos
+        } else {
+            written
+        };
         self.tree.add(self.max_priority, payload);
     }
 
@@ -94,7 +104,9 @@ impl PerReplay {
             picks.push(self.tree.get(s));
         }
         let st = &self.storage;
-        let envs: Vec<usize> = (0..n).map(|_| below(rng, st.n_envs as u64) as usize).collect();
+        let envs: Vec<usize> = (0..n)
+            .map(|_| below(rng, st.n_envs as u64) as usize)
+            .collect();
         let n_entries = self.tree.n_entries().max(1) as f64;
         let w: Vec<f64> = picks
             .iter()
@@ -152,7 +164,15 @@ mod tests {
         push(&mut r, 4.0);
         // the 4th add wraps pos to 0: leaf 3 -> slot 0 (the oldest)
         assert_eq!(r.tree().payload(3), 0);
-        let mut fixed = PerReplay::new(4, 2, 1, PerParams { off_by_one: false, ..Default::default() });
+        let mut fixed = PerReplay::new(
+            4,
+            2,
+            1,
+            PerParams {
+                off_by_one: false,
+                ..Default::default()
+            },
+        );
         push(&mut fixed, 1.0);
         push(&mut fixed, 2.0);
         assert_eq!(fixed.tree().payload(0), 0);
@@ -185,7 +205,11 @@ mod tests {
         let b = r.sample(4, &mut rng);
         assert!((r.beta() - 0.40001).abs() < 1e-12);
         // all leaves equal: every weight is 1
-        assert!(b.weights.iter().all(|&w| (w - 1.0).abs() < 1e-6), "{:?}", b.weights);
+        assert!(
+            b.weights.iter().all(|&w| (w - 1.0).abs() < 1e-6),
+            "{:?}",
+            b.weights
+        );
         r.update_priorities(&b.tree_idx[..1], &[2.0]);
         let p = (2.0f64 + 1e-6).powf(0.6);
         assert!((r.max_priority() - p).abs() < 1e-12);

@@ -116,7 +116,8 @@ impl Storage {
         let k = slot * self.n_envs + env;
         let d = self.obs_dim;
         b.obs.extend_from_slice(&self.obs[k * d..(k + 1) * d]);
-        b.next_obs.extend_from_slice(&self.next_obs[k * d..(k + 1) * d]);
+        b.next_obs
+            .extend_from_slice(&self.next_obs[k * d..(k + 1) * d]);
         b.actions.push(self.actions[k]);
         b.rewards.push(self.rewards[k]);
         b.dones.push(self.dones[k] * (1.0 - self.timeouts[k]));

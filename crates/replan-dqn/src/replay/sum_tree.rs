@@ -101,10 +101,24 @@ impl SumTree {
         (&self.nodes, &self.payload, self.write, self.n_entries)
     }
 
-    pub(crate) fn from_raw(nodes: Vec<f64>, payload: Vec<usize>, write: usize, n_entries: usize) -> Option<Self> {
+    pub(crate) fn from_raw(
+        nodes: Vec<f64>,
+        payload: Vec<usize>,
+        write: usize,
+        n_entries: usize,
+    ) -> Option<Self> {
         let capacity = payload.len();
-        (capacity > 0 && nodes.len() == 2 * capacity - 1 && write < capacity && n_entries <= capacity)
-            .then_some(SumTree { capacity, nodes, payload, write, n_entries })
+        (capacity > 0
+            && nodes.len() == 2 * capacity - 1
+            && write < capacity
+            && n_entries <= capacity)
+            .then_some(SumTree {
+                capacity,
+                nodes,
+                payload,
+                write,
+                n_entries,
+            })
     }
 }
 

@@ -17,7 +17,9 @@ pub struct UniformReplay {
 impl UniformReplay {
     /// `slots` = buffer_size / n_envs.
     pub fn new(slots: usize, n_envs: usize, obs_dim: usize) -> Self {
-        UniformReplay { storage: Storage::new(slots, n_envs, obs_dim) }
+        UniformReplay {
+            storage: Storage::new(slots, n_envs, obs_dim),
+        }
     }
 
     /// Stores one vector step.
@@ -43,7 +45,9 @@ impl UniformReplay {
             return None;
         }
         let slots: Vec<usize> = (0..n).map(|_| below(rng, upper as u64) as usize).collect();
-        let envs: Vec<usize> = (0..n).map(|_| below(rng, s.n_envs as u64) as usize).collect();
+        let envs: Vec<usize> = (0..n)
+            .map(|_| below(rng, s.n_envs as u64) as usize)
+            .collect();
         let mut b = s.start_batch(n);
         for (&slot, &env) in slots.iter().zip(&envs) {
             s.push_sample(&mut b, slot, env);

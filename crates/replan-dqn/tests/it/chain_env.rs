@@ -25,7 +25,14 @@ pub struct ChainEnv {
 impl ChainEnv {
     pub fn new(obs_dim: usize) -> Self {
         assert!(obs_dim > LEN + 1);
-        ChainEnv { obs_dim, pos: 0, green: false, steps: 0, rng: rng_from_u64(0), success: false }
+        ChainEnv {
+            obs_dim,
+            pos: 0,
+            green: false,
+            steps: 0,
+            rng: rng_from_u64(0),
+            success: false,
+        }
     }
 
     fn obs(&self) -> Vec<f32> {
@@ -71,7 +78,12 @@ impl Env for ChainEnv {
         self.success = terminated && reward > 0.0;
         let truncated = self.steps >= MAX_STEPS;
         self.draw_light();
-        Step { obs: self.obs(), reward, terminated, truncated }
+        Step {
+            obs: self.obs(),
+            reward,
+            terminated,
+            truncated,
+        }
     }
     fn last_success(&self) -> bool {
         self.success

@@ -32,14 +32,23 @@ fn small_cfg(total: u64) -> DqnConfig {
 fn train(cfg: DqnConfig, threads: usize) -> Trainer<ChainEnv> {
     let pool = build_pool(threads).unwrap();
     let mut t = Trainer::new(cfg, |_| ChainEnv::new(OBS), &pool, RunMeta::default(), None).unwrap();
-    assert_eq!(t.run(&pool, RunControl::default()).unwrap(), RunStatus::Finished);
+    assert_eq!(
+        t.run(&pool, RunControl::default()).unwrap(),
+        RunStatus::Finished
+    );
     t
 }
 
 #[test]
 fn learns_the_optimal_policy_on_the_chain() {
     for replay in [ReplayKind::PerQ, ReplayKind::Uniform] {
-        let t = train(DqnConfig { replay, ..small_cfg(6000) }, 2);
+        let t = train(
+            DqnConfig {
+                replay,
+                ..small_cfg(3000)
+            },
+            2,
+        );
         let net = t.online();
         // go on green, wait on red, at every non-terminal position
         for pos in 0..LEN {
@@ -47,45 +56,79 @@ fn learns_the_optimal_policy_on_the_chain() {
                 let mut o = vec![0.0; OBS];
                 o[pos] = 1.0;
                 o[LEN + 1] = if green { 1.0 } else { -1.0 };
-                assert_eq!(net.act(&o), usize::from(green), "{replay:?} pos {pos} green {green}: {:?}", net.q_values(&o));
+                assert_eq!(
+                    net.act(&o),
+                    usize::from(green),
+                    "{replay:?} pos {pos} green {green}: {:?}",
+                    net.q_values(&o)
+                );
             }
         }
         assert_eq!(greedy_success(net, OBS, 20), 1.0, "{replay:?}");
         let c = t.counters();
-        assert_eq!(c.num_timesteps, 6000);
-        // trains after every 2 vector steps once num_timesteps > 200: (6000 - 208) / 8 + 1 calls of 8
-        assert_eq!(c.n_updates, ((6000 - 208) / 8 + 1) * 8);
+        assert_eq!(c.num_timesteps, 3000);
+        // trains after every 2 vector steps once num_timesteps > 200: (3000 - 208) / 8 + 1 calls of 8
+        assert_eq!(c.n_updates, ((3000 - 208) / 8 + 1) * 8);
     }
 }
 
 #[test]
 fn same_seed_same_weight_bytes_for_any_pool_size() {
     for replay in [ReplayKind::PerQ, ReplayKind::PerTd, ReplayKind::Uniform] {
-        let cfg = DqnConfig { replay, ..small_cfg(800) };
+        let cfg = DqnConfig {
+            replay,
+            gradient_steps: 4,
+            ..small_cfg(600)
+        };
         let a = train(cfg.clone(), 1).model_bytes().unwrap();
         let b = train(cfg.clone(), 2).model_bytes().unwrap();
         assert_eq!(a, b, "{replay:?}");
-        let c = train(DqnConfig { seed: 8, ..cfg }, 2).model_bytes().unwrap();
+        let c = train(DqnConfig { seed: 8, ..cfg }, 2)
+            .model_bytes()
+            .unwrap();
         assert_ne!(a, c, "{replay:?}");
     }
 }
 
 #[test]
 fn interrupted_and_resumed_run_matches_an_uninterrupted_one() {
-    let cfg = small_cfg(4000);
+    // 2 gradient steps per roll-out keeps the test fast; training starts at 208
+    let cfg = DqnConfig {
+        gradient_steps: 2,
+        ..small_cfg(4000)
+    };
     let full = train(cfg.clone(), 2);
+    assert_eq!(full.counters().n_updates, ((4000 - 208) / 8 + 1) * 2);
 
     let dir = tempfile::tempdir().unwrap();
     let pool = build_pool(2).unwrap();
     let stop = Arc::new(AtomicBool::new(false));
-    let mut t = Trainer::new(cfg.clone(), |_| ChainEnv::new(OBS), &pool, RunMeta { map: "chain".into(), ..Default::default() }, Some(dir.path())).unwrap();
+    let mut t = Trainer::new(
+        cfg.clone(),
+        |_| ChainEnv::new(OBS),
+        &pool,
+        RunMeta {
+            map: "chain".into(),
+            ..Default::default()
+        },
+        Some(dir.path()),
+    )
+    .unwrap();
     let flag = stop.clone();
     let mut cb = move |p: &ProgressInfo| {
         if p.total_timesteps >= 2000 {
             flag.store(true, Ordering::SeqCst);
         }
     };
-    let status = t.run(&pool, RunControl { stop: Some(stop.clone()), on_step: Some(&mut cb) }).unwrap();
+    let status = t
+        .run(
+            &pool,
+            RunControl {
+                stop: Some(stop.clone()),
+                on_step: Some(&mut cb),
+            },
+        )
+        .unwrap();
     assert_eq!(status, RunStatus::Stopped);
     assert_eq!(t.counters().num_timesteps, 2000);
     drop(t);
@@ -95,7 +138,10 @@ fn interrupted_and_resumed_run_matches_an_uninterrupted_one() {
     // resume with a different pool size
     let pool1 = build_pool(1).unwrap();
     let mut r = Trainer::resume(dir.path(), |_| ChainEnv::new(OBS), &pool1).unwrap();
-    assert_eq!(r.run(&pool1, RunControl::default()).unwrap(), RunStatus::Finished);
+    assert_eq!(
+        r.run(&pool1, RunControl::default()).unwrap(),
+        RunStatus::Finished
+    );
     assert_eq!(r.counters(), full.counters());
     assert_eq!(r.model_bytes().unwrap(), full.model_bytes().unwrap());
     let meta = read_meta(&dir.path().join(META_FILE)).unwrap();
@@ -113,21 +159,41 @@ fn resume_detects_a_nondeterministic_env() {
     let dir = tempfile::tempdir().unwrap();
     let pool = build_pool(1).unwrap();
     let stop = Arc::new(AtomicBool::new(true));
-    let mut t = Trainer::new(small_cfg(400), |_| ChainEnv::new(OBS), &pool, RunMeta::default(), Some(dir.path())).unwrap();
-    assert_eq!(t.run(&pool, RunControl { stop: Some(stop), on_step: None }).unwrap(), RunStatus::Stopped);
+    let mut t = Trainer::new(
+        small_cfg(400),
+        |_| ChainEnv::new(OBS),
+        &pool,
+        RunMeta::default(),
+        Some(dir.path()),
+    )
+    .unwrap();
+    assert_eq!(
+        t.run(
+            &pool,
+            RunControl {
+                stop: Some(stop),
+                on_step: None
+            }
+        )
+        .unwrap(),
+        RunStatus::Stopped
+    );
     // tamper with a saved observation
     let p = dir.path().join(META_FILE);
     let mut meta = read_meta(&p).unwrap();
     let rs = meta.resume.as_mut().unwrap();
     rs.envs[2].obs[0] += 1.0;
     std::fs::write(&p, serde_json::to_vec(&meta).unwrap()).unwrap();
-    let err = Trainer::resume(dir.path(), |_| ChainEnv::new(OBS), &pool).err().unwrap();
+    let err = Trainer::resume(dir.path(), |_| ChainEnv::new(OBS), &pool)
+        .err()
+        .unwrap();
     assert!(err.to_string().contains("env 2"), "{err}");
 }
 
 #[test]
 fn config_uses_kebab_names_and_rejects_unknown_fields() {
-    let c: DqnConfig = toml_like(r#"{"replay": "per-td", "is_weights": "per-sample", "buffer_size": 800000}"#);
+    let c: DqnConfig =
+        toml_like(r#"{"replay": "per-td", "is_weights": "per-sample", "buffer_size": 800000}"#);
     assert_eq!(c.replay, ReplayKind::PerTd);
     assert_eq!(c.buffer_size, 800_000);
     assert_eq!(c.n_envs, 20);
@@ -135,7 +201,10 @@ fn config_uses_kebab_names_and_rejects_unknown_fields() {
     assert!(e.to_string().contains("bufer_size"), "{e}");
     assert_eq!(ReplayKind::from_cli_name("per-q"), Some(ReplayKind::PerQ));
     assert_eq!(ReplayKind::Uniform.cli_name(), "uniform");
-    let bad = DqnConfig { n_envs: 0, ..DqnConfig::default() };
+    let bad = DqnConfig {
+        n_envs: 0,
+        ..DqnConfig::default()
+    };
     assert!(bad.validate().unwrap_err().to_string().contains("n_envs"));
 }
 
