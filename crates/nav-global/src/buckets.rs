@@ -173,7 +173,7 @@ impl PointIndex {
     /// Indices of the points with distance strictly below `radius`, ascending.
     pub(crate) fn within(&self, q: Vec2, radius: f64, out: &mut Vec<usize>) {
         out.clear();
-        if !(radius > 0.0) {
+        if radius.is_nan() || radius <= 0.0 {
             return;
         }
         let (x0, y0) = self.bucket_xy(q - Vec2::splat(radius));
@@ -200,10 +200,10 @@ impl PointIndex {
         let mut safe = self.add_ring(&mut heap, q, cx, cy, r);
         'outer: loop {
             while let Some(&Reverse((d2b, k))) = heap.peek() {
-                if let Some(s2) = safe {
-                    if f64::from_bits(d2b) >= s2 {
-                        break;
-                    }
+                if let Some(s2) = safe
+                    && f64::from_bits(d2b) >= s2
+                {
+                    break;
                 }
                 heap.pop();
                 if !visit(k as usize) {

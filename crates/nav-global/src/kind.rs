@@ -36,7 +36,7 @@ impl GlobalPlannerKind {
 
 impl fmt::Display for GlobalPlannerKind {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        f.write_str(self.cli_name())
+        f.pad(self.cli_name())
     }
 }
 

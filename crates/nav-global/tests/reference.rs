@@ -6,8 +6,12 @@ use nav_world::{Vec2, inflate_brute, pillar_map};
 
 const STARTS: [(f64, f64); 4] = [(1.0, 1.0), (1.0, 24.0), (24.0, 1.0), (24.0, 24.0)];
 
-/// (map, 4th goal, accepted pairs with the original's smoothed length L in metres).
-fn table() -> Vec<(u32, (f64, f64), Vec<((f64, f64), (f64, f64), f64)>)> {
+type Xy = (f64, f64);
+/// An accepted (start, goal, smoothed length L in metres).
+type Pair = (Xy, Xy, f64);
+
+/// (map, 4th goal candidate, accepted pairs).
+fn table() -> Vec<(u32, Xy, Vec<Pair>)> {
     vec![
         (
             9,
