@@ -139,3 +139,30 @@ fn sampled_static_obstacles_stay_put_in_a_run() {
         assert_eq!(a.is_static(), still, "{a:?} -> {b:?}");
     }
 }
+
+proptest::proptest! {
+    #![proptest_config(proptest::prelude::ProptestConfig::with_cases(64))]
+
+    /// Whatever valid ranges a file gives, every drawn value lies inside them.
+    #[test]
+    fn draws_stay_inside_arbitrary_ranges(
+        seed in 0u64..1_000_000,
+        ranges in proptest::collection::vec((-50.0f64..50.0, 0.0f64..10.0), 6),
+        count in 0u32..20,
+    ) {
+        let mut sc = Scenario::builtin("sixteen_pillar").unwrap();
+        let r: Vec<[f64; 2]> = ranges.iter().map(|&(lo, w)| [lo, lo + w]).collect();
+        let o = &mut sc.obstacles;
+        (o.x, o.y, o.yaw, o.vx, o.vy, o.omega, o.count) = (r[0], r[1], r[2], r[3], r[4], r[5], count);
+        o.models = vec![MotionModel::SocialForce, MotionModel::ReactiveStop];
+        let s = ScenarioSampler::new(&sc).unwrap();
+        let obs = s.sample_obstacles(&mut stream_rng(seed, stream::SCENARIO));
+        proptest::prop_assert_eq!(obs.len(), count as usize);
+        let inside = |v: f64, [lo, hi]: [f64; 2]| lo <= v && v <= hi;
+        for ob in obs {
+            proptest::prop_assert!(inside(ob.pos.x, r[0]) && inside(ob.pos.y, r[1]) && inside(ob.yaw, r[2]));
+            proptest::prop_assert!(inside(ob.target_vel.x, r[3]) && inside(ob.target_vel.y, r[4]));
+            proptest::prop_assert!(inside(ob.omega, r[5]));
+        }
+    }
+}
