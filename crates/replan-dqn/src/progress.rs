@@ -49,7 +49,13 @@ pub struct ProgressWriter {
 }
 
 impl ProgressWriter {
-    /// Opens `path` for appending; writes the header if the file is new or empty.
+    /// Creates (truncates) `path` and writes the header (a fresh run).
+    pub fn create(path: &Path) -> Result<Self, DqnError> {
+        std::fs::write(path, b"").map_err(|e| DqnError::io(path, e))?;
+        Self::open(path)
+    }
+
+    /// Opens `path` for appending (a resumed run); writes the header if the file is new or empty.
     pub fn open(path: &Path) -> Result<Self, DqnError> {
         let fresh = std::fs::metadata(path)
             .map(|m| m.len() == 0)

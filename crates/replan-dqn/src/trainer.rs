@@ -198,6 +198,12 @@ impl<E: Env> Trainer<E> {
                 });
             }
         }
+        if cfg.replay == ReplayKind::PerQ && num_actions != 2 {
+            return Err(DqnError::Config {
+                field: "replay",
+                detail: format!("per-q needs exactly 2 actions, the env has {num_actions}"),
+            });
+        }
         let mut dims = vec![obs_dim];
         dims.extend(&cfg.net_arch);
         dims.push(num_actions);
@@ -216,7 +222,7 @@ impl<E: Env> Trainer<E> {
         let progress = match out_dir {
             Some(d) => {
                 std::fs::create_dir_all(d).map_err(|e| DqnError::io(d, e))?;
-                Some(ProgressWriter::open(&d.join("progress.csv"))?)
+                Some(ProgressWriter::create(&d.join("progress.csv"))?)
             }
             None => None,
         };
