@@ -14,9 +14,10 @@
 //! is >= 0); nearest-point queries prune by arc length (`path_index.rs`).
 
 use nav_world::math::{norm, wrap_angle};
-use nav_world::{BlockedGrid, Pose, Twist, Vec2};
+use nav_world::{Pose, Twist, Vec2};
 
 use crate::error::{Check, ConfigError};
+use crate::lookup::Lookup;
 use crate::path_index::{PathIndex, SubGoalRule};
 use crate::planner::{LocalContext, LocalOutput, LocalPlanner};
 
@@ -279,7 +280,7 @@ impl Dwa {
     #[inline]
     fn rollout(
         &self,
-        map: &BlockedGrid,
+        map: &Lookup<'_>,
         start: Vec2,
         iom: usize,
         ivx: usize,
@@ -296,7 +297,7 @@ impl Dwa {
             let (vx, vy) = (vxs[k], vys[k]);
             x += (c * vx - s * vy) * dt;
             y += (s * vx + c * vy) * dt;
-            if map.is_blocked_world(Vec2::new(x, y)) {
+            if map.blocked(x, y) {
                 return None;
             }
         }
@@ -339,6 +340,7 @@ impl LocalPlanner for Dwa {
             self.cfg.sub_goal_angle_bias,
             self.cfg.path_distance_bias,
         );
+        let map = Lookup::new(ctx.map);
         let mut best = (0usize, f64::INFINITY);
         let mut hint = n0;
         let mut idx = 0;
@@ -348,7 +350,7 @@ impl LocalPlanner for Dwa {
                 for ivy in 0..nvy {
                     let this = idx;
                     idx += 1;
-                    let Some(p) = self.rollout(ctx.map, pos, iom, ivx, ivy) else {
+                    let Some(p) = self.rollout(&map, pos, iom, ivx, ivy) else {
                         continue;
                     };
                     // cost = (wsd*d_sub + wsa*angle) + wpd*d_path; each partial sum below is a

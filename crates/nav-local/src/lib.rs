@@ -29,6 +29,7 @@
 mod dwa;
 mod error;
 mod kind;
+mod lookup;
 mod mpc;
 mod path_index;
 mod planner;

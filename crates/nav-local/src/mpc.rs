@@ -21,6 +21,7 @@ use nav_world::rng::{self, SimRng};
 use nav_world::{Twist, Vec2};
 
 use crate::error::{Check, ConfigError};
+use crate::lookup::Lookup;
 use crate::path_index::{PathIndex, SubGoalRule};
 use crate::planner::{LocalContext, LocalOutput, LocalPlanner};
 
@@ -221,7 +222,7 @@ impl Mpc {
     }
 
     /// Predicts sample s from `pose` into `states`; false at the first blocked state.
-    fn predict(&mut self, map: &nav_world::BlockedGrid, pose: nav_world::Pose, s: usize) -> bool {
+    fn predict(&mut self, map: &Lookup<'_>, pose: nav_world::Pose, s: usize) -> bool {
         let h = self.cfg.horizon_steps;
         let dt = self.cfg.dt;
         let lims = self.cfg.limits();
@@ -233,11 +234,10 @@ impl Mpc {
             self.inputs[t] = u;
             x += (cs * u[0] - sn * u[1]) * dt;
             y += (sn * u[0] + cs * u[1]) * dt;
-            let p = Vec2::new(x, y);
-            if map.is_blocked_world(p) {
+            if map.blocked(x, y) {
                 return false;
             }
-            self.states[t + 1] = p;
+            self.states[t + 1] = Vec2::new(x, y);
             if t + 2 < h {
                 // The heading is needed only for a further state.
                 let a = yaw + u[2] * dt;
@@ -322,9 +322,10 @@ impl LocalPlanner for Mpc {
         self.top.clear();
         let k = self.cfg.top_k;
         // State 0 is part of every prediction: if it is blocked, no sample is valid.
-        if !ctx.map.is_blocked_world(pos) {
+        let map = Lookup::new(ctx.map);
+        if !map.blocked(pos.x, pos.y) {
             for s in 0..self.cfg.samples {
-                if !self.predict(ctx.map, ctx.pose, s) {
+                if !self.predict(&map, ctx.pose, s) {
                     continue;
                 }
                 let lb = self.cost_lower_bound(sub);

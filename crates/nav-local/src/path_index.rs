@@ -2,10 +2,11 @@
 //!
 //! Both local planners ask "which path point is nearest to q?" many times per control step
 //! (DWA: once per feasible candidate; MPC: once per predicted state). A brute-force scan of a
-//! 350-point path is too slow for the budget, so the scan skips points that provably cannot
-//! beat the best distance so far: by the triangle inequality, a point whose arc length along
-//! the path differs from point i's by less than `d_i - best` is farther than `best`. The
-//! result is identical to the brute-force first minimum of `norm(p_i - q)` (tested below).
+//! 350-point path is too slow for the budget, so the points are grouped in blocks of 8 and
+//! super-blocks of 64 with bounding circles, and a group is skipped when its circle is farther
+//! than the best distance so far (plus a rounding margin). Squared distances decide, a square
+//! root is taken only on improvement, and near-ties are settled on the square roots, so the
+//! answer is exactly the brute-force first minimum of `norm(p_i - q)` (tested below).
 
 use nav_world::Vec2;
 use nav_world::math::norm;
@@ -19,17 +20,81 @@ pub(crate) enum SubGoalRule {
     Start,
 }
 
-/// A copy of the current reference path with its segment and cumulative arc lengths.
+/// Points per block; blocks per super-block.
+const BLOCK: usize = 8;
+const SUPER: usize = 8;
+
+/// A bounding circle of a run of path points.
+#[derive(Debug, Clone, Copy, Default)]
+struct Circle {
+    c: Vec2,
+    r: f64,
+}
+
+impl Circle {
+    fn around(pts: &[Vec2]) -> Self {
+        let (mut lo, mut hi) = (pts[0], pts[0]);
+        for p in pts {
+            lo = lo.min(*p);
+            hi = hi.max(*p);
+        }
+        let c = (lo + hi) * 0.5;
+        let r = pts.iter().map(|p| norm(*p - c)).fold(0.0, f64::max);
+        // Inflate for rounding: the circle must contain every point for the skip to be exact.
+        Self {
+            c,
+            r: r * (1.0 + 1e-12) + 1e-9,
+        }
+    }
+
+    /// True when every point inside is certainly farther from q than `best` (+ margin).
+    #[inline]
+    fn beyond(&self, q: Vec2, best: f64) -> bool {
+        let (dx, dy) = (self.c.x - q.x, self.c.y - q.y);
+        let reach = best + self.r;
+        let reach = reach + 1e-9 + 1e-12 * reach;
+        dx * dx + dy * dy > reach * reach
+    }
+}
+
+/// A copy of the current reference path with segment lengths and bounding circles.
 /// Rebuilt only when the path's contents change (once per replan), so steps do not allocate.
 #[derive(Debug, Clone, Default)]
 pub(crate) struct PathIndex {
     pts: Vec<Vec2>,
+    xs: Vec<f64>,
+    ys: Vec<f64>,
     /// `seg[k] = norm(pts[k + 1] - pts[k])`.
     seg: Vec<f64>,
-    /// `arc[k]` = sum of `seg[..k]`.
-    arc: Vec<f64>,
-    /// Absolute slack of the skip test, covering rounding in `arc` and the distances.
-    margin: f64,
+    blocks: Vec<Circle>,
+    supers: Vec<Circle>,
+}
+
+/// The running best of a nearest-point scan.
+struct Best {
+    i: usize,
+    d2: f64,
+    d: f64,
+}
+
+impl Best {
+    #[inline]
+    fn offer(&mut self, i: usize, d2: f64) {
+        // Clearly smaller squares have strictly smaller roots (a relative gap of 1e-15 is more
+        // than two ulps after the square root); near-ties compare the roots themselves.
+        if d2 < self.d2 * (1.0 - 1e-15) {
+            *self = Best {
+                i,
+                d2,
+                d: libm::sqrt(d2),
+            };
+        } else if d2 <= self.d2 * (1.0 + 1e-15) {
+            let d = libm::sqrt(d2);
+            if d < self.d || (d == self.d && i < self.i) {
+                *self = Best { i, d2, d };
+            }
+        }
+    }
 }
 
 impl PathIndex {
@@ -40,20 +105,17 @@ impl PathIndex {
         }
         self.pts.clear();
         self.pts.extend_from_slice(path);
+        self.xs.clear();
+        self.xs.extend(path.iter().map(|p| p.x));
+        self.ys.clear();
+        self.ys.extend(path.iter().map(|p| p.y));
         self.seg.clear();
-        self.arc.clear();
-        let mut acc = 0.0;
-        for (k, p) in path.iter().enumerate() {
-            self.arc.push(acc);
-            if let Some(q) = path.get(k + 1) {
-                let s = norm(*q - *p);
-                self.seg.push(s);
-                acc += s;
-            }
-        }
-        // Rounding of a cumulative sum of n terms is below n * eps * total; keep a wide margin.
-        let total = if acc.is_finite() { acc } else { 0.0 };
-        self.margin = 1e-9 + 1e-15 * (path.len() as f64 + 4.0) * total;
+        self.seg.extend(path.windows(2).map(|w| norm(w[1] - w[0])));
+        self.blocks.clear();
+        self.blocks.extend(path.chunks(BLOCK).map(Circle::around));
+        self.supers.clear();
+        self.supers
+            .extend(path.chunks(BLOCK * SUPER).map(Circle::around));
     }
 
     pub(crate) fn points(&self) -> &[Vec2] {
@@ -67,50 +129,38 @@ impl PathIndex {
         let n = self.pts.len();
         debug_assert!(n > 0);
         let hint = hint.min(n - 1);
-        // `thr` is the distance of some path point: nothing farther than it can be the minimum.
-        let mut thr = norm(self.pts[hint] - q);
-        let mut best = (usize::MAX, f64::INFINITY);
-        let mut i = 0;
-        while i < n {
-            let d = norm(self.pts[i] - q);
-            if d < best.1 {
-                best = (i, d);
+        let d2 = self.d2(hint, q);
+        let mut best = Best {
+            i: hint,
+            d2,
+            d: libm::sqrt(d2),
+        };
+        for (s, sc) in self.supers.iter().enumerate() {
+            if sc.beyond(q, best.d) {
+                continue;
             }
-            if d < thr {
-                thr = d;
+            let b_end = ((s + 1) * SUPER).min(self.blocks.len());
+            for b in s * SUPER..b_end {
+                if self.blocks[b].beyond(q, best.d) {
+                    continue;
+                }
+                for i in b * BLOCK..((b + 1) * BLOCK).min(n) {
+                    best.offer(i, self.d2(i, q));
+                }
             }
-            let gap = d - thr - self.margin - 1e-12 * d;
-            i = if gap > 0.0 {
-                self.first_beyond(i, gap)
-            } else {
-                i + 1
-            };
         }
-        if best.0 == usize::MAX {
+        if best.d.is_nan() {
             // Only with NaN coordinates: report the first point, as an argmin over NaN would.
             return (0, norm(self.pts[0] - q));
         }
-        best
+        (best.i, best.d)
     }
 
-    /// First k > i with `arc[k] >= arc[i] + gap` (or n): every point before it is within
-    /// `gap` of point i along the path, hence farther from the query than the threshold.
-    fn first_beyond(&self, i: usize, gap: f64) -> usize {
-        let target = self.arc[i] + gap;
-        let n = self.arc.len();
-        // Most skips near the minimum are short; check a few neighbours before bisecting.
-        let mut k = i + 1;
-        let stop = (i + 5).min(n);
-        while k < stop {
-            if self.arc[k] >= target {
-                return k;
-            }
-            k += 1;
-        }
-        if k >= n {
-            return n;
-        }
-        k + self.arc[k..].partition_point(|&a| a < target)
+    /// Squared distance, computed exactly as `norm(p_i - q)` squares it.
+    #[inline]
+    fn d2(&self, i: usize, q: Vec2) -> f64 {
+        let (dx, dy) = (self.xs[i] - q.x, self.ys[i] - q.y);
+        dx * dx + dy * dy
     }
 
     /// The original's `_search_sub_goal`: walk forward from `n0` accumulating segment lengths;
@@ -217,6 +267,27 @@ mod tests {
             let mut ix = PathIndex::default();
             ix.update(&path);
             let q = Vec2::new(q.0, q.1);
+            prop_assert_eq!(ix.nearest(q, hint), brute(&path, q));
+        }
+
+        #[test]
+        fn nearest_is_exact_with_many_ties_on_a_lattice(
+            steps in prop::collection::vec((-1i32..=1, -1i32..=1), 1..150),
+            q in (-20i32..20, -20i32..20),
+            hint in 0usize..200,
+        ) {
+            // Lattice points 0.1 m apart (inexact in binary) and lattice queries: many
+            // distances tie or differ by one rounding.
+            let (mut i, mut j) = (0, 0);
+            let mut path = vec![Vec2::new(5.0, 5.0)];
+            for (di, dj) in steps {
+                i += di;
+                j += dj;
+                path.push(Vec2::new(5.0 + 0.1 * i as f64, 5.0 + 0.1 * j as f64));
+            }
+            let mut ix = PathIndex::default();
+            ix.update(&path);
+            let q = Vec2::new(5.0 + 0.1 * q.0 as f64, 5.0 + 0.1 * q.1 as f64);
             prop_assert_eq!(ix.nearest(q, hint), brute(&path, q));
         }
     }

@@ -732,6 +732,7 @@ fn mpc_equals_the_plain_reference_bit_for_bit() {
         let c = ctx(pillars16(), pose, v, &path);
         let got = mpc.step(&c);
         assert_eq!(got, reference.step(&c), "{pose:?} {v:?}");
+        assert!(got.feasible && !got.goal_reached, "{got:?}");
         v = got.command;
         pose = integrate(pose, v, 0.1);
     }
