@@ -4,15 +4,12 @@
 //! 0.1 * sqrt 2 m, accumulated in f32, because the descent ties on exact f32 equality). The path
 //! is then read by steepest descent from the start, with the original's sticky diagonal flags.
 //!
-//! Speed: flat padded arrays reused across calls, a binary heap of packed `u64` keys that pops in
-//! the original's order, and early termination once the start cell is settled. Early termination
-//! is exact: every cell whose final value is below the start's is settled by then, and every
+//! Speed: flat padded arrays reused across calls, two sorted FIFO queues of packed
+//! `(f32 bits, i, j)` keys that pop in the original heap's order, and early termination once
+//! the start cell is settled. Early termination is exact: every cell whose final value is below the start's is settled by then, and every
 //! unsettled cell holds a value >= the start's, so the descent (which only compares neighbour
 //! values with the current, smaller, value and checks signs) sees the same comparisons
 //! (`early_termination_matches_full_field` checks this on random maps).
-
-use std::cmp::Reverse;
-use std::collections::BinaryHeap;
 
 use nav_world::rng::{self, SimRng, stream};
 use nav_world::{BlockedGrid, Cell, GridGeometry, Vec2};
@@ -67,7 +64,10 @@ pub(crate) struct Field {
     /// 1 = settled (popped and expanded).
     closed: Vec<u8>,
     values: Vec<f32>,
-    heap: BinaryHeap<Reverse<u64>>,
+    /// Pushes through orthogonal / diagonal edges (each sorted), and the equal-cost group.
+    q_orth: Vec<u64>,
+    q_diag: Vec<u64>,
+    group: Vec<u64>,
     edge: [f32; 8],
 }
 
@@ -81,7 +81,9 @@ impl Field {
             mask: Vec::new(),
             closed: Vec::new(),
             values: Vec::new(),
-            heap: BinaryHeap::new(),
+            q_orth: Vec::new(),
+            q_diag: Vec::new(),
+            group: Vec::new(),
             edge: [0.0; 8],
         }
     }
@@ -188,58 +190,94 @@ impl Field {
             return;
         }
         let stop = stop_at.is_some();
-        self.heap.clear();
-        self.heap.push(Reverse(Self::key(0.0, goal.i, goal.j)));
-        while let Some(Reverse(key)) = self.heap.pop() {
-            let (i, j) = Self::unkey(key);
-            let k = self.pidx(i, j);
-            if self.closed[k] != 0 {
-                continue; // a stale duplicate
+        // Two FIFO queues replace the heap: all pushes through orthogonal (diagonal) edges add
+        // the same constant to non-decreasing popped costs, so each queue stays sorted. Entries
+        // of equal cost are popped as one group sorted by the packed key, which is exactly the
+        // original heap's order (equal-cost entries cannot be pushed while a group is processed,
+        // since edge costs are positive).
+        let (mut qa, mut qd) = (
+            std::mem::take(&mut self.q_orth),
+            std::mem::take(&mut self.q_diag),
+        );
+        let mut group = std::mem::take(&mut self.group);
+        qa.clear();
+        qd.clear();
+        qa.push(Self::key(0.0, goal.i, goal.j));
+        let (mut ha, mut hd) = (0usize, 0usize);
+        'search: loop {
+            let c = match (qa.get(ha), qd.get(hd)) {
+                (None, None) => break,
+                (Some(&a), None) => a >> 32,
+                (None, Some(&b)) => b >> 32,
+                (Some(&a), Some(&b)) => (a >> 32).min(b >> 32),
+            };
+            group.clear();
+            while ha < qa.len() && qa[ha] >> 32 == c {
+                group.push(qa[ha]);
+                ha += 1;
             }
-            self.closed[k] = 1;
-            on_pop(i, j);
-            if stop && watch.contains(&k) {
-                pending -= 1;
-                if pending == 0 {
-                    return;
-                }
+            while hd < qd.len() && qd[hd] >> 32 == c {
+                group.push(qd[hd]);
+                hd += 1;
             }
-            let c = self.values[k];
-            let m = &self.mask;
-            let (up, right, down, left) = (
-                m[(k as isize + d[0]) as usize],
-                m[k + 1],
-                m[(k as isize + d[2]) as usize],
-                m[k - 1],
-            );
-            for n in 0..8 {
-                let nb = (k as isize + d[n]) as usize;
-                if self.mask[nb] != 0 || self.closed[nb] != 0 {
-                    continue; // masked cells are never opened
+            if group.len() > 1 {
+                group.sort_unstable();
+            }
+            for &key in &group {
+                let (i, j) = Self::unkey(key);
+                let k = self.pidx(i, j);
+                if self.closed[k] != 0 {
+                    continue; // a stale duplicate
                 }
-                // QUIRK (corner cutting): diagonals 5..7 need their orthogonal neighbours free;
-                // (+1,+1), n = 4, is never checked.
-                let cut = match n {
-                    5 => right | down,
-                    6 => left | up,
-                    7 => left | down,
-                    _ => 0,
-                };
-                if cut != 0 {
-                    continue;
+                self.closed[k] = 1;
+                on_pop(i, j);
+                if stop && watch.contains(&k) {
+                    pending -= 1;
+                    if pending == 0 {
+                        break 'search;
+                    }
                 }
-                let new = c + edge[n];
-                let old = self.values[nb];
-                if new < old || old == huge {
-                    self.values[nb] = new;
-                    let (ni, nj) = (
-                        (i as i64 + OFFSETS[n].0) as usize,
-                        (j as i64 + OFFSETS[n].1) as usize,
-                    );
-                    self.heap.push(Reverse(Self::key(new, ni, nj)));
+                let cv = self.values[k];
+                let m = &self.mask;
+                let (up, right, down, left) = (
+                    m[(k as isize + d[0]) as usize],
+                    m[k + 1],
+                    m[(k as isize + d[2]) as usize],
+                    m[k - 1],
+                );
+                for n in 0..8 {
+                    let nb = (k as isize + d[n]) as usize;
+                    if self.mask[nb] != 0 || self.closed[nb] != 0 {
+                        continue; // masked cells are never opened
+                    }
+                    // QUIRK (corner cutting): diagonals 5..7 need their orthogonal neighbours
+                    // free; (+1,+1), n = 4, is never checked.
+                    let cut = match n {
+                        5 => right | down,
+                        6 => left | up,
+                        7 => left | down,
+                        _ => 0,
+                    };
+                    if cut != 0 {
+                        continue;
+                    }
+                    let new = cv + edge[n];
+                    let old = self.values[nb];
+                    if new < old || old == huge {
+                        self.values[nb] = new;
+                        let (ni, nj) = (
+                            (i as i64 + OFFSETS[n].0) as usize,
+                            (j as i64 + OFFSETS[n].1) as usize,
+                        );
+                        let q = if n < 4 { &mut qa } else { &mut qd };
+                        q.push(Self::key(new, ni, nj));
+                    }
                 }
             }
         }
+        self.q_orth = qa;
+        self.q_diag = qd;
+        self.group = group;
     }
 
     /// Steepest descent from `start` (spec 6.1). Returns the visited cells, start first.

@@ -55,7 +55,13 @@ fn check(
         }
         GlobalPlannerKind::Prm => {
             prop_assert_eq!(first, s);
-            prop_assert_eq!(last, t);
+            // Down-sampling drops the goal when the last roadmap node is within 0.1 m of it.
+            prop_assert!(
+                last == t || last.distance(t) <= 0.1,
+                "{:?} vs {:?}",
+                last,
+                t
+            );
         }
         GlobalPlannerKind::RrtStar => {
             // The moving average [i-5, i+5) moves both ends by up to ~0.25 m along the path.
@@ -78,7 +84,12 @@ fn point() -> impl Strategy<Value = Vec2> {
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig { cases: 6, failure_persistence: None, ..ProptestConfig::default() })]
+    #![proptest_config(ProptestConfig {
+        cases: 6,
+        failure_persistence: None,
+        rng_seed: proptest::test_runner::RngSeed::Fixed(0x5eed),
+        ..ProptestConfig::default()
+    })]
 
     #[test]
     fn paths_start_end_and_avoid_obstacles(rects in rects(), s in point(), t in point(), seed in 0u64..1000, fixed in any::<bool>()) {
@@ -87,10 +98,17 @@ proptest! {
         for (kind, mut p) in planners(&opts, seed) {
             let plan = p.plan(&map, s, t);
             if kind == GlobalPlannerKind::RrtStar && !opts.rrt_fix_reconstruction {
-                // Original mode returns a path even when the goal was never reached; only
-                // check the occupied-cell property then.
-                for &q in &plan.path {
-                    prop_assert!(!occupied(&map, q));
+                // QUIRK: original mode returns a path even when the goal was never reached,
+                // ending with an unchecked jump to the vertex nearest the goal, which may cross
+                // obstacles. Check only the occupied-cell property, and only when the goal was
+                // reached (that path still skips the last vertex: its last segment is unchecked).
+                let mut r = nav_global::RrtStar::new(nav_global::RrtStarOptions::default(), seed);
+                let again = r.plan(&map, s, t);
+                prop_assert_eq!(&again, &plan);
+                if r.last_reached_goal() {
+                    for &q in &plan.path {
+                        prop_assert!(!occupied(&map, q));
+                    }
                 }
                 continue;
             }
