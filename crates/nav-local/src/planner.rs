@@ -9,6 +9,7 @@ pub struct LocalContext<'a> {
     pub pose: Pose,
     /// The robot's current body-frame velocity (the last command).
     pub velocity: Twist,
+    /// The goal position, m (the goal test is |pose - goal| < 1.0 m).
     pub goal: Vec2,
     /// The reference path (world points).
     pub path: &'a [Vec2],
@@ -17,10 +18,11 @@ pub struct LocalContext<'a> {
 /// What a local planner returns (the original's `LocalPlannerOutput`, trimmed).
 #[derive(Debug, Clone, Default, PartialEq)]
 pub struct LocalOutput {
+    /// The body-frame command (vx, vy in m/s, omega in rad/s).
     pub command: Twist,
     /// The goal test (distance < 1.0 m) on the given pose; the command is then zero.
     pub goal_reached: bool,
-    /// Index of the sub-goal on the path.
+    /// Index of the sub-goal on the path (0 on a goal / no-path shortcut).
     pub sub_goal_index: usize,
     /// False when every candidate was infeasible and the fallback command was used.
     pub feasible: bool,
