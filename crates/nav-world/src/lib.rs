@@ -7,6 +7,7 @@
 
 mod costmap;
 mod distance;
+mod f32_steps;
 mod grid;
 mod inflation;
 mod lidar;

@@ -67,8 +67,164 @@ impl Lidar {
 
     /// Casts every ray from the clipped cell of `pos` over `map` and writes the unique hit cells,
     /// sorted i-major then j-minor, into `hits` (cleared first).
+    ///
+    /// Same result as `scan_plain`, faster: where the distance to the nearest occupied cell of
+    /// the merged map (static distance field, and a lower bound for each disk that can touch
+    /// this ray) proves that the next m steps test only free cells, the float32 accumulators are
+    /// advanced exactly by m additions in closed form (`f32_steps`) and the tests are skipped.
     pub fn scan(&self, map: &MergedMap, pos: Vec2, hits: &mut Vec<Cell>) {
-        self.scan_plain(map, pos, hits);
+        const MAX_DISKS: usize = 64;
+        const MAX_RAYS: usize = 256;
+        let n_rays = self.dirs.len();
+        let centres = map.centres();
+        if n_rays > MAX_RAYS || centres.len() > MAX_DISKS || n_rays < 2 {
+            return self.scan_plain(map, pos, hits);
+        }
+        hits.clear();
+        let g = map.geom();
+        let o = g.world_to_cell(pos);
+        let range_d2 = self.range_d2(g.resolution);
+        let cells = map.cells();
+        let static_d2 = &map.layer().dist.d2;
+        let (w, h) = (g.width as i64, g.height as i64);
+        let (oi, oj) = (o.i as i64, o.j as i64);
+
+        // Disk geometry: painted cells lie within rho = sqrt(r^2 - 1) of the centre cell.
+        let r = map.radius_px() as i64;
+        let rho = ((r * r - 1).max(0) as f64).sqrt();
+        // A tested cell is within sqrt(2) of the ray's float point, plus accumulated rounding.
+        let thr = rho + 1.5 + 1e-3;
+        let reach = (range_d2 as f64).sqrt() + 3.0;
+        let mut masks = [0u64; MAX_RAYS];
+        let step = 2.0 * std::f64::consts::PI / (n_rays - 1) as f64;
+        for (b, oc) in centres.iter().enumerate() {
+            let bit = 1u64 << b;
+            let v = ((oc.i as i64 - oi) as f64, (oc.j as i64 - oj) as f64);
+            let dist = v.0.hypot(v.1);
+            if dist - thr > reach {
+                continue;
+            }
+            if dist <= thr + 1e-6 {
+                masks[..n_rays].iter_mut().for_each(|m| *m |= bit);
+                continue;
+            }
+            let phi = libm::atan2(v.1, v.0);
+            let alpha = libm::asin(thr / dist) + 2e-3;
+            let klo = ((phi - alpha + std::f64::consts::PI) / step).ceil() as i64;
+            let khi = ((phi + alpha + std::f64::consts::PI) / step).floor() as i64;
+            for k in klo..=khi {
+                let idx = k.rem_euclid(n_rays as i64 - 1) as usize;
+                masks[idx] |= bit;
+                if idx == 0 {
+                    masks[n_rays - 1] |= bit; // -pi and pi are the same direction
+                }
+            }
+        }
+        // Half an ulp of the largest coordinate bounds the rounding per addition.
+        let half_ulp = {
+            let m = (w.max(h) as f32).max(1.0);
+            (f32::from_bits(m.to_bits() + 1) - m) as f64
+        };
+        let disk_r2 = r * r;
+
+        for (k, &(di, dj)) in self.dirs.iter().enumerate() {
+            let total = max_inc(oi, di, w).min(max_inc(oj, dj, h)).saturating_sub(2);
+            let mask = masks[k];
+            let (adi, adj) = (di.abs() as f64, dj.abs() as f64);
+            let inv_norm = 1.0 / (adi * adi + adj * adj).sqrt();
+            let (mut fi, mut fj) = (oi as f32, oj as f32);
+            let (mut ci, mut cj) = (oi, oj);
+            let mut n: u64 = 0;
+            'ray: while n < total {
+                // Clearance (d^2 lower bound) of the current cell to every occupied cell of M
+                // this ray can reach.
+                let mut clear = static_d2[(cj * w + ci) as usize] as u64;
+                let mut bits = mask;
+                while bits != 0 && clear > 16 {
+                    let oc = centres[bits.trailing_zeros() as usize];
+                    bits &= bits - 1;
+                    let e2 = (ci - oc.i as i64).pow(2) + (cj - oc.j as i64).pow(2);
+                    let lb = if e2 < disk_r2 {
+                        0
+                    } else {
+                        let t = (e2 as f64).sqrt() - rho;
+                        if t <= 0.0 {
+                            0
+                        } else {
+                            (t * t - 1e-6).max(0.0) as u64
+                        }
+                    };
+                    clear = clear.min(lb);
+                }
+                // Every cell tested in the next m steps lies within this box of the current cell.
+                let bound = |m: u64| {
+                    let slack = m as f64 * half_ulp + 1e-9;
+                    let a = (m as f64 * adi + slack) as u64 + 1;
+                    let b = (m as f64 * adj + slack) as u64 + 1;
+                    a * a + b * b
+                };
+                let mut m = 0;
+                if clear > 16 {
+                    m = ((((clear as f64).sqrt() - 2.0) * inv_norm).max(0.0) as u64).min(total - n);
+                    while m > 0 && bound(m) >= clear {
+                        m -= 1;
+                    }
+                }
+                if m >= 20 {
+                    fi = crate::f32_steps::advance(fi, di, m as u32);
+                    fj = crate::f32_steps::advance(fj, dj, m as u32);
+                    n += m;
+                    ci = fi as i64;
+                    cj = fj as i64;
+                    // Offsets from the observer only grow along a ray, so once past the range
+                    // the plain stepping would have stopped within the skipped (free) steps.
+                    if ci < 0
+                        || cj < 0
+                        || ci >= w
+                        || cj >= h
+                        || (ci - oi).pow(2) + (cj - oj).pow(2) > range_d2
+                    {
+                        break 'ray;
+                    }
+                    continue;
+                }
+                // Plain steps. Invariant: (ci, cj) is known not to be a hit (the observer, a
+                // tested cell, or a cell inside a proven-free skip), so a sub-step that stays in
+                // the same cell needs no test.
+                for _ in 0..16u32.min((total - n) as u32) {
+                    n += 1;
+                    fi += di;
+                    let ni = fi as i64;
+                    if ni != ci {
+                        ci = ni;
+                        if ci as u64 >= w as u64 {
+                            break 'ray;
+                        }
+                        if cells[(cj * w + ci) as usize] != 0 && (ci != oi || cj != oj) {
+                            hits.push(Cell::new(ci as usize, cj as usize));
+                            break 'ray;
+                        }
+                    }
+                    fj += dj;
+                    let nj = fj as i64;
+                    if nj != cj {
+                        cj = nj;
+                        if cj as u64 >= h as u64 {
+                            break 'ray;
+                        }
+                        if cells[(cj * w + ci) as usize] != 0 && (ci != oi || cj != oj) {
+                            hits.push(Cell::new(ci as usize, cj as usize));
+                            break 'ray;
+                        }
+                    }
+                    if (ci - oi).pow(2) + (cj - oj).pow(2) > range_d2 {
+                        break 'ray;
+                    }
+                }
+            }
+        }
+        hits.sort_unstable();
+        hits.dedup();
     }
 
     /// The plain stepping of spec 5.2, one test per sub-step: the reference for `scan`.
@@ -138,7 +294,7 @@ fn max_inc(o: i64, d: f32, n: i64) -> u64 {
     } else {
         return u64::MAX;
     };
-    f.floor().max(0.0) as u64
+    f.max(0.0) as u64 // truncation is floor here: f >= 0
 }
 
 /// Scan points relative to the robot, in world axes (spec 5.3), sorted by relative bearing.
@@ -248,6 +404,61 @@ mod tests {
             assert_eq!(hits.len(), n, "{p:?}");
             assert!(hits.windows(2).all(|w| w[0] < w[1]));
             assert!(hits.iter().all(|&c| m.is_occupied(c)));
+        }
+    }
+
+    proptest::proptest! {
+        #![proptest_config(proptest::prelude::ProptestConfig::with_cases(64))]
+        #[test]
+        fn skip_ahead_equals_plain_stepping(seed in proptest::prelude::any::<u64>(), n in 0usize..12, map in 0usize..3) {
+            let counts = [9, 16, 32];
+            let mut m = MergedMap::new(Arc::new(StaticLayer::new(pillar_map(counts[map]).unwrap())));
+            let mut r = crate::rng::rng_from_u64(seed);
+            let mut u = |lo: f64, hi: f64| crate::rng::uniform(&mut r, lo, hi);
+            let obs: Vec<Vec2> = (0..n).map(|_| Vec2::new(u(-1.0, 26.0), u(-1.0, 26.0))).collect();
+            m.set_obstacles(&obs);
+            let l = Lidar::default();
+            let (mut a, mut b) = (Vec::new(), Vec::new());
+            for _ in 0..8 {
+                // Include the border strips, where the stretched rays shift (spec 5.2 step 1).
+                let p = if u(0.0, 1.0) < 0.3 { Vec2::new(u(-0.5, 0.3), u(-0.5, 25.5)) } else { Vec2::new(u(-0.5, 25.5), u(-0.5, 25.5)) };
+                l.scan(&m, p, &mut a);
+                l.scan_plain(&m, p, &mut b);
+                proptest::prop_assert_eq!(&a, &b, "at {:?}", p);
+            }
+        }
+    }
+
+    #[test]
+    fn skip_ahead_on_an_empty_floor_and_inside_obstacles() {
+        let mut m = MergedMap::new(Arc::new(StaticLayer::new(crate::OccupancyGrid::new_free(
+            crate::GridGeometry::floor_25m(),
+        ))));
+        let l = Lidar::default();
+        let (mut a, mut b) = (Vec::new(), Vec::new());
+        for p in [
+            Vec2::new(12.0, 12.0),
+            Vec2::new(0.0, 0.0),
+            Vec2::new(24.99, 0.05),
+        ] {
+            l.scan(&m, p, &mut a);
+            assert!(a.is_empty());
+        }
+        m.set_obstacles(&[
+            Vec2::new(12.0, 12.0),
+            Vec2::new(30.0, 12.0),
+            Vec2::new(3.0, 3.0),
+        ]);
+        for p in [
+            Vec2::new(12.0, 12.0),
+            Vec2::new(20.0, 12.0),
+            Vec2::new(24.9, 12.0),
+            Vec2::new(3.5, 2.0),
+        ] {
+            l.scan(&m, p, &mut a);
+            l.scan_plain(&m, p, &mut b);
+            assert_eq!(a, b, "{p:?}");
+            assert!(!a.is_empty());
         }
     }
 

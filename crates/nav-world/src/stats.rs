@@ -1,7 +1,7 @@
 //! Map statistics for `replan map stats`.
 
 use crate::costmap::StaticLayer;
-use crate::grid::{OccupancyGrid, occ};
+use crate::grid::occ;
 
 /// Cell counts of a map; serialised as the CLI's `--json` object (snake_case keys).
 #[derive(Debug, Clone, PartialEq, serde::Serialize)]
@@ -21,8 +21,9 @@ pub struct MapStats {
     pub inflated_cells: usize,
 }
 
-/// Counts of `grid` and the band of its static layer.
-pub fn map_stats(grid: &OccupancyGrid, layer: &StaticLayer) -> MapStats {
+/// Counts of the layer's grid and of its inflation band.
+pub fn map_stats(layer: &StaticLayer) -> MapStats {
+    let grid = &layer.grid;
     MapStats {
         width: grid.geom.width,
         height: grid.geom.height,
@@ -42,7 +43,7 @@ mod tests {
     #[test]
     fn sixteen_pillar_stats() {
         let g = crate::pillars::pillar_map(16).unwrap();
-        let s = map_stats(&g, &StaticLayer::new(g.clone()));
+        let s = map_stats(&StaticLayer::new(g));
         assert_eq!(
             (s.width, s.height, s.occupied_cells, s.unknown_cells),
             (250, 250, 7056, 0)
