@@ -66,3 +66,14 @@ fn render_markdown_and_latex(bencher: divan::Bencher<'_, '_>) {
         (md, tex)
     });
 }
+
+#[divan::bench]
+fn bootstrap_100_values(bencher: divan::Bencher<'_, '_>) {
+    let sample: Vec<f64> = (0..100).map(|i| (i % 7) as f64 / 7.0).collect();
+    let cfg = replan_eval::BootstrapConfig::default();
+    bencher.bench(|| {
+        let ci = replan_eval::bootstrap_mean(divan::black_box(&sample), &cfg).unwrap();
+        assert!(ci.lo < ci.hi);
+        ci
+    });
+}

@@ -101,24 +101,54 @@ pub fn mean(sample: &[f64]) -> Option<f64> {
 /// interpolation between order statistics (NumPy's default "linear" method).
 /// `None` for an empty sample; a zero `resamples` degenerates to the sample mean.
 pub fn bootstrap_mean(sample: &[f64], cfg: &BootstrapConfig) -> Option<Interval> {
-    let m = mean(sample)?;
-    if cfg.resamples == 0 {
-        return Some(Interval { lo: m, hi: m });
+    bootstrap_means(&[sample], cfg).pop().flatten()
+}
+
+/// [`bootstrap_mean`] of several columns of the same episodes at once: each resample draws its
+/// indices once and applies them to every column, which gives exactly the intervals of separate
+/// calls (same stream, same draws) at a fraction of the cost. Columns whose length differs from
+/// the first are bootstrapped on their own.
+pub fn bootstrap_means(columns: &[&[f64]], cfg: &BootstrapConfig) -> Vec<Option<Interval>> {
+    let Some(first) = columns.first() else {
+        return Vec::new();
+    };
+    let n = first.len();
+    if columns.iter().any(|c| c.len() != n) {
+        return columns
+            .iter()
+            .map(|c| bootstrap_means(&[c], cfg).pop().flatten())
+            .collect();
+    }
+    let points: Vec<Option<f64>> = columns.iter().map(|c| mean(c)).collect();
+    if n == 0 || cfg.resamples == 0 {
+        return points
+            .into_iter()
+            .map(|m| m.map(|m| Interval { lo: m, hi: m }))
+            .collect();
     }
     let mut rng = stream_rng(cfg.seed, stream::BOOTSTRAP);
-    let n = sample.len() as u64;
-    let mut means: Vec<f64> = (0..cfg.resamples)
-        .map(|_| {
-            let s: f64 = (0..n).map(|_| sample[below(&mut rng, n) as usize]).sum();
-            s / n as f64
-        })
-        .collect();
-    means.sort_by(f64::total_cmp);
+    let mut idx = vec![0usize; n];
+    let mut means: Vec<Vec<f64>> = vec![Vec::with_capacity(cfg.resamples); columns.len()];
+    for _ in 0..cfg.resamples {
+        for i in idx.iter_mut() {
+            *i = below(&mut rng, n as u64) as usize;
+        }
+        for (c, col) in columns.iter().enumerate() {
+            let s: f64 = idx.iter().map(|&i| col[i]).sum();
+            means[c].push(s / n as f64);
+        }
+    }
     let alpha = (1.0 - cfg.confidence.clamp(0.0, 1.0)) / 2.0;
-    Some(Interval {
-        lo: quantile_sorted(&means, alpha),
-        hi: quantile_sorted(&means, 1.0 - alpha),
-    })
+    means
+        .into_iter()
+        .map(|mut m| {
+            m.sort_by(f64::total_cmp);
+            Some(Interval {
+                lo: quantile_sorted(&m, alpha),
+                hi: quantile_sorted(&m, 1.0 - alpha),
+            })
+        })
+        .collect()
 }
 
 /// Quantile `q` in [0, 1] of a sorted, non-empty slice, linear between order statistics.
@@ -253,12 +283,54 @@ mod tests {
     }
 
     #[test]
+    fn many_columns_equal_separate_calls() {
+        let a: Vec<f64> = (0..30).map(|i| (i % 7) as f64).collect();
+        let b: Vec<f64> = (0..30).map(|i| ((i * i) % 5) as f64 / 4.0).collect();
+        let short = [1.0, 2.0, 4.0];
+        let cfg = BootstrapConfig::default();
+        let together = bootstrap_means(&[&a, &b], &cfg);
+        assert_eq!(
+            together,
+            [bootstrap_mean(&a, &cfg), bootstrap_mean(&b, &cfg)]
+        );
+        // A column of another length falls back to its own bootstrap.
+        let mixed = bootstrap_means(&[&a, &short], &cfg);
+        assert_eq!(mixed[1], bootstrap_mean(&short, &cfg));
+        assert!(bootstrap_means(&[], &cfg).is_empty());
+        assert_eq!(bootstrap_means(&[&[]], &cfg), [None]);
+    }
+
+    #[test]
     fn quantile_interpolates_linearly() {
         let s = [0.0, 1.0, 2.0, 3.0, 4.0];
         assert_eq!(quantile_sorted(&s, 0.0), 0.0);
         assert_eq!(quantile_sorted(&s, 1.0), 4.0);
         assert_eq!(quantile_sorted(&s, 0.5), 2.0);
         assert!((quantile_sorted(&s, 0.1) - 0.4).abs() < 1e-12);
+    }
+
+    proptest::proptest! {
+        #[test]
+        fn wilson_contains_the_rate_and_stays_in_unit_range(n in 1u64..2000, k_frac in 0.0f64..=1.0) {
+            let k = (k_frac * n as f64).round() as u64;
+            let ci = wilson(k, n);
+            let p = k as f64 / n as f64;
+            proptest::prop_assert!(0.0 <= ci.lo && ci.lo <= p && p <= ci.hi && ci.hi <= 1.0, "{ci:?} {p}");
+        }
+
+        #[test]
+        fn bootstrap_interval_lies_within_the_sample_range(
+            sample in proptest::collection::vec(-5.0f64..5.0, 1..40),
+            seed in 0u64..1000,
+        ) {
+            let cfg = BootstrapConfig { resamples: 200, seed, ..Default::default() };
+            let ci = bootstrap_mean(&sample, &cfg).unwrap();
+            let min = sample.iter().copied().fold(f64::INFINITY, f64::min);
+            let max = sample.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+            // A mean of equal values can round one ulp outside them.
+            let eps = 1e-12;
+            proptest::prop_assert!(min - eps <= ci.lo && ci.lo <= ci.hi && ci.hi <= max + eps, "{ci:?}");
+        }
     }
 
     #[test]

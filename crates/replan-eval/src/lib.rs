@@ -31,8 +31,8 @@ mod table;
 
 pub use crate::error::{Error, Result};
 pub use crate::intervals::{
-    BootstrapConfig, Interval, PairedDifference, Z_95, bootstrap_mean, mean, paired_difference,
-    wilson,
+    BootstrapConfig, Interval, PairedDifference, Z_95, bootstrap_mean, bootstrap_means, mean,
+    paired_difference, wilson,
 };
 pub use crate::metrics::{
     GroupKey, Metric, Summary, SummaryOptions, paired_metric_difference, sgt_code, sgt_paper, spl,

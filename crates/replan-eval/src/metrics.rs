@@ -6,9 +6,8 @@
 
 use serde::{Deserialize, Serialize};
 
-use crate::intervals::PairedDifference;
 use crate::intervals::{
-    BootstrapConfig, Interval, bootstrap_mean, mean, paired_difference, wilson,
+    BootstrapConfig, Interval, PairedDifference, bootstrap_means, mean, paired_difference, wilson,
 };
 use crate::record::{EpisodeRecord, Outcome};
 
@@ -280,12 +279,18 @@ fn summarise_group(key: GroupKey, members: &[&EpisodeRecord], cfg: &BootstrapCon
     let successes = count(&|r| r.outcome == Outcome::Success);
     let collisions = count(&|r| r.collided);
     let timeouts = count(&|r| r.outcome == Outcome::Timeout);
-    let column = |m: Metric| members.iter().map(|r| m.value(r)).collect::<Vec<f64>>();
+    // One bootstrap pass for the four means: the same resampled episodes for every metric.
+    let metrics = [Metric::Sgt, Metric::SgtPaper, Metric::Spl, Metric::Nr];
+    let columns: Vec<Vec<f64>> = metrics
+        .iter()
+        .map(|m| members.iter().map(|r| m.value(r)).collect())
+        .collect();
+    let slices: Vec<&[f64]> = columns.iter().map(Vec::as_slice).collect();
+    let cis = bootstrap_means(&slices, cfg);
     // Groups are never empty, so mean and bootstrap are always Some; 0 is only a fallback.
-    let point_and_ci = |m: Metric| {
-        let v = column(m);
-        let point = mean(&v).unwrap_or(0.0);
-        let ci = bootstrap_mean(&v, cfg).unwrap_or(Interval {
+    let point_and_ci = |k: usize| {
+        let point = mean(&columns[k]).unwrap_or(0.0);
+        let ci = cis[k].unwrap_or(Interval {
             lo: point,
             hi: point,
         });
@@ -300,10 +305,10 @@ fn summarise_group(key: GroupKey, members: &[&EpisodeRecord], cfg: &BootstrapCon
     };
     let sr_ci = wilson(successes, n).scaled(100.0);
     let cr_ci = wilson(collisions, n).scaled(100.0);
-    let (sgt, sgt_ci) = point_and_ci(Metric::Sgt);
-    let (sgt_p, sgt_p_ci) = point_and_ci(Metric::SgtPaper);
-    let (spl_v, spl_ci) = point_and_ci(Metric::Spl);
-    let (nr, nr_ci) = point_and_ci(Metric::Nr);
+    let (sgt, sgt_ci) = point_and_ci(0);
+    let (sgt_p, sgt_p_ci) = point_and_ci(1);
+    let (spl_v, spl_ci) = point_and_ci(2);
+    let (nr, nr_ci) = point_and_ci(3);
     let steps: Vec<f64> = members.iter().map(|r| r.control_steps as f64).collect();
     Summary {
         map: key.map,
