@@ -49,11 +49,9 @@ fn prm_16_pillar(b: Bencher<'_, '_>) {
     b.bench_local(|| {
         let plan = p.plan(black_box(&map), START, GOAL);
         assert!(plan.success());
-        assert!(
-            plan.path
-                .iter()
-                .all(|q| !map.is_blocked_world(*q) || q.distance(START) < 0.2)
-        );
+        assert_eq!(plan.path[0], START);
+        assert!(plan.path.last().unwrap().distance(GOAL) <= 0.1);
+        assert!(p.last_waypoints().iter().all(|q| !map.is_blocked_world(*q)));
         plan
     });
 }

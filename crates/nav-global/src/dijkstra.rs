@@ -17,6 +17,10 @@ use serde::{Deserialize, Serialize};
 
 use crate::planner::{GlobalPlanner, Plan};
 
+const MASKED: u8 = 1;
+const CLOSED: u8 = 2;
+const WATCH: u8 = 4;
+
 /// Neighbour offsets (di, dj) in the original's order: up, right, down, left, then the diagonals
 /// ru, rd, lu, ld. The descent's flag logic depends on this order.
 pub(crate) const OFFSETS: [(i64, i64); 8] = [
@@ -59,10 +63,9 @@ pub(crate) struct Field {
     /// Padded width.
     pw: usize,
     huge: f32,
-    /// 1 = blocked (band, occupied or padding).
+    /// Cell state bits: `MASKED` (band, occupied or padding), `CLOSED` (settled), `WATCH`
+    /// (settling it may end the search). One array keeps the inner loop on one cache line set.
     mask: Vec<u8>,
-    /// 1 = settled (popped and expanded).
-    closed: Vec<u8>,
     values: Vec<f32>,
     /// Pushes through orthogonal / diagonal edges (each sorted), and the equal-cost group.
     q_orth: Vec<u64>,
@@ -79,7 +82,6 @@ impl Field {
             pw: 0,
             huge: 0.0,
             mask: Vec::new(),
-            closed: Vec::new(),
             values: Vec::new(),
             q_orth: Vec::new(),
             q_diag: Vec::new(),
@@ -120,8 +122,6 @@ impl Field {
                 *m = (c != nav_world::blocked::FREE) as u8;
             }
         }
-        self.closed.clear();
-        self.closed.resize(plen, 0);
         self.values.clear();
         self.values.resize(plen, self.huge);
         // The original: kEdgeLength = 1.0 * res (f32) times f32(sqrt(di^2 + dj^2)).
@@ -171,13 +171,13 @@ impl Field {
         let mut watch: Vec<usize> = Vec::new();
         if let Some(s) = stop_at {
             let ks = self.pidx(s.i, s.j);
-            if self.mask[ks] == 0 || s == goal {
+            if self.mask[ks] & MASKED == 0 || s == goal {
                 watch.push(ks);
             } else {
                 watch.extend(
                     d.iter()
                         .map(|&o| (ks as isize + o) as usize)
-                        .filter(|&k| self.mask[k] == 0),
+                        .filter(|&k| self.mask[k] & MASKED == 0),
                 );
             }
         }
@@ -189,7 +189,9 @@ impl Field {
             // 0) around it whatever the rest of the field holds.
             return;
         }
-        let stop = stop_at.is_some();
+        for &k in &watch {
+            self.mask[k] |= WATCH;
+        }
         // Two FIFO queues replace the heap: all pushes through orthogonal (diagonal) edges add
         // the same constant to non-decreasing popped costs, so each queue stays sorted. Entries
         // of equal cost are popped as one group sorted by the packed key, which is exactly the
@@ -226,12 +228,12 @@ impl Field {
             for &key in &group {
                 let (i, j) = Self::unkey(key);
                 let k = self.pidx(i, j);
-                if self.closed[k] != 0 {
+                if self.mask[k] & CLOSED != 0 {
                     continue; // a stale duplicate
                 }
-                self.closed[k] = 1;
+                self.mask[k] |= CLOSED;
                 on_pop(i, j);
-                if stop && watch.contains(&k) {
+                if self.mask[k] & WATCH != 0 {
                     pending -= 1;
                     if pending == 0 {
                         break 'search;
@@ -240,14 +242,14 @@ impl Field {
                 let cv = self.values[k];
                 let m = &self.mask;
                 let (up, right, down, left) = (
-                    m[(k as isize + d[0]) as usize],
-                    m[k + 1],
-                    m[(k as isize + d[2]) as usize],
-                    m[k - 1],
+                    m[(k as isize + d[0]) as usize] & MASKED,
+                    m[k + 1] & MASKED,
+                    m[(k as isize + d[2]) as usize] & MASKED,
+                    m[k - 1] & MASKED,
                 );
                 for n in 0..8 {
                     let nb = (k as isize + d[n]) as usize;
-                    if self.mask[nb] != 0 || self.closed[nb] != 0 {
+                    if self.mask[nb] & (MASKED | CLOSED) != 0 {
                         continue; // masked cells are never opened
                     }
                     // QUIRK (corner cutting): diagonals 5..7 need their orthogonal neighbours
