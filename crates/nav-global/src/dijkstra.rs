@@ -20,6 +20,18 @@ use crate::planner::{GlobalPlanner, Plan};
 const MASKED: u8 = 1;
 const CLOSED: u8 = 2;
 const WATCH: u8 = 4;
+/// Orthogonal-mask bits (up 1, right 2, down 4, left 8) that cut each neighbour (spec 6.1).
+const CUT: [u8; 8] = [0, 0, 0, 0, 0, 2 | 4, 8 | 1, 8 | 4];
+/// Change of the packed tie field (0xFFFF - i) << 16 | (0xFFFF - j) for each offset.
+const TIE_DELTA: [i64; 8] = {
+    let mut t = [0i64; 8];
+    let mut n = 0;
+    while n < 8 {
+        t[n] = (OFFSETS[n].0 << 16) + OFFSETS[n].1;
+        n += 1;
+    }
+    t
+};
 
 /// Neighbour offsets (di, dj) in the original's order: up, right, down, left, then the diagonals
 /// ru, rd, lu, ld. The descent's flag logic depends on this order.
@@ -241,38 +253,27 @@ impl Field {
                 }
                 let cv = self.values[k];
                 let m = &self.mask;
-                let (up, right, down, left) = (
-                    m[(k as isize + d[0]) as usize] & MASKED,
-                    m[k + 1] & MASKED,
-                    m[(k as isize + d[2]) as usize] & MASKED,
-                    m[k - 1] & MASKED,
-                );
+                // Orthogonal neighbours' masks as bits: up 1, right 2, down 4, left 8.
+                let orth = (m[(k as isize + d[0]) as usize] & MASKED)
+                    | (m[k + 1] & MASKED) << 1
+                    | (m[(k as isize + d[2]) as usize] & MASKED) << 2
+                    | (m[k - 1] & MASKED) << 3;
+                let tie = key & 0xFFFF_FFFF;
                 for n in 0..8 {
                     let nb = (k as isize + d[n]) as usize;
-                    if self.mask[nb] & (MASKED | CLOSED) != 0 {
-                        continue; // masked cells are never opened
-                    }
-                    // QUIRK (corner cutting): diagonals 5..7 need their orthogonal neighbours
-                    // free; (+1,+1), n = 4, is never checked.
-                    let cut = match n {
-                        5 => right | down,
-                        6 => left | up,
-                        7 => left | down,
-                        _ => 0,
-                    };
-                    if cut != 0 {
+                    // Masked cells are never opened. QUIRK (corner cutting): diagonals 5..7 need
+                    // their orthogonal neighbours free; (+1,+1), n = 4, is never checked.
+                    if self.mask[nb] & (MASKED | CLOSED) != 0 || orth & CUT[n] != 0 {
                         continue;
                     }
                     let new = cv + edge[n];
                     let old = self.values[nb];
                     if new < old || old == huge {
                         self.values[nb] = new;
-                        let (ni, nj) = (
-                            (i as i64 + OFFSETS[n].0) as usize,
-                            (j as i64 + OFFSETS[n].1) as usize,
-                        );
-                        let q = if n < 4 { &mut qa } else { &mut qd };
-                        q.push(Self::key(new, ni, nj));
+                        // Larger i or j means a smaller tie field: subtract the offset.
+                        let nkey =
+                            ((new.to_bits() as u64) << 32) | (tie as i64 - TIE_DELTA[n]) as u64;
+                        if n < 4 { qa.push(nkey) } else { qd.push(nkey) }
                     }
                 }
             }
