@@ -20,7 +20,7 @@ pub struct QMlp {
 }
 
 /// Hidden widths up to this use stack buffers (no allocation per decision).
-const STACK_WIDTH: usize = 512;
+const STACK_WIDTH: usize = 256;
 
 impl QMlp {
     /// Builds the network, checking that the layer shapes chain. Returns a description of the
@@ -91,9 +91,8 @@ impl QMlp {
         for (k, l) in self.layers.iter().enumerate() {
             let last = k + 1 == n;
             let input = &a[..cur_len];
-            for o in 0..l.out_dim {
-                let row = &l.weight[o * l.in_dim..(o + 1) * l.in_dim];
-                let v = dot(row, input) + l.bias[o];
+            for (o, (row, &bias)) in l.weight.chunks_exact(l.in_dim).zip(&l.bias).enumerate() {
+                let v = dot(row, input) + bias;
                 if last {
                     out[o] = v;
                 } else {

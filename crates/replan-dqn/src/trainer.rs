@@ -529,11 +529,14 @@ impl<E: Env> Trainer<E> {
         loop {
             let finished = self.vector_step(pool)?;
             let info = self.progress_info();
-            while self.counters.num_timesteps >= self.next_log_at {
+            if self.counters.num_timesteps >= self.next_log_at {
                 if let Some(p) = &mut self.progress {
                     p.write(&info)?;
                 }
-                self.next_log_at += self.cfg.log_interval;
+                // one row even if a vector step crosses several multiples of log_interval
+                while self.next_log_at <= self.counters.num_timesteps {
+                    self.next_log_at += self.cfg.log_interval;
+                }
             }
             if let Some(cb) = ctl.on_step.as_mut() {
                 cb(&info);
