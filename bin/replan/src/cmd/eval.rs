@@ -7,7 +7,9 @@ use anyhow::Result;
 use clap::Args;
 use nav_global::GlobalPlannerKind;
 use nav_local::LocalPlannerKind;
-use replan_eval::{run_cell, summarise, Cell, EpisodeRecord, ResultsDir, Table, TableFormat, TimingRecord};
+use replan_eval::{
+    run_cell, Cell, EpisodeRecord, ResultsDir, SummaryOptions, Table, TableFormat, TimingRecord,
+};
 use replan_pomdp::{EnvConfig, Fidelity};
 use serde::Serialize;
 
@@ -130,8 +132,6 @@ pub fn run(a: EvalArgs, common: &Common) -> Result<()> {
     }
     bar.finish_and_clear();
     let wall = t0.elapsed().as_secs_f64();
-    let summaries = summarise(&records);
-    let table = Table::new(&summaries);
     let resolved = ResolvedEval {
         command: "eval",
         maps: maps.iter().map(|m| m.label.clone()).collect(),
@@ -144,9 +144,9 @@ pub fn run(a: EvalArgs, common: &Common) -> Result<()> {
         scenarios,
     };
     dir.write_config(&resolved)?;
-    dir.write_episodes(&records)?;
-    dir.write_summary(&summaries)?;
-    dir.write_tables(&table)?;
+    let order = SummaryOptions { strategy_order: strategies.clone(), ..SummaryOptions::default() };
+    let summaries = dir.write_run(&records, &order)?;
+    let table = Table::new(&summaries);
     dir.write_timings(&timings)?;
     if a.json {
         print_json(&EvalJson { out: out.display().to_string(), episodes_total: total, results: &summaries })
