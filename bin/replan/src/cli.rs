@@ -27,6 +27,8 @@ pub enum Command {
     Drive(cmd::drive::DriveArgs),
     /// Evaluate replanning strategies over seeded episodes and print the paper's table.
     Eval(cmd::eval::EvalArgs),
+    /// Train the DQN replanner (prioritized replay with the Q-value-difference priority).
+    Train(cmd::train::TrainArgs),
 }
 
 pub fn run() -> anyhow::Result<()> {
@@ -46,6 +48,7 @@ pub fn run() -> anyhow::Result<()> {
         Command::Plan(a) => cmd::plan::run(a, &common),
         Command::Drive(a) => cmd::drive::run(a, &common),
         Command::Eval(a) => cmd::eval::run(a, &common),
+        Command::Train(a) => cmd::train::run(a, &common),
     }
 }
 

@@ -5,6 +5,7 @@ pub mod eval;
 pub mod map;
 pub mod plan;
 pub mod threads;
+pub mod train;
 
 /// Options shared by every subcommand.
 #[derive(Debug, Clone, Copy)]
