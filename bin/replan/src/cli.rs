@@ -27,6 +27,8 @@ pub enum Command {
     Drive(cmd::drive::DriveArgs),
     /// Evaluate replanning strategies over seeded episodes and print the paper's table.
     Eval(cmd::eval::EvalArgs),
+    /// Our results beside the paper's Table I, II or III.
+    Compare(cmd::compare::CompareArgs),
     /// Train the DQN replanner (prioritized replay with the Q-value-difference priority).
     Train(cmd::train::TrainArgs),
 }
@@ -49,6 +51,7 @@ pub fn run() -> anyhow::Result<()> {
         Command::Drive(a) => cmd::drive::run(a, &common),
         Command::Eval(a) => cmd::eval::run(a, &common),
         Command::Train(a) => cmd::train::run(a, &common),
+        Command::Compare(a) => cmd::compare::run(a, &common),
     }
 }
 

@@ -1,5 +1,6 @@
 //! One module per subcommand.
 
+pub mod compare;
 pub mod drive;
 pub mod eval;
 pub mod map;
