@@ -5,8 +5,8 @@
 use std::sync::Arc;
 
 use nav_agents::Scenario;
-use nav_world::{pillar_map, StaticLayer};
-use replan_pomdp::{build_rule, EnvConfig, ReplanEnv};
+use nav_world::{StaticLayer, pillar_map};
+use replan_pomdp::{EnvConfig, ReplanEnv, build_rule};
 
 fn main() {
     divan::main();
@@ -29,7 +29,12 @@ fn run_seeds(env: &mut ReplanEnv, strategy: &str, seeds: std::ops::Range<u64>) -
 
 fn env16() -> ReplanEnv {
     let layer = Arc::new(StaticLayer::new(pillar_map(16).unwrap()));
-    ReplanEnv::new(EnvConfig::default(), &Scenario::builtin_for_pillars(16).unwrap(), layer).unwrap()
+    ReplanEnv::new(
+        EnvConfig::default(),
+        &Scenario::builtin_for_pillars(16).unwrap(),
+        layer,
+    )
+    .unwrap()
 }
 
 /// 20 episodes (seeds 0..20); the control-step count is fixed by the seeds and asserted.

@@ -5,15 +5,15 @@ use std::collections::VecDeque;
 use std::sync::Arc;
 
 use nav_agents::{Scenario, ScenarioSampler};
-use nav_global::{build_global, smoothed_length, Dijkstra, DijkstraOptions, GlobalPlanner};
-use nav_local::{build_local, LocalContext, LocalPlanner};
+use nav_global::{Dijkstra, DijkstraOptions, GlobalPlanner, build_global, smoothed_length};
+use nav_local::{LocalContext, LocalPlanner, build_local};
 use nav_world::rng::{self, stream};
-use nav_world::{downsample_scan, scan_points, Costmap, Pose, StaticLayer, Vec2};
+use nav_world::{Costmap, Pose, StaticLayer, Vec2, downsample_scan, scan_points};
 
 use crate::config::EnvConfig;
-use crate::env_api::{Action, Env, Step, OBS_DIM};
+use crate::env_api::{Action, Env, OBS_DIM, Step};
 use crate::error::EnvError;
-use crate::observation::{build_observation, TRAJECTORY_WINDOW};
+use crate::observation::{TRAJECTORY_WINDOW, build_observation};
 use crate::policy::PolicyContext;
 use crate::reward::reward;
 use crate::sim::{SimObservation, Simulator};
@@ -100,13 +100,23 @@ impl ReplanEnv {
     ///
     /// # Errors
     /// When the scenario does not validate or does not fit the map.
-    pub fn new(cfg: EnvConfig, scenario: &Scenario, layer: Arc<StaticLayer>) -> Result<Self, EnvError> {
+    pub fn new(
+        cfg: EnvConfig,
+        scenario: &Scenario,
+        layer: Arc<StaticLayer>,
+    ) -> Result<Self, EnvError> {
         let sampler = ScenarioSampler::new(scenario).map_err(EnvError::Scenario)?;
         let width_m = layer.grid.geom.extent_m().x;
         let opts = cfg.fidelity.global_options();
         let global = build_global(cfg.global, &opts, 0);
-        let reference = (global.name() != "dijkstra")
-            .then(|| Dijkstra::new(DijkstraOptions { sticky_flags: opts.sticky_flags }, 0));
+        let reference = (global.name() != "dijkstra").then(|| {
+            Dijkstra::new(
+                DijkstraOptions {
+                    sticky_flags: opts.sticky_flags,
+                },
+                0,
+            )
+        });
         Ok(Self {
             required_length_m: scenario.required_path_length_m(width_m),
             sampler,
@@ -122,7 +132,10 @@ impl ReplanEnv {
             o_prev: SimObservation::default(),
             last_goal_reached: false,
             trajectory: VecDeque::with_capacity(TRAJECTORY_WINDOW + 1),
-            stuck: StuckDetector::new(StuckParams { dt: cfg.dt, ..StuckParams::default() }),
+            stuck: StuckDetector::new(StuckParams {
+                dt: cfg.dt,
+                ..StuckParams::default()
+            }),
             obs: [0.0; OBS_DIM],
             info: empty_info(0),
             done: true,
@@ -161,26 +174,40 @@ impl ReplanEnv {
         let mut rejected = 0u32;
         let (start, goal, path, length) = loop {
             if rejected >= self.cfg.max_reset_attempts {
-                return Err(EnvError::Infeasible { seed, attempts: rejected });
+                return Err(EnvError::Infeasible {
+                    seed,
+                    attempts: rejected,
+                });
             }
             let draw = self.sampler.sample(&mut rng);
             self.sim.reset(draw.start, &draw.obstacles);
             let merged = self.sim.merged();
-            if merged.collision(draw.start.pos(), clearance) || merged.collision(draw.goal, clearance) {
+            if merged.collision(draw.start.pos(), clearance)
+                || merged.collision(draw.goal, clearance)
+            {
                 rejected += 1;
                 continue;
             }
             self.global_map.update(&self.sim.observation().hits);
-            let plan = self.global.plan(self.global_map.grid(), draw.start.pos(), draw.goal);
+            let plan = self
+                .global
+                .plan(self.global_map.grid(), draw.start.pos(), draw.goal);
             if !plan.success() {
                 rejected += 1;
                 continue;
             }
             let reference = match self.reference.as_mut() {
                 None => plan.path,
-                Some(d) => d.plan(self.global_map.grid(), draw.start.pos(), draw.goal).path,
+                Some(d) => {
+                    d.plan(self.global_map.grid(), draw.start.pos(), draw.goal)
+                        .path
+                }
             };
-            let length = if reference.len() >= 2 { smoothed_length(&reference) } else { 0.0 };
+            let length = if reference.len() >= 2 {
+                smoothed_length(&reference)
+            } else {
+                0.0
+            };
             if length < self.required_length_m {
                 rejected += 1;
                 continue;
@@ -199,7 +226,10 @@ impl ReplanEnv {
         self.last_goal_reached = false;
         self.trajectory.clear();
         self.trajectory.push_back(start.pos());
-        self.stuck = StuckDetector::new(StuckParams { dt: self.cfg.dt, ..StuckParams::default() });
+        self.stuck = StuckDetector::new(StuckParams {
+            dt: self.cfg.dt,
+            ..StuckParams::default()
+        });
         self.done = false;
         if let Some(t) = self.trace.as_mut() {
             t.begin(start, goal, self.sim.obstacles(), &self.path);
@@ -240,7 +270,9 @@ impl ReplanEnv {
                 if !lost_guard {
                     let t0 = std::time::Instant::now();
                     self.global_map.update(&o_k.hits);
-                    let plan = self.global.plan(self.global_map.grid(), o_k.pose.pos(), self.goal);
+                    let plan = self
+                        .global
+                        .plan(self.global_map.grid(), o_k.pose.pos(), self.goal);
                     self.plan_wall += t0.elapsed();
                     self.info.replans += 1;
                     let ok = plan.success();
@@ -307,10 +339,15 @@ impl ReplanEnv {
     fn finish_step(&mut self, collided_in_prerollout: bool) -> StepOutcome {
         let lag = self.cfg.fidelity.observation_lag;
         let (pose, collision, goal_reached) = if lag {
-            (self.o_prev.pose, self.o_prev.collision, self.last_goal_reached)
+            (
+                self.o_prev.pose,
+                self.o_prev.collision,
+                self.last_goal_reached,
+            )
         } else {
             let cur = self.sim.observation();
-            let reached = nav_world::math::norm(cur.pose.pos() - self.goal) < self.cfg.goal_tolerance_m;
+            let reached =
+                nav_world::math::norm(cur.pose.pos() - self.goal) < self.cfg.goal_tolerance_m;
             (cur.pose, cur.collision || collided_in_prerollout, reached)
         };
         let truncated = self.info.control_steps >= self.cfg.max_steps;
@@ -332,13 +369,28 @@ impl ReplanEnv {
             });
         }
         self.obs = self.observe(&pose, lag);
-        StepOutcome { obs: self.obs, reward: r, terminated, truncated }
+        StepOutcome {
+            obs: self.obs,
+            reward: r,
+            terminated,
+            truncated,
+        }
     }
 
     fn observe(&self, pose: &Pose, lag: bool) -> [f32; OBS_DIM] {
-        let hits = if lag { &self.o_prev.hits } else { &self.sim.observation().hits };
+        let hits = if lag {
+            &self.o_prev.hits
+        } else {
+            &self.sim.observation().hits
+        };
         let mut pts = Vec::with_capacity(hits.len());
-        scan_points(self.sim.merged().geom(), hits, *pose, self.cfg.fidelity.scan_blind_sector, &mut pts);
+        scan_points(
+            self.sim.merged().geom(),
+            hits,
+            *pose,
+            self.cfg.fidelity.scan_blind_sector,
+            &mut pts,
+        );
         let scan = downsample_scan(&pts, pose.yaw);
         let (a, b) = self.trajectory.as_slices();
         let traj: Vec<Vec2> = a.iter().chain(b).copied().collect();
@@ -430,7 +482,12 @@ impl Env for ReplanEnv {
 
     fn step(&mut self, action: usize) -> Step {
         let o = self.step_action(Action::from_index(action));
-        Step { obs: o.obs.to_vec(), reward: o.reward, terminated: o.terminated, truncated: o.truncated }
+        Step {
+            obs: o.obs.to_vec(),
+            reward: o.reward,
+            terminated: o.terminated,
+            truncated: o.truncated,
+        }
     }
 
     fn last_success(&self) -> bool {

@@ -19,10 +19,10 @@ mod trace;
 
 pub use crate::config::{EnvConfig, Fidelity};
 pub use crate::env::{EpisodeEnd, EpisodeInfo, ReplanEnv, StepOutcome};
-pub use crate::env_api::{Action, Env, Step, OBS_DIM};
+pub use crate::env_api::{Action, Env, OBS_DIM, Step};
 pub use crate::error::EnvError;
 pub use crate::policy::{PolicyContext, ReplanPolicy};
 pub use crate::sim::{SimObservation, Simulator};
-pub use crate::strategies::{build_rule, ALL_BUILTIN, RULE_STRATEGIES};
+pub use crate::strategies::{ALL_BUILTIN, RULE_STRATEGIES, build_rule};
 pub use crate::stuck::{StuckDetector, StuckParams};
 pub use crate::trace::{EpisodeTrace, ReplanMark};

@@ -13,7 +13,8 @@ pub const PATH_WINDOW: usize = 150;
 pub const BLOCK_POINTS: usize = 5;
 
 /// Index ranges of the blocks, for documentation and the checkpoint metadata.
-pub const LAYOUT: &str = "goal[0..2] scan[2..42] trajectory[42..52] path[52..62]; robot frame, metres";
+pub const LAYOUT: &str =
+    "goal[0..2] scan[2..42] trajectory[42..52] path[52..62]; robot frame, metres";
 
 /// Builds the observation from the pose it describes, the goal, the down-sampled scan (already
 /// in the robot frame), the last trajectory positions (oldest first, newest last) and the path.
@@ -115,7 +116,10 @@ mod tests {
         let xs: Vec<f64> = pts.iter().map(|p| p.x).collect();
         assert_eq!(xs, vec![59.0, 49.0, 39.0, 29.0, 19.0]);
         let short = [Vec2::new(1.0, 0.0), Vec2::new(2.0, 0.0)];
-        let xs: Vec<f64> = trajectory_points(&short, Vec2::ZERO).iter().map(|p| p.x).collect();
+        let xs: Vec<f64> = trajectory_points(&short, Vec2::ZERO)
+            .iter()
+            .map(|p| p.x)
+            .collect();
         assert_eq!(xs, vec![1.0, 2.0, 2.0, 2.0, 2.0]);
     }
 
@@ -127,8 +131,15 @@ mod tests {
         let xs: Vec<f64> = pts.iter().map(|p| (p.x * 10.0).round() / 10.0).collect();
         assert_eq!(xs, vec![0.0, 3.0, 6.0, 9.0, 12.0]);
         assert!(pts.iter().all(|p| p.y == -1.0));
-        let short = [Vec2::new(1.0, 0.0), Vec2::new(2.0, 0.0), Vec2::new(3.0, 0.0)];
-        let xs: Vec<f64> = path_points(&short, Vec2::ZERO).iter().map(|p| p.x).collect();
+        let short = [
+            Vec2::new(1.0, 0.0),
+            Vec2::new(2.0, 0.0),
+            Vec2::new(3.0, 0.0),
+        ];
+        let xs: Vec<f64> = path_points(&short, Vec2::ZERO)
+            .iter()
+            .map(|p| p.x)
+            .collect();
         assert_eq!(xs, vec![1.0, 1.0, 1.0, 2.0, 3.0]);
     }
 

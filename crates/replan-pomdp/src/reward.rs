@@ -11,7 +11,11 @@ pub fn sgt_code(collision: bool, at_s: f64, ot_s: f64) -> f64 {
 /// The reward: the code's SGT at a goal-reaching terminal step, 0 everywhere else (weights
 /// sgt 1.0, everything else 0 in the original's config).
 pub fn reward(done: bool, reached_goal: bool, collision: bool, at_s: f64, ot_s: f64) -> f64 {
-    if done && reached_goal { sgt_code(collision, at_s, ot_s) } else { 0.0 }
+    if done && reached_goal {
+        sgt_code(collision, at_s, ot_s)
+    } else {
+        0.0
+    }
 }
 
 #[cfg(test)]

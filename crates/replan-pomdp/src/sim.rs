@@ -2,7 +2,7 @@
 
 use std::sync::Arc;
 
-use nav_agents::{step_all_with, MotionParams, Obstacle};
+use nav_agents::{MotionParams, Obstacle, step_all_with};
 use nav_world::{Cell, Lidar, MergedMap, Pose, RobotState, StaticLayer, Twist, Vec2};
 
 /// What the simulator observes of one state (the original's per-step observation).
@@ -47,7 +47,10 @@ impl Simulator {
 
     /// Places the robot (at rest) and the obstacles, and observes.
     pub fn reset(&mut self, start: Pose, obstacles: &[Obstacle]) {
-        self.robot = RobotState { pose: start, velocity: Twist::default() };
+        self.robot = RobotState {
+            pose: start,
+            velocity: Twist::default(),
+        };
         self.obstacles.clear();
         self.obstacles.extend_from_slice(obstacles);
         self.paint_obstacles();
@@ -57,7 +60,12 @@ impl Simulator {
     /// One control step: the robot moves with `cmd`, then every obstacle reacts to its new position.
     pub fn step(&mut self, cmd: Twist) {
         self.robot.step(cmd, self.dt);
-        step_all_with(&mut self.obstacles, self.robot.pose.pos(), self.dt, &self.motion);
+        step_all_with(
+            &mut self.obstacles,
+            self.robot.pose.pos(),
+            self.dt,
+            &self.motion,
+        );
         self.paint_obstacles();
         self.observe();
     }

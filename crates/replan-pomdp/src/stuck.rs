@@ -12,7 +12,11 @@ pub struct StuckParams {
 
 impl Default for StuckParams {
     fn default() -> Self {
-        Self { check_interval_s: 1.0, radius_m: 0.5, dt: 0.1 }
+        Self {
+            check_interval_s: 1.0,
+            radius_m: 0.5,
+            dt: 0.1,
+        }
     }
 }
 
@@ -31,7 +35,13 @@ pub struct StuckDetector {
 
 impl StuckDetector {
     pub fn new(params: StuckParams) -> Self {
-        Self { params, checked: None, timer: 0.0, stuck_time: 0.0, checks: 0 }
+        Self {
+            params,
+            checked: None,
+            timer: 0.0,
+            stuck_time: 0.0,
+            checks: 0,
+        }
     }
 
     /// Feeds one control step; returns true when a check fired at this step.

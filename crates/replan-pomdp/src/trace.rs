@@ -43,11 +43,16 @@ impl EpisodeTrace {
 
     pub(crate) fn control_step(&mut self, robot: Pose, obstacles: &[Obstacle]) {
         self.robot.push(robot);
-        self.obstacles.push(obstacles.iter().map(|o| o.pos).collect());
+        self.obstacles
+            .push(obstacles.iter().map(|o| o.pos).collect());
     }
 
     pub(crate) fn replan(&mut self, pos: Vec2, control_step: u32, success: bool, path: &[Vec2]) {
-        self.replans.push(ReplanMark { pos, control_step, success });
+        self.replans.push(ReplanMark {
+            pos,
+            control_step,
+            success,
+        });
         self.paths.push(path.to_vec());
     }
 

@@ -11,7 +11,10 @@ pub struct DistanceBased {
 
 impl DistanceBased {
     pub fn new(threshold_m: f64) -> Self {
-        Self { threshold_m, at_last_trigger: 0.0 }
+        Self {
+            threshold_m,
+            at_last_trigger: 0.0,
+        }
     }
 }
 

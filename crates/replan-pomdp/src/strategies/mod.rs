@@ -17,12 +17,23 @@ pub use time::TimeBased;
 use crate::policy::ReplanPolicy;
 
 /// Strategy names accepted by the CLI (`--strategy`), in Table I's row order.
-pub const RULE_STRATEGIES: [&str; 5] =
-    ["no-replan", "distance-based", "stuck-based", "time-based", "time-with-patience"];
+pub const RULE_STRATEGIES: [&str; 5] = [
+    "no-replan",
+    "distance-based",
+    "stuck-based",
+    "time-based",
+    "time-with-patience",
+];
 
 /// Every built-in non-learned strategy name.
-pub const ALL_BUILTIN: [&str; 6] =
-    ["no-replan", "distance-based", "stuck-based", "time-based", "time-with-patience", "random"];
+pub const ALL_BUILTIN: [&str; 6] = [
+    "no-replan",
+    "distance-based",
+    "stuck-based",
+    "time-based",
+    "time-with-patience",
+    "random",
+];
 
 /// Builds a rule-based strategy with the original's parameters, or `None` for an unknown name.
 pub fn build_rule(name: &str) -> Option<Box<dyn ReplanPolicy>> {
@@ -44,7 +55,18 @@ pub(crate) mod test_util {
 
     pub(crate) static OBS: [f32; OBS_DIM] = [0.0; OBS_DIM];
 
-    pub(crate) fn ctx(step_count: u32, stuck: f64, travelled: f64, dist: f64) -> PolicyContext<'static> {
-        PolicyContext { obs: &OBS, step_count, stuck_time: stuck, travelled, dist_to_goal: dist }
+    pub(crate) fn ctx(
+        step_count: u32,
+        stuck: f64,
+        travelled: f64,
+        dist: f64,
+    ) -> PolicyContext<'static> {
+        PolicyContext {
+            obs: &OBS,
+            step_count,
+            stuck_time: stuck,
+            travelled,
+            dist_to_goal: dist,
+        }
     }
 }

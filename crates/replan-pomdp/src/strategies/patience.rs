@@ -13,7 +13,11 @@ pub struct TimeWithPatience {
 
 impl TimeWithPatience {
     pub fn new(threshold_steps: u32, patience_dist_m: f64, patience_stuck_s: f64) -> Self {
-        Self { countdown: Countdown::new(threshold_steps), patience_dist_m, patience_stuck_s }
+        Self {
+            countdown: Countdown::new(threshold_steps),
+            patience_dist_m,
+            patience_stuck_s,
+        }
     }
 }
 

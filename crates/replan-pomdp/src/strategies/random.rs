@@ -10,7 +10,9 @@ pub struct RandomReplan {
 
 impl Default for RandomReplan {
     fn default() -> Self {
-        Self { rng: rng::stream_rng(0, stream::POLICY) }
+        Self {
+            rng: rng::stream_rng(0, stream::POLICY),
+        }
     }
 }
 
@@ -22,7 +24,11 @@ impl ReplanPolicy for RandomReplan {
         self.rng = rng::stream_rng(seed, stream::POLICY);
     }
     fn act(&mut self, _ctx: &PolicyContext<'_>) -> Action {
-        if rng::below(&mut self.rng, 2) == 1 { Action::Replan } else { Action::Keep }
+        if rng::below(&mut self.rng, 2) == 1 {
+            Action::Replan
+        } else {
+            Action::Keep
+        }
     }
 }
 

@@ -21,7 +21,11 @@ impl ReplanPolicy for StuckBased {
     }
     fn reset(&mut self, _seed: u64) {}
     fn act(&mut self, ctx: &PolicyContext<'_>) -> Action {
-        if ctx.stuck_time >= self.threshold_s { Action::Replan } else { Action::Keep }
+        if ctx.stuck_time >= self.threshold_s {
+            Action::Replan
+        } else {
+            Action::Keep
+        }
     }
 }
 

@@ -11,7 +11,10 @@ pub(crate) struct Countdown {
 
 impl Countdown {
     pub(crate) fn new(threshold: u32) -> Self {
-        Self { threshold, set_at_step: None }
+        Self {
+            threshold,
+            set_at_step: None,
+        }
     }
 
     pub(crate) fn reset(&mut self) {
@@ -45,7 +48,9 @@ pub struct TimeBased {
 
 impl TimeBased {
     pub fn new(threshold_steps: u32) -> Self {
-        Self { countdown: Countdown::new(threshold_steps) }
+        Self {
+            countdown: Countdown::new(threshold_steps),
+        }
     }
 }
 
@@ -57,7 +62,11 @@ impl ReplanPolicy for TimeBased {
         self.countdown.reset();
     }
     fn act(&mut self, ctx: &PolicyContext<'_>) -> Action {
-        if self.countdown.trigger(ctx.step_count) { Action::Replan } else { Action::Keep }
+        if self.countdown.trigger(ctx.step_count) {
+            Action::Replan
+        } else {
+            Action::Keep
+        }
     }
 }
 

@@ -1,7 +1,7 @@
 use std::sync::Arc;
 
 use nav_agents::Scenario;
-use nav_world::{pillar_map, StaticLayer};
+use nav_world::{StaticLayer, pillar_map};
 use replan_pomdp::{EnvConfig, ReplanEnv, ReplanPolicy};
 
 pub fn layer(n: u32) -> Arc<StaticLayer> {

@@ -1,4 +1,4 @@
-use replan_pomdp::{build_rule, EnvConfig, EpisodeEnd, Fidelity};
+use replan_pomdp::{EnvConfig, EpisodeEnd, Fidelity, build_rule};
 
 use crate::common::{env, run};
 
@@ -12,8 +12,17 @@ fn collision_lost_in_a_replan_step() {
     run(&mut e, p.as_mut(), 56);
     assert_eq!(e.info().lost_collisions, 1);
     assert_eq!(e.info().end, Some(EpisodeEnd::Success));
-    let fidelity = Fidelity { replan_collision_lost: false, ..Fidelity::original() };
-    let mut e = env(16, EnvConfig { fidelity, ..EnvConfig::default() });
+    let fidelity = Fidelity {
+        replan_collision_lost: false,
+        ..Fidelity::original()
+    };
+    let mut e = env(
+        16,
+        EnvConfig {
+            fidelity,
+            ..EnvConfig::default()
+        },
+    );
     run(&mut e, p.as_mut(), 56);
     assert_eq!(e.info().lost_collisions, 0);
     assert_eq!(e.info().end, Some(EpisodeEnd::Collision));

@@ -21,7 +21,9 @@ fn bare_sixteen_pillar_accepts_only_three_pairs() {
         let goal = env.goal();
         pairs.insert((start.x as i64, start.y as i64, goal.x as i64, goal.y as i64));
     }
-    let expect: BTreeSet<_> = [(24, 24, 1, 1), (1, 24, 24, 1), (24, 1, 1, 24)].into_iter().collect();
+    let expect: BTreeSet<_> = [(24, 24, 1, 1), (1, 24, 24, 1), (24, 1, 1, 24)]
+        .into_iter()
+        .collect();
     assert_eq!(pairs, expect);
     // 16 ordered pairs are drawn uniformly and 3 pass: most draws are rejected
     assert!(rejected > 40 * 3, "rejected {rejected}");
@@ -43,7 +45,10 @@ fn optimal_lengths_of_the_accepted_pairs() {
             (1, 24) => 35.74,
             other => panic!("unexpected goal {other:?}"),
         };
-        assert!((ol - expect).abs() < 0.2, "seed {seed}: OL {ol} vs {expect}");
+        assert!(
+            (ol - expect).abs() < 0.2,
+            "seed {seed}: OL {ol} vs {expect}"
+        );
         assert!((env.info().ot_s - ol / 4.01f64.sqrt()).abs() < 1e-9);
     }
 }

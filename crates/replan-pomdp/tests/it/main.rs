@@ -3,4 +3,5 @@
 mod common;
 mod env_episode;
 mod feasibility;
+mod golden;
 mod timing;

@@ -28,7 +28,10 @@ fn reset_costs_one_control_step_and_replans_cost_ten() {
 /// the original's 500-step limit, a replan at 499 ends at 509. Scaled to a 100-step limit here.
 #[test]
 fn replan_overruns_the_step_limit() {
-    let mut env = bare(EnvConfig { max_steps: 100, ..EnvConfig::default() });
+    let mut env = bare(EnvConfig {
+        max_steps: 100,
+        ..EnvConfig::default()
+    });
     env.try_reset(3).unwrap();
     while env.info().control_steps < 99 {
         let o = env.step_action(Action::Keep);
@@ -50,8 +53,14 @@ fn goal_in_robot_frame(pose: nav_world::Pose, goal: nav_world::Vec2) -> [f32; 2]
 #[test]
 fn observation_lag_on_and_off() {
     for (lag, back) in [(true, 1usize), (false, 0)] {
-        let fidelity = Fidelity { observation_lag: lag, ..Fidelity::original() };
-        let mut env = bare(EnvConfig { fidelity, ..EnvConfig::default() });
+        let fidelity = Fidelity {
+            observation_lag: lag,
+            ..Fidelity::original()
+        };
+        let mut env = bare(EnvConfig {
+            fidelity,
+            ..EnvConfig::default()
+        });
         env.enable_trace(true);
         env.try_reset(5).unwrap();
         for _ in 0..20 {
