@@ -22,12 +22,15 @@
 //! ```
 
 mod error;
+pub mod experiment;
+pub mod figures;
 mod intervals;
 mod metrics;
 mod paper;
 mod record;
 mod results_dir;
 mod runner;
+pub mod sweep;
 mod table;
 
 pub use crate::error::{Error, Result};

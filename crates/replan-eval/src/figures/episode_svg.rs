@@ -1,0 +1,206 @@
+//! The episode figure as SVG, written by hand: plain, deterministic text (fixed two-decimal
+//! pixel coordinates, fixed element order), so the same seed gives the same bytes and tests can
+//! count elements by class.
+//!
+//! Classes a reader can rely on: `reference-path` (one polyline per reference path: the reset
+//! path, then the path after each replan, so NR + 1), `replan-marker` (one per replan, with
+//! `data-step` and `data-success`), `robot-trajectory`, `obstacle-track`, `static-obstacle`,
+//! `moving-obstacle`, `pillar`, `inflation-band`, `start`, `goal`.
+
+use std::fmt::Write as _;
+
+use nav_world::Vec2;
+
+use super::scene::{
+    CellRect, View, band_rects, hex, obstacle_tracks, palette, pillar_rects, rect_world,
+};
+use super::{EpisodeFigure, FigureOptions};
+
+/// Appends `x,y` pairs in pixels, two decimals.
+fn points_attr(out: &mut String, view: &View, pts: impl IntoIterator<Item = Vec2>) {
+    let mut first = true;
+    for p in pts {
+        let (x, y) = view.px(p);
+        if !first {
+            out.push(' ');
+        }
+        first = false;
+        let _ = write!(out, "{x:.2},{y:.2}");
+    }
+}
+
+/// Escapes text for an XML text node or attribute.
+fn xml_escape(s: &str) -> String {
+    let mut o = String::with_capacity(s.len());
+    for c in s.chars() {
+        match c {
+            '&' => o.push_str("&amp;"),
+            '<' => o.push_str("&lt;"),
+            '>' => o.push_str("&gt;"),
+            '"' => o.push_str("&quot;"),
+            _ => o.push(c),
+        }
+    }
+    o
+}
+
+/// Renders the episode as an SVG document (see the module doc for its classes).
+pub fn episode_svg(fig: &EpisodeFigure<'_>, opts: &FigureOptions) -> String {
+    let trace = fig.trace;
+    let geom = fig.layer.grid.geom;
+    let view = View::new(&geom, opts.svg_px_per_m);
+    let s = view.scale;
+    let (w, h) = (view.width_px, view.height_px);
+    let caption_h = if fig.caption.is_empty() { 0.0 } else { 0.9 * s };
+    let mut o = String::with_capacity(64 * 1024);
+    o.push_str("<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n");
+    let _ = writeln!(
+        o,
+        "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"{w:.0}\" height=\"{:.0}\" viewBox=\"0 0 {w:.2} {:.2}\">",
+        h + caption_h,
+        h + caption_h
+    );
+    if !fig.caption.is_empty() {
+        let _ = writeln!(o, "<title>{}</title>", xml_escape(fig.caption));
+    }
+    let _ = writeln!(
+        o,
+        "<rect class=\"background\" x=\"0\" y=\"0\" width=\"{w:.2}\" height=\"{:.2}\" fill=\"{}\"/>",
+        h + caption_h,
+        hex(palette::BACKGROUND)
+    );
+
+    let rect = |o: &mut String, class: &str, r: &CellRect| {
+        let (lo, hi) = rect_world(&geom, r);
+        let (x0, y1) = view.px(lo);
+        let (x1, y0) = view.px(hi);
+        let _ = writeln!(
+            o,
+            "<rect class=\"{class}\" x=\"{x0:.2}\" y=\"{y0:.2}\" width=\"{:.2}\" height=\"{:.2}\"/>",
+            x1 - x0,
+            y1 - y0
+        );
+    };
+    if opts.show_band {
+        let _ = writeln!(o, "<g fill=\"{}\">", hex(palette::BAND));
+        for r in &band_rects(fig.layer) {
+            rect(&mut o, "inflation-band", r);
+        }
+        o.push_str("</g>\n");
+    }
+    let _ = writeln!(o, "<g fill=\"{}\">", hex(palette::PILLAR));
+    for r in &pillar_rects(fig.layer) {
+        rect(&mut o, "pillar", r);
+    }
+    o.push_str("</g>\n");
+
+    // Obstacles: static ones as filled disks; moving ones as their track plus the disk at the
+    // end of the episode (hollow) and at reset (faint).
+    let radius = trace.obstacle_radius_m * s;
+    for (k, track) in obstacle_tracks(trace).iter().enumerate() {
+        let (x0, y0) = view.px(track.points[0]);
+        if track.is_static {
+            let _ = writeln!(
+                o,
+                "<circle class=\"static-obstacle\" data-index=\"{k}\" cx=\"{x0:.2}\" cy=\"{y0:.2}\" r=\"{radius:.2}\" fill=\"{}\"/>",
+                hex(palette::STATIC_OBSTACLE)
+            );
+            continue;
+        }
+        let c = hex(palette::MOVING_OBSTACLE);
+        let _ = write!(
+            o,
+            "<polyline class=\"obstacle-track\" data-index=\"{k}\" fill=\"none\" stroke=\"{c}\" stroke-width=\"{:.2}\" points=\"",
+            0.08 * s
+        );
+        points_attr(&mut o, &view, track.points.iter().copied());
+        o.push_str("\"/>\n");
+        let (x1, y1) = view.px(*track.points.last().unwrap_or(&track.points[0]));
+        let _ = writeln!(
+            o,
+            "<circle class=\"moving-obstacle\" data-index=\"{k}\" cx=\"{x0:.2}\" cy=\"{y0:.2}\" r=\"{radius:.2}\" fill=\"{c}\" fill-opacity=\"0.15\" stroke=\"none\"/>"
+        );
+        let _ = writeln!(
+            o,
+            "<circle class=\"moving-obstacle\" data-index=\"{k}\" cx=\"{x1:.2}\" cy=\"{y1:.2}\" r=\"{radius:.2}\" fill=\"none\" stroke=\"{c}\" stroke-width=\"{:.2}\"/>",
+            0.08 * s
+        );
+    }
+
+    // Every reference path; the one in force at the end darker and wider.
+    let last = trace.paths.len().saturating_sub(1);
+    for (k, path) in trace.paths.iter().enumerate() {
+        let (c, wid, op) = if k == last {
+            (palette::PATH_CURRENT, 0.12, 1.0)
+        } else {
+            (palette::PATH, 0.08, 0.6)
+        };
+        let _ = write!(
+            o,
+            "<polyline class=\"reference-path\" data-index=\"{k}\" fill=\"none\" stroke=\"{}\" stroke-opacity=\"{op:.2}\" stroke-width=\"{:.2}\" points=\"",
+            hex(c),
+            wid * s
+        );
+        points_attr(&mut o, &view, path.iter().copied());
+        o.push_str("\"/>\n");
+    }
+
+    let _ = write!(
+        o,
+        "<polyline class=\"robot-trajectory\" fill=\"none\" stroke=\"{}\" stroke-width=\"{:.2}\" stroke-linejoin=\"round\" points=\"",
+        hex(palette::ROBOT),
+        0.12 * s
+    );
+    points_attr(&mut o, &view, trace.robot.iter().map(|p| p.pos()));
+    o.push_str("\"/>\n");
+
+    for m in &trace.replans {
+        let (x, y) = view.px(m.pos);
+        let fill = if m.success {
+            hex(palette::REPLAN)
+        } else {
+            "none".to_owned()
+        };
+        let _ = writeln!(
+            o,
+            "<circle class=\"replan-marker\" data-step=\"{}\" data-success=\"{}\" cx=\"{x:.2}\" cy=\"{y:.2}\" r=\"{:.2}\" fill=\"{fill}\" stroke=\"{}\" stroke-width=\"{:.2}\"/>",
+            m.control_step,
+            m.success,
+            0.22 * s,
+            hex(palette::REPLAN),
+            0.06 * s
+        );
+    }
+
+    let (sx, sy) = view.px(trace.start.pos());
+    let half = 0.35 * s;
+    let _ = writeln!(
+        o,
+        "<rect class=\"start\" x=\"{:.2}\" y=\"{:.2}\" width=\"{:.2}\" height=\"{:.2}\" fill=\"{}\"/>",
+        sx - half,
+        sy - half,
+        2.0 * half,
+        2.0 * half,
+        hex(palette::START)
+    );
+    let (gx, gy) = view.px(trace.goal);
+    let _ = writeln!(
+        o,
+        "<circle class=\"goal\" cx=\"{gx:.2}\" cy=\"{gy:.2}\" r=\"{:.2}\" fill=\"{}\" stroke=\"white\" stroke-width=\"{:.2}\"/>",
+        0.4 * s,
+        hex(palette::GOAL),
+        0.06 * s
+    );
+    if !fig.caption.is_empty() {
+        let _ = writeln!(
+            o,
+            "<text class=\"caption\" x=\"{:.2}\" y=\"{:.2}\" font-family=\"sans-serif\" font-size=\"{:.2}\">{}</text>",
+            0.2 * s,
+            h + 0.65 * s,
+            0.5 * s,
+            xml_escape(fig.caption)
+        );
+    }
+    o.push_str("</svg>\n");
+    o
+}

@@ -1,0 +1,205 @@
+//! Episode figures on real short episodes of the 16-pillar map: the SVG has one reference-path
+//! polyline per path (NR + 1) and one marker per replan (NR), the same seed gives the same
+//! bytes, and the PNG and GIF decode to the declared size and frame count.
+
+use std::path::Path;
+use std::sync::Arc;
+
+use image::AnimationDecoder;
+use nav_agents::Scenario;
+use nav_world::{StaticLayer, pillar_map};
+use replan_eval::EpisodeRun;
+use replan_eval::figures::{
+    EpisodeFigure, FigureError, FigureOptions, ImageFormat, check_gif_path, episode_gif,
+    episode_png, episode_svg, trace_episode,
+};
+use replan_pomdp::{EnvConfig, EpisodeTrace, ReplanEnv, build_rule};
+
+fn layer() -> Arc<StaticLayer> {
+    Arc::new(StaticLayer::new(pillar_map(16).expect("built-in map")))
+}
+
+/// One traced episode of `strategy` on the 16-pillar map with the default configuration.
+fn episode(layer: &Arc<StaticLayer>, strategy: &str, seed: u64) -> (EpisodeRun, EpisodeTrace) {
+    let sc = Scenario::builtin_for_pillars(16).expect("built-in scenario");
+    let mut env = ReplanEnv::new(EnvConfig::default(), &sc, layer.clone()).expect("env");
+    let mut policy = build_rule(strategy).expect("rule strategy");
+    trace_episode(&mut env, policy.as_mut(), seed, "16", strategy).expect("feasible seed")
+}
+
+fn count(svg: &str, needle: &str) -> usize {
+    svg.matches(needle).count()
+}
+
+#[test]
+fn svg_has_nr_plus_one_paths_and_nr_markers() {
+    let layer = layer();
+    // time-based seed 8: a short success; seed 27: one failed replan, then a collision;
+    // stuck-based seed 2: no replan at all.
+    for (strategy, seed) in [("time-based", 8), ("time-based", 27), ("stuck-based", 2)] {
+        let (run, trace) = episode(&layer, strategy, seed);
+        let nr = run.record.nr as usize;
+        assert_eq!(
+            trace.replans.len(),
+            nr,
+            "{strategy} {seed}: trace and record disagree"
+        );
+        let fig = EpisodeFigure {
+            trace: &trace,
+            layer: &layer,
+            caption: "test",
+        };
+        let svg = episode_svg(&fig, &FigureOptions::default());
+        assert_eq!(
+            count(&svg, "class=\"reference-path\""),
+            nr + 1,
+            "{strategy} {seed}"
+        );
+        assert_eq!(
+            count(&svg, "class=\"replan-marker\""),
+            nr,
+            "{strategy} {seed}"
+        );
+        let failed = trace.replans.iter().filter(|m| !m.success).count();
+        assert_eq!(
+            count(&svg, "data-success=\"false\""),
+            failed,
+            "{strategy} {seed}"
+        );
+        assert_eq!(count(&svg, "class=\"robot-trajectory\""), 1);
+        assert_eq!(count(&svg, "class=\"start\""), 1);
+        assert_eq!(count(&svg, "class=\"goal\""), 1);
+        assert!(count(&svg, "class=\"pillar\"") >= 16);
+        assert!(count(&svg, "class=\"inflation-band\"") > 0);
+        // Every obstacle is drawn: a disk if static, a track and two disks if it moves.
+        let n_obs = trace.obstacles[0].len();
+        let tracks = count(&svg, "class=\"obstacle-track\"");
+        assert_eq!(count(&svg, "class=\"static-obstacle\"") + tracks, n_obs);
+        assert_eq!(count(&svg, "class=\"moving-obstacle\""), 2 * tracks);
+        // The trajectory has one point per recorded state.
+        let traj = svg
+            .split("class=\"robot-trajectory\"")
+            .nth(1)
+            .expect("trajectory");
+        let pts = traj
+            .split("points=\"")
+            .nth(1)
+            .expect("points")
+            .split('"')
+            .next()
+            .expect("attr");
+        assert_eq!(pts.split(' ').count(), trace.robot.len());
+        assert!(svg.ends_with("</svg>\n"));
+    }
+}
+
+#[test]
+fn failed_replan_episode_really_has_a_failed_replan() {
+    // Guards the test above: seed 27 must keep exercising the failed-marker style.
+    let layer = layer();
+    let (run, trace) = episode(&layer, "time-based", 27);
+    assert!(run.record.nr > 0);
+    assert!(trace.replans.iter().any(|m| !m.success));
+}
+
+#[test]
+fn same_seed_same_bytes() {
+    let layer = layer();
+    let opts = FigureOptions {
+        png_size_px: 300,
+        ..FigureOptions::default()
+    };
+    let render = |seed| {
+        let (_, trace) = episode(&layer, "time-based", seed);
+        let fig = EpisodeFigure {
+            trace: &trace,
+            layer: &layer,
+            caption: "map 16",
+        };
+        (
+            episode_svg(&fig, &opts),
+            episode_png(&fig, &opts).expect("png"),
+        )
+    };
+    let (svg_a, png_a) = render(8);
+    let (svg_b, png_b) = render(8);
+    assert_eq!(svg_a, svg_b);
+    assert_eq!(png_a, png_b);
+    let (svg_c, _) = render(6);
+    assert_ne!(svg_a, svg_c, "another seed draws another episode");
+}
+
+#[test]
+fn png_has_the_declared_size_and_draws_the_robot() {
+    let layer = layer();
+    let (_, trace) = episode(&layer, "time-based", 8);
+    let fig = EpisodeFigure {
+        trace: &trace,
+        layer: &layer,
+        caption: "",
+    };
+    let png = episode_png(
+        &fig,
+        &FigureOptions {
+            png_size_px: 400,
+            ..FigureOptions::default()
+        },
+    )
+    .expect("png");
+    let img = image::load_from_memory_with_format(&png, image::ImageFormat::Png)
+        .expect("decodes")
+        .to_rgb8();
+    assert_eq!(img.dimensions(), (400, 400));
+    let robot = img.pixels().filter(|p| p.0 == [30, 90, 200]).count();
+    let pillar = img.pixels().filter(|p| p.0 == [60, 60, 60]).count();
+    assert!(robot > 100, "robot trajectory pixels: {robot}");
+    assert!(pillar > 1000, "pillar pixels: {pillar}");
+}
+
+#[test]
+fn gif_has_one_frame_per_state_at_100_ms() {
+    let layer = layer();
+    let (run, trace) = episode(&layer, "time-based", 8);
+    let fig = EpisodeFigure {
+        trace: &trace,
+        layer: &layer,
+        caption: "",
+    };
+    let opts = FigureOptions {
+        gif_size_px: 120,
+        ..FigureOptions::default()
+    };
+    let gif = episode_gif(&fig, &opts).expect("gif");
+    let dec = image::codecs::gif::GifDecoder::new(std::io::Cursor::new(&gif)).expect("gif header");
+    let frames = dec.into_frames().collect_frames().expect("frames");
+    assert_eq!(frames.len() as u64, run.record.control_steps + 1);
+    assert_eq!(frames[0].buffer().dimensions(), (120, 120));
+    assert_eq!(frames[0].delay().numer_denom_ms(), (100, 1));
+    assert_ne!(
+        frames[0].buffer(),
+        frames[frames.len() - 1].buffer(),
+        "the robot moves"
+    );
+}
+
+#[test]
+fn formats_come_from_the_extension() {
+    assert_eq!(
+        ImageFormat::from_path(Path::new("a/fig.svg")).expect("svg"),
+        ImageFormat::Svg
+    );
+    assert_eq!(
+        ImageFormat::from_path(Path::new("fig.PNG")).expect("png"),
+        ImageFormat::Png
+    );
+    for bad in ["fig.jpg", "fig", "fig.svg.tmp"] {
+        let e = ImageFormat::from_path(Path::new(bad)).expect_err(bad);
+        assert!(matches!(e, FigureError::UnknownFormat { .. }));
+        assert!(
+            e.to_string().contains(bad) && e.to_string().contains(".svg or .png"),
+            "{e}"
+        );
+    }
+    assert!(check_gif_path(Path::new("anim.gif")).is_ok());
+    assert!(check_gif_path(Path::new("anim.png")).is_err());
+}
