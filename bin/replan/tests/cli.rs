@@ -1,0 +1,158 @@
+//! End-to-end tests of the `replan` binary: outputs, exit codes, error lines.
+
+use std::path::Path;
+use std::process::{Command, Output};
+
+fn replan(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_replan"))
+        .args(args)
+        .env_remove("RAYON_NUM_THREADS")
+        .output()
+        .expect("run replan")
+}
+
+fn stdout(o: &Output) -> String {
+    String::from_utf8_lossy(&o.stdout).into_owned()
+}
+
+fn stderr(o: &Output) -> String {
+    String::from_utf8_lossy(&o.stderr).into_owned()
+}
+
+fn json(o: &Output) -> serde_json::Value {
+    assert!(o.status.success(), "stderr: {}", stderr(o));
+    serde_json::from_str(stdout(o).trim()).expect("one JSON object")
+}
+
+#[test]
+fn map_stats_json_counts() {
+    let v = json(&replan(&["map", "stats", "--map", "16", "--json"]));
+    assert_eq!(v["occupied_cells"], 7056);
+    assert_eq!(v["inflated_cells"], 18_752);
+    assert_eq!(v["free_cells"], 62_500 - 7056);
+    assert_eq!(v["unknown_cells"], 0);
+}
+
+#[test]
+fn map_export_round_trips_and_refuses_to_overwrite() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("m9");
+    let o = replan(&["map", "export", "--map", "9", "--out", out.to_str().unwrap()]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let yaml = out.join("map.yaml");
+    let v = json(&replan(&["map", "stats", "--map", yaml.to_str().unwrap(), "--json"]));
+    assert_eq!(v["occupied_cells"], 8649);
+    assert_eq!(v["inflated_cells"], 14_148);
+    let again = replan(&["map", "export", "--map", "9", "--out", out.to_str().unwrap()]);
+    assert_eq!(again.status.code(), Some(2));
+    assert!(stderr(&again).contains("--force"), "{}", stderr(&again));
+    let forced = replan(&["map", "export", "--map", "9", "--out", out.to_str().unwrap(), "--force"]);
+    assert!(forced.status.success());
+}
+
+fn one_error_line(o: &Output) -> String {
+    assert_eq!(o.status.code(), Some(2), "stdout {} stderr {}", stdout(o), stderr(o));
+    let e = stderr(o);
+    assert_eq!(e.trim_end().lines().count(), 1, "one line expected: {e}");
+    e
+}
+
+#[test]
+fn bad_inputs_exit_2_with_one_line() {
+    let dir = tempfile::tempdir().unwrap();
+    let yaml = dir.path().join("map.yaml");
+    std::fs::write(&yaml, "image: missing.pgm\nresolution: 0.1\norigin: [0, 0]\nnegate: 0\noccupied_thresh: 0.65\nfree_thresh: 0.196\n").unwrap();
+    let e = one_error_line(&replan(&["map", "stats", "--map", yaml.to_str().unwrap()]));
+    assert!(e.contains("map.yaml") && e.contains("origin"), "{e}");
+    std::fs::write(&yaml, "{{{ not yaml").unwrap();
+    let e = one_error_line(&replan(&["map", "stats", "--map", yaml.to_str().unwrap()]));
+    assert!(e.contains("map.yaml"), "{e}");
+    let e = one_error_line(&replan(&["map", "stats", "--map", "7"]));
+    assert!(e.contains("--map 7"), "{e}");
+    let e = one_error_line(&replan(&["plan", "--map", "16", "--global", "astar", "--from", "1,24", "--to", "24,1"]));
+    assert!(e.contains("--global"), "{e}");
+    let e = one_error_line(&replan(&["eval", "--strategy", "dqn", "--episodes", "1"]));
+    assert!(e.contains("--model"), "{e}");
+    let e = one_error_line(&replan(&["eval", "--strategy", "sometimes", "--episodes", "1"]));
+    assert!(e.contains("sometimes"), "{e}");
+    let bad = dir.path().join("model.zip");
+    std::fs::write(&bad, b"PK\x03\x04 truncated").unwrap();
+    let e = one_error_line(&replan(&[
+        "eval", "--strategy", "dqn", "--model", bad.to_str().unwrap(), "--episodes", "1",
+    ]));
+    assert!(e.contains("model.zip"), "{e}");
+    // clap's own usage errors are exit 2 as well
+    assert_eq!(replan(&["plan", "--map", "16"]).status.code(), Some(2));
+    assert_eq!(replan(&["plan", "--map", "16", "--from", "1", "--to", "2,2"]).status.code(), Some(2));
+}
+
+#[test]
+fn plan_reports_the_spec_lengths() {
+    let v = json(&replan(&["plan", "--map", "16", "--from", "1,24", "--to", "24,1", "--json"]));
+    assert_eq!(v["success"], true);
+    let l = v["smoothed_length_m"].as_f64().unwrap();
+    assert!((l - 35.73).abs() < 0.2, "{l}");
+    assert!(v["points"].as_u64().unwrap() > 200);
+    // no path into a pillar: exit 0 with success false
+    let v = json(&replan(&["plan", "--map", "16", "--from", "1,24", "--to", "21,21", "--json"]));
+    assert_eq!(v["success"], false);
+}
+
+/// Spec 2.3's accepted corner pairs on 16 pillars, driven by both local planners.
+#[test]
+fn drive_reaches_the_goal_on_every_accepted_pair() {
+    let pairs = [("24,24", "1,1", 2.25), ("1,24", "24,1", -0.75), ("24,1", "1,24", 2.25)];
+    for local in ["dwa", "mpc"] {
+        for (from, to, yaw) in pairs {
+            let y = yaw.to_string();
+            let v = json(&replan(&[
+                "drive", "--map", "16", "--local", local, "--from", from, "--to", to, "--yaw", &y, "--json",
+            ]));
+            assert_eq!(v["reached_goal"], true, "{local} {from}->{to}: {v}");
+            assert_eq!(v["collision"], false, "{local} {from}->{to}: {v}");
+            assert!(v["travelled_m"].as_f64().unwrap() > 30.0);
+        }
+    }
+}
+
+fn read(p: &Path) -> Vec<u8> {
+    std::fs::read(p).unwrap_or_else(|e| panic!("{}: {e}", p.display()))
+}
+
+/// The README's main job, shortened: a real table, a complete results folder, and identical
+/// bytes on 1 and 2 threads.
+#[test]
+fn eval_smoke_and_thread_count_determinism() {
+    let dir = tempfile::tempdir().unwrap();
+    let mut outs = Vec::new();
+    for threads in ["1", "2"] {
+        let out = dir.path().join(format!("t{threads}"));
+        let o = replan(&[
+            "eval", "--map", "16", "--strategy", "no-replan,time-based", "--episodes", "3", "--seed", "10",
+            "--threads", threads, "--out", out.to_str().unwrap(),
+        ]);
+        assert!(o.status.success(), "{}", stderr(&o));
+        let s = stdout(&o);
+        assert!(s.contains("| time-based |") && s.contains("SR [%]"), "{s}");
+        for f in ["config.resolved.toml", "episodes.csv", "summary.csv", "table.md", "table.tex", "timings.csv"] {
+            assert!(out.join(f).exists(), "{f} missing");
+        }
+        outs.push(out);
+    }
+    for f in ["episodes.csv", "summary.csv", "table.md", "table.tex", "config.resolved.toml"] {
+        assert_eq!(read(&outs[0].join(f)), read(&outs[1].join(f)), "{f} differs between 1 and 2 threads");
+    }
+    let csv = String::from_utf8(read(&outs[0].join("episodes.csv"))).unwrap();
+    assert_eq!(csv.lines().count(), 1 + 6);
+    // an existing --out is refused without --force
+    let o = replan(&["eval", "--strategy", "no-replan", "--episodes", "1", "--out", outs[0].to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(2));
+    let v = json(&replan(&[
+        "eval", "--strategy", "no-replan", "--episodes", "2", "--out", outs[0].to_str().unwrap(), "--force", "--json",
+    ]));
+    let r = &v["results"][0];
+    for k in ["sr", "sr_lo", "sr_hi", "cr", "sgt", "spl", "nr_per_episode", "nr_per_episode_lo", "episodes"] {
+        assert!(!r[k].is_null(), "{k} missing in {r}");
+    }
+    assert_eq!(r["episodes"], 2);
+}
