@@ -14,6 +14,7 @@ mod lidar;
 pub mod math;
 mod pillars;
 mod pnm;
+mod ray_table;
 pub mod rng;
 mod robot;
 mod ros_map;

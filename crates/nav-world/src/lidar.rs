@@ -2,8 +2,11 @@
 //! float32 over the merged map, first hit per ray; the scan points relative to the robot with the
 //! blind-sector QUIRK; and the 20-point down-sampling of the observation.
 
+use std::sync::{Arc, OnceLock};
+
 use crate::grid::Cell;
 use crate::math::{Pose, Vec2, to_robot_frame, wrap_angle};
+use crate::ray_table::{self, RayTable, TableKey};
 use crate::world::MergedMap;
 
 /// Ray directions and range of the original's simulated lidar.
@@ -13,6 +16,8 @@ pub struct Lidar {
     /// Stretched directions (di, dj): the larger component is (about) +-1 (spec 5.2 step 1).
     dirs: Vec<(f32, f32)>,
     range_m: f32,
+    /// The ray table of the first grid scanned (built or taken from the process-wide cache).
+    table: OnceLock<(TableKey, Option<Arc<RayTable>>)>,
 }
 
 impl Default for Lidar {
@@ -42,6 +47,7 @@ impl Lidar {
             angles,
             dirs,
             range_m: range_m as f32,
+            table: OnceLock::new(),
         }
     }
 
@@ -68,11 +74,80 @@ impl Lidar {
     /// Casts every ray from the clipped cell of `pos` over `map` and writes the unique hit cells,
     /// sorted i-major then j-minor, into `hits` (cleared first).
     ///
-    /// Same result as `scan_plain`, faster: where the distance to the nearest occupied cell of
-    /// the merged map (static distance field, and a lower bound for each disk that can touch
-    /// this ray) proves that the next m steps test only free cells, the float32 accumulators are
-    /// advanced exactly by m additions in closed form (`f32_steps`) and the tests are skipped.
+    /// Same result as `scan_plain`, faster: each ray reads its exact tested-cell sequence from a
+    /// table built once per lidar and grid size (`ray_table`: the float32 stepping simulated
+    /// for every origin, repeated cells dropped, one bit per cell for an i or a j unit move)
+    /// and only tests those cells; the border stop is applied by the count of cells. Without a table (very long ranges) the rays skip ahead over
+    /// proven-free stretches instead (`scan_skip_ahead`).
     pub fn scan(&self, map: &MergedMap, pos: Vec2, hits: &mut Vec<Cell>) {
+        let g = map.geom();
+        let key = TableKey {
+            n_rays: self.dirs.len(),
+            width: g.width,
+            height: g.height,
+            range_d2: self.range_d2(g.resolution),
+        };
+        let own = self
+            .table
+            .get_or_init(|| (key, ray_table::table_for(&self.dirs, key)));
+        let shared;
+        let table = match own {
+            (k, Some(t)) if *k == key => t,
+            (k, None) if *k == key => return self.scan_skip_ahead(map, pos, hits),
+            _ => match ray_table::table_for(&self.dirs, key) {
+                Some(t) => {
+                    shared = t;
+                    &shared
+                }
+                None => return self.scan_skip_ahead(map, pos, hits),
+            },
+        };
+        hits.clear();
+        let o = g.world_to_cell(pos);
+        let cells = map.cells();
+        let (w, h) = (g.width as i64, g.height as i64);
+        let (oi, oj) = (o.i as i64, o.j as i64);
+        let base = oj * w + oi;
+        for (k, &(di, dj)) in self.dirs.iter().enumerate() {
+            let total = max_inc(oi, di, w).min(max_inc(oj, dj, h)).saturating_sub(2);
+            if total == 0 {
+                continue;
+            }
+            let ray = table.ray(k, o.i, o.j);
+            // Each axis is monotone along a ray, so the last step's cell bounds every tested
+            // cell; a ray that would leave the grid (never on the 2-cell margin of max_inc, but
+            // not excluded by proof) is stepped plainly.
+            let last = total.min(ray.stop) as usize;
+            let (ei, ej) = (oi + ray.rel_i[last] as i64, oj + ray.rel_j[last] as i64);
+            if ei < 0 || ej < 0 || ei >= w || ej >= h {
+                hits.extend(plain_ray(cells, (w, h), (oi, oj), (di, dj), key.range_d2));
+                continue;
+            }
+            // One tested cell per unit move of either axis (see `ray_table`).
+            let end = (ray.rel_i[last].unsigned_abs() + ray.rel_j[last].unsigned_abs()) as usize;
+            // Branch-free step: sj, plus (si - sj) on an i move.
+            let (sj, dij) = (ray.sign_j * w, ray.sign_i - ray.sign_j * w);
+            let mut idx = base;
+            'cells: for (word, &pattern) in ray.bits[..end.div_ceil(64)].iter().enumerate() {
+                let mut b = pattern;
+                for _ in 0..(end - 64 * word).min(64) {
+                    idx += sj + (b & 1) as i64 * dij;
+                    b >>= 1;
+                    if cells[idx as usize] != 0 {
+                        hits.push(Cell::new(idx as usize % g.width, idx as usize / g.width));
+                        break 'cells;
+                    }
+                }
+            }
+        }
+        hits.sort_unstable();
+        hits.dedup();
+    }
+
+    /// The first wave's `scan`: exact skip-ahead over free stretches, used without a table.
+    ///
+    /// Where the distance to the nearest occupied cell of
+    pub(crate) fn scan_skip_ahead(&self, map: &MergedMap, pos: Vec2, hits: &mut Vec<Cell>) {
         const MAX_DISKS: usize = 64;
         const MAX_RAYS: usize = 256;
         let n_rays = self.dirs.len();
@@ -237,38 +312,48 @@ impl Lidar {
         let (w, h) = (g.width as i64, g.height as i64);
         let (oi, oj) = (o.i as i64, o.j as i64);
         for &(di, dj) in &self.dirs {
-            let steps = max_inc(oi, di, w).min(max_inc(oj, dj, h));
-            let (mut fi, mut fj) = (oi as f32, oj as f32);
-            // Steps n = 1 ..= max_inc - 2: rays end one or two cells before the border.
-            for _ in 0..steps.saturating_sub(2) {
-                fi += di;
-                let (ci, cj) = (fi as i64, fj as i64);
-                if ci < 0 || cj < 0 || ci >= w || cj >= h {
-                    break;
-                }
-                let d2 = (ci - oi).pow(2) + (cj - oj).pow(2);
-                if d2 != 0 && cells[(cj * w + ci) as usize] != 0 {
-                    hits.push(Cell::new(ci as usize, cj as usize));
-                    break;
-                }
-                fj += dj;
-                let cj = fj as i64;
-                if cj < 0 || cj >= h {
-                    break;
-                }
-                let d2 = (ci - oi).pow(2) + (cj - oj).pow(2);
-                if d2 != 0 && cells[(cj * w + ci) as usize] != 0 {
-                    hits.push(Cell::new(ci as usize, cj as usize));
-                    break;
-                }
-                if d2 > range_d2 {
-                    break;
-                }
-            }
+            hits.extend(plain_ray(cells, (w, h), (oi, oj), (di, dj), range_d2));
         }
         hits.sort_unstable();
         hits.dedup();
     }
+}
+
+/// One ray of the plain stepping (spec 5.2): its first hit, if any.
+fn plain_ray(
+    cells: &[u8],
+    (w, h): (i64, i64),
+    (oi, oj): (i64, i64),
+    (di, dj): (f32, f32),
+    range_d2: i64,
+) -> Option<Cell> {
+    let steps = max_inc(oi, di, w).min(max_inc(oj, dj, h));
+    let (mut fi, mut fj) = (oi as f32, oj as f32);
+    // Steps n = 1 ..= max_inc - 2: rays end one or two cells before the border.
+    for _ in 0..steps.saturating_sub(2) {
+        fi += di;
+        let (ci, cj) = (fi as i64, fj as i64);
+        if ci < 0 || cj < 0 || ci >= w || cj >= h {
+            break;
+        }
+        let d2 = (ci - oi).pow(2) + (cj - oj).pow(2);
+        if d2 != 0 && cells[(cj * w + ci) as usize] != 0 {
+            return Some(Cell::new(ci as usize, cj as usize));
+        }
+        fj += dj;
+        let cj = fj as i64;
+        if cj < 0 || cj >= h {
+            break;
+        }
+        let d2 = (ci - oi).pow(2) + (cj - oj).pow(2);
+        if d2 != 0 && cells[(cj * w + ci) as usize] != 0 {
+            return Some(Cell::new(ci as usize, cj as usize));
+        }
+        if d2 > range_d2 {
+            break;
+        }
+    }
+    None
 }
 
 /// NumPy's linspace with the endpoint: k * step + start, the last value exactly `stop`.
@@ -425,6 +510,100 @@ mod tests {
                 l.scan(&m, p, &mut a);
                 l.scan_plain(&m, p, &mut b);
                 proptest::prop_assert_eq!(&a, &b, "at {:?}", p);
+                l.scan_skip_ahead(&m, p, &mut a);
+                proptest::prop_assert_eq!(&a, &b, "skip-ahead at {:?}", p);
+            }
+        }
+    }
+
+    fn sixteen_with_disks(seed: u64, n: usize) -> MergedMap {
+        let mut m = sixteen();
+        let mut r = crate::rng::rng_from_u64(seed);
+        let obs: Vec<Vec2> = (0..n)
+            .map(|_| {
+                let mut u = |lo: f64, hi: f64| crate::rng::uniform(&mut r, lo, hi);
+                Vec2::new(u(-1.0, 26.0), u(-1.0, 26.0))
+            })
+            .collect();
+        m.set_obstacles(&obs);
+        m
+    }
+
+    #[test]
+    fn table_scan_equals_plain_on_every_border_cell_and_sampled_interior() {
+        // The border strips are where max_inc cuts rays and where the 0.99999994 components
+        // shift cells (origin 0); the full-grid check is the `lidar_all_cells` example.
+        let m = sixteen_with_disks(11, 10);
+        let g = m.geom();
+        let l = Lidar::default();
+        let (mut a, mut b) = (Vec::new(), Vec::new());
+        let strip = |x: usize| !(4..246).contains(&x);
+        let mut n = 0;
+        for k in 0..g.len() {
+            let c = g.cell_of_idx(k);
+            if !(strip(c.i) || strip(c.j) || k % 97 == 0) {
+                continue;
+            }
+            let p = g.cell_center(c);
+            l.scan(&m, p, &mut a);
+            l.scan_plain(&m, p, &mut b);
+            assert_eq!(a, b, "at {c:?}");
+            n += 1;
+        }
+        assert!(n > 4000, "{n}");
+    }
+
+    #[test]
+    fn relative_ray_sequences_depend_on_the_origin() {
+        // A table keyed by direction alone would be wrong: the float32 stepping from origin o
+        // does not visit o + (cells from origin 0). At least the 38 stretched 0.99999994 rays
+        // differ between origins 0 and 1, and the fine float32 grid near 0 adds more classes.
+        let l = Lidar::default();
+        let key = TableKey {
+            n_rays: 200,
+            width: 250,
+            height: 250,
+            range_d2: l.range_d2(0.1),
+        };
+        let t = ray_table::RayTable::build(&l.dirs, key).unwrap();
+        let (ci, cj) = t.class_counts();
+        assert!(ci > 200 + 19 && cj > 200 + 19, "{ci} {cj}");
+        let k = l.dirs.iter().position(|d| d.0 == 0.99999994).unwrap();
+        let seq = |o: usize| t.ray(k, o, 125).rel_i.to_vec();
+        // From 0 the first step stays in cell 0; from 1, 1 + 0.99999994 rounds to 2.
+        assert_eq!((seq(0)[1], seq(1)[1]), (0, 1));
+        assert_ne!(seq(0), seq(1));
+    }
+
+    #[test]
+    fn one_lidar_on_two_grid_sizes() {
+        let l = Lidar::default();
+        let odd = crate::GridGeometry {
+            width: 180,
+            height: 300,
+            ..crate::GridGeometry::floor_25m()
+        };
+        let mut g = crate::OccupancyGrid::new_free(odd);
+        for k in (0..g.cells.len()).step_by(53) {
+            g.cells[k] = crate::occ::OCCUPIED;
+        }
+        let maps = [
+            sixteen_with_disks(3, 4),
+            MergedMap::new(Arc::new(StaticLayer::new(g))),
+        ];
+        let (mut a, mut b) = (Vec::new(), Vec::new());
+        for round in 0..2 {
+            for m in &maps {
+                for p in [
+                    Vec2::new(0.0, 0.0),
+                    Vec2::new(5.3, 17.9),
+                    Vec2::new(17.95, 29.95),
+                ] {
+                    l.scan(m, p, &mut a);
+                    l.scan_plain(m, p, &mut b);
+                    assert_eq!(a, b, "round {round} {:?} {p:?}", m.geom());
+                    assert!(!a.is_empty());
+                }
             }
         }
     }
@@ -459,6 +638,8 @@ mod tests {
             l.scan_plain(&m, p, &mut b);
             assert_eq!(a, b, "{p:?}");
             assert!(!a.is_empty());
+            l.scan_skip_ahead(&m, p, &mut a);
+            assert_eq!(a, b, "skip-ahead {p:?}");
         }
     }
 
