@@ -218,6 +218,11 @@ impl Field {
         qd.clear();
         qa.push(Self::key(0.0, goal.i, goal.j));
         let (mut ha, mut hd) = (0usize, 0usize);
+        // Plain slices and locals: through `self` the compiler reloads every Vec's pointer and
+        // length after each store into the grids.
+        let pwu = self.pw;
+        let mask: &mut [u8] = &mut self.mask;
+        let values: &mut [f32] = &mut self.values;
         'search: loop {
             let c = match (qa.get(ha), qd.get(hd)) {
                 (None, None) => break,
@@ -234,42 +239,45 @@ impl Field {
                 group.push(qd[hd]);
                 hd += 1;
             }
-            if group.len() > 1 {
+            // Groups are tiny (mostly 1, 2 or 4 entries on a pillar floor).
+            if group.len() > 16 {
                 group.sort_unstable();
+            } else {
+                insertion_sort(&mut group);
             }
             for &key in &group {
                 let (i, j) = Self::unkey(key);
-                let k = self.pidx(i, j);
-                if self.mask[k] & CLOSED != 0 {
+                let k = (j + 1) * pwu + i + 1;
+                let st = mask[k];
+                if st & CLOSED != 0 {
                     continue; // a stale duplicate
                 }
-                self.mask[k] |= CLOSED;
+                mask[k] = st | CLOSED;
                 on_pop(i, j);
-                if self.mask[k] & WATCH != 0 {
+                if st & WATCH != 0 {
                     pending -= 1;
                     if pending == 0 {
                         break 'search;
                     }
                 }
-                let cv = self.values[k];
-                let m = &self.mask;
+                let cv = values[k];
                 // Orthogonal neighbours' masks as bits: up 1, right 2, down 4, left 8.
-                let orth = (m[(k as isize + d[0]) as usize] & MASKED)
-                    | (m[k + 1] & MASKED) << 1
-                    | (m[(k as isize + d[2]) as usize] & MASKED) << 2
-                    | (m[k - 1] & MASKED) << 3;
+                let orth = (mask[k + pwu] & MASKED)
+                    | (mask[k + 1] & MASKED) << 1
+                    | (mask[k - pwu] & MASKED) << 2
+                    | (mask[k - 1] & MASKED) << 3;
                 let tie = key & 0xFFFF_FFFF;
                 for n in 0..8 {
                     let nb = (k as isize + d[n]) as usize;
                     // Masked cells are never opened. QUIRK (corner cutting): diagonals 5..7 need
                     // their orthogonal neighbours free; (+1,+1), n = 4, is never checked.
-                    if self.mask[nb] & (MASKED | CLOSED) != 0 || orth & CUT[n] != 0 {
+                    if mask[nb] & (MASKED | CLOSED) != 0 || orth & CUT[n] != 0 {
                         continue;
                     }
                     let new = cv + edge[n];
-                    let old = self.values[nb];
+                    let old = values[nb];
                     if new < old || old == huge {
-                        self.values[nb] = new;
+                        values[nb] = new;
                         // Larger i or j means a smaller tie field: subtract the offset.
                         let nkey =
                             ((new.to_bits() as u64) << 32) | (tie as i64 - TIE_DELTA[n]) as u64;
@@ -342,6 +350,20 @@ impl Field {
             cur = Cell::new((cur.i as i64 + di) as usize, (cur.j as i64 + dj) as usize);
             path.push(cur);
         }
+    }
+}
+
+/// Sorts a short slice ascending (keys are unique, so stability does not matter).
+#[inline]
+fn insertion_sort(v: &mut [u64]) {
+    for a in 1..v.len() {
+        let x = v[a];
+        let mut b = a;
+        while b > 0 && v[b - 1] > x {
+            v[b] = v[b - 1];
+            b -= 1;
+        }
+        v[b] = x;
     }
 }
 
@@ -514,6 +536,18 @@ mod tests {
                 va < vb || (va == vb && (a.0, a.1) > (b.0, b.1)),
                 "{a:?} {va} then {b:?} {vb}"
             );
+        }
+    }
+
+    #[test]
+    fn insertion_sort_equals_sort() {
+        let mut rng = rng::stream_rng(8, 902);
+        for len in 0..40 {
+            let mut v: Vec<u64> = (0..len).map(|_| rng::below(&mut rng, 50)).collect();
+            let mut want = v.clone();
+            want.sort_unstable();
+            insertion_sort(&mut v);
+            assert_eq!(v, want, "len {len}");
         }
     }
 
