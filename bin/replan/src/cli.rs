@@ -31,6 +31,10 @@ pub enum Command {
     Compare(cmd::compare::CompareArgs),
     /// Train the DQN replanner (prioritized replay with the Q-value-difference priority).
     Train(cmd::train::TrainArgs),
+    /// Draw one episode like the paper's Fig. 3 (SVG or PNG), optionally as an animated GIF.
+    Render(cmd::render::RenderArgs),
+    /// Draw the training curves of a DQN run (success rate, SGT, loss, epsilon) as PNG and SVG.
+    Plot(cmd::plot::PlotArgs),
 }
 
 pub fn run() -> anyhow::Result<()> {
@@ -51,6 +55,8 @@ pub fn run() -> anyhow::Result<()> {
         Command::Drive(a) => cmd::drive::run(a, &common),
         Command::Eval(a) => cmd::eval::run(a, &common),
         Command::Train(a) => cmd::train::run(a, &common),
+        Command::Render(a) => cmd::render::run(a, &common),
+        Command::Plot(a) => cmd::plot::run(a, &common),
         Command::Compare(a) => cmd::compare::run(a, &common),
     }
 }

@@ -5,6 +5,8 @@ pub mod drive;
 pub mod eval;
 pub mod map;
 pub mod plan;
+pub mod plot;
+pub mod render;
 pub mod threads;
 pub mod train;
 

@@ -105,7 +105,7 @@ where
         };
         let y_min = pts.iter().map(|p| p.1).fold(0.0, f64::min);
         let mut b = ChartBuilder::on(area);
-        b.margin(14);
+        b.margin(14).margin_right(28);
         if text {
             b.caption(curve.title(), (FAMILY, 22))
                 .x_label_area_size(40)
@@ -119,13 +119,19 @@ where
             mesh.x_desc("transitions")
                 .label_style((FAMILY, 14))
                 .x_labels(6)
-                .y_labels(6);
+                .y_labels(6)
+                .x_label_formatter(&|x| format!("{x:.0}"));
         }
         mesh.light_line_style(RGBColor(235, 235, 235))
             .draw()
             .map_err(draw_err)?;
         if pts.is_empty() {
             continue;
+        }
+        if pts.len() == 1 {
+            // A line needs two points; show a lone value as a dot.
+            let dot = Circle::new(pts[0], 4, curve.colour().filled());
+            chart.draw_series(std::iter::once(dot)).map_err(draw_err)?;
         }
         chart
             .draw_series(LineSeries::new(pts, curve.colour().stroke_width(2)))

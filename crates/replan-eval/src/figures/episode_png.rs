@@ -53,6 +53,18 @@ pub(crate) struct Overlay<'a> {
     pub(crate) upto: Option<usize>,
 }
 
+/// Pixel polyline without repeated points: plotters leaves gaps where a 1 px polyline
+/// repeats a pixel (dense 0.1 m paths at 10 px/m do).
+fn pixel_line(pts: impl Iterator<Item = (i32, i32)>) -> Vec<(i32, i32)> {
+    let mut v: Vec<(i32, i32)> = Vec::new();
+    for p in pts {
+        if v.last() != Some(&p) {
+            v.push(p);
+        }
+    }
+    v
+}
+
 fn draw_err(e: impl std::fmt::Display) -> FigureError {
     FigureError::Draw {
         message: e.to_string(),
@@ -68,8 +80,9 @@ pub(crate) fn draw_overlay(
 ) -> Result<(), FigureError> {
     let trace = ov.trace;
     let s = view.scale;
-    // Line widths in pixels, at least one.
-    let lw = |m: f64| ((m * s).round() as u32).max(1);
+    // Line widths in pixels, at least two: plotters' 1 px lines are antialiased and break up
+    // into faint dots on small frames.
+    let lw = |m: f64| ((m * s).round() as u32).max(2);
     let pt = |p: Vec2| view.px_i32(p);
     let last_step = ov.upto.unwrap_or(usize::MAX);
     let root = BitMapBackend::with_buffer(buf, size).into_drawing_area();
@@ -90,7 +103,7 @@ pub(crate) fn draw_overlay(
             continue;
         }
         let c = rgb(palette::MOVING_OBSTACLE);
-        let line: Vec<(i32, i32)> = track.points[..n].iter().map(|p| pt(*p)).collect();
+        let line = pixel_line(track.points[..n].iter().map(|p| pt(*p)));
         root.draw(&PathElement::new(line, c.stroke_width(lw(0.08))))
             .map_err(draw_err)?;
         root.draw(&Circle::new(
@@ -115,13 +128,13 @@ pub(crate) fn draw_overlay(
         } else {
             (palette::PATH, 0.08)
         };
-        let line: Vec<(i32, i32)> = path.iter().map(|p| pt(*p)).collect();
+        let line = pixel_line(path.iter().map(|p| pt(*p)));
         root.draw(&PathElement::new(line, rgb(c).stroke_width(lw(wid))))
             .map_err(draw_err)?;
     }
 
     let n = trace.robot.len().min(last_step.saturating_add(1));
-    let line: Vec<(i32, i32)> = trace.robot[..n].iter().map(|p| pt(p.pos())).collect();
+    let line = pixel_line(trace.robot[..n].iter().map(|p| pt(p.pos())));
     root.draw(&PathElement::new(
         line,
         rgb(palette::ROBOT).stroke_width(lw(0.12)),

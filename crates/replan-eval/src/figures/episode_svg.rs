@@ -82,13 +82,21 @@ pub fn episode_svg(fig: &EpisodeFigure<'_>, opts: &FigureOptions) -> String {
         );
     };
     if opts.show_band {
-        let _ = writeln!(o, "<g fill=\"{}\">", hex(palette::BAND));
+        let _ = writeln!(
+            o,
+            "<g fill=\"{}\" shape-rendering=\"crispEdges\">",
+            hex(palette::BAND)
+        );
         for r in &band_rects(fig.layer) {
             rect(&mut o, "inflation-band", r);
         }
         o.push_str("</g>\n");
     }
-    let _ = writeln!(o, "<g fill=\"{}\">", hex(palette::PILLAR));
+    let _ = writeln!(
+        o,
+        "<g fill=\"{}\" shape-rendering=\"crispEdges\">",
+        hex(palette::PILLAR)
+    );
     for r in &pillar_rects(fig.layer) {
         rect(&mut o, "pillar", r);
     }

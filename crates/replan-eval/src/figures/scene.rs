@@ -139,11 +139,12 @@ pub(crate) fn pillar_rects(layer: &StaticLayer) -> Vec<CellRect> {
     })
 }
 
-/// The planners' inflation band (occupied cells excluded), as rectangles.
+/// The planners' inflated map (band and occupied cells), as rectangles: drawn under the
+/// pillars, so a band row around a pillar is one run instead of two.
 pub(crate) fn band_rects(layer: &StaticLayer) -> Vec<CellRect> {
     let b = &layer.inflated;
     let w = b.geom.width;
-    cell_rects(w, b.geom.height, |i, j| b.cells[j * w + i] == blocked::BAND)
+    cell_rects(w, b.geom.height, |i, j| b.cells[j * w + i] != blocked::FREE)
 }
 
 /// World corners (lower-left, upper-right) of a cell rectangle.
