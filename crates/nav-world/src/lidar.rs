@@ -108,6 +108,10 @@ impl Lidar {
         let (w, h) = (g.width as i64, g.height as i64);
         let (oi, oj) = (o.i as i64, o.j as i64);
         let base = oj * w + oi;
+        // Every cell within d^2 < clear of the observer is free, and a ray's first m tested
+        // cells lie within m unit moves of it: each ray skips its first isqrt(clear - 1).
+        let clear = observer_clearance(map, o);
+        let skip = clear.saturating_sub(1).isqrt() as usize;
         for (k, &(di, dj)) in self.dirs.iter().enumerate() {
             let total = max_inc(oi, di, w).min(max_inc(oj, dj, h)).saturating_sub(2);
             if total == 0 {
@@ -127,10 +131,15 @@ impl Lidar {
             let end = (ray.rel_i[last].unsigned_abs() + ray.rel_j[last].unsigned_abs()) as usize;
             // Branch-free step: sj, plus (si - sj) on an i move.
             let (sj, dij) = (ray.sign_j * w, ray.sign_i - ray.sign_j * w);
-            let mut idx = base;
-            'cells: for (word, &pattern) in ray.bits[..end.div_ceil(64)].iter().enumerate() {
-                let mut b = pattern;
-                for _ in 0..(end - 64 * word).min(64) {
+            // The first `skip` cells are within skip unit moves of the observer: free.
+            let skip = skip.min(end);
+            let a = ones_below(ray.bits, skip) as i64;
+            let mut idx = base + a * ray.sign_i + (skip as i64 - a) * ray.sign_j * w;
+            'cells: for word in skip / 64..end.div_ceil(64) {
+                let pattern = ray.bits[word];
+                let from = (64 * word).max(skip);
+                let mut b = pattern >> (from - 64 * word);
+                for _ in from..(64 * word + 64).min(end) {
                     idx += sj + (b & 1) as i64 * dij;
                     b >>= 1;
                     if cells[idx as usize] != 0 {
@@ -356,6 +365,36 @@ fn plain_ray(
     None
 }
 
+/// Number of set bits among the first `n` bits of `bits` (LSB first).
+#[inline]
+fn ones_below(bits: &[u64], n: usize) -> u32 {
+    let full: u32 = bits[..n / 64].iter().map(|w| w.count_ones()).sum();
+    match n % 64 {
+        0 => full,
+        rest => full + (bits[n / 64] & ((1u64 << rest) - 1)).count_ones(),
+    }
+}
+
+/// A lower bound of d^2 (cells) from cell `o` to the nearest occupied cell of `map`: the
+/// static field's exact d^2 and, per disk, (e - rho)^2 rounded down, with e the distance to the
+/// disk's centre cell and rho = sqrt(r^2 - 1) the farthest a painted cell lies from it.
+fn observer_clearance(map: &MergedMap, o: Cell) -> u64 {
+    let mut clear = map.layer().dist.d2[map.geom().idx(o)] as u64;
+    let r = map.radius_px() as i64;
+    let rho = ((r * r - 1).max(0) as f64).sqrt();
+    for oc in map.centres() {
+        let e2 = (o.i as i64 - oc.i as i64).pow(2) + (o.j as i64 - oc.j as i64).pow(2);
+        let t = (e2 as f64).sqrt() - rho;
+        let lb = if e2 < r * r || t <= 0.0 {
+            0
+        } else {
+            (t * t - 1e-6).max(0.0) as u64
+        };
+        clear = clear.min(lb);
+    }
+    clear
+}
+
 /// NumPy's linspace with the endpoint: k * step + start, the last value exactly `stop`.
 fn linspace(start: f64, stop: f64, n: usize) -> Vec<f64> {
     if n == 1 {
@@ -573,6 +612,42 @@ mod tests {
         // From 0 the first step stays in cell 0; from 1, 1 + 0.99999994 rounds to 2.
         assert_eq!((seq(0)[1], seq(1)[1]), (0, 1));
         assert_ne!(seq(0), seq(1));
+    }
+
+    #[test]
+    fn observer_skip_stops_right_before_the_nearest_obstacle() {
+        // One occupied cell d cells from the observer along each axis and diagonal: the
+        // clearance is exactly d^2 (d^2 = 2 d^2 on diagonals), and a skip of one cell too
+        // many would jump over the hit.
+        let l = Lidar::default();
+        let (mut a, mut b) = (Vec::new(), Vec::new());
+        let o = (120i64, 130i64);
+        for d in 1..14i64 {
+            for (si, sj) in [(1, 0), (0, 1), (-1, 0), (0, -1), (1, 1), (-1, -1), (1, -1)] {
+                let mut g = crate::OccupancyGrid::new_free(crate::GridGeometry::floor_25m());
+                let c = Cell::new((o.0 + si * d) as usize, (o.1 + sj * d) as usize);
+                g.set(c, crate::occ::OCCUPIED);
+                let m = MergedMap::new(Arc::new(StaticLayer::new(g)));
+                let p = m.geom().cell_center(Cell::new(o.0 as usize, o.1 as usize));
+                l.scan(&m, p, &mut a);
+                l.scan_plain(&m, p, &mut b);
+                assert_eq!(a, b, "d {d} ({si}, {sj})");
+                assert_eq!(a, vec![c], "d {d} ({si}, {sj})");
+            }
+        }
+        // The same with a disk: its nearest painted cell is 13 cells from the centre.
+        for d in 14..30 {
+            let mut m = MergedMap::new(Arc::new(StaticLayer::new(crate::OccupancyGrid::new_free(
+                crate::GridGeometry::floor_25m(),
+            ))));
+            let g = m.geom();
+            m.set_obstacles(&[g.cell_center(Cell::new(120 + d, 130))]);
+            let p = g.cell_center(Cell::new(120, 130));
+            l.scan(&m, p, &mut a);
+            l.scan_plain(&m, p, &mut b);
+            assert_eq!(a, b, "disk at {d}");
+            assert!(a.contains(&Cell::new(120 + d - 13, 130)), "disk at {d}");
+        }
     }
 
     #[test]
