@@ -22,7 +22,6 @@
 //! ```
 
 mod error;
-pub mod experiment;
 pub mod figures;
 mod intervals;
 mod metrics;
@@ -30,7 +29,6 @@ mod paper;
 mod record;
 mod results_dir;
 mod runner;
-pub mod sweep;
 mod table;
 
 pub use crate::error::{Error, Result};
