@@ -31,6 +31,10 @@ pub enum Command {
     Compare(cmd::compare::CompareArgs),
     /// Train the DQN replanner (prioritized replay with the Q-value-difference priority).
     Train(cmd::train::TrainArgs),
+    /// Run an experiment (or one --shard K/N of it), skipping jobs already done.
+    Sweep(cmd::sweep::SweepArgs),
+    /// Merge a sweep folder's job results and print the paper's table.
+    Table(cmd::table::TableArgs),
     /// Draw one episode like the paper's Fig. 3 (SVG or PNG), optionally as an animated GIF.
     Render(cmd::render::RenderArgs),
     /// Draw the training curves of a DQN run (success rate, SGT, loss, epsilon) as PNG and SVG.
@@ -55,6 +59,8 @@ pub fn run() -> anyhow::Result<()> {
         Command::Drive(a) => cmd::drive::run(a, &common),
         Command::Eval(a) => cmd::eval::run(a, &common),
         Command::Train(a) => cmd::train::run(a, &common),
+        Command::Sweep(a) => cmd::sweep::run(a, &common),
+        Command::Table(a) => cmd::table::run(a),
         Command::Render(a) => cmd::render::run(a, &common),
         Command::Plot(a) => cmd::plot::run(a, &common),
         Command::Compare(a) => cmd::compare::run(a, &common),

@@ -22,6 +22,7 @@
 //! ```
 
 mod error;
+pub mod experiment;
 pub mod figures;
 mod intervals;
 mod metrics;
@@ -29,6 +30,7 @@ mod paper;
 mod record;
 mod results_dir;
 mod runner;
+pub mod sweep;
 mod table;
 
 pub use crate::error::{Error, Result};

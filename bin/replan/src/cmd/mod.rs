@@ -7,6 +7,8 @@ pub mod map;
 pub mod plan;
 pub mod plot;
 pub mod render;
+pub mod sweep;
+pub mod table;
 pub mod threads;
 pub mod train;
 

@@ -1,0 +1,1063 @@
+//! The experiment file: a TOML declaration of maps x planner pairs x strategies x seeds, and its
+//! expansion into a deterministic job list (training jobs first, then evaluation jobs).
+//!
+//! ```toml
+//! name = "table2"                      # required; used in messages only
+//! maps = [16, "maps/office.yaml"]       # pillar counts (4, 9, 16, 25, 32) or ROS map YAML paths
+//! planners = [["dijkstra", "dwa"], ["prm", "dwa"]]   # [global, local]; default [["dijkstra", "dwa"]]
+//! strategies = [
+//!     "stuck-based", "time-based",                     # rule strategies (or "all" = the five rules)
+//!     { model = "${SHARED}/when2replan/trained_model/DijkstraxDWA/16pillar.zip" },
+//!     { train = { seeds = [0], timesteps = 100000, replay = "per-q" }, label = "dqn" },
+//! ]
+//! episodes = 100                       # evaluation episodes per cell (default 100)
+//! seed0 = 0                            # first evaluation seed (default 0): seeds seed0 .. seed0+episodes-1
+//! preset = "original"                  # fidelity preset: original (default) or fixed
+//! ```
+//!
+//! Relative paths (maps, models) are relative to the folder of the experiment file. A model path
+//! may contain `${SHARED}`, replaced by the shared data folder given to [`Experiment::resolve_path`]
+//! (the CLI's `--shared DIR` or the `REPLAN_SHARED` variable).
+//!
+//! A `train` entry trains one DQN per (map, planner pair, training seed) and evaluates it; its
+//! fields, all optional: `seeds` (default `[0]`), `timesteps` (env transitions, default 100 000),
+//! `replay` (`per-q` default, `per-td`, `uniform`), `buffer` (replay capacity in transitions,
+//! default 100 000), `envs` (parallel environments, default 20) and `dqn`, a table of further
+//! `DqnConfig` fields passed to the trainer as is (e.g. `dqn = { learning_starts = 1000 }`).
+//! Its default label is `dqn` for `per-q` and `dqn-<replay>` otherwise; with several training
+//! seeds each seed is its own row, labelled `<label>-t<seed>`. A `model` entry's default label is
+//! `dqn`. Labels must be unique.
+
+use std::fmt;
+use std::path::{Path, PathBuf};
+
+use serde::de::{self, Deserializer, MapAccess, SeqAccess, Visitor};
+use serde::{Deserialize, Serialize};
+
+use nav_world::PILLAR_COUNTS;
+use replan_pomdp::{ALL_BUILTIN, EnvConfig, Fidelity, RULE_STRATEGIES};
+
+/// Errors of experiment files. Every message names the file and the field at fault.
+#[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
+pub enum ExperimentError {
+    /// The file cannot be read.
+    #[error("{}: cannot read: {source}", path.display())]
+    Read {
+        /// The experiment file.
+        path: PathBuf,
+        /// The cause.
+        #[source]
+        source: std::io::Error,
+    },
+    /// TOML syntax or schema error (unknown field, wrong type, missing field).
+    #[error("{}:{line}:{column}: {message}", path.display())]
+    Parse {
+        /// The experiment file.
+        path: PathBuf,
+        /// 1-based line of the offending text.
+        line: usize,
+        /// 1-based column of the offending text.
+        column: usize,
+        /// What is wrong (names the field) and the offending line.
+        message: String,
+    },
+    /// The file parses but a value is not allowed.
+    #[error("{}: {field}: {problem}", path.display())]
+    Invalid {
+        /// The experiment file.
+        path: PathBuf,
+        /// The field, e.g. `strategies[2].train.replay`.
+        field: String,
+        /// What is wrong and what was expected.
+        problem: String,
+    },
+}
+
+/// `Result` with [`ExperimentError`].
+pub type ExperimentResult<T> = std::result::Result<T, ExperimentError>;
+
+/// A map of an experiment: a built-in pillar map or a ROS map YAML path (as written).
+#[derive(Debug, Clone, PartialEq, Eq, Serialize)]
+#[serde(untagged)]
+pub enum MapSpec {
+    /// A built-in pillar map with this many pillars.
+    Pillars(u32),
+    /// A ROS map_server YAML, relative to the experiment file's folder unless absolute.
+    Path(String),
+}
+
+impl MapSpec {
+    /// The map's label in tables: the pillar count, or the YAML's stem (its folder's name when
+    /// the file is called `map.yaml`), as `replan eval --map` labels it.
+    pub fn label(&self) -> String {
+        match self {
+            MapSpec::Pillars(n) => n.to_string(),
+            MapSpec::Path(p) => {
+                let path = Path::new(p);
+                path.parent()
+                    .and_then(|d| d.file_name())
+                    .filter(|_| path.file_stem().is_some_and(|s| s == "map"))
+                    .or(path.file_stem())
+                    .map_or_else(|| p.clone(), |s| s.to_string_lossy().into_owned())
+            }
+        }
+    }
+}
+
+impl<'de> Deserialize<'de> for MapSpec {
+    fn deserialize<D: Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        struct V;
+        impl Visitor<'_> for V {
+            type Value = MapSpec;
+            fn expecting(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+                write!(
+                    f,
+                    "a pillar count ({PILLAR_COUNTS:?}) or a ROS map YAML path"
+                )
+            }
+            fn visit_i64<E: de::Error>(self, v: i64) -> Result<MapSpec, E> {
+                u32::try_from(v)
+                    .map(MapSpec::Pillars)
+                    .map_err(|_| E::invalid_value(de::Unexpected::Signed(v), &self))
+            }
+            fn visit_u64<E: de::Error>(self, v: u64) -> Result<MapSpec, E> {
+                u32::try_from(v)
+                    .map(MapSpec::Pillars)
+                    .map_err(|_| E::invalid_value(de::Unexpected::Unsigned(v), &self))
+            }
+            fn visit_str<E: de::Error>(self, v: &str) -> Result<MapSpec, E> {
+                Ok(MapSpec::Path(v.to_owned()))
+            }
+        }
+        d.deserialize_any(V)
+    }
+}
+
+/// Replay buffer of a training entry (the trainer's `ReplayKind`, named like the CLI).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "kebab-case")]
+pub enum Replay {
+    /// Prioritized replay with the Q-value-difference priority (the paper's; default).
+    #[default]
+    PerQ,
+    /// Prioritized replay with the TD-error priority (Table III "w/ PER-TDerror").
+    PerTd,
+    /// Uniform replay (Table III "w/o PER").
+    Uniform,
+}
+
+impl Replay {
+    /// The CLI name (`per-q`, `per-td`, `uniform`).
+    pub fn name(self) -> &'static str {
+        match self {
+            Replay::PerQ => "per-q",
+            Replay::PerTd => "per-td",
+            Replay::Uniform => "uniform",
+        }
+    }
+}
+
+/// Training settings of a `train` strategy entry (see the module docs for defaults).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct TrainSpec {
+    /// Training run seeds; one model per seed (default `[0]`).
+    #[serde(default = "default_train_seeds")]
+    pub seeds: Vec<u64>,
+    /// Env transitions to collect (default 100 000).
+    #[serde(default = "default_timesteps")]
+    pub timesteps: u64,
+    /// Replay buffer (default per-q).
+    #[serde(default)]
+    pub replay: Replay,
+    /// Replay capacity in transitions (default 100 000).
+    #[serde(default = "default_buffer")]
+    pub buffer: usize,
+    /// Parallel environments (default 20).
+    #[serde(default = "default_envs")]
+    pub envs: usize,
+    /// Further `DqnConfig` fields, passed to the trainer as is (default none).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub dqn: Option<toml::Table>,
+}
+
+fn default_train_seeds() -> Vec<u64> {
+    vec![0]
+}
+fn default_timesteps() -> u64 {
+    100_000
+}
+fn default_buffer() -> usize {
+    100_000
+}
+fn default_envs() -> usize {
+    20
+}
+fn default_episodes() -> u64 {
+    100
+}
+fn default_preset() -> String {
+    "original".to_owned()
+}
+fn default_planners() -> Vec<[String; 2]> {
+    vec![["dijkstra".to_owned(), "dwa".to_owned()]]
+}
+
+/// A DQN strategy entry: exactly one of `model` and `train`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct DqnEntry {
+    /// Row label (default `dqn`, or `dqn-<replay>` for training with per-td / uniform).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub label: Option<String>,
+    /// A trained model: our `model.safetensors` or an SB3 zip; may use `${SHARED}`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub model: Option<String>,
+    /// Train a model per (map, planner pair, training seed), then evaluate it.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub train: Option<TrainSpec>,
+}
+
+impl DqnEntry {
+    /// The row label before any per-seed suffix.
+    pub fn base_label(&self) -> String {
+        if let Some(l) = &self.label {
+            return l.clone();
+        }
+        match &self.train {
+            Some(t) if t.replay != Replay::PerQ => format!("dqn-{}", t.replay.name()),
+            _ => "dqn".to_owned(),
+        }
+    }
+}
+
+/// One entry of `strategies`.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+#[serde(untagged)]
+pub enum StrategySpec {
+    /// A rule strategy name, or `all` (the five rules of Table I).
+    Rule(String),
+    /// A DQN: a model file or a training specification.
+    Dqn(DqnEntry),
+}
+
+impl<'de> Deserialize<'de> for StrategySpec {
+    fn deserialize<D: Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        struct V;
+        impl<'de> Visitor<'de> for V {
+            type Value = StrategySpec;
+            fn expecting(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+                f.write_str("a rule strategy name or a table {model = \"PATH\"} or {train = {...}}")
+            }
+            fn visit_str<E: de::Error>(self, v: &str) -> Result<StrategySpec, E> {
+                Ok(StrategySpec::Rule(v.to_owned()))
+            }
+            fn visit_map<A: MapAccess<'de>>(self, m: A) -> Result<StrategySpec, A::Error> {
+                DqnEntry::deserialize(de::value::MapAccessDeserializer::new(m))
+                    .map(StrategySpec::Dqn)
+            }
+            fn visit_seq<A: SeqAccess<'de>>(self, _: A) -> Result<StrategySpec, A::Error> {
+                Err(de::Error::invalid_type(de::Unexpected::Seq, &self))
+            }
+        }
+        d.deserialize_any(V)
+    }
+}
+
+/// An experiment file as written (after [`Experiment::load`], validated). Serialising it gives
+/// the resolved copy a sweep keeps in its output folder.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ExperimentFile {
+    /// Name of the experiment (messages, default output folder).
+    pub name: String,
+    /// Maps (pillar counts or ROS map YAML paths).
+    pub maps: Vec<MapSpec>,
+    /// `[global, local]` planner pairs (default `[["dijkstra", "dwa"]]`).
+    #[serde(default = "default_planners")]
+    pub planners: Vec<[String; 2]>,
+    /// Strategies in row order.
+    pub strategies: Vec<StrategySpec>,
+    /// Evaluation episodes per cell (default 100).
+    #[serde(default = "default_episodes")]
+    pub episodes: u64,
+    /// First evaluation seed (default 0).
+    #[serde(default)]
+    pub seed0: u64,
+    /// Fidelity preset, `original` (default) or `fixed`.
+    #[serde(default = "default_preset")]
+    pub preset: String,
+}
+
+/// What an evaluation job runs as its policy.
+#[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum PolicySpec {
+    /// A rule strategy by name.
+    Rule(String),
+    /// A model file, as written in the experiment (may contain `${SHARED}`).
+    Model(String),
+    /// The model of a training job of the same sweep, by job id.
+    Trained(String),
+}
+
+/// A training job: one DQN on one map and planner pair with one seed.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct TrainJobSpec {
+    /// The map.
+    pub map: MapSpec,
+    /// Global planner name.
+    pub global: String,
+    /// Local planner name.
+    pub local: String,
+    /// Fidelity preset.
+    pub preset: String,
+    /// Training run seed.
+    pub seed: u64,
+    /// The training settings (its `seeds` list is the entry's, not only this job's seed).
+    pub train: TrainSpec,
+}
+
+/// An evaluation job: one (map, planner pair, strategy) cell over the experiment's seeds.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct EvalJobSpec {
+    /// The map.
+    pub map: MapSpec,
+    /// Global planner name.
+    pub global: String,
+    /// Local planner name.
+    pub local: String,
+    /// Fidelity preset.
+    pub preset: String,
+    /// Row label in the tables.
+    pub strategy: String,
+    /// The policy.
+    pub policy: PolicySpec,
+    /// First episode seed.
+    pub seed0: u64,
+    /// Episodes (seeds `seed0 .. seed0 + episodes`).
+    pub episodes: u64,
+}
+
+impl EvalJobSpec {
+    /// The episode seeds of the job.
+    pub fn seeds(&self) -> Vec<u64> {
+        (self.seed0..self.seed0 + self.episodes).collect()
+    }
+}
+
+/// What a job does.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum JobKind {
+    /// Train a model into the job folder (`model.safetensors`).
+    Train(TrainJobSpec),
+    /// Evaluate a policy into the job folder (`episodes.csv` ...).
+    Eval(EvalJobSpec),
+}
+
+/// One job of a sweep. Its id names its folder `jobs/<id>/`; ids are unique and depend only on
+/// the experiment, never on a shard.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Job {
+    /// Folder-safe unique id, e.g. `eval-16-dijkstra-dwa-time-based`.
+    pub id: String,
+    /// The work.
+    pub kind: JobKind,
+}
+
+impl Job {
+    /// The fingerprint stored in the done marker: the job as JSON. A done job whose marker has
+    /// another fingerprint was made by a different experiment.
+    pub fn fingerprint(&self) -> String {
+        serde_json::to_string(self).unwrap_or_default()
+    }
+
+    /// The training job this job needs, if any.
+    pub fn needs(&self) -> Option<&str> {
+        match &self.kind {
+            JobKind::Eval(EvalJobSpec {
+                policy: PolicySpec::Trained(id),
+                ..
+            }) => Some(id),
+            _ => None,
+        }
+    }
+}
+
+/// A loaded, validated experiment and the folder its relative paths start from.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Experiment {
+    /// The file's contents.
+    pub file: ExperimentFile,
+    /// The experiment file (for messages).
+    pub path: PathBuf,
+    /// The folder relative paths are resolved against.
+    pub base_dir: PathBuf,
+}
+
+impl Experiment {
+    /// Reads, parses and validates an experiment file.
+    ///
+    /// # Errors
+    /// [`ExperimentError`] naming the file and the field.
+    pub fn load(path: &Path) -> ExperimentResult<Experiment> {
+        let text = std::fs::read_to_string(path).map_err(|source| ExperimentError::Read {
+            path: path.to_path_buf(),
+            source,
+        })?;
+        let base_dir = path
+            .parent()
+            .filter(|p| !p.as_os_str().is_empty())
+            .map_or_else(|| PathBuf::from("."), Path::to_path_buf);
+        let exp = Experiment::parse(&text, path, &base_dir)?;
+        exp.check_map_files()?;
+        Ok(exp)
+    }
+
+    /// Parses and validates experiment text; `path` is only used in messages. Map files are not
+    /// looked at (see [`Experiment::load`]).
+    ///
+    /// # Errors
+    /// [`ExperimentError::Parse`] or [`ExperimentError::Invalid`].
+    pub fn parse(text: &str, path: &Path, base_dir: &Path) -> ExperimentResult<Experiment> {
+        let file: ExperimentFile = toml::from_str(text).map_err(|e| parse_error(path, text, &e))?;
+        let exp = Experiment {
+            file,
+            path: path.to_path_buf(),
+            base_dir: base_dir.to_path_buf(),
+        };
+        exp.validate()?;
+        Ok(exp)
+    }
+
+    fn invalid(&self, field: impl Into<String>, problem: impl Into<String>) -> ExperimentError {
+        ExperimentError::Invalid {
+            path: self.path.clone(),
+            field: field.into(),
+            problem: problem.into(),
+        }
+    }
+
+    fn validate(&self) -> ExperimentResult<()> {
+        let f = &self.file;
+        if f.name.trim().is_empty() {
+            return Err(self.invalid("name", "expected a non-empty name"));
+        }
+        if f.maps.is_empty() {
+            return Err(self.invalid("maps", "expected at least one map"));
+        }
+        for (i, m) in f.maps.iter().enumerate() {
+            if let MapSpec::Pillars(n) = m
+                && !PILLAR_COUNTS.contains(n)
+            {
+                return Err(self.invalid(
+                    format!("maps[{i}]"),
+                    format!("no built-in map with {n} pillars (expected one of {PILLAR_COUNTS:?} or a ROS map YAML path)"),
+                ));
+            }
+            if let Some(j) = f.maps[..i].iter().position(|o| o.label() == m.label()) {
+                return Err(self.invalid(
+                    format!("maps[{i}]"),
+                    format!("same table label {:?} as maps[{j}]", m.label()),
+                ));
+            }
+        }
+        if f.planners.is_empty() {
+            return Err(self.invalid("planners", "expected at least one [global, local] pair"));
+        }
+        for (i, [g, l]) in f.planners.iter().enumerate() {
+            // Parsed into the simulator's own planner kinds, so the names accepted are its names.
+            let _checked = EnvConfig {
+                global: g
+                    .parse()
+                    .map_err(|e| self.invalid(format!("planners[{i}][0]"), format!("{e}")))?,
+                local: l
+                    .parse()
+                    .map_err(|e| self.invalid(format!("planners[{i}][1]"), format!("{e}")))?,
+                ..EnvConfig::default()
+            };
+            if f.planners[..i].iter().any(|p| p == &f.planners[i]) {
+                return Err(self.invalid(format!("planners[{i}]"), "listed twice"));
+            }
+        }
+        if Fidelity::preset(&f.preset).is_none() {
+            return Err(self.invalid(
+                "preset",
+                format!("unknown preset {:?} (expected original or fixed)", f.preset),
+            ));
+        }
+        if f.episodes == 0 {
+            return Err(self.invalid("episodes", "expected at least 1"));
+        }
+        if f.seed0.checked_add(f.episodes).is_none() {
+            return Err(self.invalid("seed0", "seed0 + episodes overflows u64"));
+        }
+        if f.strategies.is_empty() {
+            return Err(self.invalid("strategies", "expected at least one strategy"));
+        }
+        for (i, s) in f.strategies.iter().enumerate() {
+            self.validate_strategy(i, s)?;
+        }
+        let labels = self.labels();
+        for (i, l) in labels.iter().enumerate() {
+            if labels[..i].contains(l) {
+                return Err(self.invalid(
+                    "strategies",
+                    format!("label {l:?} appears twice (give one entry a `label`)"),
+                ));
+            }
+        }
+        Ok(())
+    }
+
+    fn validate_strategy(&self, i: usize, s: &StrategySpec) -> ExperimentResult<()> {
+        let field = format!("strategies[{i}]");
+        match s {
+            StrategySpec::Rule(name) => {
+                if name == "dqn" {
+                    return Err(self.invalid(
+                        field,
+                        "dqn needs a table: {model = \"PATH\"} or {train = {...}}",
+                    ));
+                }
+                if name != "all" && !ALL_BUILTIN.contains(&name.as_str()) {
+                    return Err(self.invalid(
+                        field,
+                        format!(
+                            "unknown strategy {name:?} (expected all or one of {})",
+                            ALL_BUILTIN.join(", ")
+                        ),
+                    ));
+                }
+            }
+            StrategySpec::Dqn(d) => {
+                match (&d.model, &d.train) {
+                    (Some(_), Some(_)) => {
+                        return Err(self.invalid(field, "give either `model` or `train`, not both"));
+                    }
+                    (None, None) => {
+                        return Err(
+                            self.invalid(field, "expected `model = \"PATH\"` or `train = {...}`")
+                        );
+                    }
+                    (Some(m), None) if m.trim().is_empty() => {
+                        return Err(self.invalid(format!("{field}.model"), "expected a path"));
+                    }
+                    _ => {}
+                }
+                if let Some(l) = &d.label
+                    && !is_folder_safe(l)
+                {
+                    return Err(self.invalid(
+                        format!("{field}.label"),
+                        format!("{l:?}: expected letters, digits, '-', '_' or '.'"),
+                    ));
+                }
+                if let Some(t) = &d.train {
+                    let tf = |k: &str| format!("{field}.train.{k}");
+                    if t.seeds.is_empty() {
+                        return Err(self.invalid(tf("seeds"), "expected at least one seed"));
+                    }
+                    if let Some(dup) = t
+                        .seeds
+                        .iter()
+                        .enumerate()
+                        .find(|(k, s)| t.seeds[..*k].contains(s))
+                    {
+                        return Err(
+                            self.invalid(tf("seeds"), format!("seed {} listed twice", dup.1))
+                        );
+                    }
+                    if t.timesteps == 0 {
+                        return Err(self.invalid(tf("timesteps"), "expected at least 1"));
+                    }
+                    if t.envs == 0 {
+                        return Err(self.invalid(tf("envs"), "expected at least 1"));
+                    }
+                    if t.buffer < t.envs {
+                        return Err(
+                            self.invalid(tf("buffer"), "expected at least `envs` transitions")
+                        );
+                    }
+                }
+            }
+        }
+        Ok(())
+    }
+
+    fn check_map_files(&self) -> ExperimentResult<()> {
+        for (i, m) in self.file.maps.iter().enumerate() {
+            if let MapSpec::Path(p) = m {
+                let full = self.base_dir.join(p);
+                if !full.is_file() {
+                    return Err(self.invalid(
+                        format!("maps[{i}]"),
+                        format!(
+                            "{p:?}: no such file ({} from the experiment's folder)",
+                            full.display()
+                        ),
+                    ));
+                }
+            }
+        }
+        Ok(())
+    }
+
+    /// The row labels in table order (rules expanded, per-seed suffixes applied).
+    pub fn labels(&self) -> Vec<String> {
+        let mut out = Vec::new();
+        for s in &self.file.strategies {
+            match s {
+                StrategySpec::Rule(n) if n == "all" => {
+                    out.extend(RULE_STRATEGIES.iter().map(|r| (*r).to_owned()));
+                }
+                StrategySpec::Rule(n) => out.push(n.clone()),
+                StrategySpec::Dqn(d) => match &d.train {
+                    Some(t) if t.seeds.len() > 1 => {
+                        let base = d.base_label();
+                        out.extend(t.seeds.iter().map(|s| format!("{base}-t{s}")));
+                    }
+                    _ => out.push(d.base_label()),
+                },
+            }
+        }
+        out
+    }
+
+    /// The deterministic job list: every training job (map, planner pair, entry, seed order),
+    /// then every evaluation job (map, planner pair, row order). Depends only on the file.
+    pub fn jobs(&self) -> Vec<Job> {
+        let f = &self.file;
+        let mut train = Vec::new();
+        let mut eval = Vec::new();
+        for map in &f.maps {
+            let tag = folder_tag(&map.label());
+            for [g, l] in &f.planners {
+                let cell = |kind: &str, label: &str| format!("{kind}-{tag}-{g}-{l}-{label}");
+                let eval_job = |strategy: String, policy: PolicySpec| Job {
+                    id: cell("eval", &strategy),
+                    kind: JobKind::Eval(EvalJobSpec {
+                        map: map.clone(),
+                        global: g.clone(),
+                        local: l.clone(),
+                        preset: f.preset.clone(),
+                        strategy,
+                        policy,
+                        seed0: f.seed0,
+                        episodes: f.episodes,
+                    }),
+                };
+                for s in &f.strategies {
+                    match s {
+                        StrategySpec::Rule(n) if n == "all" => {
+                            for r in RULE_STRATEGIES {
+                                eval.push(eval_job(r.to_owned(), PolicySpec::Rule(r.to_owned())));
+                            }
+                        }
+                        StrategySpec::Rule(n) => {
+                            eval.push(eval_job(n.clone(), PolicySpec::Rule(n.clone())));
+                        }
+                        StrategySpec::Dqn(d) => {
+                            if let Some(m) = &d.model {
+                                eval.push(eval_job(d.base_label(), PolicySpec::Model(m.clone())));
+                            }
+                            if let Some(t) = &d.train {
+                                let base = d.base_label();
+                                for &seed in &t.seeds {
+                                    let label = if t.seeds.len() > 1 {
+                                        format!("{base}-t{seed}")
+                                    } else {
+                                        base.clone()
+                                    };
+                                    let id = format!("{}-s{seed}", cell("train", &base));
+                                    train.push(Job {
+                                        id: id.clone(),
+                                        kind: JobKind::Train(TrainJobSpec {
+                                            map: map.clone(),
+                                            global: g.clone(),
+                                            local: l.clone(),
+                                            preset: f.preset.clone(),
+                                            seed,
+                                            train: t.clone(),
+                                        }),
+                                    });
+                                    eval.push(eval_job(label, PolicySpec::Trained(id)));
+                                }
+                            }
+                        }
+                    }
+                }
+            }
+        }
+        train.extend(eval);
+        train
+    }
+
+    /// A map path as the simulator opens it: relative to the experiment's folder.
+    pub fn map_path(&self, written: &str) -> PathBuf {
+        self.base_dir.join(written)
+    }
+
+    /// A model path as written, with `${SHARED}` replaced by `shared` and made relative to the
+    /// experiment's folder. `field` names the entry in messages.
+    ///
+    /// # Errors
+    /// [`ExperimentError::Invalid`] when the path uses `${SHARED}` and `shared` is `None`.
+    pub fn resolve_path(&self, written: &str, shared: Option<&Path>) -> ExperimentResult<PathBuf> {
+        const VAR: &str = "${SHARED}";
+        let expanded = if written.contains(VAR) {
+            let dir = shared.ok_or_else(|| {
+                self.invalid(
+                    self.model_field(written),
+                    format!("{written:?} uses ${{SHARED}} but neither --shared DIR nor REPLAN_SHARED is set"),
+                )
+            })?;
+            written.replace(VAR, &dir.to_string_lossy())
+        } else {
+            written.to_owned()
+        };
+        Ok(self.base_dir.join(expanded))
+    }
+
+    /// `strategies[i].model` of the entry with this model path (for messages).
+    pub fn model_field(&self, written: &str) -> String {
+        self.file
+            .strategies
+            .iter()
+            .position(|s| matches!(s, StrategySpec::Dqn(d) if d.model.as_deref() == Some(written)))
+            .map_or_else(
+                || "strategies".to_owned(),
+                |i| format!("strategies[{i}].model"),
+            )
+    }
+
+    /// Overrides the episodes per cell (`--episodes N`).
+    pub fn set_episodes(&mut self, episodes: u64) {
+        self.file.episodes = episodes;
+    }
+
+    /// Overrides the transitions of every training entry (smoke tests, `--train-timesteps N`).
+    pub fn set_train_timesteps(&mut self, timesteps: u64) {
+        for s in &mut self.file.strategies {
+            if let StrategySpec::Dqn(DqnEntry { train: Some(t), .. }) = s {
+                t.timesteps = timesteps;
+            }
+        }
+    }
+
+    /// The resolved copy a sweep stores in its output folder (paths as written, overrides applied).
+    pub fn to_toml(&self) -> String {
+        toml::to_string(&self.file).unwrap_or_default()
+    }
+}
+
+/// Letters, digits, `-`, `_`, `.` (not starting with `.`).
+fn is_folder_safe(s: &str) -> bool {
+    !s.is_empty()
+        && !s.starts_with('.')
+        && s.chars()
+            .all(|c| c.is_ascii_alphanumeric() || matches!(c, '-' | '_' | '.'))
+}
+
+/// A label made folder-safe: other characters become `_`.
+fn folder_tag(label: &str) -> String {
+    let t: String = label
+        .chars()
+        .map(|c| {
+            if c.is_ascii_alphanumeric() || matches!(c, '-' | '_') {
+                c
+            } else {
+                '_'
+            }
+        })
+        .collect();
+    if t.is_empty() { "_".to_owned() } else { t }
+}
+
+/// One line: the position, toml's message (which names the field) and the offending line.
+fn parse_error(path: &Path, text: &str, e: &toml::de::Error) -> ExperimentError {
+    let start = e.span().map_or(0, |s| s.start).min(text.len());
+    let before = &text[..start];
+    let line = before.matches('\n').count() + 1;
+    let line_start = before.rfind('\n').map_or(0, |k| k + 1);
+    let column = before[line_start..].chars().count() + 1;
+    let source_line = text[line_start..].lines().next().unwrap_or("").trim();
+    let msg = e.message().trim().replace('\n', " ");
+    let message = if source_line.is_empty() {
+        msg
+    } else {
+        format!("{msg} (in `{source_line}`)")
+    };
+    ExperimentError::Parse {
+        path: path.to_path_buf(),
+        line,
+        column,
+        message,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn parse(text: &str) -> ExperimentResult<Experiment> {
+        Experiment::parse(text, Path::new("exp.toml"), Path::new("/base"))
+    }
+
+    fn err(text: &str) -> String {
+        parse(text).unwrap_err().to_string()
+    }
+
+    const SMALL: &str = r#"
+name = "small"
+maps = [16]
+strategies = ["no-replan", "time-based"]
+episodes = 6
+"#;
+
+    #[test]
+    fn defaults_and_jobs_of_a_small_file() {
+        let e = parse(SMALL).unwrap();
+        assert_eq!(e.file.planners, default_planners());
+        assert_eq!((e.file.seed0, e.file.preset.as_str()), (0, "original"));
+        let ids: Vec<String> = e.jobs().into_iter().map(|j| j.id).collect();
+        assert_eq!(
+            ids,
+            [
+                "eval-16-dijkstra-dwa-no-replan",
+                "eval-16-dijkstra-dwa-time-based"
+            ]
+        );
+        match &e.jobs()[1].kind {
+            JobKind::Eval(s) => assert_eq!(s.seeds(), (0..6).collect::<Vec<u64>>()),
+            JobKind::Train(_) => panic!("eval expected"),
+        }
+    }
+
+    #[test]
+    fn training_jobs_come_first_and_evals_depend_on_them() {
+        let e = parse(
+            r#"
+name = "t3"
+maps = [9, 16]
+planners = [["dijkstra", "dwa"], ["prm", "mpc"]]
+strategies = ["all", { train = { replay = "per-td", seeds = [3, 4], timesteps = 500 } },
+              { train = {} }, { model = "${SHARED}/m.zip", label = "sb3" }]
+episodes = 2
+seed0 = 10
+"#,
+        )
+        .unwrap();
+        let jobs = e.jobs();
+        // 2 maps x 2 pairs x (2 + 1) trainings, then 2 x 2 x (5 + 2 + 1 + 1) evaluations.
+        assert_eq!(jobs.len(), 12 + 36);
+        assert!(
+            jobs[..12]
+                .iter()
+                .all(|j| matches!(j.kind, JobKind::Train(_)))
+        );
+        assert!(
+            jobs[12..]
+                .iter()
+                .all(|j| matches!(j.kind, JobKind::Eval(_)))
+        );
+        assert_eq!(jobs[0].id, "train-9-dijkstra-dwa-dqn-per-td-s3");
+        assert_eq!(jobs[2].id, "train-9-dijkstra-dwa-dqn-s0");
+        let labels = e.labels();
+        assert_eq!(
+            &labels[5..],
+            ["dqn-per-td-t3", "dqn-per-td-t4", "dqn", "sb3"]
+        );
+        let ev = jobs
+            .iter()
+            .find(|j| j.id == "eval-9-dijkstra-dwa-dqn-per-td-t4")
+            .unwrap();
+        assert_eq!(ev.needs(), Some("train-9-dijkstra-dwa-dqn-per-td-s4"));
+        let ids: Vec<&str> = jobs.iter().map(|j| j.id.as_str()).collect();
+        for (k, id) in ids.iter().enumerate() {
+            assert!(!ids[..k].contains(id), "duplicate id {id}");
+        }
+        // Every dependency is an earlier training job.
+        for (k, j) in jobs.iter().enumerate() {
+            if let Some(t) = j.needs() {
+                assert!(ids[..k].contains(&t));
+            }
+        }
+        match &ev.kind {
+            JobKind::Eval(s) => assert_eq!(s.seeds(), vec![10, 11]),
+            JobKind::Train(_) => panic!(),
+        }
+    }
+
+    #[test]
+    fn resolved_copy_round_trips() {
+        let mut e = parse(
+            r#"
+name = "rt"
+maps = [16, "maps/x/map.yaml"]
+strategies = ["stuck-based", { model = "m.safetensors", label = "mine" }, { train = { dqn = { learning_starts = 10 } } }]
+"#,
+        )
+        .unwrap();
+        e.set_episodes(3);
+        e.set_train_timesteps(77);
+        let text = e.to_toml();
+        let back = parse(&text).unwrap();
+        assert_eq!(back.file, e.file);
+        assert_eq!(back.file.maps[1].label(), "x");
+        assert_eq!(back.jobs(), e.jobs());
+        match &back.jobs()[0].kind {
+            JobKind::Train(t) => assert_eq!(t.train.timesteps, 77),
+            JobKind::Eval(_) => panic!(),
+        }
+    }
+
+    #[test]
+    fn shared_expansion_and_relative_paths() {
+        let e = parse(SMALL).unwrap();
+        assert_eq!(
+            e.resolve_path("${SHARED}/a/b.zip", Some(Path::new("/data")))
+                .unwrap(),
+            PathBuf::from("/data/a/b.zip")
+        );
+        assert_eq!(
+            e.resolve_path("rel.zip", None).unwrap(),
+            PathBuf::from("/base/rel.zip")
+        );
+        let msg = e.resolve_path("${SHARED}/x", None).unwrap_err().to_string();
+        assert!(
+            msg.starts_with("exp.toml: ") && msg.contains("REPLAN_SHARED"),
+            "{msg}"
+        );
+    }
+
+    #[test]
+    fn schema_errors_name_file_line_and_field() {
+        let m = err("name = \"x\"\nmaps = [16]\nstrategies = [\"no-replan\"]\nepisode = 5\n");
+        assert!(
+            m.starts_with("exp.toml:4:1: unknown field `episode`"),
+            "{m}"
+        );
+        assert!(!m.contains('\n'));
+        let m = err("name = \"x\"\nmaps = [16]\nstrategies = [\"no-replan\"]\nepisodes = \"5\"\n");
+        assert!(
+            m.starts_with("exp.toml:4:") && m.contains("episodes = \"5\""),
+            "{m}"
+        );
+        let m = err("name = \"x\"\nmaps = [16]\n");
+        assert!(m.contains("missing field `strategies`"), "{m}");
+        let m =
+            err("name = \"x\"\nmaps = [16]\nstrategies = [{ train = { replays = \"per-q\" } }]\n");
+        assert!(
+            m.starts_with("exp.toml:3:") && m.contains("unknown field `replays`"),
+            "{m}"
+        );
+        let m =
+            err("name = \"x\"\nmaps = [16]\nstrategies = [{ train = { replay = \"per-x\" } }]\n");
+        assert!(m.contains("per-x") && m.contains("per-q"), "{m}");
+        let m = err("name = \"x\"\nmaps = [true]\nstrategies = [\"no-replan\"]\n");
+        assert!(m.contains("pillar count"), "{m}");
+    }
+
+    #[test]
+    fn semantic_errors_name_the_field() {
+        let base = "name = \"x\"\n";
+        let cases = [
+            (
+                "maps = [17]\nstrategies = [\"no-replan\"]",
+                "exp.toml: maps[0]: no built-in map with 17",
+            ),
+            (
+                "maps = [16, 16]\nstrategies = [\"no-replan\"]",
+                "exp.toml: maps[1]: same table label",
+            ),
+            (
+                "maps = [16]\nstrategies = [\"tim-based\"]",
+                "exp.toml: strategies[0]: unknown strategy \"tim-based\"",
+            ),
+            (
+                "maps = [16]\nstrategies = [\"dqn\"]",
+                "exp.toml: strategies[0]: dqn needs a table",
+            ),
+            (
+                "maps = [16]\nstrategies = [{ label = \"a\" }]",
+                "exp.toml: strategies[0]: expected `model",
+            ),
+            (
+                "maps = [16]\nstrategies = [{ model = \"a\", train = {} }]",
+                "exp.toml: strategies[0]: give either",
+            ),
+            (
+                "maps = [16]\nstrategies = [{ train = { seeds = [] } }]",
+                "exp.toml: strategies[0].train.seeds:",
+            ),
+            (
+                "maps = [16]\nstrategies = [{ train = { envs = 0 } }]",
+                "exp.toml: strategies[0].train.envs:",
+            ),
+            (
+                "maps = [16]\nstrategies = [{ model = \"a\", label = \"x/y\" }]",
+                "exp.toml: strategies[0].label:",
+            ),
+            (
+                "maps = [16]\nstrategies = [\"all\", \"time-based\"]",
+                "exp.toml: strategies: label \"time-based\" appears twice",
+            ),
+            (
+                "maps = [16]\nstrategies = [{ model = \"a\" }, { train = {} }]",
+                "exp.toml: strategies: label \"dqn\" appears twice",
+            ),
+            (
+                "maps = [16]\nplanners = [[\"astar\", \"dwa\"]]\nstrategies = [\"no-replan\"]",
+                "exp.toml: planners[0][0]:",
+            ),
+            (
+                "maps = [16]\nplanners = [[\"prm\", \"teb\"]]\nstrategies = [\"no-replan\"]",
+                "exp.toml: planners[0][1]:",
+            ),
+            (
+                "maps = [16]\nstrategies = [\"no-replan\"]\npreset = \"paper\"",
+                "exp.toml: preset: unknown preset",
+            ),
+            (
+                "maps = [16]\nstrategies = [\"no-replan\"]\nepisodes = 0",
+                "exp.toml: episodes:",
+            ),
+            (
+                "maps = []\nstrategies = [\"no-replan\"]",
+                "exp.toml: maps: expected at least one",
+            ),
+            (
+                "maps = [16]\nstrategies = []",
+                "exp.toml: strategies: expected at least one",
+            ),
+        ];
+        for (body, expected) in cases {
+            let m = err(&format!("{base}{body}\n"));
+            assert!(m.starts_with(expected), "{body}\n -> {m}");
+            assert!(!m.contains('\n'), "{m}");
+        }
+    }
+
+    #[test]
+    fn load_checks_map_files_and_reports_missing_files() {
+        let dir = tempfile::tempdir().unwrap();
+        let p = dir.path().join("e.toml");
+        std::fs::write(
+            &p,
+            "name = \"x\"\nmaps = [\"nope.yaml\"]\nstrategies = [\"no-replan\"]\n",
+        )
+        .unwrap();
+        let m = Experiment::load(&p).unwrap_err().to_string();
+        assert!(
+            m.contains("e.toml: maps[0]: \"nope.yaml\": no such file"),
+            "{m}"
+        );
+        let m = Experiment::load(&dir.path().join("none.toml"))
+            .unwrap_err()
+            .to_string();
+        assert!(m.contains("none.toml: cannot read"), "{m}");
+    }
+}
