@@ -576,6 +576,22 @@ impl Experiment {
                     if t.envs == 0 {
                         return Err(self.invalid(tf("envs"), "expected at least 1"));
                     }
+                    // The entry's own fields set these; a second place would silently lose.
+                    let owned = [
+                        ("seed", "seeds"),
+                        ("n_envs", "envs"),
+                        ("total_timesteps", "timesteps"),
+                        ("buffer_size", "buffer"),
+                        ("replay", "replay"),
+                    ];
+                    for (key, instead) in owned {
+                        if t.dqn.as_ref().is_some_and(|d| d.contains_key(key)) {
+                            return Err(self.invalid(
+                                tf(&format!("dqn.{key}")),
+                                format!("set `{instead}` of the train entry instead"),
+                            ));
+                        }
+                    }
                     if t.buffer < t.envs {
                         return Err(
                             self.invalid(tf("buffer"), "expected at least `envs` transitions")
@@ -730,6 +746,18 @@ impl Experiment {
             .map_or_else(
                 || "strategies".to_owned(),
                 |i| format!("strategies[{i}].model"),
+            )
+    }
+
+    /// `strategies[i].train` of the entry with these training settings (for messages).
+    pub fn train_field(&self, train: &TrainSpec) -> String {
+        self.file
+            .strategies
+            .iter()
+            .position(|s| matches!(s, StrategySpec::Dqn(d) if d.train.as_ref() == Some(train)))
+            .map_or_else(
+                || "strategies".to_owned(),
+                |i| format!("strategies[{i}].train"),
             )
     }
 
@@ -996,6 +1024,10 @@ strategies = ["stuck-based", { model = "m.safetensors", label = "mine" }, { trai
             (
                 "maps = [16]\nstrategies = [{ train = { envs = 0 } }]",
                 "exp.toml: strategies[0].train.envs:",
+            ),
+            (
+                "maps = [16]\nstrategies = [{ train = { dqn = { total_timesteps = 5 } } }]",
+                "exp.toml: strategies[0].train.dqn.total_timesteps: set `timesteps`",
             ),
             (
                 "maps = [16]\nstrategies = [{ model = \"a\", label = \"x/y\" }]",

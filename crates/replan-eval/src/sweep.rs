@@ -188,15 +188,46 @@ pub struct SweepDir {
 }
 
 impl SweepDir {
-    /// Creates (or reuses) the folder for `experiment`: writes `experiment.toml`, or checks that
-    /// the one there is the same.
+    /// The sweep folder at `root`, without touching the file system.
+    pub fn at(root: &Path) -> SweepDir {
+        SweepDir {
+            root: root.to_path_buf(),
+        }
+    }
+
+    /// Checks that the folder holds no other experiment than `experiment` (nothing is written).
+    ///
+    /// # Errors
+    /// [`SweepError::Conflict`] when its `experiment.toml` differs; I/O errors.
+    pub fn check(&self, experiment: &Experiment) -> SweepResult<()> {
+        let copy = self.root.join(EXPERIMENT_COPY_FILE);
+        match fs::read_to_string(&copy) {
+            Ok(existing) if existing == experiment.to_toml() => Ok(()),
+            Ok(_) => Err(SweepError::Conflict {
+                path: copy,
+                problem: format!(
+                    "this folder holds results of a different experiment (or other --episodes / --train-timesteps) than {}; use another --out",
+                    experiment.path.display()
+                ),
+            }),
+            Err(e) if e.kind() == std::io::ErrorKind::NotFound => Ok(()),
+            Err(source) => Err(Error::Io {
+                action: "read",
+                path: copy,
+                source,
+            }
+            .into()),
+        }
+    }
+
+    /// Checks the folder ([`SweepDir::check`]), then creates it with its `jobs/` folder and its
+    /// `experiment.toml`.
     ///
     /// # Errors
     /// [`SweepError::Conflict`] when the folder holds another experiment; I/O errors.
     pub fn create(root: &Path, experiment: &Experiment) -> SweepResult<SweepDir> {
-        let dir = SweepDir {
-            root: root.to_path_buf(),
-        };
+        let dir = SweepDir::at(root);
+        dir.check(experiment)?;
         let jobs = dir.root.join(JOBS_DIR);
         fs::create_dir_all(&jobs).map_err(|source| Error::Io {
             action: "create folder",
@@ -204,29 +235,8 @@ impl SweepDir {
             source,
         })?;
         let copy = dir.root.join(EXPERIMENT_COPY_FILE);
-        let text = experiment.to_toml();
-        match fs::read_to_string(&copy) {
-            Ok(existing) if existing == text => {}
-            Ok(_) => {
-                return Err(SweepError::Conflict {
-                    path: copy,
-                    problem: format!(
-                        "this folder holds results of a different experiment (or other --episodes / --train-timesteps) than {}; use another --out",
-                        experiment.path.display()
-                    ),
-                });
-            }
-            Err(e) if e.kind() == std::io::ErrorKind::NotFound => {
-                write_atomic(&copy, text.as_bytes())?;
-            }
-            Err(source) => {
-                return Err(Error::Io {
-                    action: "read",
-                    path: copy,
-                    source,
-                }
-                .into());
-            }
+        if !copy.is_file() {
+            write_atomic(&copy, experiment.to_toml().as_bytes())?;
         }
         Ok(dir)
     }

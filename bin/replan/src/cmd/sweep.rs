@@ -90,14 +90,17 @@ pub fn run(a: SweepArgs, common: &Common) -> Result<()> {
         .out
         .clone()
         .unwrap_or_else(|| PathBuf::from("runs").join(&exp.file.name));
-    let dir = SweepDir::create(&out, &exp).map_err(bad_input)?;
+    let probe = SweepDir::at(&out);
+    probe.check(&exp).map_err(bad_input)?;
     let jobs = exp.jobs();
-    let plan = plan_shard(&jobs, shard, &|j| dir.is_done(j)).map_err(bad_input)?;
-    // Resolve every input first, so a bad path fails before hours of work.
+    let plan = plan_shard(&jobs, shard, &|j| probe.is_done(j)).map_err(bad_input)?;
+    // Resolve every input before writing anything, so a bad path fails before hours of work
+    // and leaves no folder behind.
     let mut prepared = Vec::with_capacity(plan.run.len());
     for &i in &plan.run {
         prepared.push(prepare(&exp, &jobs[i], shared.as_deref())?);
     }
+    let dir = SweepDir::create(&out, &exp).map_err(bad_input)?;
     let pool = env_pool(common.threads)?;
     print_text(&format!(
         "sweep {} (shard {}/{}): {} jobs to run, {} already done; results in {}",
@@ -247,7 +250,13 @@ fn train_job(exp: &Experiment, t: &TrainJobSpec, id: &str) -> Result<TrainJob> {
     let map = map_of(exp, &t.map)?;
     let scenario = scenario_for(&map, None)?;
     let env = env_config(&t.global, &t.local, &t.preset)?;
-    let field = || format!("{}: train.dqn of job {id}", exp.path.display());
+    let field = || {
+        format!(
+            "{}: {}.dqn (job {id})",
+            exp.path.display(),
+            exp.train_field(&t.train)
+        )
+    };
     let mut dqn = match &t.train.dqn {
         Some(table) => {
             let text = toml::to_string(table).context("serialising train.dqn")?;

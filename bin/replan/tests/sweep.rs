@@ -1,0 +1,336 @@
+//! End-to-end tests of `replan sweep` and `replan table`: sharding, skip-done, merging, errors.
+
+use std::fs;
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+fn replan_env(args: &[&str], env: &[(&str, &str)]) -> Output {
+    let mut c = Command::new(env!("CARGO_BIN_EXE_replan"));
+    c.args(args)
+        .env_remove("RAYON_NUM_THREADS")
+        .env_remove("REPLAN_SHARED")
+        .env_remove("SLURM_ARRAY_TASK_ID")
+        .env_remove("SLURM_ARRAY_TASK_COUNT")
+        .env_remove("SLURM_ARRAY_TASK_MIN");
+    for (k, v) in env {
+        c.env(k, v);
+    }
+    c.output().expect("run replan")
+}
+
+fn replan(args: &[&str]) -> Output {
+    replan_env(args, &[])
+}
+
+fn ok(o: Output) -> String {
+    assert!(
+        o.status.success(),
+        "stderr: {}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    String::from_utf8_lossy(&o.stdout).into_owned()
+}
+
+/// Exit code 2 and one stderr line containing every `needle`.
+fn bad(o: Output, needles: &[&str]) {
+    let err = String::from_utf8_lossy(&o.stderr).into_owned();
+    assert_eq!(o.status.code(), Some(2), "stderr: {err}");
+    assert_eq!(
+        err.trim_end().lines().count(),
+        1,
+        "one line expected: {err}"
+    );
+    for n in needles {
+        assert!(err.contains(n), "{n:?} not in {err}");
+    }
+}
+
+fn s(p: &Path) -> &str {
+    p.to_str().unwrap()
+}
+
+const SMALL: &str = r#"
+name = "small"
+maps = [16]
+planners = [["dijkstra", "dwa"]]
+strategies = ["no-replan", "time-based"]
+episodes = 6
+"#;
+
+fn write(dir: &Path, name: &str, text: &str) -> PathBuf {
+    let p = dir.join(name);
+    fs::write(&p, text).unwrap();
+    p
+}
+
+fn copy_tree(from: &Path, to: &Path) {
+    fs::create_dir_all(to).unwrap();
+    for e in fs::read_dir(from).unwrap() {
+        let e = e.unwrap();
+        let target = to.join(e.file_name());
+        if e.file_type().unwrap().is_dir() {
+            copy_tree(&e.path(), &target);
+        } else {
+            fs::copy(e.path(), target).unwrap();
+        }
+    }
+}
+
+fn tables(dir: &Path) -> [String; 3] {
+    ["md", "tex", "csv"].map(|f| ok(replan(&["table", s(dir), "--format", f])))
+}
+
+#[test]
+fn merged_shards_give_the_unsharded_table_byte_for_byte() {
+    let tmp = tempfile::tempdir().unwrap();
+    let exp = write(tmp.path(), "small.toml", SMALL);
+    let whole = tmp.path().join("whole");
+    let out = ok(replan(&[
+        "--quiet",
+        "sweep",
+        "--experiment",
+        s(&exp),
+        "--out",
+        s(&whole),
+    ]));
+    assert!(out.contains("2 jobs to run, 0 already done"), "{out}");
+    let reference = tables(&whole);
+    assert!(reference[0].contains("| time-based |") && reference[0].contains("(6 episodes)"));
+    // The sweep's own table.md is the table `replan table` prints.
+    assert_eq!(
+        fs::read_to_string(whole.join("table.md")).unwrap(),
+        reference[0]
+    );
+
+    // Three shards on three "machines", then copied into one folder. Shard 3 of 3 has no job.
+    let merged = tmp.path().join("merged");
+    for k in 1..=3 {
+        let dir = tmp.path().join(format!("shard{k}"));
+        let shard = format!("{k}/3");
+        let log = ok(replan(&[
+            "--quiet",
+            "sweep",
+            "--experiment",
+            s(&exp),
+            "--out",
+            s(&dir),
+            "--shard",
+            &shard,
+        ]));
+        let expected = if k == 3 {
+            "0 jobs to run"
+        } else {
+            "1 jobs to run"
+        };
+        assert!(log.contains(expected), "{log}");
+        copy_tree(&dir, &merged);
+    }
+    assert_eq!(tables(&merged), reference);
+
+    // The same shards from Slurm's variables into one shared folder, on one thread.
+    let shared = tmp.path().join("shared");
+    for id in ["0", "1", "2"] {
+        let env = [
+            ("SLURM_ARRAY_TASK_ID", id),
+            ("SLURM_ARRAY_TASK_COUNT", "3"),
+            ("SLURM_ARRAY_TASK_MIN", "0"),
+        ];
+        let args = [
+            "--quiet",
+            "--threads",
+            "1",
+            "sweep",
+            "--experiment",
+            s(&exp),
+            "--out",
+            s(&shared),
+        ];
+        ok(replan_env(&args, &env));
+    }
+    assert_eq!(tables(&shared), reference);
+}
+
+#[test]
+fn a_rerun_runs_only_the_missing_jobs() {
+    let tmp = tempfile::tempdir().unwrap();
+    let exp = write(tmp.path(), "small.toml", SMALL);
+    let out = tmp.path().join("run");
+    let args = [
+        "--quiet",
+        "sweep",
+        "--experiment",
+        s(&exp),
+        "--out",
+        s(&out),
+    ];
+    ok(replan(&args));
+    let reference = tables(&out);
+    let jobs = out.join("jobs");
+    let kept = jobs
+        .join("eval-16-dijkstra-dwa-no-replan")
+        .join("episodes.csv");
+    let kept_before = fs::metadata(&kept).unwrap().modified().unwrap();
+    // As after kill -9 during the second job: its folder is gone, a partial one is left.
+    fs::remove_dir_all(jobs.join("eval-16-dijkstra-dwa-time-based")).unwrap();
+    fs::create_dir_all(jobs.join(".partial-eval-16-dijkstra-dwa-time-based-1-2")).unwrap();
+    let partial_table = ok(replan(&["table", s(&out)]));
+    assert!(!partial_table.contains("time-based"), "{partial_table}");
+    let log = ok(replan(&args));
+    assert!(log.contains("1 jobs to run, 1 already done"), "{log}");
+    assert!(
+        log.contains("eval-16-dijkstra-dwa-time-based")
+            && !log.contains("] eval-16-dijkstra-dwa-no-replan"),
+        "{log}"
+    );
+    assert_eq!(
+        fs::metadata(&kept).unwrap().modified().unwrap(),
+        kept_before
+    );
+    assert_eq!(tables(&out), reference);
+    // Nothing left to do.
+    let log = ok(replan(&args));
+    assert!(log.contains("0 jobs to run, 2 already done"), "{log}");
+    // The same folder with other settings is refused.
+    let mut other = args.to_vec();
+    other.extend(["--episodes", "5"]);
+    bad(replan(&other), &["experiment.toml", "different experiment"]);
+}
+
+#[test]
+fn trained_models_are_trained_first_and_evaluated_in_the_same_shard() {
+    let tmp = tempfile::tempdir().unwrap();
+    let exp = write(
+        tmp.path(),
+        "t.toml",
+        r#"
+name = "t"
+maps = [16]
+strategies = ["time-based", { train = { timesteps = 100000, envs = 2, buffer = 400, dqn = { learning_starts = 60, batch_size = 16 } } }]
+episodes = 3
+"#,
+    );
+    let out = tmp.path().join("run");
+    // Shard 1/2 owns the training (index 0) and so its evaluation; shard 2/2 the rule strategy.
+    let common = [
+        "--quiet",
+        "sweep",
+        "--experiment",
+        s(&exp),
+        "--out",
+        s(&out),
+        "--train-timesteps",
+        "120",
+    ];
+    let mut a = common.to_vec();
+    a.extend(["--shard", "1/2"]);
+    let log = ok(replan(&a));
+    let train_at = log
+        .find("train-16-dijkstra-dwa-dqn-s0")
+        .expect("training ran");
+    let eval_at = log
+        .find("eval-16-dijkstra-dwa-dqn")
+        .expect("its evaluation ran");
+    assert!(train_at < eval_at, "{log}");
+    assert!(!log.contains("eval-16-dijkstra-dwa-time-based"), "{log}");
+    assert!(
+        out.join("jobs/train-16-dijkstra-dwa-dqn-s0/model.safetensors")
+            .is_file()
+    );
+    let mut b = common.to_vec();
+    b.extend(["--shard", "2/2"]);
+    let log = ok(replan(&b));
+    assert!(log.contains("1 jobs to run, 0 already done"), "{log}");
+    let md = ok(replan(&["table", s(&out), "--paired", "dqn,time-based"]));
+    assert!(
+        md.contains("| dqn |") && md.contains("| time-based |"),
+        "{md}"
+    );
+    assert!(
+        md.contains("### Paired difference dqn − time-based"),
+        "{md}"
+    );
+    assert!(md.contains("| 16 | dijkstra + dwa | 3 |"), "{md}");
+    bad(
+        replan(&["table", s(&out), "--paired", "dqn,tim-based"]),
+        &["--paired", "tim-based", "time-based"],
+    );
+}
+
+#[test]
+fn bad_inputs_exit_2_with_one_line_naming_file_and_field() {
+    let tmp = tempfile::tempdir().unwrap();
+    let out = tmp.path().join("out");
+    let run = |name: &str, text: &str| {
+        let p = write(tmp.path(), name, text);
+        replan(&["--quiet", "sweep", "--experiment", s(&p), "--out", s(&out)])
+    };
+    bad(
+        run("a.toml", &format!("{SMALL}episode = 4\n")),
+        &["a.toml:7:1", "unknown field `episode`"],
+    );
+    bad(
+        run(
+            "b.toml",
+            "name = \"b\"\nmaps = [16]\nstrategies = [\"time\"]\n",
+        ),
+        &["b.toml", "strategies[0]", "unknown strategy \"time\""],
+    );
+    bad(
+        run(
+            "c.toml",
+            "name = \"c\"\nmaps = [16]\nstrategies = [{ model = \"${SHARED}/m.zip\" }]\n",
+        ),
+        &["c.toml", "strategies[0].model", "REPLAN_SHARED"],
+    );
+    bad(
+        run(
+            "d.toml",
+            "name = \"d\"\nmaps = [16]\nstrategies = [{ model = \"none.zip\" }]\n",
+        ),
+        &["d.toml", "strategies[0].model", "none.zip", "not found"],
+    );
+    bad(
+        run(
+            "e.toml",
+            "name = \"e\"\nmaps = [16]\nstrategies = [{ train = { dqn = { lerning_rate = 1.0 } } }]\n",
+        ),
+        &["e.toml", "strategies[0].train.dqn", "lerning_rate"],
+    );
+    bad(
+        run(
+            "f.toml",
+            "name = \"f\"\nmaps = [\"nope/map.yaml\"]\nstrategies = [\"no-replan\"]\n",
+        ),
+        &["f.toml", "maps[0]", "no such file"],
+    );
+    bad(run("g.toml", "name = \"g\"\nmaps = [16\n"), &["g.toml:2:"]);
+    let good = write(tmp.path(), "ok.toml", SMALL);
+    bad(
+        replan(&[
+            "sweep",
+            "--experiment",
+            s(&good),
+            "--out",
+            s(&out),
+            "--shard",
+            "4/3",
+        ]),
+        &["--shard", "K/N"],
+    );
+    bad(
+        replan_env(
+            &["sweep", "--experiment", s(&good), "--out", s(&out)],
+            &[
+                ("SLURM_ARRAY_TASK_ID", "x"),
+                ("SLURM_ARRAY_TASK_COUNT", "2"),
+            ],
+        ),
+        &["SLURM_ARRAY_TASK_ID"],
+    );
+    bad(
+        replan(&["sweep", "--experiment", s(&tmp.path().join("none.toml"))]),
+        &["none.toml", "cannot read"],
+    );
+    bad(replan(&["table", s(tmp.path())]), &["not a sweep folder"]);
+    assert!(!out.exists(), "no output folder for rejected experiments");
+}
