@@ -175,10 +175,17 @@ fn gif_has_one_frame_per_state_at_100_ms() {
     assert_eq!(frames.len() as u64, run.record.control_steps + 1);
     assert_eq!(frames[0].buffer().dimensions(), (120, 120));
     assert_eq!(frames[0].delay().numer_denom_ms(), (100, 1));
-    assert_ne!(
-        frames[0].buffer(),
-        frames[frames.len() - 1].buffer(),
-        "the robot moves"
+    // The trajectory grows: more robot-coloured pixels at the end than at reset.
+    let robot_px = |f: &image::Frame| {
+        f.buffer()
+            .pixels()
+            .filter(|p| p.0 == [30, 90, 200, 255])
+            .count()
+    };
+    let (first, last) = (robot_px(&frames[0]), robot_px(&frames[frames.len() - 1]));
+    assert!(
+        last > first + 50,
+        "robot pixels: {first} at reset, {last} at the end"
     );
 }
 

@@ -1,16 +1,26 @@
-//! The episode figure as a raster image (PNG, and the frames of the GIF): the map is written
-//! pixel by pixel from its cells once, the episode is drawn over it with plotters' bitmap
-//! backend, and the image crate encodes it. No text, so the bytes do not depend on fonts.
+//! The episode figure as a raster image (PNG; the GIF frames reuse the pieces): the map is
+//! written pixel by pixel from its cells once, the episode is drawn over it with plotters'
+//! bitmap backend, and the image crate encodes it. No text, so the bytes do not depend on fonts.
 
 use nav_world::{Cell, StaticLayer, Vec2, blocked};
+use plotters::coord::Shift;
 use plotters::prelude::*;
 use replan_pomdp::EpisodeTrace;
 
-use super::scene::{ObstacleTrack, Rgb, View, obstacle_tracks, palette, path_at};
+use super::scene::{ObstacleTrack, Rgb, View, obstacle_tracks, palette};
 use super::{EpisodeFigure, FigureError, FigureOptions};
 
-fn rgb(c: Rgb) -> RGBColor {
+/// The raster canvas of one figure or frame.
+pub(crate) type Canvas<'a> = DrawingArea<BitMapBackend<'a>, Shift>;
+
+pub(crate) fn rgb(c: Rgb) -> RGBColor {
     RGBColor(c.0, c.1, c.2)
+}
+
+pub(crate) fn draw_err(e: impl std::fmt::Display) -> FigureError {
+    FigureError::Draw {
+        message: e.to_string(),
+    }
 }
 
 /// An RGB8 raster of the map alone (band, pillars) at `view`.
@@ -23,7 +33,7 @@ pub(crate) fn background(
     let (w, h) = (size.0 as usize, size.1 as usize);
     let geom = layer.grid.geom;
     let mut buf = vec![0u8; w * h * 3];
-    // Pixel centre -> world -> cell, the same clipping as the simulator's lookups.
+    // Pixel centre -> world -> cell, clipped to the grid.
     let res = geom.res();
     for py in 0..h {
         for px in 0..w {
@@ -46,142 +56,171 @@ pub(crate) fn background(
     buf
 }
 
-/// What to draw of the episode: everything (`upto = None`) or the state after control step k.
-pub(crate) struct Overlay<'a> {
-    pub(crate) trace: &'a EpisodeTrace,
-    pub(crate) tracks: &'a [ObstacleTrack],
-    pub(crate) upto: Option<usize>,
+/// Pixel sizes of the drawn elements at one scale.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct Strokes {
+    pub(crate) view: View,
+    /// Obstacle disk radius.
+    pub(crate) obstacle_r: i32,
+    /// Thin lines (obstacle tracks, old paths).
+    pub(crate) thin: u32,
+    /// Thick lines (robot trajectory, current path).
+    pub(crate) thick: u32,
+    pub(crate) marker_r: i32,
+    pub(crate) start_half: i32,
+    pub(crate) goal_r: i32,
+    pub(crate) robot_r: i32,
 }
 
-/// Pixel polyline without repeated points: plotters leaves gaps where a 1 px polyline
-/// repeats a pixel (dense 0.1 m paths at 10 px/m do).
-fn pixel_line(pts: impl Iterator<Item = (i32, i32)>) -> Vec<(i32, i32)> {
-    let mut v: Vec<(i32, i32)> = Vec::new();
-    for p in pts {
-        if v.last() != Some(&p) {
-            v.push(p);
+impl Strokes {
+    pub(crate) fn new(view: View, obstacle_radius_m: f64) -> Self {
+        let s = view.scale;
+        let px = |m: f64, min: i32| ((m * s).round() as i32).max(min);
+        // Lines are at least two pixels: plotters' 1 px lines are antialiased and break up
+        // into faint dots on small frames.
+        Self {
+            view,
+            obstacle_r: px(obstacle_radius_m, 1),
+            thin: px(0.08, 2) as u32,
+            thick: px(0.12, 2) as u32,
+            marker_r: px(0.22, 2),
+            start_half: px(0.35, 2),
+            goal_r: px(0.4, 2),
+            robot_r: px(0.5, 2),
         }
     }
-    v
-}
 
-fn draw_err(e: impl std::fmt::Display) -> FigureError {
-    FigureError::Draw {
-        message: e.to_string(),
+    pub(crate) fn pt(&self, p: Vec2) -> (i32, i32) {
+        self.view.px_i32(p)
     }
-}
 
-/// Draws the episode over the map raster in `buf` (RGB8, `size`).
-pub(crate) fn draw_overlay(
-    buf: &mut [u8],
-    size: (u32, u32),
-    view: &View,
-    ov: &Overlay<'_>,
-) -> Result<(), FigureError> {
-    let trace = ov.trace;
-    let s = view.scale;
-    // Line widths in pixels, at least two: plotters' 1 px lines are antialiased and break up
-    // into faint dots on small frames.
-    let lw = |m: f64| ((m * s).round() as u32).max(2);
-    let pt = |p: Vec2| view.px_i32(p);
-    let last_step = ov.upto.unwrap_or(usize::MAX);
-    let root = BitMapBackend::with_buffer(buf, size).into_drawing_area();
-    let radius = (trace.obstacle_radius_m * s).round() as i32;
+    /// A polyline without repeated pixels.
+    pub(crate) fn line(
+        &self,
+        c: &Canvas<'_>,
+        pts: impl Iterator<Item = Vec2>,
+        colour: Rgb,
+        width: u32,
+    ) -> Result<(), FigureError> {
+        let mut v: Vec<(i32, i32)> = Vec::new();
+        for p in pts {
+            let q = self.pt(p);
+            if v.last() != Some(&q) {
+                v.push(q);
+            }
+        }
+        if v.len() < 2 {
+            return Ok(());
+        }
+        c.draw(&PathElement::new(v, rgb(colour).stroke_width(width)))
+            .map_err(draw_err)
+    }
 
-    for track in ov.tracks {
-        let n = track.points.len().min(last_step.saturating_add(1));
-        if n == 0 {
-            continue;
-        }
-        if track.is_static {
-            root.draw(&Circle::new(
-                pt(track.points[0]),
-                radius,
-                rgb(palette::STATIC_OBSTACLE).filled(),
-            ))
-            .map_err(draw_err)?;
-            continue;
-        }
-        let c = rgb(palette::MOVING_OBSTACLE);
-        let line = pixel_line(track.points[..n].iter().map(|p| pt(*p)));
-        root.draw(&PathElement::new(line, c.stroke_width(lw(0.08))))
-            .map_err(draw_err)?;
-        root.draw(&Circle::new(
-            pt(track.points[n - 1]),
-            radius,
-            c.stroke_width(lw(0.08)),
+    pub(crate) fn static_obstacle(&self, c: &Canvas<'_>, p: Vec2) -> Result<(), FigureError> {
+        c.draw(&Circle::new(
+            self.pt(p),
+            self.obstacle_r,
+            rgb(palette::STATIC_OBSTACLE).filled(),
         ))
-        .map_err(draw_err)?;
+        .map_err(draw_err)
     }
 
-    // Reference paths: all of them in the full figure, the one in force in an animation frame.
-    let current = match ov.upto {
-        None => trace.paths.len().saturating_sub(1),
-        Some(k) => path_at(trace, k),
-    };
-    for (k, path) in trace.paths.iter().enumerate() {
-        if ov.upto.is_some() && k != current {
-            continue;
-        }
-        let (c, wid) = if k == current {
-            (palette::PATH_CURRENT, 0.12)
-        } else {
-            (palette::PATH, 0.08)
-        };
-        let line = pixel_line(path.iter().map(|p| pt(*p)));
-        root.draw(&PathElement::new(line, rgb(c).stroke_width(lw(wid))))
-            .map_err(draw_err)?;
+    pub(crate) fn moving_obstacle(&self, c: &Canvas<'_>, p: Vec2) -> Result<(), FigureError> {
+        let style = rgb(palette::MOVING_OBSTACLE).stroke_width(self.thin);
+        c.draw(&Circle::new(self.pt(p), self.obstacle_r, style))
+            .map_err(draw_err)
     }
 
-    let n = trace.robot.len().min(last_step.saturating_add(1));
-    let line = pixel_line(trace.robot[..n].iter().map(|p| pt(p.pos())));
-    root.draw(&PathElement::new(
-        line,
-        rgb(palette::ROBOT).stroke_width(lw(0.12)),
-    ))
-    .map_err(draw_err)?;
-
-    let marker = ((0.22 * s).round() as i32).max(2);
-    for m in trace
-        .replans
-        .iter()
-        .filter(|m| (m.control_step as usize) <= last_step)
-    {
-        let style = if m.success {
+    /// Filled for a successful replan, a ring for a failed one.
+    pub(crate) fn replan_marker(
+        &self,
+        c: &Canvas<'_>,
+        p: Vec2,
+        success: bool,
+    ) -> Result<(), FigureError> {
+        let style = if success {
             rgb(palette::REPLAN).filled()
         } else {
             rgb(palette::REPLAN).stroke_width(1)
         };
-        root.draw(&Circle::new(pt(m.pos), marker, style))
-            .map_err(draw_err)?;
+        c.draw(&Circle::new(self.pt(p), self.marker_r, style))
+            .map_err(draw_err)
     }
 
-    let (sx, sy) = pt(trace.start.pos());
-    let half = ((0.35 * s).round() as i32).max(2);
-    root.draw(&Rectangle::new(
-        [(sx - half, sy - half), (sx + half, sy + half)],
-        rgb(palette::START).filled(),
-    ))
-    .map_err(draw_err)?;
-    root.draw(&Circle::new(
-        pt(trace.goal),
-        ((0.4 * s).round() as i32).max(2),
-        rgb(palette::GOAL).filled(),
-    ))
-    .map_err(draw_err)?;
-    if let Some(k) = ov.upto {
-        // The robot itself in an animation frame.
-        if let Some(p) = trace.robot.get(k.min(trace.robot.len().saturating_sub(1))) {
-            root.draw(&Circle::new(
-                pt(p.pos()),
-                ((0.5 * s).round() as i32).max(2),
-                rgb(palette::ROBOT).filled(),
-            ))
-            .map_err(draw_err)?;
+    pub(crate) fn start_goal(
+        &self,
+        c: &Canvas<'_>,
+        trace: &EpisodeTrace,
+    ) -> Result<(), FigureError> {
+        let (sx, sy) = self.pt(trace.start.pos());
+        let h = self.start_half;
+        c.draw(&Rectangle::new(
+            [(sx - h, sy - h), (sx + h, sy + h)],
+            rgb(palette::START).filled(),
+        ))
+        .map_err(draw_err)?;
+        c.draw(&Circle::new(
+            self.pt(trace.goal),
+            self.goal_r,
+            rgb(palette::GOAL).filled(),
+        ))
+        .map_err(draw_err)
+    }
+
+    pub(crate) fn robot(&self, c: &Canvas<'_>, p: Vec2) -> Result<(), FigureError> {
+        c.draw(&Circle::new(
+            self.pt(p),
+            self.robot_r,
+            rgb(palette::ROBOT).filled(),
+        ))
+        .map_err(draw_err)
+    }
+}
+
+/// Draws the whole episode over the map raster in `buf` (RGB8, `size`), in the SVG's order.
+fn draw_episode(
+    buf: &mut [u8],
+    size: (u32, u32),
+    st: &Strokes,
+    trace: &EpisodeTrace,
+    tracks: &[ObstacleTrack],
+) -> Result<(), FigureError> {
+    let c = BitMapBackend::with_buffer(buf, size).into_drawing_area();
+    for track in tracks {
+        if track.is_static {
+            st.static_obstacle(&c, track.points[0])?;
+        } else {
+            st.line(
+                &c,
+                track.points.iter().copied(),
+                palette::MOVING_OBSTACLE,
+                st.thin,
+            )?;
+            if let Some(p) = track.points.last() {
+                st.moving_obstacle(&c, *p)?;
+            }
         }
     }
-    root.present().map_err(draw_err)?;
-    Ok(())
+    let last = trace.paths.len().saturating_sub(1);
+    for (k, path) in trace.paths.iter().enumerate() {
+        let (colour, w) = if k == last {
+            (palette::PATH_CURRENT, st.thick)
+        } else {
+            (palette::PATH, st.thin)
+        };
+        st.line(&c, path.iter().copied(), colour, w)?;
+    }
+    st.line(
+        &c,
+        trace.robot.iter().map(|p| p.pos()),
+        palette::ROBOT,
+        st.thick,
+    )?;
+    for m in &trace.replans {
+        st.replan_marker(&c, m.pos, m.success)?;
+    }
+    st.start_goal(&c, trace)?;
+    c.present().map_err(draw_err)
 }
 
 /// Renders the whole episode as a PNG whose larger side is `opts.png_size_px`.
@@ -193,17 +232,8 @@ pub fn episode_png(fig: &EpisodeFigure<'_>, opts: &FigureOptions) -> Result<Vec<
     let view = View::fit(&geom, opts.png_size_px);
     let size = (view.width_px.round() as u32, view.height_px.round() as u32);
     let mut buf = background(fig.layer, &view, size, opts.show_band);
-    let tracks = obstacle_tracks(fig.trace);
-    draw_overlay(
-        &mut buf,
-        size,
-        &view,
-        &Overlay {
-            trace: fig.trace,
-            tracks: &tracks,
-            upto: None,
-        },
-    )?;
+    let st = Strokes::new(view, fig.trace.obstacle_radius_m);
+    draw_episode(&mut buf, size, &st, fig.trace, &obstacle_tracks(fig.trace))?;
     encode_png(buf, size)
 }
 
