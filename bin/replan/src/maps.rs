@@ -5,7 +5,7 @@ use std::sync::Arc;
 
 use anyhow::Result;
 use nav_agents::{MapRef, Scenario};
-use nav_world::{load_ros_map, pillar_map, OccupancyGrid, StaticLayer, PILLAR_COUNTS};
+use nav_world::{OccupancyGrid, PILLAR_COUNTS, StaticLayer, load_ros_map, pillar_map};
 
 use crate::failure::bad_input;
 
@@ -30,7 +30,11 @@ pub fn resolve_map(arg: &str) -> Result<ResolvedMap> {
                 "--map {arg}: no built-in map with {n} pillars (expected one of {PILLAR_COUNTS:?} or a ROS map YAML path)"
             ))
         })?;
-        return Ok(ResolvedMap { label: n.to_string(), grid, source: MapRef::Pillars(n) });
+        return Ok(ResolvedMap {
+            label: n.to_string(),
+            grid,
+            source: MapRef::Pillars(n),
+        });
     }
     let path = Path::new(arg);
     if !path.exists() {
@@ -45,12 +49,20 @@ pub fn resolve_map(arg: &str) -> Result<ResolvedMap> {
         .filter(|_| path.file_stem().is_some_and(|s| s == "map"))
         .or(path.file_stem())
         .map_or_else(|| arg.to_owned(), |s| s.to_string_lossy().into_owned());
-    Ok(ResolvedMap { label, grid: map.grid, source: MapRef::Path(arg.to_owned()) })
+    Ok(ResolvedMap {
+        label,
+        grid: map.grid,
+        source: MapRef::Path(arg.to_owned()),
+    })
 }
 
 /// Comma-separated `--map 9,16,25`.
 pub fn resolve_maps(arg: &str) -> Result<Vec<ResolvedMap>> {
-    arg.split(',').map(str::trim).filter(|s| !s.is_empty()).map(resolve_map).collect()
+    arg.split(',')
+        .map(str::trim)
+        .filter(|s| !s.is_empty())
+        .map(resolve_map)
+        .collect()
 }
 
 /// The scenario of a map: `--scenario FILE` when given, else the paper's scenario of that

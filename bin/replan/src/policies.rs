@@ -5,7 +5,7 @@ use std::sync::Arc;
 
 use anyhow::Result;
 use replan_dqn::DqnPolicy;
-use replan_pomdp::{build_rule, ReplanPolicy, ALL_BUILTIN, RULE_STRATEGIES};
+use replan_pomdp::{ALL_BUILTIN, RULE_STRATEGIES, ReplanPolicy, build_rule};
 
 use crate::failure::bad_input;
 
@@ -31,7 +31,9 @@ pub fn expand_strategies(arg: &str, model: Option<&Path>) -> Result<Vec<String>>
         return Err(bad_input("--strategy: expected at least one strategy"));
     }
     if out.iter().any(|s| s == "dqn") && model.is_none() {
-        return Err(bad_input("--strategy dqn: needs --model (a model.safetensors or an SB3 zip)"));
+        return Err(bad_input(
+            "--strategy dqn: needs --model (a model.safetensors or an SB3 zip)",
+        ));
     }
     let mut seen = std::collections::BTreeSet::new();
     out.retain(|s| seen.insert(s.clone()));
@@ -42,9 +44,13 @@ pub fn policy_factory(name: &str, model: Option<&Path>) -> Result<Factory> {
     if name == "dqn" {
         let path = model.ok_or_else(|| bad_input("--strategy dqn: needs --model"))?;
         let policy = Arc::new(DqnPolicy::load(path).map_err(bad_input)?);
-        return Ok(Box::new(move || Box::new((*policy).clone()) as Box<dyn ReplanPolicy>));
+        return Ok(Box::new(move || {
+            Box::new((*policy).clone()) as Box<dyn ReplanPolicy>
+        }));
     }
     build_rule(name).ok_or_else(|| bad_input(format!("--strategy {name}: unknown")))?;
     let name = name.to_owned();
-    Ok(Box::new(move || build_rule(&name).unwrap_or_else(|| Box::new(replan_pomdp::strategies::NoReplan))))
+    Ok(Box::new(move || {
+        build_rule(&name).unwrap_or_else(|| Box::new(replan_pomdp::strategies::NoReplan))
+    }))
 }

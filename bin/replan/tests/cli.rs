@@ -37,21 +37,55 @@ fn map_stats_json_counts() {
 fn map_export_round_trips_and_refuses_to_overwrite() {
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().join("m9");
-    let o = replan(&["map", "export", "--map", "9", "--out", out.to_str().unwrap()]);
+    let o = replan(&[
+        "map",
+        "export",
+        "--map",
+        "9",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
     assert!(o.status.success(), "{}", stderr(&o));
     let yaml = out.join("map.yaml");
-    let v = json(&replan(&["map", "stats", "--map", yaml.to_str().unwrap(), "--json"]));
+    let v = json(&replan(&[
+        "map",
+        "stats",
+        "--map",
+        yaml.to_str().unwrap(),
+        "--json",
+    ]));
     assert_eq!(v["occupied_cells"], 8649);
     assert_eq!(v["inflated_cells"], 14_148);
-    let again = replan(&["map", "export", "--map", "9", "--out", out.to_str().unwrap()]);
+    let again = replan(&[
+        "map",
+        "export",
+        "--map",
+        "9",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
     assert_eq!(again.status.code(), Some(2));
     assert!(stderr(&again).contains("--force"), "{}", stderr(&again));
-    let forced = replan(&["map", "export", "--map", "9", "--out", out.to_str().unwrap(), "--force"]);
+    let forced = replan(&[
+        "map",
+        "export",
+        "--map",
+        "9",
+        "--out",
+        out.to_str().unwrap(),
+        "--force",
+    ]);
     assert!(forced.status.success());
 }
 
 fn one_error_line(o: &Output) -> String {
-    assert_eq!(o.status.code(), Some(2), "stdout {} stderr {}", stdout(o), stderr(o));
+    assert_eq!(
+        o.status.code(),
+        Some(2),
+        "stdout {} stderr {}",
+        stdout(o),
+        stderr(o)
+    );
     let e = stderr(o);
     assert_eq!(e.trim_end().lines().count(), 1, "one line expected: {e}");
     e
@@ -69,44 +103,72 @@ fn bad_inputs_exit_2_with_one_line() {
     assert!(e.contains("map.yaml"), "{e}");
     let e = one_error_line(&replan(&["map", "stats", "--map", "7"]));
     assert!(e.contains("--map 7"), "{e}");
-    let e = one_error_line(&replan(&["plan", "--map", "16", "--global", "astar", "--from", "1,24", "--to", "24,1"]));
+    let e = one_error_line(&replan(&[
+        "plan", "--map", "16", "--global", "astar", "--from", "1,24", "--to", "24,1",
+    ]));
     assert!(e.contains("--global"), "{e}");
     let e = one_error_line(&replan(&["eval", "--strategy", "dqn", "--episodes", "1"]));
     assert!(e.contains("--model"), "{e}");
-    let e = one_error_line(&replan(&["eval", "--strategy", "sometimes", "--episodes", "1"]));
+    let e = one_error_line(&replan(&[
+        "eval",
+        "--strategy",
+        "sometimes",
+        "--episodes",
+        "1",
+    ]));
     assert!(e.contains("sometimes"), "{e}");
     let bad = dir.path().join("model.zip");
     std::fs::write(&bad, b"PK\x03\x04 truncated").unwrap();
     let e = one_error_line(&replan(&[
-        "eval", "--strategy", "dqn", "--model", bad.to_str().unwrap(), "--episodes", "1",
+        "eval",
+        "--strategy",
+        "dqn",
+        "--model",
+        bad.to_str().unwrap(),
+        "--episodes",
+        "1",
     ]));
     assert!(e.contains("model.zip"), "{e}");
     // clap's own usage errors are exit 2 as well
     assert_eq!(replan(&["plan", "--map", "16"]).status.code(), Some(2));
-    assert_eq!(replan(&["plan", "--map", "16", "--from", "1", "--to", "2,2"]).status.code(), Some(2));
+    assert_eq!(
+        replan(&["plan", "--map", "16", "--from", "1", "--to", "2,2"])
+            .status
+            .code(),
+        Some(2)
+    );
 }
 
 #[test]
 fn plan_reports_the_spec_lengths() {
-    let v = json(&replan(&["plan", "--map", "16", "--from", "1,24", "--to", "24,1", "--json"]));
+    let v = json(&replan(&[
+        "plan", "--map", "16", "--from", "1,24", "--to", "24,1", "--json",
+    ]));
     assert_eq!(v["success"], true);
     let l = v["smoothed_length_m"].as_f64().unwrap();
     assert!((l - 35.73).abs() < 0.2, "{l}");
     assert!(v["points"].as_u64().unwrap() > 200);
     // no path into a pillar: exit 0 with success false
-    let v = json(&replan(&["plan", "--map", "16", "--from", "1,24", "--to", "21,21", "--json"]));
+    let v = json(&replan(&[
+        "plan", "--map", "16", "--from", "1,24", "--to", "21,21", "--json",
+    ]));
     assert_eq!(v["success"], false);
 }
 
 /// Spec 2.3's accepted corner pairs on 16 pillars, driven by both local planners.
 #[test]
 fn drive_reaches_the_goal_on_every_accepted_pair() {
-    let pairs = [("24,24", "1,1", 2.25), ("1,24", "24,1", -0.75), ("24,1", "1,24", 2.25)];
+    let pairs = [
+        ("24,24", "1,1", 2.25),
+        ("1,24", "24,1", -0.75),
+        ("24,1", "1,24", 2.25),
+    ];
     for local in ["dwa", "mpc"] {
         for (from, to, yaw) in pairs {
             let y = yaw.to_string();
             let v = json(&replan(&[
-                "drive", "--map", "16", "--local", local, "--from", from, "--to", to, "--yaw", &y, "--json",
+                "drive", "--map", "16", "--local", local, "--from", from, "--to", to, "--yaw", &y,
+                "--json",
             ]));
             assert_eq!(v["reached_goal"], true, "{local} {from}->{to}: {v}");
             assert_eq!(v["collision"], false, "{local} {from}->{to}: {v}");
@@ -128,30 +190,84 @@ fn eval_smoke_and_thread_count_determinism() {
     for threads in ["1", "2"] {
         let out = dir.path().join(format!("t{threads}"));
         let o = replan(&[
-            "eval", "--map", "16", "--strategy", "no-replan,time-based", "--episodes", "3", "--seed", "10",
-            "--threads", threads, "--out", out.to_str().unwrap(),
+            "eval",
+            "--map",
+            "16",
+            "--strategy",
+            "no-replan,time-based",
+            "--episodes",
+            "3",
+            "--seed",
+            "10",
+            "--threads",
+            threads,
+            "--out",
+            out.to_str().unwrap(),
         ]);
         assert!(o.status.success(), "{}", stderr(&o));
         let s = stdout(&o);
         assert!(s.contains("| time-based |") && s.contains("SR [%]"), "{s}");
-        for f in ["config.resolved.toml", "episodes.csv", "summary.csv", "table.md", "table.tex", "timings.csv"] {
+        for f in [
+            "config.resolved.toml",
+            "episodes.csv",
+            "summary.csv",
+            "table.md",
+            "table.tex",
+            "timings.csv",
+        ] {
             assert!(out.join(f).exists(), "{f} missing");
         }
         outs.push(out);
     }
-    for f in ["episodes.csv", "summary.csv", "table.md", "table.tex", "config.resolved.toml"] {
-        assert_eq!(read(&outs[0].join(f)), read(&outs[1].join(f)), "{f} differs between 1 and 2 threads");
+    for f in [
+        "episodes.csv",
+        "summary.csv",
+        "table.md",
+        "table.tex",
+        "config.resolved.toml",
+    ] {
+        assert_eq!(
+            read(&outs[0].join(f)),
+            read(&outs[1].join(f)),
+            "{f} differs between 1 and 2 threads"
+        );
     }
     let csv = String::from_utf8(read(&outs[0].join("episodes.csv"))).unwrap();
     assert_eq!(csv.lines().count(), 1 + 6);
     // an existing --out is refused without --force
-    let o = replan(&["eval", "--strategy", "no-replan", "--episodes", "1", "--out", outs[0].to_str().unwrap()]);
+    let o = replan(&[
+        "eval",
+        "--strategy",
+        "no-replan",
+        "--episodes",
+        "1",
+        "--out",
+        outs[0].to_str().unwrap(),
+    ]);
     assert_eq!(o.status.code(), Some(2));
     let v = json(&replan(&[
-        "eval", "--strategy", "no-replan", "--episodes", "2", "--out", outs[0].to_str().unwrap(), "--force", "--json",
+        "eval",
+        "--strategy",
+        "no-replan",
+        "--episodes",
+        "2",
+        "--out",
+        outs[0].to_str().unwrap(),
+        "--force",
+        "--json",
     ]));
     let r = &v["results"][0];
-    for k in ["sr", "sr_lo", "sr_hi", "cr", "sgt", "spl", "nr_per_episode", "nr_per_episode_lo", "episodes"] {
+    for k in [
+        "sr",
+        "sr_lo",
+        "sr_hi",
+        "cr",
+        "sgt",
+        "spl",
+        "nr_per_episode",
+        "nr_per_episode_lo",
+        "episodes",
+    ] {
         assert!(!r[k].is_null(), "{k} missing in {r}");
     }
     assert_eq!(r["episodes"], 2);

@@ -75,7 +75,10 @@ pub fn run_episode(
         plan_ms: env.plan_wall_time().as_secs_f64() * 1e3,
         control_steps: info.control_steps as u64,
     };
-    Ok(EpisodeRun { record: EpisodeRecord::from_outcome(raw), timing })
+    Ok(EpisodeRun {
+        record: EpisodeRecord::from_outcome(raw),
+        timing,
+    })
 }
 
 /// Runs the episodes of `seeds` on `pool`; `on_episode` is called after each (progress bars).

@@ -7,7 +7,8 @@ use std::path::PathBuf;
 use anyhow::Result;
 use clap::Args;
 use replan_eval::{
-    compare_with_paper, paper_row, summarise_with, EpisodeRecord, PaperTable, ResultsDir, SummaryOptions,
+    EpisodeRecord, PaperTable, ResultsDir, SummaryOptions, compare_with_paper, paper_row,
+    summarise_with,
 };
 
 use super::Common;
@@ -49,9 +50,11 @@ pub fn run(a: CompareArgs, _common: &Common) -> Result<()> {
     };
     let mut relabel = Vec::new();
     for r in &a.relabel {
-        let (from, to) = r
-            .split_once('=')
-            .ok_or_else(|| bad_input(format!("--as {r}: expected LABEL=STRATEGY (e.g. dqn-orig=dqn)")))?;
+        let (from, to) = r.split_once('=').ok_or_else(|| {
+            bad_input(format!(
+                "--as {r}: expected LABEL=STRATEGY (e.g. dqn-orig=dqn)"
+            ))
+        })?;
         relabel.push((from.to_owned(), to.to_owned()));
     }
     let mut records: Vec<EpisodeRecord> = Vec::new();
@@ -61,7 +64,10 @@ pub fn run(a: CompareArgs, _common: &Common) -> Result<()> {
     }
     let summaries = summarise_with(&records, &SummaryOptions::default());
     let mut out = String::new();
-    writeln!(out, "| Map | Planners | Method | SR [%] | CR [%] | SGT | SPL | NR |")?;
+    writeln!(
+        out,
+        "| Map | Planners | Method | SR [%] | CR [%] | SGT | SPL | NR |"
+    )?;
     writeln!(out, "|:--|:--|:--|--:|--:|--:|--:|--:|")?;
     let mut inside = (0usize, 0usize);
     for s in &summaries {
@@ -69,9 +75,20 @@ pub fn run(a: CompareArgs, _common: &Common) -> Result<()> {
             .iter()
             .find(|(f, _)| *f == s.strategy)
             .map_or(s.strategy.as_str(), |(_, t)| t.as_str());
-        let base = if strategy.starts_with("dqn") { "dqn" } else { strategy };
+        let base = if strategy.starts_with("dqn") {
+            "dqn"
+        } else {
+            strategy
+        };
         let pillars: u32 = s.map.parse().unwrap_or(0);
-        let row = paper_row(table, pillars, &s.global, &s.local, base, variant_of(strategy));
+        let row = paper_row(
+            table,
+            pillars,
+            &s.global,
+            &s.local,
+            base,
+            variant_of(strategy),
+        );
         let mut cells = Vec::new();
         match row {
             Some(p) => {
@@ -96,13 +113,26 @@ pub fn run(a: CompareArgs, _common: &Common) -> Result<()> {
                         }
                         None => "-",
                     };
-                    let paper = m.paper.map_or_else(|| "--".to_owned(), |v| format!("{v:.d$}"));
-                    cells.push(format!("{:.d$} [{:.d$}, {:.d$}] / {paper} {mark}", m.ours, m.lo, m.hi));
+                    let paper = m
+                        .paper
+                        .map_or_else(|| "--".to_owned(), |v| format!("{v:.d$}"));
+                    cells.push(format!(
+                        "{:.d$} [{:.d$}, {:.d$}] / {paper} {mark}",
+                        m.ours, m.lo, m.hi
+                    ));
                 }
             }
             None => cells.push("(no paper row)".to_owned()),
         }
-        writeln!(out, "| {} | {} + {} | {} | {} |", s.map, s.global, s.local, s.strategy, cells.join(" | "))?;
+        writeln!(
+            out,
+            "| {} | {} + {} | {} | {} |",
+            s.map,
+            s.global,
+            s.local,
+            s.strategy,
+            cells.join(" | ")
+        )?;
     }
     writeln!(
         out,

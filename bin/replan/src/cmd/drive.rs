@@ -2,13 +2,13 @@
 
 use anyhow::Result;
 use clap::Args;
-use nav_global::{build_global, GlobalPlannerKind};
-use nav_local::{build_local, LocalContext, LocalPlannerKind};
+use nav_global::{GlobalPlannerKind, build_global};
+use nav_local::{LocalContext, LocalPlannerKind, build_local};
 use nav_world::{Pose, RobotState, Twist};
 use serde::Serialize;
 
 use super::plan::preset;
-use super::{parse_point, Common};
+use super::{Common, parse_point};
 use crate::failure::bad_input;
 use crate::maps::resolve_map;
 use crate::output::{print_json, print_text};
@@ -51,8 +51,14 @@ struct DriveReport {
 
 pub fn run(a: DriveArgs, _common: &Common) -> Result<()> {
     let map = resolve_map(&a.map)?;
-    let gk: GlobalPlannerKind = a.global.parse().map_err(|e| bad_input(format!("--global: {e}")))?;
-    let lk: LocalPlannerKind = a.local.parse().map_err(|e| bad_input(format!("--local: {e}")))?;
+    let gk: GlobalPlannerKind = a
+        .global
+        .parse()
+        .map_err(|e| bad_input(format!("--global: {e}")))?;
+    let lk: LocalPlannerKind = a
+        .local
+        .parse()
+        .map_err(|e| bad_input(format!("--local: {e}")))?;
     let fidelity = preset(&a.preset)?;
     let layer = map.layer();
     let mut global = build_global(gk, &fidelity.global_options(), a.seed);
@@ -62,8 +68,17 @@ pub fn run(a: DriveArgs, _common: &Common) -> Result<()> {
     let plan = global.plan(&layer.inflated, a.from, a.to);
     let d = a.to - a.from;
     let yaw = a.yaw.unwrap_or_else(|| libm::atan2(d.y, d.x));
-    let mut robot = RobotState { pose: Pose::new(a.from.x, a.from.y, yaw), velocity: Twist::default() };
-    let mut r = DriveReport { planned: plan.success(), reached_goal: false, collision: false, steps: 0, travelled_m: 0.0 };
+    let mut robot = RobotState {
+        pose: Pose::new(a.from.x, a.from.y, yaw),
+        velocity: Twist::default(),
+    };
+    let mut r = DriveReport {
+        planned: plan.success(),
+        reached_goal: false,
+        collision: false,
+        steps: 0,
+        travelled_m: 0.0,
+    };
     if r.planned {
         let merged = nav_world::MergedMap::new(layer.clone());
         while r.steps < a.max_steps {

@@ -8,14 +8,14 @@ use clap::Args;
 use nav_global::GlobalPlannerKind;
 use nav_local::LocalPlannerKind;
 use replan_eval::{
-    run_cell, Cell, EpisodeRecord, ResultsDir, SummaryOptions, Table, TableFormat, TimingRecord,
+    Cell, EpisodeRecord, ResultsDir, SummaryOptions, Table, TableFormat, TimingRecord, run_cell,
 };
 use replan_pomdp::{EnvConfig, Fidelity};
 use serde::Serialize;
 
+use super::Common;
 use super::plan::preset;
 use super::threads::env_pool;
-use super::Common;
 use crate::failure::bad_input;
 use crate::maps::{resolve_maps, scenario_for};
 use crate::output::{print_json, print_text, progress};
@@ -90,19 +90,37 @@ pub fn run(a: EvalArgs, common: &Common) -> Result<()> {
         return Err(bad_input("--map: expected at least one map"));
     }
     let strategies = expand_strategies(&a.strategy, a.model.as_deref())?;
-    let global: GlobalPlannerKind = a.global.parse().map_err(|e| bad_input(format!("--global: {e}")))?;
-    let local: LocalPlannerKind = a.local.parse().map_err(|e| bad_input(format!("--local: {e}")))?;
+    let global: GlobalPlannerKind = a
+        .global
+        .parse()
+        .map_err(|e| bad_input(format!("--global: {e}")))?;
+    let local: LocalPlannerKind = a
+        .local
+        .parse()
+        .map_err(|e| bad_input(format!("--local: {e}")))?;
     let fidelity: Fidelity = preset(&a.preset)?;
-    let env = EnvConfig { global, local, fidelity, ..EnvConfig::default() };
-    let scenarios =
-        maps.iter().map(|m| scenario_for(m, a.scenario.as_ref())).collect::<Result<Vec<_>>>()?;
+    let env = EnvConfig {
+        global,
+        local,
+        fidelity,
+        ..EnvConfig::default()
+    };
+    let scenarios = maps
+        .iter()
+        .map(|m| scenario_for(m, a.scenario.as_ref()))
+        .collect::<Result<Vec<_>>>()?;
     let factories = strategies
         .iter()
         .map(|s| policy_factory(s, a.model.as_deref()))
         .collect::<Result<Vec<_>>>()?;
     let out = a.out.clone().unwrap_or_else(|| {
         let labels: Vec<&str> = maps.iter().map(|m| m.label.as_str()).collect();
-        default_out(&format!("eval-{}-{global}-{local}-s{}-n{}", labels.join("_"), a.seed, a.episodes))
+        default_out(&format!(
+            "eval-{}-{global}-{local}-s{}-n{}",
+            labels.join("_"),
+            a.seed,
+            a.episodes
+        ))
     });
     let dir = ResultsDir::create(&out, a.force).map_err(bad_input)?;
     let pool = env_pool(common.threads)?;
@@ -144,12 +162,19 @@ pub fn run(a: EvalArgs, common: &Common) -> Result<()> {
         scenarios,
     };
     dir.write_config(&resolved)?;
-    let order = SummaryOptions { strategy_order: strategies.clone(), ..SummaryOptions::default() };
+    let order = SummaryOptions {
+        strategy_order: strategies.clone(),
+        ..SummaryOptions::default()
+    };
     let summaries = dir.write_run(&records, &order)?;
     let table = Table::new(&summaries);
     dir.write_timings(&timings)?;
     if a.json {
-        print_json(&EvalJson { out: out.display().to_string(), episodes_total: total, results: &summaries })
+        print_json(&EvalJson {
+            out: out.display().to_string(),
+            episodes_total: total,
+            results: &summaries,
+        })
     } else {
         let steps: u64 = timings.iter().map(|t| t.control_steps).sum();
         print_text(&table.to_string_in(TableFormat::Markdown))?;
@@ -168,5 +193,8 @@ pub fn default_out(name: &str) -> PathBuf {
     if !base.exists() {
         return base;
     }
-    (2..).map(|k| PathBuf::from("runs").join(format!("{name}-{k}"))).find(|p| !p.exists()).unwrap_or(base)
+    (2..)
+        .map(|k| PathBuf::from("runs").join(format!("{name}-{k}")))
+        .find(|p| !p.exists())
+        .unwrap_or(base)
 }

@@ -67,18 +67,21 @@ pub fn run(args: MapArgs, _common: &Common) -> Result<()> {
         MapCommand::Export { map, out, force } => {
             let m = resolve_map(&map)?;
             let targets = [out.join("map.yaml"), out.join("map.pgm")];
-            if !force {
-                if let Some(t) = targets.iter().find(|t| t.exists()) {
-                    return Err(bad_input(format!(
-                        "--out {}: {} exists (pass --force to overwrite)",
-                        out.display(),
-                        t.display()
-                    )));
-                }
+            if let Some(t) = targets.iter().find(|t| t.exists()).filter(|_| !force) {
+                return Err(bad_input(format!(
+                    "--out {}: {} exists (pass --force to overwrite)",
+                    out.display(),
+                    t.display()
+                )));
             }
-            std::fs::create_dir_all(&out).with_context(|| format!("cannot create {}", out.display()))?;
+            std::fs::create_dir_all(&out)
+                .with_context(|| format!("cannot create {}", out.display()))?;
             save_ros_map(&m.grid, &out, "map")?;
-            print_text(&format!("wrote {} and {}", targets[0].display(), targets[1].display()))
+            print_text(&format!(
+                "wrote {} and {}",
+                targets[0].display(),
+                targets[1].display()
+            ))
         }
     }
 }

@@ -4,11 +4,11 @@ use std::time::Instant;
 
 use anyhow::Result;
 use clap::Args;
-use nav_global::{build_global, path_length, smoothed_length, GlobalPlannerKind};
+use nav_global::{GlobalPlannerKind, build_global, path_length, smoothed_length};
 use replan_pomdp::Fidelity;
 use serde::Serialize;
 
-use super::{parse_point, Common};
+use super::{Common, parse_point};
 use crate::failure::bad_input;
 use crate::maps::resolve_map;
 use crate::output::{print_json, print_text};
@@ -48,7 +48,10 @@ struct PlanReport {
 
 pub fn run(a: PlanArgs, _common: &Common) -> Result<()> {
     let map = resolve_map(&a.map)?;
-    let kind: GlobalPlannerKind = a.global.parse().map_err(|e| bad_input(format!("--global: {e}")))?;
+    let kind: GlobalPlannerKind = a
+        .global
+        .parse()
+        .map_err(|e| bad_input(format!("--global: {e}")))?;
     let fidelity = preset(&a.preset)?;
     let layer = map.layer();
     let mut planner = build_global(kind, &fidelity.global_options(), a.seed);
@@ -72,7 +75,10 @@ pub fn run(a: PlanArgs, _common: &Common) -> Result<()> {
             kind, map.label, r.points, r.raw_length_m, r.smoothed_length_m, r.plan_ms
         ))
     } else {
-        print_text(&format!("{} on map {}: no path ({:.3} ms)", kind, map.label, r.plan_ms))
+        print_text(&format!(
+            "{} on map {}: no path ({:.3} ms)",
+            kind, map.label, r.plan_ms
+        ))
     }
 }
 

@@ -20,5 +20,8 @@ pub fn env_pool(threads: Option<usize>) -> Result<rayon::ThreadPool> {
     let n = threads
         .filter(|&n| n > 0)
         .unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()));
-    Ok(rayon::ThreadPoolBuilder::new().num_threads(n).thread_name(|k| format!("env-{k}")).build()?)
+    Ok(rayon::ThreadPoolBuilder::new()
+        .num_threads(n)
+        .thread_name(|k| format!("env-{k}"))
+        .build()?)
 }

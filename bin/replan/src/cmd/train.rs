@@ -1,8 +1,8 @@
 //! `replan train`: the DQN replanner on one map and planner pair; resumable after Ctrl-C.
 
 use std::path::{Path, PathBuf};
-use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::Arc;
+use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::Instant;
 
 use anyhow::{Context, Result};
@@ -14,9 +14,9 @@ use replan_dqn::{DqnConfig, ReplayKind, RunStatus, Trainer};
 use replan_pomdp::{EnvConfig, ReplanEnv};
 use serde::{Deserialize, Serialize};
 
+use super::Common;
 use super::plan::preset;
 use super::threads::env_pool;
-use super::Common;
 use crate::failure::bad_input;
 use crate::maps::{resolve_map, scenario_for};
 use crate::output::{print_text, progress};
@@ -104,7 +104,11 @@ pub fn run(a: TrainArgs, common: &Common) -> Result<()> {
         }
     };
     let report = train(&job, &dir, resume, common, Some(stop))?;
-    let status = if report.finished { "finished" } else { "stopped (resume with --resume)" };
+    let status = if report.finished {
+        "finished"
+    } else {
+        "stopped (resume with --resume)"
+    };
     print_text(&format!(
         "training {status}: {} transitions, {} episodes, {} updates in {:.1} s ({:.0} transitions/s); model in {}",
         report.timesteps,
@@ -119,9 +123,20 @@ pub fn run(a: TrainArgs, common: &Common) -> Result<()> {
 fn job_from_args(a: &TrainArgs) -> Result<TrainJob> {
     let map = resolve_map(&a.map)?;
     let scenario = scenario_for(&map, a.scenario.as_ref())?;
-    let global: GlobalPlannerKind = a.global.parse().map_err(|e| bad_input(format!("--global: {e}")))?;
-    let local: LocalPlannerKind = a.local.parse().map_err(|e| bad_input(format!("--local: {e}")))?;
-    let env = EnvConfig { global, local, fidelity: preset(&a.preset)?, ..EnvConfig::default() };
+    let global: GlobalPlannerKind = a
+        .global
+        .parse()
+        .map_err(|e| bad_input(format!("--global: {e}")))?;
+    let local: LocalPlannerKind = a
+        .local
+        .parse()
+        .map_err(|e| bad_input(format!("--local: {e}")))?;
+    let env = EnvConfig {
+        global,
+        local,
+        fidelity: preset(&a.preset)?,
+        ..EnvConfig::default()
+    };
     let mut dqn = match &a.config {
         Some(p) => {
             let text = std::fs::read_to_string(p)
@@ -136,14 +151,27 @@ fn job_from_args(a: &TrainArgs) -> Result<TrainJob> {
     dqn.n_envs = a.envs;
     dqn.buffer_size = a.buffer;
     dqn.replay = ReplayKind::from_cli_name(&a.replay).ok_or_else(|| {
-        bad_input(format!("--replay {}: expected per-q, per-td or uniform", a.replay))
+        bad_input(format!(
+            "--replay {}: expected per-q, per-td or uniform",
+            a.replay
+        ))
     })?;
     dqn.validate().map_err(bad_input)?;
-    Ok(TrainJob { map: a.map.clone(), scenario, env, dqn })
+    Ok(TrainJob {
+        map: a.map.clone(),
+        scenario,
+        env,
+        dqn,
+    })
 }
 
 fn prepare_dir(dir: &Path, force: bool) -> Result<()> {
-    if dir.exists() && std::fs::read_dir(dir).map(|mut d| d.next().is_some()).unwrap_or(true) && !force {
+    if dir.exists()
+        && std::fs::read_dir(dir)
+            .map(|mut d| d.next().is_some())
+            .unwrap_or(true)
+        && !force
+    {
         return Err(bad_input(format!(
             "--out {}: exists and is not empty (pass --force to write into it)",
             dir.display()
@@ -154,8 +182,13 @@ fn prepare_dir(dir: &Path, force: bool) -> Result<()> {
 
 fn read_job(dir: &Path) -> Result<TrainJob> {
     let path = dir.join(TRAIN_CONFIG_FILE);
-    let text = std::fs::read_to_string(&path)
-        .map_err(|e| bad_input(format!("--resume {}: cannot read {}: {e}", dir.display(), path.display())))?;
+    let text = std::fs::read_to_string(&path).map_err(|e| {
+        bad_input(format!(
+            "--resume {}: cannot read {}: {e}",
+            dir.display(),
+            path.display()
+        ))
+    })?;
     toml::from_str(&text).map_err(|e| bad_input(format!("{}: {}", path.display(), e.message())))
 }
 
@@ -170,7 +203,8 @@ pub fn train(
     let map = resolve_map(&job.map)?;
     let layer = map.layer();
     // Probe once so that the factory below cannot fail.
-    let mut probe = ReplanEnv::new(job.env.clone(), &job.scenario, layer.clone()).map_err(bad_input)?;
+    let mut probe =
+        ReplanEnv::new(job.env.clone(), &job.scenario, layer.clone()).map_err(bad_input)?;
     probe.try_reset(0).map_err(bad_input)?;
     drop(probe);
     let factory = {
@@ -200,12 +234,19 @@ pub fn train(
     let mut on_step = |p: &replan_dqn::progress::ProgressInfo| {
         bar.set_position(p.total_timesteps);
         if let Some(sr) = p.success_rate {
-            bar.set_message(format!("success {:.0} %  eps {:.2}", sr * 100.0, p.exploration_rate));
+            bar.set_message(format!(
+                "success {:.0} %  eps {:.2}",
+                sr * 100.0,
+                p.exploration_rate
+            ));
         }
     };
     let status = trainer.run(
         &pool,
-        replan_dqn::RunControl { stop, on_step: Some(&mut on_step) },
+        replan_dqn::RunControl {
+            stop,
+            on_step: Some(&mut on_step),
+        },
     )?;
     bar.finish_and_clear();
     let c = trainer.counters();
