@@ -5,7 +5,11 @@ use clap::{Parser, Subcommand};
 use crate::cmd;
 
 #[derive(Debug, Parser)]
-#[command(name = "replan", version, about = "When to replan? Train, evaluate and sweep replanning strategies for hierarchical robot navigation (ICRA 2024 reproduction).")]
+#[command(
+    name = "replan",
+    version,
+    about = "When to replan? Train, evaluate and sweep replanning strategies for hierarchical robot navigation (ICRA 2024 reproduction)."
+)]
 pub struct Cli {
     /// Hide progress bars.
     #[arg(long, global = true)]
@@ -52,7 +56,10 @@ pub fn run() -> anyhow::Result<()> {
         }
     };
     init_tracing();
-    let common = cmd::Common { quiet: cli.quiet, threads: cli.threads };
+    let common = cmd::Common {
+        quiet: cli.quiet,
+        threads: cli.threads,
+    };
     match cli.command {
         Command::Map(a) => cmd::map::run(a, &common),
         Command::Plan(a) => cmd::plan::run(a, &common),
@@ -70,5 +77,8 @@ pub fn run() -> anyhow::Result<()> {
 fn init_tracing() {
     let filter = tracing_subscriber::EnvFilter::try_from_env("REPLAN_LOG")
         .unwrap_or_else(|_| tracing_subscriber::EnvFilter::new("warn"));
-    let _ = tracing_subscriber::fmt().with_env_filter(filter).with_writer(std::io::stderr).try_init();
+    let _ = tracing_subscriber::fmt()
+        .with_env_filter(filter)
+        .with_writer(std::io::stderr)
+        .try_init();
 }

@@ -51,5 +51,5 @@ pub use crate::results_dir::{
     CONFIG_FILE, CSV_FLOAT_DECIMALS, EPISODES_FILE, ResultsDir, SUMMARY_FILE, TABLE_MD_FILE,
     TABLE_TEX_FILE, TIMINGS_FILE, read_episodes_csv, write_atomic,
 };
-pub use crate::runner::{run_cell, run_episode, Cell, EpisodeRun, PolicyFactory};
+pub use crate::runner::{Cell, EpisodeRun, PolicyFactory, run_cell, run_episode};
 pub use crate::table::{Table, TableFormat};

@@ -172,10 +172,9 @@ fn paired_rows(
 }
 
 fn cell(d: &PairedDifference, decimals: usize) -> String {
-    format!(
-        "{:+.decimals$} [{:+.decimals$}, {:+.decimals$}]",
-        d.mean, d.lo, d.hi
-    )
+    // `+ 0.0` turns -0.0 into 0.0, so a zero difference always prints as "+0.0".
+    let (m, lo, hi) = (d.mean + 0.0, d.lo + 0.0, d.hi + 0.0);
+    format!("{m:+.decimals$} [{lo:+.decimals$}, {hi:+.decimals$}]")
 }
 
 fn render_paired(out: &mut String, format: TableFormat, x: &str, y: &str, rows: &[PairedRow]) {
