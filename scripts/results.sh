@@ -9,7 +9,7 @@ shared="$(cd "${1:-../shared}" && pwd)"
 models="$shared/when2replan/trained_model/DijkstraxDWA"
 [ -d "$models" ] || { echo "results: $models not found" >&2; exit 1; }
 cargo build --locked --release -q -p replan
-replan=target/release/replan
+replan="${CARGO_TARGET_DIR:-target}/release/replan"
 out=runs/results
 mkdir -p "$out" docs/results
 $replan eval --quiet --map 9,16,25 --strategy all --episodes 100 --seed 0 --out $out/table1-rules --force >/dev/null
