@@ -49,7 +49,7 @@ pub struct EvalArgs {
     /// Fidelity preset: original (default) or fixed.
     #[arg(long, default_value = "original")]
     pub preset: String,
-    /// Results folder (default runs/eval-<maps>-<planners>-s<seed>-n<episodes>).
+    /// Results folder (default runs/eval-MAPS-GLOBAL-LOCAL-sSEED-nEPISODES).
     #[arg(long)]
     pub out: Option<PathBuf>,
     /// Write into an existing results folder.

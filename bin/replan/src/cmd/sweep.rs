@@ -37,7 +37,7 @@ pub struct SweepArgs {
     /// The experiment TOML (maps, planner pairs, strategies, episodes, seeds).
     #[arg(long)]
     pub experiment: PathBuf,
-    /// Output folder (default runs/<experiment name>); shards of one sweep share it.
+    /// Output folder (default runs/NAME, the experiment's name); shards of one sweep share it.
     #[arg(long)]
     pub out: Option<PathBuf>,
     /// Evaluation episodes per cell, overriding the experiment's `episodes`.
