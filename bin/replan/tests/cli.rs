@@ -155,24 +155,65 @@ fn plan_reports_the_spec_lengths() {
     assert_eq!(v["success"], false);
 }
 
-/// Spec 2.3's accepted corner pairs on 16 pillars, driven by both local planners.
+/// Every accepted corner pair of spec 2.3 (9, 16 and 25 pillars), driven by both local planners
+/// from the scenario's start yaw, without obstacles and without replanning.
 #[test]
 fn drive_reaches_the_goal_on_every_accepted_pair() {
-    let pairs = [
-        ("24,24", "1,1", 2.25),
-        ("1,24", "24,1", -0.75),
-        ("24,1", "1,24", 2.25),
+    let yaw = |from: &str| {
+        if from.starts_with("1,") {
+            "-0.75"
+        } else {
+            "2.25"
+        }
+    };
+    let pairs: [(&str, &[(&str, &str)]); 3] = [
+        (
+            "9",
+            &[
+                ("1,1", "24,24"),
+                ("24,24", "1,1"),
+                ("1,24", "24,1"),
+                ("24,1", "1,24"),
+            ],
+        ),
+        (
+            "16",
+            &[("24,24", "1,1"), ("1,24", "24,1"), ("24,1", "1,24")],
+        ),
+        (
+            "25",
+            &[
+                ("1,1", "21,21"),
+                ("24,24", "1,1"),
+                ("1,24", "24,1"),
+                ("24,1", "1,24"),
+            ],
+        ),
     ];
     for local in ["dwa", "mpc"] {
-        for (from, to, yaw) in pairs {
-            let y = yaw.to_string();
-            let v = json(&replan(&[
-                "drive", "--map", "16", "--local", local, "--from", from, "--to", to, "--yaw", &y,
-                "--json",
-            ]));
-            assert_eq!(v["reached_goal"], true, "{local} {from}->{to}: {v}");
-            assert_eq!(v["collision"], false, "{local} {from}->{to}: {v}");
-            assert!(v["travelled_m"].as_f64().unwrap() > 30.0);
+        for (map, list) in pairs {
+            for &(from, to) in list {
+                let v = json(&replan(&[
+                    "drive",
+                    "--map",
+                    map,
+                    "--local",
+                    local,
+                    "--from",
+                    from,
+                    "--to",
+                    to,
+                    "--yaw",
+                    yaw(from),
+                    "--json",
+                ]));
+                assert_eq!(
+                    v["reached_goal"], true,
+                    "map {map} {local} {from}->{to}: {v}"
+                );
+                assert_eq!(v["collision"], false, "map {map} {local} {from}->{to}: {v}");
+                assert!(v["travelled_m"].as_f64().unwrap() > 25.0);
+            }
         }
     }
 }
