@@ -2,14 +2,13 @@
 
 use anyhow::Result;
 use clap::Args;
-use nav_global::{GlobalPlannerKind, build_global};
-use nav_local::{LocalContext, LocalPlannerKind, build_local};
+use nav_global::build_global;
+use nav_local::{LocalContext, build_local};
 use nav_world::{Pose, RobotState, Twist};
 use serde::Serialize;
 
 use super::plan::preset;
 use super::{Common, parse_point};
-use crate::failure::bad_input;
 use crate::maps::resolve_map;
 use crate::output::{print_json, print_text};
 
@@ -51,14 +50,8 @@ struct DriveReport {
 
 pub fn run(a: DriveArgs, _common: &Common) -> Result<()> {
     let map = resolve_map(&a.map)?;
-    let gk: GlobalPlannerKind = a
-        .global
-        .parse()
-        .map_err(|e| bad_input(format!("--global: {e}")))?;
-    let lk: LocalPlannerKind = a
-        .local
-        .parse()
-        .map_err(|e| bad_input(format!("--local: {e}")))?;
+    let gk = super::global_kind(&a.global)?;
+    let lk = super::local_kind(&a.local)?;
     let fidelity = preset(&a.preset)?;
     let layer = map.layer();
     let mut global = build_global(gk, &fidelity.global_options(), a.seed);

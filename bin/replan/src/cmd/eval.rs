@@ -5,8 +5,6 @@ use std::time::Instant;
 
 use anyhow::Result;
 use clap::Args;
-use nav_global::GlobalPlannerKind;
-use nav_local::LocalPlannerKind;
 use replan_eval::{
     Cell, EpisodeRecord, ResultsDir, SummaryOptions, Table, TableFormat, TimingRecord, run_cell,
 };
@@ -90,14 +88,8 @@ pub fn run(a: EvalArgs, common: &Common) -> Result<()> {
         return Err(bad_input("--map: expected at least one map"));
     }
     let strategies = expand_strategies(&a.strategy, a.model.as_deref())?;
-    let global: GlobalPlannerKind = a
-        .global
-        .parse()
-        .map_err(|e| bad_input(format!("--global: {e}")))?;
-    let local: LocalPlannerKind = a
-        .local
-        .parse()
-        .map_err(|e| bad_input(format!("--local: {e}")))?;
+    let global = super::global_kind(&a.global)?;
+    let local = super::local_kind(&a.local)?;
     let fidelity: Fidelity = preset(&a.preset)?;
     let env = EnvConfig {
         global,

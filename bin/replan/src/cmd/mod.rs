@@ -29,3 +29,15 @@ pub fn parse_point(s: &str) -> Result<nav_world::Vec2, String> {
         _ => Err(format!("expected X,Y in metres (e.g. 1,24), got {s:?}")),
     }
 }
+
+/// `--global NAME` (dijkstra, prm, rrt-star), as an input error naming the flag.
+pub fn global_kind(name: &str) -> anyhow::Result<nav_global::GlobalPlannerKind> {
+    name.parse()
+        .map_err(|e| crate::failure::bad_input(format!("--global: {e}")))
+}
+
+/// `--local NAME` (dwa, mpc), as an input error naming the flag.
+pub fn local_kind(name: &str) -> anyhow::Result<nav_local::LocalPlannerKind> {
+    name.parse()
+        .map_err(|e| crate::failure::bad_input(format!("--local: {e}")))
+}

@@ -4,7 +4,7 @@ use std::time::Instant;
 
 use anyhow::Result;
 use clap::Args;
-use nav_global::{GlobalPlannerKind, build_global, path_length, smoothed_length};
+use nav_global::{build_global, path_length, smoothed_length};
 use replan_pomdp::Fidelity;
 use serde::Serialize;
 
@@ -48,10 +48,7 @@ struct PlanReport {
 
 pub fn run(a: PlanArgs, _common: &Common) -> Result<()> {
     let map = resolve_map(&a.map)?;
-    let kind: GlobalPlannerKind = a
-        .global
-        .parse()
-        .map_err(|e| bad_input(format!("--global: {e}")))?;
+    let kind = super::global_kind(&a.global)?;
     let fidelity = preset(&a.preset)?;
     let layer = map.layer();
     let mut planner = build_global(kind, &fidelity.global_options(), a.seed);

@@ -6,8 +6,6 @@ use std::time::Instant;
 
 use anyhow::{Context, Result};
 use clap::Args;
-use nav_global::GlobalPlannerKind;
-use nav_local::LocalPlannerKind;
 use replan_eval::figures::{
     EpisodeFigure, FigureOptions, ImageFormat, check_gif_path, episode_figure, episode_gif,
     trace_episode,
@@ -95,14 +93,8 @@ pub fn run(a: RenderArgs, _common: &Common) -> Result<()> {
         )));
     };
     let map = resolve_map(&a.map)?;
-    let global: GlobalPlannerKind = a
-        .global
-        .parse()
-        .map_err(|e| bad_input(format!("--global: {e}")))?;
-    let local: LocalPlannerKind = a
-        .local
-        .parse()
-        .map_err(|e| bad_input(format!("--local: {e}")))?;
+    let global = super::global_kind(&a.global)?;
+    let local = super::local_kind(&a.local)?;
     let fidelity = preset(&a.preset)?;
     let scenario = scenario_for(&map, a.scenario.as_ref())?;
     let factory = policy_factory(strategy, a.model.as_deref())?;

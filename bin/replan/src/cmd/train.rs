@@ -8,8 +8,6 @@ use std::time::Instant;
 use anyhow::{Context, Result};
 use clap::Args;
 use nav_agents::Scenario;
-use nav_global::GlobalPlannerKind;
-use nav_local::LocalPlannerKind;
 use replan_dqn::{DqnConfig, ReplayKind, RunStatus, Trainer};
 use replan_pomdp::{EnvConfig, ReplanEnv};
 use serde::{Deserialize, Serialize};
@@ -123,14 +121,8 @@ pub fn run(a: TrainArgs, common: &Common) -> Result<()> {
 fn job_from_args(a: &TrainArgs) -> Result<TrainJob> {
     let map = resolve_map(&a.map)?;
     let scenario = scenario_for(&map, a.scenario.as_ref())?;
-    let global: GlobalPlannerKind = a
-        .global
-        .parse()
-        .map_err(|e| bad_input(format!("--global: {e}")))?;
-    let local: LocalPlannerKind = a
-        .local
-        .parse()
-        .map_err(|e| bad_input(format!("--local: {e}")))?;
+    let global = super::global_kind(&a.global)?;
+    let local = super::local_kind(&a.local)?;
     let env = EnvConfig {
         global,
         local,
