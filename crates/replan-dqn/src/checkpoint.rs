@@ -331,14 +331,18 @@ pub fn mlp_from_source(
     })
 }
 
-/// Reads model.safetensors: (online, target). The target is None if absent.
-pub fn read_model(path: &Path) -> Result<(QMlp, Option<QMlp>), DqnError> {
-    let bytes = read_file(path)?;
-    let src = SafetensorsSource::new(path, &bytes)?;
-    let online = mlp_from_source(&src, path, ONLINE_PREFIX, None, None)?;
+/// The online network and, when its tensors are present, the target network of a source
+/// (safetensors or an SB3 state dict); the target must match the online shape.
+pub fn online_and_target(
+    src: &dyn TensorSource,
+    path: &Path,
+    expect_in: Option<usize>,
+    expect_out: Option<usize>,
+) -> Result<(QMlp, Option<QMlp>), DqnError> {
+    let online = mlp_from_source(src, path, ONLINE_PREFIX, expect_in, expect_out)?;
     let target = match src.get(&param_name(TARGET_PREFIX, 0, false))? {
         Some(_) => Some(mlp_from_source(
-            &src,
+            src,
             path,
             TARGET_PREFIX,
             Some(online.in_dim()),
@@ -347,6 +351,13 @@ pub fn read_model(path: &Path) -> Result<(QMlp, Option<QMlp>), DqnError> {
         None => None,
     };
     Ok((online, target))
+}
+
+/// Reads model.safetensors: (online, target). The target is None if absent.
+pub fn read_model(path: &Path) -> Result<(QMlp, Option<QMlp>), DqnError> {
+    let bytes = read_file(path)?;
+    let src = SafetensorsSource::new(path, &bytes)?;
+    online_and_target(&src, path, None, None)
 }
 
 /// Reads optimizer.safetensors into an Adam for `online`'s parameters.

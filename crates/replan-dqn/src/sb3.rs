@@ -7,10 +7,9 @@ use std::collections::BTreeMap;
 use std::io::{Cursor, Read};
 use std::path::{Path, PathBuf};
 
-use crate::checkpoint::{ShapedValues, TensorSource, mlp_from_source};
+use crate::checkpoint::{ShapedValues, TensorSource};
 use crate::error::DqnError;
 use crate::mlp_infer::QMlp;
-use crate::params::{ONLINE_PREFIX, TARGET_PREFIX, param_name};
 use crate::pickle::{TensorRef, parse_state_dict};
 
 /// The networks of an SB3 DQN zip.
@@ -144,16 +143,6 @@ pub fn load_sb3(
         tensors,
         storages,
     };
-    let online = mlp_from_source(&src, path, ONLINE_PREFIX, expect_in, expect_out)?;
-    let target = match src.get(&param_name(TARGET_PREFIX, 0, false))? {
-        Some(_) => Some(mlp_from_source(
-            &src,
-            path,
-            TARGET_PREFIX,
-            Some(online.in_dim()),
-            Some(online.out_dim()),
-        )?),
-        None => None,
-    };
+    let (online, target) = crate::checkpoint::online_and_target(&src, path, expect_in, expect_out)?;
     Ok(Sb3Model { online, target })
 }
