@@ -31,6 +31,8 @@ pub enum Command {
     Drive(cmd::drive::DriveArgs),
     /// Evaluate replanning strategies over seeded episodes and print the paper's table.
     Eval(cmd::eval::EvalArgs),
+    /// Write the accepted scenarios of a seed range as a scenario set (for eval --scenario-set).
+    Scenarios(cmd::scenarios::ScenariosArgs),
     /// Our results beside the paper's Table I, II or III.
     Compare(cmd::compare::CompareArgs),
     /// Train the DQN replanner (prioritized replay with the Q-value-difference priority).
@@ -65,6 +67,7 @@ pub fn run() -> anyhow::Result<()> {
         Command::Plan(a) => cmd::plan::run(a, &common),
         Command::Drive(a) => cmd::drive::run(a, &common),
         Command::Eval(a) => cmd::eval::run(a, &common),
+        Command::Scenarios(a) => cmd::scenarios::run(a, &common),
         Command::Train(a) => cmd::train::run(a, &common),
         Command::Sweep(a) => cmd::sweep::run(a, &common),
         Command::Table(a) => cmd::table::run(a),

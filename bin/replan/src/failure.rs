@@ -28,11 +28,27 @@ pub fn exit_code(r: anyhow::Result<()>) -> ExitCode {
         Err(e) => {
             let line = format!("{e:#}").replace('\n', " ");
             eprintln!("replan: error: {line}");
-            if e.chain().any(|c| c.is::<InputError>()) {
+            if e.chain()
+                .any(|c| c.is::<InputError>() || is_input_env_error(c))
+            {
                 ExitCode::from(2)
             } else {
                 ExitCode::from(1)
             }
         }
     }
+}
+
+/// Environment errors that come from the input (map, scenario, scenario set, seeds): exit 2.
+fn is_input_env_error(e: &(dyn std::error::Error + 'static)) -> bool {
+    use replan_pomdp::EnvError;
+    matches!(
+        e.downcast_ref::<EnvError>(),
+        Some(
+            EnvError::Infeasible { .. }
+                | EnvError::NumpySeed { .. }
+                | EnvError::NotInSet { .. }
+                | EnvError::SetInfeasible { .. }
+        )
+    )
 }

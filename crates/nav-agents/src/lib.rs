@@ -13,19 +13,23 @@
 mod builtin;
 mod error;
 mod map_ref;
+mod numpy_sampler;
 mod obstacle;
 mod point_mass;
 mod reactive_stop;
 mod sampler;
 mod scenario;
+mod scenario_set;
 mod social_force;
 
 pub use crate::builtin::BUILTIN_SCENARIOS;
 pub use crate::error::ScenarioError;
 pub use crate::map_ref::MapRef;
+pub use crate::numpy_sampler::NumpySampler;
 pub use crate::obstacle::{MotionModel, MotionParams, Obstacle, step_all, step_all_with};
 pub use crate::point_mass::point_mass_step;
 pub use crate::reactive_stop::{ReactiveStopParams, reactive_stop_step};
 pub use crate::sampler::{Draw, ScenarioSampler};
 pub use crate::scenario::{MAX_OBSTACLES, ObstacleSpec, Scenario};
+pub use crate::scenario_set::{ScenarioSet, SetEpisode, SetObstacle};
 pub use crate::social_force::{SocialForceParams, SocialForceState, social_force_step};

@@ -11,11 +11,11 @@
 //! values with the current, smaller, value and checks signs) sees the same comparisons
 //! (`early_termination_matches_full_field` checks this on random maps).
 
-use nav_world::rng::{self, SimRng, stream};
 use nav_world::{BlockedGrid, Cell, GridGeometry, Vec2};
 use serde::{Deserialize, Serialize};
 
 use crate::planner::{GlobalPlanner, Plan};
+use crate::tie_break::{TieBreak, TiePick};
 
 const MASKED: u8 = 1;
 const CLOSED: u8 = 2;
@@ -292,7 +292,12 @@ impl Field {
     }
 
     /// Steepest descent from `start` (spec 6.1). Returns the visited cells, start first.
-    pub(crate) fn descend(&self, start: Cell, sticky_flags: bool, rng: &mut SimRng) -> Vec<Cell> {
+    pub(crate) fn descend(
+        &self,
+        start: Cell,
+        sticky_flags: bool,
+        rng: &mut impl TiePick,
+    ) -> Vec<Cell> {
         let (w, h) = (self.width as i64, self.height as i64);
         let olen: [f32; 8] = OFFSETS.map(|(di, dj)| (((di * di + dj * dj) as f64).sqrt()) as f32);
         let mut path = vec![start];
@@ -341,11 +346,7 @@ impl Field {
                     nt += 1;
                 }
             }
-            let pick = if nt > 1 {
-                ties[rng::below(rng, nt as u64) as usize]
-            } else {
-                ties[0]
-            };
+            let pick = if nt > 1 { ties[rng.pick(nt)] } else { ties[0] };
             let (di, dj) = OFFSETS[pick];
             cur = Cell::new((cur.i as i64 + di) as usize, (cur.j as i64 + dj) as usize);
             path.push(cur);
@@ -374,7 +375,7 @@ fn insertion_sort(v: &mut [u64]) {
 /// descent is trapped (e.g. a start more than one cell deep in the inflation band).
 pub struct Dijkstra {
     opts: DijkstraOptions,
-    rng: SimRng,
+    rng: TieBreak,
     field: Field,
     last_cells: Vec<Cell>,
 }
@@ -384,7 +385,7 @@ impl Dijkstra {
     pub fn new(opts: DijkstraOptions, seed: u64) -> Self {
         Self {
             opts,
-            rng: rng::stream_rng(seed, stream::DIJKSTRA_TIES),
+            rng: TieBreak::chacha(seed),
             field: Field::new(),
             last_cells: Vec::new(),
         }
@@ -412,7 +413,19 @@ impl GlobalPlanner for Dijkstra {
     }
 
     fn reseed(&mut self, seed: u64) {
-        self.rng = rng::stream_rng(seed, stream::DIJKSTRA_TIES);
+        self.rng = TieBreak::chacha(seed);
+    }
+
+    fn reseed_numpy(&mut self, seed: u64) {
+        self.rng = TieBreak::numpy(seed);
+    }
+
+    fn numpy_tie_words(&self) -> Option<u64> {
+        self.rng.legacy_words()
+    }
+
+    fn skip_numpy_ties(&mut self, words: u64) {
+        self.rng.skip_legacy(words);
     }
 
     fn name(&self) -> &'static str {
@@ -424,6 +437,7 @@ impl GlobalPlanner for Dijkstra {
 mod tests {
     use super::*;
     use crate::testutil::{ascii_map, random_map};
+    use nav_world::rng;
     use nav_world::{inflate_brute, pillar_map};
 
     /// Textbook Dijkstra over the same directed edges (linear-scan minimum, f32 sums).

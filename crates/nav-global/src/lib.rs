@@ -28,6 +28,7 @@ mod segment;
 mod smoothing;
 #[cfg(test)]
 mod testutil;
+mod tie_break;
 
 pub use crate::dijkstra::{Dijkstra, DijkstraOptions};
 pub use crate::kind::{GlobalOptions, GlobalPlannerKind, UnknownPlanner, build_global};
@@ -37,3 +38,4 @@ pub use crate::resample::{RESAMPLE_STEP_M, downsample, interpolate, resample};
 pub use crate::rrt_star::{NEAR_GAMMA, RrtStar, RrtStarOptions};
 pub use crate::segment::{SEGMENT_CHECK_POINTS, segment_free};
 pub use crate::smoothing::{SMOOTHING_HALF_WINDOW, path_length, smooth, smoothed_length};
+pub use crate::tie_break::{TieBreak, TiePick};

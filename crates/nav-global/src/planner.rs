@@ -21,6 +21,18 @@ pub trait GlobalPlanner: Send {
     fn plan(&mut self, map: &BlockedGrid, start: Vec2, goal: Vec2) -> Plan;
     /// Restarts the planner's random stream (and forgets any roadmap) for a new episode.
     fn reseed(&mut self, seed: u64);
+    /// Restarts the planner's streams as the original's NumPy streams of episode `seed`
+    /// (`rng = "numpy"`). Default: [`GlobalPlanner::reseed`] (the planner keeps ChaCha).
+    fn reseed_numpy(&mut self, seed: u64) {
+        self.reseed(seed);
+    }
+    /// Legacy NumPy words drawn since [`GlobalPlanner::reseed_numpy`], if the planner draws
+    /// from that stream.
+    fn numpy_tie_words(&self) -> Option<u64> {
+        None
+    }
+    /// Skips `words` legacy NumPy words (the ties of searches run elsewhere).
+    fn skip_numpy_ties(&mut self, _words: u64) {}
     /// The CLI name: `dijkstra`, `prm` or `rrt-star`.
     fn name(&self) -> &'static str;
 }

@@ -12,6 +12,7 @@ mod grid;
 mod inflation;
 mod lidar;
 pub mod math;
+pub mod numpy;
 mod pillars;
 mod pnm;
 mod ray_table;

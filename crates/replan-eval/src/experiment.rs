@@ -13,6 +13,7 @@
 //! episodes = 100                       # evaluation episodes per cell (default 100)
 //! seed0 = 0                            # first evaluation seed (default 0): seeds seed0 .. seed0+episodes-1
 //! preset = "original"                  # fidelity preset: original (default) or fixed
+//! rng = "chacha"                        # episode random source: chacha (default) or numpy
 //! ```
 //!
 //! Relative paths (maps, models) are relative to the folder of the experiment file. A model path
@@ -35,7 +36,7 @@ use serde::de::{self, Deserializer, MapAccess, SeqAccess, Visitor};
 use serde::{Deserialize, Serialize};
 
 use nav_world::PILLAR_COUNTS;
-use replan_pomdp::{ALL_BUILTIN, EnvConfig, Fidelity, RULE_STRATEGIES};
+use replan_pomdp::{ALL_BUILTIN, EnvConfig, Fidelity, RULE_STRATEGIES, RngSource};
 
 /// Errors of experiment files. Every message names the file and the field at fault.
 #[derive(Debug, thiserror::Error)]
@@ -288,6 +289,10 @@ pub struct ExperimentFile {
     /// Fidelity preset, `original` (default) or `fixed`.
     #[serde(default = "default_preset")]
     pub preset: String,
+    /// Random source of the evaluation episodes, `chacha` (default) or `numpy` (the original's
+    /// NumPy streams; training keeps its own ChaCha episode seeds).
+    #[serde(default, skip_serializing_if = "RngSource::is_chacha")]
+    pub rng: RngSource,
 }
 
 /// What an evaluation job runs as its policy.
@@ -338,6 +343,10 @@ pub struct EvalJobSpec {
     pub seed0: u64,
     /// Episodes (seeds `seed0 .. seed0 + episodes`).
     pub episodes: u64,
+    /// Random source of the episodes (absent for the default `chacha`, so older job
+    /// fingerprints stay valid).
+    #[serde(default, skip_serializing_if = "RngSource::is_chacha")]
+    pub rng: RngSource,
 }
 
 impl EvalJobSpec {
@@ -493,6 +502,12 @@ impl Experiment {
         }
         if f.seed0.checked_add(f.episodes).is_none() {
             return Err(self.invalid("seed0", "seed0 + episodes overflows u64"));
+        }
+        if f.rng == RngSource::NumPy && f.seed0 + f.episodes > 1 << 32 {
+            return Err(self.invalid(
+                "seed0",
+                "rng = \"numpy\" needs episode seeds below 2^32 (NumPy's seed range)",
+            ));
         }
         if f.strategies.is_empty() {
             return Err(self.invalid("strategies", "expected at least one strategy"));
@@ -663,6 +678,7 @@ impl Experiment {
                         policy,
                         seed0: f.seed0,
                         episodes: f.episodes,
+                        rng: f.rng,
                     }),
                 };
                 for s in &f.strategies {

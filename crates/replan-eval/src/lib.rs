@@ -30,6 +30,7 @@ mod paper;
 mod record;
 mod results_dir;
 mod runner;
+mod scenario_export;
 pub mod sweep;
 mod table;
 
@@ -52,4 +53,5 @@ pub use crate::results_dir::{
     TABLE_TEX_FILE, TIMINGS_FILE, read_episodes_csv, write_atomic,
 };
 pub use crate::runner::{Cell, EpisodeRun, PolicyFactory, run_cell, run_episode};
+pub use crate::scenario_export::draw_scenario_set;
 pub use crate::table::{Table, TableFormat};

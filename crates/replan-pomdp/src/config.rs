@@ -1,8 +1,66 @@
 //! Environment configuration: timing, radii, planners and the fidelity switches.
 
+use std::fmt;
+use std::str::FromStr;
+use std::sync::Arc;
+
+use nav_agents::ScenarioSet;
 use nav_global::{GlobalOptions, GlobalPlannerKind};
 use nav_local::LocalPlannerKind;
 use serde::{Deserialize, Serialize};
+
+/// Where an episode's random draws come from (docs/fidelity.md, deviation 1).
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum RngSource {
+    /// Named ChaCha8 streams keyed by (episode seed, stream id): the default.
+    #[default]
+    ChaCha,
+    /// The original's NumPy streams: the scenario from `default_rng(seed)` (PCG64) and
+    /// Dijkstra's tie-breaks from `np.random.seed(seed)` (MT19937), so episode seed s is the
+    /// original's scenario s. PRM, RRT* and MPC keep their ChaCha streams. Seeds below 2^32.
+    NumPy,
+}
+
+impl RngSource {
+    /// The config / CLI name: `chacha` or `numpy`.
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::ChaCha => "chacha",
+            Self::NumPy => "numpy",
+        }
+    }
+
+    /// Whether this is the default (`chacha`).
+    pub fn is_chacha(&self) -> bool {
+        *self == Self::ChaCha
+    }
+}
+
+impl fmt::Display for RngSource {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.pad(self.name())
+    }
+}
+
+/// An unknown random-source name.
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+#[error("unknown random source {name:?}; expected chacha or numpy")]
+pub struct UnknownRngSource {
+    pub name: String,
+}
+
+impl FromStr for RngSource {
+    type Err = UnknownRngSource;
+
+    fn from_str(s: &str) -> Result<Self, Self::Err> {
+        match s {
+            "chacha" => Ok(Self::ChaCha),
+            "numpy" => Ok(Self::NumPy),
+            _ => Err(UnknownRngSource { name: s.to_owned() }),
+        }
+    }
+}
 
 /// Switches for the original's quirks. `true` everywhere is the original's behaviour (the
 /// default, preset `original`); [`Fidelity::fixed`] turns every one the other way.
@@ -98,7 +156,9 @@ pub struct EnvConfig {
     /// Goal test distance for the lag-free goal flag, metres (default 1.0, the local planners' own
     /// tolerance).
     pub goal_tolerance_m: f64,
-    /// Most scenario draws tried by the feasibility loop before reset gives up (default 100 000).
+    /// Most scenario draws tried by the feasibility loop before reset gives up with an error
+    /// naming the rules that rejected them (default 10 000; the paper's scenarios need at most
+    /// a few dozen).
     pub max_reset_attempts: u32,
     /// Global planner (default dijkstra).
     pub global: GlobalPlannerKind,
@@ -106,6 +166,12 @@ pub struct EnvConfig {
     pub local: LocalPlannerKind,
     /// The original's quirks (default: all reproduced).
     pub fidelity: Fidelity,
+    /// Random source of the episodes, `chacha` (default) or `numpy`.
+    pub rng: RngSource,
+    /// A fixed list of scenarios: episode seed s starts from the set's entry of s instead of
+    /// the sampler (`replan eval --scenario-set`). Not a config-file field.
+    #[serde(skip)]
+    pub scenario_set: Option<Arc<ScenarioSet>>,
 }
 
 impl Default for EnvConfig {
@@ -117,10 +183,12 @@ impl Default for EnvConfig {
             robot_radius_m: 1.0,
             spawn_margin_m: 0.3,
             goal_tolerance_m: 1.0,
-            max_reset_attempts: 100_000,
+            max_reset_attempts: 10_000,
             global: GlobalPlannerKind::Dijkstra,
             local: LocalPlannerKind::Dwa,
             fidelity: Fidelity::original(),
+            rng: RngSource::ChaCha,
+            scenario_set: None,
         }
     }
 }

@@ -4,15 +4,16 @@
 use std::collections::VecDeque;
 use std::sync::Arc;
 
-use nav_agents::{Scenario, ScenarioSampler};
+use nav_agents::{Draw, NumpySampler, Scenario, ScenarioSampler, ScenarioSet};
 use nav_global::{Dijkstra, DijkstraOptions, GlobalPlanner, build_global, smoothed_length};
 use nav_local::{LocalContext, LocalPlanner, build_local};
-use nav_world::rng::{self, stream};
+use nav_world::numpy::{Generator, LEGACY_SEED_LIMIT};
+use nav_world::rng::{self, SimRng, stream};
 use nav_world::{Costmap, Pose, StaticLayer, Vec2, downsample_scan, scan_points};
 
-use crate::config::EnvConfig;
+use crate::config::{EnvConfig, RngSource};
 use crate::env_api::{Action, Env, OBS_DIM, Step};
-use crate::error::EnvError;
+use crate::error::{EnvError, RejectRule, Rejections};
 use crate::observation::{TRAJECTORY_WINDOW, build_observation};
 use crate::policy::PolicyContext;
 use crate::reward::reward;
@@ -68,10 +69,37 @@ pub struct StepOutcome {
     pub truncated: bool,
 }
 
+/// A feasibility loop's progress line comes every this many rejected draws.
+const PROGRESS_EVERY: u32 = 1000;
+
+/// The stream the feasibility loop draws its candidates from.
+enum DrawSource {
+    ChaCha(SimRng),
+    NumPy(Generator),
+}
+
+/// The scenario the feasibility loop accepted.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Accepted {
+    /// Start, goal and obstacles in their initial state.
+    pub draw: Draw,
+    /// The optimal (Dijkstra) path whose smoothed length is OL.
+    pub path: Vec<Vec2>,
+    /// OL, m.
+    pub length: f64,
+    /// Candidates rejected before this one.
+    pub rejected: u32,
+    /// Those rejections by rule.
+    pub rejections: Rejections,
+    /// With `rng = "numpy"`: legacy words the rejected candidates' ties consumed.
+    pub legacy_words_before: Option<u64>,
+}
+
 /// The navigation POMDP of the paper.
 pub struct ReplanEnv {
     cfg: EnvConfig,
     sampler: ScenarioSampler,
+    numpy_sampler: NumpySampler,
     required_length_m: f64,
     sim: Simulator,
     global: Box<dyn GlobalPlanner>,
@@ -106,6 +134,7 @@ impl ReplanEnv {
         layer: Arc<StaticLayer>,
     ) -> Result<Self, EnvError> {
         let sampler = ScenarioSampler::new(scenario).map_err(EnvError::Scenario)?;
+        let numpy_sampler = NumpySampler::new(scenario).map_err(EnvError::Scenario)?;
         let width_m = layer.grid.geom.extent_m().x;
         let opts = cfg.fidelity.global_options();
         let global = build_global(cfg.global, &opts, 0);
@@ -120,6 +149,7 @@ impl ReplanEnv {
         Ok(Self {
             required_length_m: scenario.required_path_length_m(width_m),
             sampler,
+            numpy_sampler,
             sim: Simulator::new(layer.clone(), cfg.dt, cfg.robot_radius_m),
             global,
             reference,
@@ -159,61 +189,177 @@ impl ReplanEnv {
     }
 
     /// Starts the episode of `seed`: feasibility loop (spec 2.4), then the reset plan and its
-    /// control step (spec 9.1).
+    /// control step (spec 9.1). With a scenario set, the set's entry of `seed` replaces the
+    /// loop (it must still pass the feasibility tests).
     ///
     /// # Errors
-    /// When no feasible scenario is found within `max_reset_attempts` draws.
+    /// When no feasible scenario is found within `max_reset_attempts` draws
+    /// ([`EnvError::Infeasible`]), a NumPy seed is out of range, or a scenario set has no
+    /// feasible entry for `seed`.
     pub fn try_reset(&mut self, seed: u64) -> Result<[f32; OBS_DIM], EnvError> {
-        self.global.reseed(seed);
-        if let Some(d) = self.reference.as_mut() {
-            d.reseed(seed);
-        }
-        self.local.reseed(seed);
-        let mut rng = rng::stream_rng(seed, stream::SCENARIO);
-        let clearance = self.cfg.robot_radius_m + self.cfg.spawn_margin_m;
-        let mut rejected = 0u32;
-        let (start, goal, path, length) = loop {
+        let found = match self.cfg.scenario_set.clone() {
+            None => self.find_scenario(seed)?,
+            Some(set) => self.fixed_scenario(&set, seed)?,
+        };
+        Ok(self.begin(seed, found))
+    }
+
+    /// The feasibility loop of episode `seed` alone: the accepted draw, leaving the simulator
+    /// at that draw and every stream where the reset step continues it (`replan scenarios`).
+    ///
+    /// # Errors
+    /// As [`ReplanEnv::try_reset`].
+    pub fn find_scenario(&mut self, seed: u64) -> Result<Accepted, EnvError> {
+        self.reseed(seed)?;
+        let mut source = match self.cfg.rng {
+            RngSource::ChaCha => DrawSource::ChaCha(rng::stream_rng(seed, stream::SCENARIO)),
+            RngSource::NumPy => DrawSource::NumPy(self.numpy_sampler.episode_stream(seed)),
+        };
+        let mut counts = Rejections::default();
+        loop {
+            let rejected = counts.total();
             if rejected >= self.cfg.max_reset_attempts {
                 return Err(EnvError::Infeasible {
                     seed,
                     attempts: rejected,
+                    rejections: counts,
+                    required_m: self.required_length_m,
                 });
             }
-            let draw = self.sampler.sample(&mut rng);
-            self.sim.reset(draw.start, &draw.obstacles);
-            let merged = self.sim.merged();
-            if merged.collision(draw.start.pos(), clearance)
-                || merged.collision(draw.goal, clearance)
-            {
-                rejected += 1;
-                continue;
+            if rejected > 0 && rejected % PROGRESS_EVERY == 0 {
+                tracing::warn!(
+                    "seed {seed}: {rejected} scenario draws rejected so far ({counts}); giving up at {}",
+                    self.cfg.max_reset_attempts
+                );
             }
-            self.global_map.update(&self.sim.observation().hits);
-            let plan = self
-                .global
-                .plan(self.global_map.grid(), draw.start.pos(), draw.goal);
-            if !plan.success() {
-                rejected += 1;
-                continue;
-            }
-            let reference = match self.reference.as_mut() {
-                None => plan.path,
-                Some(d) => {
-                    d.plan(self.global_map.grid(), draw.start.pos(), draw.goal)
-                        .path
+            let draw = match &mut source {
+                DrawSource::ChaCha(r) => self.sampler.sample(r),
+                DrawSource::NumPy(g) => self.numpy_sampler.sample(g),
+            };
+            let words_before = self.tie_words();
+            match self.check(&draw) {
+                Ok((path, length)) => {
+                    return Ok(Accepted {
+                        draw,
+                        path,
+                        length,
+                        rejected,
+                        rejections: counts,
+                        legacy_words_before: words_before,
+                    });
                 }
-            };
-            let length = if reference.len() >= 2 {
-                smoothed_length(&reference)
-            } else {
-                0.0
-            };
-            if length < self.required_length_m {
-                rejected += 1;
-                continue;
+                Err(rule) => counts.add(rule),
             }
-            break (draw.start, draw.goal, reference, length);
+        }
+    }
+
+    /// The scenario set's entry of `seed`, checked like a feasibility candidate.
+    fn fixed_scenario(&mut self, set: &ScenarioSet, seed: u64) -> Result<Accepted, EnvError> {
+        let entry = set.episode(seed).ok_or(EnvError::NotInSet { seed })?;
+        self.reseed(seed)?;
+        let words = entry.legacy_words_before.unwrap_or(0);
+        match self.reference.as_mut() {
+            Some(d) => d.skip_numpy_ties(words),
+            None => self.global.skip_numpy_ties(words),
+        }
+        let draw = entry.draw();
+        let words_before = self.tie_words();
+        let (path, length) = self
+            .check(&draw)
+            .map_err(|rule| EnvError::SetInfeasible { seed, rule })?;
+        Ok(Accepted {
+            draw,
+            path,
+            length,
+            rejected: entry.rejected.unwrap_or(0),
+            rejections: Rejections::default(),
+            legacy_words_before: words_before,
+        })
+    }
+
+    /// Restarts the planners' streams for episode `seed`.
+    fn reseed(&mut self, seed: u64) -> Result<(), EnvError> {
+        match self.cfg.rng {
+            RngSource::ChaCha => {
+                self.global.reseed(seed);
+                if let Some(d) = self.reference.as_mut() {
+                    d.reseed(seed);
+                }
+            }
+            RngSource::NumPy => {
+                if seed >= LEGACY_SEED_LIMIT {
+                    return Err(EnvError::NumpySeed { seed });
+                }
+                self.global.reseed_numpy(seed);
+                if let Some(d) = self.reference.as_mut() {
+                    d.reseed_numpy(seed);
+                }
+            }
+        }
+        self.local.reseed(seed);
+        Ok(())
+    }
+
+    /// With `rng = "numpy"`: legacy NumPy words drawn this episode by the Dijkstra of the
+    /// feasibility loop (the configured planner, or the reference one for PRM / RRT*).
+    pub fn numpy_tie_words(&self) -> Option<u64> {
+        self.tie_words()
+    }
+
+    fn tie_words(&self) -> Option<u64> {
+        match self.reference.as_ref() {
+            Some(d) => d.numpy_tie_words(),
+            None => self.global.numpy_tie_words(),
+        }
+    }
+
+    /// The feasibility tests of one candidate, in the original's order: start clearance, goal
+    /// clearance, a plan, the optimal (Dijkstra) length. Leaves the simulator at the draw.
+    fn check(&mut self, draw: &Draw) -> Result<(Vec<Vec2>, f64), RejectRule> {
+        let clearance = self.cfg.robot_radius_m + self.cfg.spawn_margin_m;
+        self.sim.reset(draw.start, &draw.obstacles);
+        let merged = self.sim.merged();
+        if merged.collision(draw.start.pos(), clearance) {
+            return Err(RejectRule::StartBlocked);
+        }
+        if merged.collision(draw.goal, clearance) {
+            return Err(RejectRule::GoalBlocked);
+        }
+        self.global_map.update(&self.sim.observation().hits);
+        let plan = self
+            .global
+            .plan(self.global_map.grid(), draw.start.pos(), draw.goal);
+        if !plan.success() {
+            return Err(RejectRule::NoPath);
+        }
+        let reference = match self.reference.as_mut() {
+            None => plan.path,
+            Some(d) => {
+                d.plan(self.global_map.grid(), draw.start.pos(), draw.goal)
+                    .path
+            }
         };
+        let length = if reference.len() >= 2 {
+            smoothed_length(&reference)
+        } else {
+            0.0
+        };
+        if length < self.required_length_m {
+            return Err(RejectRule::TooShort);
+        }
+        Ok((reference, length))
+    }
+
+    /// Starts the episode on an accepted draw (the simulator is already at it).
+    fn begin(&mut self, seed: u64, found: Accepted) -> [f32; OBS_DIM] {
+        let Accepted {
+            draw,
+            path,
+            length,
+            rejected,
+            ..
+        } = found;
+        let (start, goal) = (draw.start, draw.goal);
         self.goal = goal;
         self.ol_path.clone_from(&path);
         self.path = path;
@@ -242,7 +388,7 @@ impl ReplanEnv {
         if let Some(t) = self.trace.as_mut() {
             t.restart_paths(&self.path);
         }
-        Ok(out.obs)
+        out.obs
     }
 
     /// One POMDP step with `action`.

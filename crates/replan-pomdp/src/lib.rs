@@ -17,10 +17,10 @@ pub mod strategies;
 mod stuck;
 mod trace;
 
-pub use crate::config::{EnvConfig, Fidelity};
-pub use crate::env::{EpisodeEnd, EpisodeInfo, ReplanEnv, StepOutcome};
+pub use crate::config::{EnvConfig, Fidelity, RngSource, UnknownRngSource};
+pub use crate::env::{Accepted, EpisodeEnd, EpisodeInfo, ReplanEnv, StepOutcome};
 pub use crate::env_api::{Action, Env, OBS_DIM, Step};
-pub use crate::error::EnvError;
+pub use crate::error::{EnvError, RejectRule, Rejections};
 pub use crate::policy::{PolicyContext, ReplanPolicy};
 pub use crate::sim::{SimObservation, Simulator};
 pub use crate::strategies::{ALL_BUILTIN, RULE_STRATEGIES, build_rule};

@@ -56,6 +56,14 @@ pub struct EvalArgs {
     /// Print the summary as one JSON object instead of the table.
     #[arg(long)]
     pub json: bool,
+    /// Random source: chacha (default) or numpy (the original's NumPy streams, so seed s is
+    /// the paper's scenario s). With --scenario-set the default is the set's.
+    #[arg(long)]
+    pub rng: Option<String>,
+    /// A scenario set (from `replan scenarios`): evaluate exactly its scenarios, on its map and
+    /// seeds (so not with --map, --seed or --episodes).
+    #[arg(long, conflicts_with_all = ["map", "seed", "episodes"])]
+    pub scenario_set: Option<PathBuf>,
 }
 
 /// What `config.resolved.toml` records: everything needed to rerun the evaluation.
@@ -68,6 +76,7 @@ struct ResolvedEval {
     seed: u64,
     preset: String,
     model: Option<String>,
+    scenario_set: Option<String>,
     env: EnvConfig,
     scenarios: Vec<nav_agents::Scenario>,
 }
@@ -83,7 +92,26 @@ pub fn run(a: EvalArgs, common: &Common) -> Result<()> {
     if a.episodes == 0 {
         return Err(bad_input("--episodes: expected at least 1"));
     }
-    let maps = resolve_maps(&a.map)?;
+    let set = super::scenarios::load_set(a.scenario_set.as_deref())?;
+    let (map_arg, seeds) = match &set {
+        Some((s, map)) => (map.clone(), s.seeds()),
+        None => (a.map.clone(), (a.seed..a.seed + a.episodes).collect()),
+    };
+    let rng = match (&a.rng, &set) {
+        (Some(r), _) => super::scenarios::rng_source(r)?,
+        (None, Some((s, _))) => super::scenarios::rng_source(&s.rng)?,
+        (None, None) => replan_pomdp::RngSource::ChaCha,
+    };
+    if rng == replan_pomdp::RngSource::NumPy
+        && seeds
+            .iter()
+            .any(|&s| s >= nav_world::numpy::LEGACY_SEED_LIMIT)
+    {
+        return Err(bad_input(
+            "--rng numpy: episode seeds must be below 2^32 (NumPy's seed range)",
+        ));
+    }
+    let maps = resolve_maps(&map_arg)?;
     if maps.is_empty() {
         return Err(bad_input("--map: expected at least one map"));
     }
@@ -95,6 +123,8 @@ pub fn run(a: EvalArgs, common: &Common) -> Result<()> {
         global,
         local,
         fidelity,
+        rng,
+        scenario_set: set.map(|(s, _)| std::sync::Arc::new(s)),
         ..EnvConfig::default()
     };
     let scenarios = maps
@@ -110,14 +140,13 @@ pub fn run(a: EvalArgs, common: &Common) -> Result<()> {
         default_out(&format!(
             "eval-{}-{global}-{local}-s{}-n{}",
             labels.join("_"),
-            a.seed,
-            a.episodes
+            seeds[0],
+            seeds.len()
         ))
     });
     let dir = ResultsDir::create(&out, a.force).map_err(bad_input)?;
     let pool = env_pool(common.threads)?;
-    let seeds: Vec<u64> = (a.seed..a.seed + a.episodes).collect();
-    let total = (maps.len() * strategies.len()) as u64 * a.episodes;
+    let total = (maps.len() * strategies.len()) as u64 * seeds.len() as u64;
     let bar = progress(total, "episodes", common.quiet);
     let t0 = Instant::now();
     let mut records: Vec<EpisodeRecord> = Vec::new();
@@ -146,10 +175,11 @@ pub fn run(a: EvalArgs, common: &Common) -> Result<()> {
         command: "eval",
         maps: maps.iter().map(|m| m.label.clone()).collect(),
         strategies: strategies.clone(),
-        episodes: a.episodes,
-        seed: a.seed,
+        episodes: seeds.len() as u64,
+        seed: seeds[0],
         preset: a.preset.clone(),
         model: a.model.as_ref().map(|p| p.display().to_string()),
+        scenario_set: a.scenario_set.as_ref().map(|p| p.display().to_string()),
         env,
         scenarios,
     };

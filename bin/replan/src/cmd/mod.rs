@@ -7,6 +7,7 @@ pub mod map;
 pub mod plan;
 pub mod plot;
 pub mod render;
+pub mod scenarios;
 pub mod sweep;
 pub mod table;
 pub mod threads;

@@ -192,7 +192,10 @@ fn prepare(exp: &Experiment, job: &Job, shared: Option<&Path>) -> Result<Work> {
         JobKind::Train(t) => Ok(Work::Train(train_job(exp, t, &job.id)?)),
         JobKind::Eval(e) => {
             let map = map_of(exp, &e.map)?;
-            let env = env_config(&e.global, &e.local, &e.preset)?;
+            let env = EnvConfig {
+                rng: e.rng,
+                ..env_config(&e.global, &e.local, &e.preset)?
+            };
             let factory = match &e.policy {
                 PolicySpec::Rule(name) => Some(policy_factory(name, None)?),
                 PolicySpec::Model(written) => {

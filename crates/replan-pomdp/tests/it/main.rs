@@ -4,4 +4,5 @@ mod common;
 mod env_episode;
 mod feasibility;
 mod golden;
+mod numpy;
 mod timing;

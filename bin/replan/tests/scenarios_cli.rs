@@ -1,0 +1,175 @@
+//! `replan scenarios` and `replan eval --scenario-set` / `--rng numpy`, end to end.
+
+use std::path::Path;
+use std::process::{Command, Output};
+
+use nav_agents::{MotionModel, ScenarioSet};
+
+fn replan(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_replan"))
+        .args(args)
+        .env_remove("RAYON_NUM_THREADS")
+        .output()
+        .expect("run replan")
+}
+
+fn stderr(o: &Output) -> String {
+    String::from_utf8_lossy(&o.stderr).into_owned()
+}
+
+fn ok(o: Output) -> Output {
+    assert!(o.status.success(), "stderr: {}", stderr(&o));
+    o
+}
+
+fn bad(o: &Output, want: &str) {
+    assert_eq!(o.status.code(), Some(2), "stderr: {}", stderr(o));
+    let e = stderr(o);
+    assert!(e.contains(want), "{e}");
+    assert_eq!(e.trim_end().lines().count(), 1, "{e}");
+}
+
+fn p(path: &Path) -> &str {
+    path.to_str().unwrap()
+}
+
+#[test]
+fn exported_numpy_scenarios_are_the_originals_and_evaluate_like_the_seeds() {
+    let dir = tempfile::tempdir().unwrap();
+    let set = dir.path().join("s.toml");
+    let args = [
+        "--map",
+        "16",
+        "--seed",
+        "0",
+        "--episodes",
+        "3",
+        "--rng",
+        "numpy",
+    ];
+    let mut a = vec!["--quiet", "scenarios"];
+    a.extend(args);
+    a.extend(["--out", p(&set)]);
+    ok(replan(&a));
+    let s = ScenarioSet::from_toml_file(&set).unwrap();
+    assert_eq!((s.seeds(), s.rng.as_str()), (vec![0, 1, 2], "numpy"));
+    // Seed 0 of the original (sixteen pillars), bit for bit.
+    let e = &s.episodes[0];
+    assert_eq!(
+        (e.start, e.goal, e.rejected),
+        ([1.0, 1.0, -0.75], [1.0, 24.0], Some(7))
+    );
+    assert_eq!(e.obstacles[0].model, MotionModel::SocialForce);
+    assert_eq!(e.obstacles[0].x, 1.3233589584249725);
+    assert_eq!(e.ol_m, Some(28.48310122170467));
+    // Refuses to overwrite; --force does.
+    bad(&replan(&a), "file exists");
+
+    let from_set = dir.path().join("from-set");
+    let from_seeds = dir.path().join("from-seeds");
+    ok(replan(&[
+        "--quiet",
+        "eval",
+        "--scenario-set",
+        p(&set),
+        "--strategy",
+        "no-replan,time-based",
+        "--out",
+        p(&from_set),
+    ]));
+    let mut a = vec!["--quiet", "eval"];
+    a.extend(args);
+    a.extend([
+        "--strategy",
+        "no-replan,time-based",
+        "--out",
+        p(&from_seeds),
+    ]);
+    ok(replan(&a));
+    let read = |d: &Path| std::fs::read_to_string(d.join("episodes.csv")).unwrap();
+    assert_eq!(read(&from_set), read(&from_seeds));
+}
+
+#[test]
+fn bad_scenario_sets_and_flags_get_one_line_errors() {
+    let dir = tempfile::tempdir().unwrap();
+    let f = dir.path().join("bad.toml");
+    std::fs::write(&f, "map = 16\nrng = \"numpy\"\n[[episodes]]\nseed = 0\nstart = [1.0, 1.0]\ngoal = [1.0, 24.0]\n").unwrap();
+    bad(
+        &replan(&["eval", "--scenario-set", p(&f)]),
+        "bad.toml, line 5",
+    );
+    std::fs::write(&f, "map = 16\nrng = \"mt\"\nepisodes = []\n").unwrap();
+    bad(&replan(&["eval", "--scenario-set", p(&f)]), "field `rng`");
+    bad(
+        &replan(&["eval", "--scenario-set", p(&dir.path().join("none.toml"))]),
+        "cannot read",
+    );
+    bad(
+        &replan(&["eval", "--rng", "pcg", "--episodes", "1"]),
+        "--rng: unknown random source",
+    );
+    let o = replan(&["eval", "--scenario-set", p(&f), "--map", "9"]);
+    assert_eq!(o.status.code(), Some(2));
+    bad(
+        &replan(&[
+            "eval",
+            "--rng",
+            "numpy",
+            "--seed",
+            "4294967295",
+            "--episodes",
+            "2",
+            "--strategy",
+            "no-replan",
+        ]),
+        "below 2^32",
+    );
+}
+
+/// A map cut in two by a wall: the feasibility loop gives up with the rule and its counts.
+#[test]
+fn an_unreachable_goal_is_an_input_error_naming_the_rule() {
+    let dir = tempfile::tempdir().unwrap();
+    let (w, h) = (80usize, 80usize);
+    let mut pgm = format!("P5\n{w} {h}\n255\n").into_bytes();
+    for _ in 0..h {
+        for i in 0..w {
+            pgm.push(if (38..42).contains(&i) { 0 } else { 254 });
+        }
+    }
+    std::fs::write(dir.path().join("map.pgm"), pgm).unwrap();
+    let yaml = dir.path().join("map.yaml");
+    std::fs::write(
+        &yaml,
+        "image: map.pgm\nresolution: 0.1\norigin: [0.0, 0.0, 0.0]\nnegate: 0\noccupied_thresh: 0.65\nfree_thresh: 0.196\n",
+    )
+    .unwrap();
+    let sc = dir.path().join("sc.toml");
+    std::fs::write(
+        &sc,
+        "name = \"walled\"\nmap = \"map.yaml\"\nstart_candidates = [[2.0, 4.0, 0.0]]\ngoal_candidates = [[6.0, 4.0]]\nmin_path_length_ratio = 0.0\n[obstacles]\ncount = 0\n",
+    )
+    .unwrap();
+    let o = replan(&[
+        "--quiet",
+        "eval",
+        "--map",
+        p(&yaml),
+        "--scenario",
+        p(&sc),
+        "--episodes",
+        "1",
+        "--strategy",
+        "no-replan",
+        "--out",
+        p(&dir.path().join("out")),
+    ]);
+    assert_eq!(o.status.code(), Some(2), "stderr: {}", stderr(&o));
+    // Progress lines come first (every 1000 draws); the error is the last line.
+    let e = stderr(&o);
+    let last = e.trim_end().lines().last().unwrap_or_default();
+    assert!(last.contains("the input cannot give a scenario"), "{e}");
+    assert!(last.contains("goal unreachable 10000"), "{e}");
+    assert!(e.contains("draws rejected so far"), "{e}");
+}
