@@ -293,7 +293,12 @@ fn numpy_env(pillars: u32) -> Result<(ReplanEnv, Arc<StaticLayer>), String> {
 }
 
 /// Seeds 0-199 of one map: returns (seeds checked, scenarios exact, max |OL| difference).
-fn check_scenarios(d: &Value, pillars: u32, r: &mut Report) -> Result<(usize, usize, f64), String> {
+fn check_scenarios(
+    d: &Value,
+    pillars: u32,
+    r: &mut Report,
+    ol_exact: &mut usize,
+) -> Result<(usize, usize, f64), String> {
     let (mut env, _) = numpy_env(pillars)?;
     let sc = Scenario::builtin_for_pillars(pillars).ok_or("no scenario")?;
     let starts: Vec<Vec<f64>> = d["start_candidates"]
@@ -409,9 +414,20 @@ fn check_scenarios(d: &Value, pillars: u32, r: &mut Report) -> Result<(usize, us
                 theirs.map(f64::to_bits),
             );
         }
+        // OL: the smoothed length sums in another order than NumPy's pairwise sum, so its last
+        // bit may differ; more than a few ulp would be a different path.
         let ol = e["ol"].as_f64().unwrap_or(f64::NAN);
         max_ol = max_ol.max((found.length - ol).abs());
-        r.check(&what("OL bits"), found.length.to_bits(), ol.to_bits());
+        if found.length.to_bits() == ol.to_bits() {
+            *ol_exact += 1;
+        }
+        if (found.length - ol).abs() > 4.0 * f64::EPSILON * ol.abs() {
+            r.fail(format!(
+                "{}: ours {}, original {ol}",
+                what("OL"),
+                found.length
+            ));
+        }
         let feas = u64s(&e["feasibility_dijkstra"]);
         r.check(
             &what("feasibility path cells"),
