@@ -499,10 +499,15 @@ fn run(dir: &Path) -> Result<usize, String> {
     let n = check_mt(&load(dir, "mt19937.json")?, &mut r);
     println!("mt19937: {n} seeds checked");
     for p in [9, 16, 25] {
-        let (n, exact, max_ol) =
-            check_scenarios(&load(dir, &format!("scenarios-{p}.json"))?, p, &mut r)?;
+        let mut ol_exact = 0;
+        let (n, exact, max_ol) = check_scenarios(
+            &load(dir, &format!("scenarios-{p}.json"))?,
+            p,
+            &mut r,
+            &mut ol_exact,
+        )?;
         println!(
-            "scenarios {p} pillars: {exact}/{n} seeds exact (scenario, verdicts, OL, tie words); max |OL diff| {max_ol:e} m"
+            "scenarios {p} pillars: {exact}/{n} seeds exact (scenario, verdicts, tie words, paths; OL within 4 ulp); OL bit for bit {ol_exact}/{n}, max |OL diff| {max_ol:e} m"
         );
     }
     let n = check_ties(&load(dir, "ties-16.json")?, &mut r)?;
