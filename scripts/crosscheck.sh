@@ -2,7 +2,9 @@
 # Cross-checks against the original's reference data in ../shared/when2replan:
 #   1. the built-in pillar maps equal the original PGMs cell by cell (and every other map loads);
 #   2. every pretrained SB3 model loads and gives the expected Q-values (tolerance 1e-4);
-#   3. the committed golden table regenerates byte for byte (scripts/golden.sh check).
+#   3. the committed golden table regenerates byte for byte (scripts/golden.sh check);
+#   4. every shipped Nav2 behaviour tree in ../shared/nav2-bt imports, and the distance tree
+#      gives the same episodes byte for byte as nav2-distance:distance=1.0.
 # Fails when the data is missing. Usage: scripts/crosscheck.sh [SHARED_DIR] (default ../shared).
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -20,4 +22,23 @@ if [ -x scripts/golden.sh ]; then
   echo "== golden table"
   scripts/golden.sh check "$shared"
 fi
+# -- Nav2 behaviour trees (issue 13) --
+if [ ! -d "$shared/nav2-bt" ] || ! ls "$shared/nav2-bt"/*.xml >/dev/null 2>&1; then
+  echo "crosscheck: Nav2 trees not found under $shared/nav2-bt" >&2
+  exit 1
+fi
+echo "== Nav2 behaviour trees (import)"
+cargo run --locked --release -q -p replan-pomdp --example crosscheck_bt -- "$shared/nav2-bt"
+echo "== Nav2 distance tree = nav2-distance:distance=1.0 (episodes.csv byte for byte, strategy column aside)"
+cargo build --locked --release -q -p replan
+bt_tmp="$(mktemp -d)"
+trap 'rm -rf "$bt_tmp"' EXIT
+for s in "bt:$shared/nav2-bt/navigate_w_replanning_distance.xml" "nav2-distance:distance=1.0"; do
+  tag="${s%%:*}"
+  target/release/replan --quiet eval --map 16 --episodes 30 --strategy "$s" --out "$bt_tmp/$tag" >/dev/null
+  cut -d, -f1-4,6- "$bt_tmp/$tag/episodes.csv" > "$bt_tmp/$tag.csv"
+done
+cmp "$bt_tmp/bt.csv" "$bt_tmp/nav2-distance.csv"
+echo "   30 episodes identical"
+# -- end Nav2 behaviour trees --
 echo "crosscheck: all checks passed"

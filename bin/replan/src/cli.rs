@@ -43,6 +43,8 @@ pub enum Command {
     Render(cmd::render::RenderArgs),
     /// Draw the training curves of a DQN run (success rate, SGT, loss, epsilon) as PNG and SVG.
     Plot(cmd::plot::PlotArgs),
+    /// Tune a Nav2 trigger's parameters over maps (a sweep), with the Pareto front and a BT snippet.
+    Tune(cmd::tune::TuneArgs),
 }
 
 pub fn run() -> anyhow::Result<()> {
@@ -71,6 +73,7 @@ pub fn run() -> anyhow::Result<()> {
         Command::Render(a) => cmd::render::run(a, &common),
         Command::Plot(a) => cmd::plot::run(a, &common),
         Command::Compare(a) => cmd::compare::run(a, &common),
+        Command::Tune(a) => cmd::tune::run(a, &common),
     }
 }
 

@@ -1,30 +1,45 @@
-//! Strategy names -> policy factories (the rule strategies and the DQN).
+//! Strategy names -> policy factories. Every non-learned strategy (rules, `nav2-*`, `bt:FILE`)
+//! is parsed and built by `replan_pomdp::StrategySpec`; the DQN is wired in here.
 
 use std::path::Path;
 use std::sync::Arc;
 
 use anyhow::Result;
 use replan_dqn::DqnPolicy;
-use replan_pomdp::{ALL_BUILTIN, RULE_STRATEGIES, ReplanPolicy, build_rule};
+use replan_pomdp::{RULE_STRATEGIES, ReplanPolicy, SpecError, StrategySpec};
 
 use crate::failure::bad_input;
 
 /// A factory building one policy per worker.
 pub type Factory = Box<dyn Fn() -> Box<dyn ReplanPolicy> + Sync>;
 
-/// `all`, a name, or a comma list.
+/// Splits a comma list of strategies; `key=value` items belong to the strategy before them
+/// (`nav2-speed:min_rate=0.2,max_speed=1,time-based` is two strategies).
+pub fn split_strategies(arg: &str) -> Vec<String> {
+    let mut out: Vec<String> = Vec::new();
+    for t in arg.split(',').map(str::trim).filter(|s| !s.is_empty()) {
+        match out.last_mut() {
+            Some(prev) if t.contains('=') && !t.contains(':') && prev.contains(':') => {
+                prev.push(',');
+                prev.push_str(t);
+            }
+            _ => out.push(t.to_owned()),
+        }
+    }
+    out
+}
+
+/// `all`, a name, or a comma list, as canonical strategy strings (the table labels).
 pub fn expand_strategies(arg: &str, model: Option<&Path>) -> Result<Vec<String>> {
     let mut out: Vec<String> = Vec::new();
-    for s in arg.split(',').map(str::trim).filter(|s| !s.is_empty()) {
+    for s in split_strategies(arg) {
         if s == "all" {
             out.extend(RULE_STRATEGIES.iter().map(|s| s.to_string()));
-        } else if s == "dqn" || ALL_BUILTIN.contains(&s) {
-            out.push(s.to_owned());
+        } else if s == "dqn" {
+            out.push(s);
         } else {
-            return Err(bad_input(format!(
-                "--strategy {s}: unknown (expected all, dqn or one of {})",
-                ALL_BUILTIN.join(", ")
-            )));
+            let spec: StrategySpec = s.parse().map_err(|e| spec_error(&s, e))?;
+            out.push(spec.to_string());
         }
     }
     if out.is_empty() {
@@ -40,6 +55,17 @@ pub fn expand_strategies(arg: &str, model: Option<&Path>) -> Result<Vec<String>>
     Ok(out)
 }
 
+fn spec_error(s: &str, e: SpecError) -> anyhow::Error {
+    match e {
+        SpecError::Unknown { .. } => bad_input(format!(
+            "--strategy {s}: unknown (expected all, dqn or one of {})",
+            StrategySpec::names().join(", ")
+        )),
+        SpecError::Bt(e) => bad_input(format!("--strategy {s}: {e}")),
+        e => bad_input(format!("--strategy {e}")),
+    }
+}
+
 pub fn policy_factory(name: &str, model: Option<&Path>) -> Result<Factory> {
     if name == "dqn" {
         let path = model.ok_or_else(|| bad_input("--strategy dqn: needs --model"))?;
@@ -48,9 +74,30 @@ pub fn policy_factory(name: &str, model: Option<&Path>) -> Result<Factory> {
             Box::new((*policy).clone()) as Box<dyn ReplanPolicy>
         }));
     }
-    build_rule(name).ok_or_else(|| bad_input(format!("--strategy {name}: unknown")))?;
-    let name = name.to_owned();
-    Ok(Box::new(move || {
-        build_rule(&name).unwrap_or_else(|| Box::new(replan_pomdp::strategies::NoReplan))
-    }))
+    let spec: StrategySpec = name.parse().map_err(|e| spec_error(name, e))?;
+    let prepared = spec.prepare().map_err(|e| spec_error(name, e))?;
+    if !prepared.ignored().is_empty() {
+        #[allow(clippy::print_stderr)] // listed once per imported tree
+        {
+            eprintln!(
+                "{name}: nodes outside the replanning decision (ignored): {}",
+                prepared.ignored().join(", ")
+            );
+        }
+    }
+    Ok(Box::new(move || prepared.build()))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn parameters_stay_with_their_strategy() {
+        assert_eq!(
+            split_strategies("nav2-speed:min_rate=0.2,max_speed=1, time-based,nav2-rate:hz=2"),
+            ["nav2-speed:min_rate=0.2,max_speed=1", "time-based", "nav2-rate:hz=2"]
+        );
+        assert_eq!(split_strategies("all,dqn"), ["all", "dqn"]);
+    }
 }

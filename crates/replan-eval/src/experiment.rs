@@ -7,6 +7,8 @@
 //! planners = [["dijkstra", "dwa"], ["prm", "dwa"]]   # [global, local]; default [["dijkstra", "dwa"]]
 //! strategies = [
 //!     "stuck-based", "time-based",                     # rule strategies (or "all" = the five rules)
+//!     "nav2-rate:hz=2", { strategy = "nav2-path-expiring", seconds = 5.0 },   # Nav2 triggers
+//!     "bt:trees/my_tree.xml",                          # a Nav2 behaviour tree (relative to this file)
 //!     { model = "${SHARED}/when2replan/trained_model/DijkstraxDWA/16pillar.zip" },
 //!     { train = { seeds = [0], timesteps = 100000, replay = "per-q" }, label = "dqn" },
 //! ]
@@ -35,7 +37,7 @@ use serde::de::{self, Deserializer, MapAccess, SeqAccess, Visitor};
 use serde::{Deserialize, Serialize};
 
 use nav_world::PILLAR_COUNTS;
-use replan_pomdp::{ALL_BUILTIN, EnvConfig, Fidelity, RULE_STRATEGIES};
+use replan_pomdp::{EnvConfig, Fidelity, RULE_STRATEGIES};
 
 /// Errors of experiment files. Every message names the file and the field at fault.
 #[derive(Debug, thiserror::Error)]
@@ -232,14 +234,33 @@ impl DqnEntry {
     }
 }
 
+/// A strategy with parameters in table form: `{ strategy = "nav2-rate", hz = 2.0 }` (see
+/// `replan_pomdp::StrategySpec`), with an optional row `label`.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct ParamEntry {
+    /// The strategy, stored in its canonical string form.
+    pub strategy: replan_pomdp::StrategySpec,
+    /// Row label (default: the canonical strategy string).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub label: Option<String>,
+}
+
 /// One entry of `strategies`.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 #[serde(untagged)]
 pub enum StrategySpec {
-    /// A rule strategy name, or `all` (the five rules of Table I).
+    /// A strategy string (`time-based`, `nav2-rate:hz=2`, `bt:FILE.xml`), or `all` (the five
+    /// rules of Table I).
     Rule(String),
     /// A DQN: a model file or a training specification.
     Dqn(DqnEntry),
+    /// A strategy with parameters as a table.
+    Param(ParamEntry),
+}
+
+/// A string entry as a `replan_pomdp::StrategySpec` (`None` for `all` and `dqn`).
+fn parse_rule(name: &str) -> Option<Result<replan_pomdp::StrategySpec, replan_pomdp::SpecError>> {
+    (name != "all" && name != "dqn").then(|| name.parse())
 }
 
 impl<'de> Deserialize<'de> for StrategySpec {
@@ -254,8 +275,21 @@ impl<'de> Deserialize<'de> for StrategySpec {
                 Ok(StrategySpec::Rule(v.to_owned()))
             }
             fn visit_map<A: MapAccess<'de>>(self, m: A) -> Result<StrategySpec, A::Error> {
-                DqnEntry::deserialize(de::value::MapAccessDeserializer::new(m))
+                let mut t = toml::Table::deserialize(de::value::MapAccessDeserializer::new(m))?;
+                let msg = |e: toml::de::Error| de::Error::custom(e.message().trim().to_owned());
+                if t.contains_key("strategy") {
+                    let label = match t.remove("label") {
+                        None => None,
+                        Some(toml::Value::String(l)) => Some(l),
+                        Some(_) => return Err(de::Error::custom("label: expected a string")),
+                    };
+                    let strategy = replan_pomdp::StrategySpec::deserialize(toml::Value::Table(t))
+                        .map_err(msg)?;
+                    return Ok(StrategySpec::Param(ParamEntry { strategy, label }));
+                }
+                DqnEntry::deserialize(toml::Value::Table(t))
                     .map(StrategySpec::Dqn)
+                    .map_err(msg)
             }
             fn visit_seq<A: SeqAccess<'de>>(self, _: A) -> Result<StrategySpec, A::Error> {
                 Err(de::Error::invalid_type(de::Unexpected::Seq, &self))
@@ -522,13 +556,20 @@ impl Experiment {
                         "dqn needs a table: {model = \"PATH\"} or {train = {...}}",
                     ));
                 }
-                if name != "all" && !ALL_BUILTIN.contains(&name.as_str()) {
+                match parse_rule(name) {
+                    Some(Err(e)) => return Err(self.invalid(field, e.to_string())),
+                    Some(Ok(spec)) => self.check_tree_file(&field, &spec)?,
+                    None => {}
+                }
+            }
+            StrategySpec::Param(p) => {
+                self.check_tree_file(&field, &p.strategy)?;
+                if let Some(l) = &p.label
+                    && !is_folder_safe(l)
+                {
                     return Err(self.invalid(
-                        field,
-                        format!(
-                            "unknown strategy {name:?} (expected all or one of {})",
-                            ALL_BUILTIN.join(", ")
-                        ),
+                        format!("{field}.label"),
+                        format!("{l:?}: expected letters, digits, '-', '_' or '.'"),
                     ));
                 }
             }
@@ -603,6 +644,29 @@ impl Experiment {
         Ok(())
     }
 
+    /// A tree file must exist (relative to the experiment's folder).
+    fn check_tree_file(&self, field: &str, spec: &replan_pomdp::StrategySpec) -> ExperimentResult<()> {
+        if let replan_pomdp::StrategySpec::Bt(p) = spec {
+            let full = self.base_dir.join(p);
+            if !full.is_file() {
+                return Err(self.invalid(
+                    field,
+                    format!("{}: no such tree file ({} from the experiment's folder)", p.display(), full.display()),
+                ));
+            }
+        }
+        Ok(())
+    }
+
+    /// A strategy string of a job (`PolicySpec::Rule`) with a relative tree path made relative
+    /// to the experiment's folder, for `replan_pomdp::StrategySpec` to build.
+    pub fn resolve_strategy(&self, written: &str) -> String {
+        match written.parse::<replan_pomdp::StrategySpec>() {
+            Ok(s) => s.relative_to(&self.base_dir).to_string(),
+            Err(_) => written.to_owned(),
+        }
+    }
+
     fn check_map_files(&self) -> ExperimentResult<()> {
         for (i, m) in self.file.maps.iter().enumerate() {
             if let MapSpec::Path(p) = m {
@@ -629,7 +693,8 @@ impl Experiment {
                 StrategySpec::Rule(n) if n == "all" => {
                     out.extend(RULE_STRATEGIES.iter().map(|r| (*r).to_owned()));
                 }
-                StrategySpec::Rule(n) => out.push(n.clone()),
+                StrategySpec::Rule(n) => out.push(rule_label(n)),
+                StrategySpec::Param(p) => out.push(param_label(p)),
                 StrategySpec::Dqn(d) => match &d.train {
                     Some(t) if t.seeds.len() > 1 => {
                         let base = d.base_label();
@@ -653,7 +718,7 @@ impl Experiment {
             for [g, l] in &f.planners {
                 let cell = |kind: &str, label: &str| format!("{kind}-{tag}-{g}-{l}-{label}");
                 let eval_job = |strategy: String, policy: PolicySpec| Job {
-                    id: cell("eval", &strategy),
+                    id: cell("eval", &id_tag(&strategy)),
                     kind: JobKind::Eval(EvalJobSpec {
                         map: map.clone(),
                         global: g.clone(),
@@ -673,7 +738,13 @@ impl Experiment {
                             }
                         }
                         StrategySpec::Rule(n) => {
-                            eval.push(eval_job(n.clone(), PolicySpec::Rule(n.clone())));
+                            eval.push(eval_job(rule_label(n), PolicySpec::Rule(canonical(n))));
+                        }
+                        StrategySpec::Param(p) => {
+                            eval.push(eval_job(
+                                param_label(p),
+                                PolicySpec::Rule(p.strategy.to_string()),
+                            ));
                         }
                         StrategySpec::Dqn(d) => {
                             if let Some(m) = &d.model {
@@ -778,6 +849,36 @@ impl Experiment {
     /// The resolved copy a sweep stores in its output folder (paths as written, overrides applied).
     pub fn to_toml(&self) -> String {
         toml::to_string(&self.file).unwrap_or_default()
+    }
+}
+
+/// The row label of a strategy string: its canonical form (a tree by its file name).
+fn rule_label(n: &str) -> String {
+    match parse_rule(n) {
+        Some(Ok(s)) => s.label(),
+        _ => n.to_owned(),
+    }
+}
+
+/// A strategy string in canonical form (as the job stores it).
+fn canonical(n: &str) -> String {
+    match parse_rule(n) {
+        Some(Ok(s)) => s.to_string(),
+        _ => n.to_owned(),
+    }
+}
+
+fn param_label(p: &ParamEntry) -> String {
+    p.label.clone().unwrap_or_else(|| p.strategy.label())
+}
+
+/// A label as a job-id part: unchanged when folder-safe (every rule and DQN label), else
+/// with the other characters replaced (`nav2-rate:hz=2` -> `nav2-rate_hz_2`).
+fn id_tag(label: &str) -> String {
+    if is_folder_safe(label) {
+        label.to_owned()
+    } else {
+        folder_tag(label)
     }
 }
 
@@ -1091,5 +1192,42 @@ strategies = ["stuck-based", { model = "m.safetensors", label = "mine" }, { trai
             .unwrap_err()
             .to_string();
         assert!(m.contains("none.toml: cannot read"), "{m}");
+    }
+
+    #[test]
+    fn nav2_strategies_as_strings_and_tables() {
+        let e = parse(
+            r#"
+name = "nav2"
+maps = [16]
+strategies = ["time-based", "nav2-rate:hz=2.0", { strategy = "nav2-path-expiring", seconds = 4.0 }, { strategy = "nav2-rate", hz = 3.0, label = "r3" }]
+"#,
+        )
+        .unwrap();
+        assert_eq!(
+            e.labels(),
+            ["time-based", "nav2-rate:hz=2", "nav2-path-expiring:seconds=4", "r3"]
+        );
+        let jobs = e.jobs();
+        assert_eq!(jobs[1].id, "eval-16-dijkstra-dwa-nav2-rate_hz_2");
+        match &jobs[2].kind {
+            JobKind::Eval(s) => {
+                assert_eq!(s.policy, PolicySpec::Rule("nav2-path-expiring:seconds=4".into()))
+            }
+            JobKind::Train(_) => panic!(),
+        }
+        let back = parse(&e.to_toml()).unwrap();
+        assert_eq!(back.file, e.file);
+        assert_eq!(back.jobs(), jobs);
+        let bad = |body: &str| err(&format!("name = \"x\"\nmaps = [16]\nstrategies = [{body}]\n"));
+        let m = bad("\"nav2-rate:hz=0\"");
+        assert!(m.starts_with("exp.toml: strategies[0]: nav2-rate: hz=0: expected"), "{m}");
+        let m = bad("{ strategy = \"nav2-rate\", hz = -1.0 }");
+        assert!(m.starts_with("exp.toml:3:") && m.contains("hz=-1"), "{m}");
+        let m = bad("{ strategy = \"nav2-rate\", rate = 1.0 }");
+        assert!(m.contains("unknown parameter \"rate\""), "{m}");
+        let m = bad("\"bt:trees/none.xml\"");
+        assert!(m.starts_with("exp.toml: strategies[0]: trees/none.xml: no such tree file"), "{m}");
+        assert!(!m.contains('\n'));
     }
 }

@@ -32,6 +32,7 @@ mod results_dir;
 mod runner;
 pub mod sweep;
 mod table;
+pub mod tune;
 
 pub use crate::error::{Error, Result};
 pub use crate::intervals::{

@@ -14,7 +14,7 @@ use crate::config::EnvConfig;
 use crate::env_api::{Action, Env, OBS_DIM, Step};
 use crate::error::EnvError;
 use crate::observation::{TRAJECTORY_WINDOW, build_observation};
-use crate::policy::PolicyContext;
+use crate::policy::{CostmapView, PolicyContext};
 use crate::reward::reward;
 use crate::sim::{SimObservation, Simulator};
 use crate::stuck::{StuckDetector, StuckParams};
@@ -405,6 +405,17 @@ impl ReplanEnv {
             stuck_time: self.stuck.stuck_time(),
             travelled: self.info.al_m,
             dist_to_goal: nav_world::math::norm(self.sim.robot().pose.pos() - self.goal),
+            time_s: self.info.control_steps as f64 * self.cfg.dt,
+            pose: self.sim.robot().pose,
+            velocity: self.sim.robot().velocity,
+            path: &self.path,
+            plans: self.info.replans - self.info.failed_plans + 1,
+            replans: self.info.replans,
+            costmap: CostmapView {
+                layer: self.global_map.layer(),
+                hits: &self.sim.observation().hits,
+                robot_radius_m: self.cfg.robot_radius_m,
+            },
         }
     }
 

@@ -1,7 +1,22 @@
+use nav_world::{Cell, Pose, StaticLayer, Twist, Vec2};
+
 use crate::env_api::{Action, OBS_DIM};
 
+/// What the global planner would see at a decision: the static map plus the current scan hits
+/// (design.md section 6: planners see pillars + scan hits). Nav2's condition nodes check paths
+/// against it.
+#[derive(Debug, Clone, Copy)]
+pub struct CostmapView<'a> {
+    /// The known map and its distance field.
+    pub layer: &'a StaticLayer,
+    /// Lidar hit cells of the current observation.
+    pub hits: &'a [Cell],
+    /// Robot radius (the inscribed radius of a circular footprint), metres.
+    pub robot_radius_m: f64,
+}
+
 /// What a replanning policy sees before each POMDP step: the observation plus the fields the
-/// rule-based strategies need (design.md section 6).
+/// rule-based strategies and Nav2's triggers need (design.md section 6).
 #[derive(Debug, Clone, Copy)]
 pub struct PolicyContext<'a> {
     pub obs: &'a [f32; OBS_DIM],
@@ -13,6 +28,57 @@ pub struct PolicyContext<'a> {
     pub travelled: f64,
     /// Distance from the robot (post-step) to the goal, metres.
     pub dist_to_goal: f64,
+    /// Simulated time since reset, seconds (control steps x dt).
+    pub time_s: f64,
+    /// Robot pose after the step.
+    pub pose: Pose,
+    /// Robot velocity after the step (body frame).
+    pub velocity: Twist,
+    /// The current reference path.
+    pub path: &'a [Vec2],
+    /// Successful plans this episode, the reset plan included; it changes exactly when the
+    /// path is replaced.
+    pub plans: u32,
+    /// Replans the policy requested so far (failed ones included, the reset plan not).
+    pub replans: u32,
+    /// The planner's current view of the world.
+    pub costmap: CostmapView<'a>,
+}
+
+impl<'a> PolicyContext<'a> {
+    /// A context holding only an observation (every other field zero, an empty path, a tiny
+    /// free map): for policies that read the observation alone, and for tests.
+    pub fn minimal(obs: &'a [f32; OBS_DIM]) -> PolicyContext<'a> {
+        static LAYER: std::sync::OnceLock<StaticLayer> = std::sync::OnceLock::new();
+        let layer = LAYER.get_or_init(|| {
+            StaticLayer::new(nav_world::OccupancyGrid::new_free(
+                nav_world::GridGeometry {
+                    width: 1,
+                    height: 1,
+                    resolution: 0.1,
+                    origin: Vec2::ZERO,
+                },
+            ))
+        });
+        PolicyContext {
+            obs,
+            step_count: 0,
+            stuck_time: 0.0,
+            travelled: 0.0,
+            dist_to_goal: 0.0,
+            time_s: 0.0,
+            pose: Pose::default(),
+            velocity: Twist::default(),
+            path: &[],
+            plans: 1,
+            replans: 0,
+            costmap: CostmapView {
+                layer,
+                hits: &[],
+                robot_radius_m: nav_world::ROBOT_RADIUS_M,
+            },
+        }
+    }
 }
 
 /// A replanning strategy.

@@ -11,6 +11,7 @@ pub mod sweep;
 pub mod table;
 pub mod threads;
 pub mod train;
+pub mod tune;
 
 /// Options shared by every subcommand.
 #[derive(Debug, Clone, Copy)]

@@ -194,7 +194,7 @@ fn prepare(exp: &Experiment, job: &Job, shared: Option<&Path>) -> Result<Work> {
             let map = map_of(exp, &e.map)?;
             let env = env_config(&e.global, &e.local, &e.preset)?;
             let factory = match &e.policy {
-                PolicySpec::Rule(name) => Some(policy_factory(name, None)?),
+                PolicySpec::Rule(name) => Some(policy_factory(&exp.resolve_strategy(name), None)?),
                 PolicySpec::Model(written) => {
                     let path = exp.resolve_path(written, shared).map_err(bad_input)?;
                     if !path.is_file() {

@@ -113,11 +113,8 @@ fn safetensors_is_told_by_content_and_acts_greedily() {
     for seed in 0..20 {
         let obs: [f32; 62] = std::array::from_fn(|k| ((k as f32 + seed as f32) * 0.7).cos() * 4.0);
         let ctx = PolicyContext {
-            obs: &obs,
-            step_count: 0,
-            stuck_time: 0.0,
-            travelled: 0.0,
             dist_to_goal: 10.0,
+            ..PolicyContext::minimal(&obs)
         };
         let q = m.q_values(&obs);
         let want = if q[1] > q[0] {

@@ -62,11 +62,11 @@ pub(crate) mod test_util {
         dist: f64,
     ) -> PolicyContext<'static> {
         PolicyContext {
-            obs: &OBS,
             step_count,
             stuck_time: stuck,
             travelled,
             dist_to_goal: dist,
+            ..PolicyContext::minimal(&OBS)
         }
     }
 }

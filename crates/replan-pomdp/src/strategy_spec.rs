@@ -1,0 +1,507 @@
+//! The one parser of strategy names with parameters, shared by the CLI, experiment files and
+//! every other front end.
+//!
+//! Forms: a rule name (`time-based`), a Nav2 trigger with optional parameters
+//! (`nav2-rate:hz=2`, `nav2-speed:min_rate=0.2,max_speed=1.0`), or a Nav2 behaviour tree
+//! (`bt:trees/my_tree.xml`). In TOML the same is a string or a table
+//! (`{ strategy = "nav2-rate", hz = 2.0 }`, `{ strategy = "bt", file = "my_tree.xml" }`).
+//! Parameters take Nav2's port names; their defaults are the values of Nav2's shipped trees
+//! (docs/nav2.md). [`StrategySpec`]'s `Display` is canonical (parameters at their default are
+//! left out) and parses back to an equal value.
+//!
+//! ```
+//! use replan_pomdp::{ReplanPolicy, StrategySpec};
+//! let s: StrategySpec = "nav2-rate:hz=2.0".parse().unwrap();
+//! assert_eq!(s.to_string(), "nav2-rate:hz=2");
+//! assert_eq!(s.param("hz"), Some(2.0));
+//! assert!("nav2-rate:hz=0".parse::<StrategySpec>().unwrap_err().to_string().contains("hz"));
+//! let policy = s.build().unwrap();
+//! assert_eq!(policy.name(), "nav2-rate:hz=2");
+//! ```
+//!
+//! `dqn` (needs a model file) and other learned or oracle strategies are not parsed here.
+
+use std::fmt;
+use std::path::{Path, PathBuf};
+use std::str::FromStr;
+
+use serde::de::{self, Deserializer, MapAccess, Visitor};
+use serde::{Deserialize, Serialize, Serializer};
+
+use crate::bt::{self, BtError};
+use crate::nav2::{Bound, BtPolicy, Nav2Kind, NodeSpec};
+use crate::policy::ReplanPolicy;
+use crate::strategies::{ALL_BUILTIN, build_rule};
+
+/// A strategy with its parameters.
+#[derive(Debug, Clone, PartialEq)]
+pub enum StrategySpec {
+    /// A rule strategy of the paper, or `random`.
+    Rule(&'static str),
+    /// A Nav2 trigger; `values` follow [`Nav2Kind::params`].
+    Nav2 { kind: Nav2Kind, values: Vec<f64> },
+    /// A Nav2 behaviour-tree file, as written.
+    Bt(PathBuf),
+}
+
+/// A strategy string or table that does not parse or validate (one line).
+#[derive(Debug, thiserror::Error)]
+pub enum SpecError {
+    #[error("unknown strategy {name:?} (expected one of {})", StrategySpec::names().join(", "))]
+    Unknown { name: String },
+    #[error("{strategy}: {message}")]
+    Param { strategy: String, message: String },
+    #[error(transparent)]
+    Bt(#[from] BtError),
+}
+
+fn param_err(strategy: &str, message: impl Into<String>) -> SpecError {
+    SpecError::Param {
+        strategy: strategy.to_owned(),
+        message: message.into(),
+    }
+}
+
+impl StrategySpec {
+    /// Every name this parser accepts (`bt` takes `:FILE`).
+    pub fn names() -> Vec<&'static str> {
+        let mut v: Vec<&'static str> = ALL_BUILTIN.to_vec();
+        v.extend(Nav2Kind::ALL.iter().map(|k| k.name()));
+        v.push("bt:FILE.xml");
+        v
+    }
+
+    /// The strategy's name without parameters (`nav2-rate`, `bt`).
+    pub fn name(&self) -> &'static str {
+        match self {
+            StrategySpec::Rule(n) => *n,
+            StrategySpec::Nav2 { kind, .. } => kind.name(),
+            StrategySpec::Bt(_) => "bt",
+        }
+    }
+
+    /// A Nav2 trigger with its default parameters.
+    pub fn nav2_default(kind: Nav2Kind) -> StrategySpec {
+        StrategySpec::Nav2 {
+            kind,
+            values: kind.params().iter().map(|p| p.default).collect(),
+        }
+    }
+
+    /// The row label of tables: the canonical form, with only the file name of a tree.
+    pub fn label(&self) -> String {
+        match self {
+            StrategySpec::Bt(p) => format!(
+                "bt:{}",
+                p.file_name()
+                    .map_or_else(|| p.to_string_lossy(), |f| f.to_string_lossy())
+            ),
+            _ => self.to_string(),
+        }
+    }
+
+    /// A parameter's value (defaults included); `None` for an unknown key or a non-Nav2 strategy.
+    pub fn param(&self, key: &str) -> Option<f64> {
+        match self {
+            StrategySpec::Nav2 { kind, values } => kind
+                .params()
+                .iter()
+                .position(|p| p.name == key)
+                .map(|i| values[i]),
+            _ => None,
+        }
+    }
+
+    /// The same strategy with `key` set to `value`, validated.
+    ///
+    /// # Errors
+    /// An unknown key, a value out of its bound, or a failed cross-parameter check.
+    pub fn with_param(&self, key: &str, value: f64) -> Result<StrategySpec, SpecError> {
+        let StrategySpec::Nav2 { kind, values } = self else {
+            return Err(param_err(self.name(), "takes no parameters"));
+        };
+        let params = kind.params();
+        let Some(i) = params.iter().position(|p| p.name == key) else {
+            return Err(param_err(
+                kind.name(),
+                format!(
+                    "unknown parameter {key:?} (expected {})",
+                    param_names(*kind)
+                ),
+            ));
+        };
+        check_bound(kind.name(), key, value, params[i].bound)?;
+        let mut values = values.clone();
+        values[i] = value;
+        kind.check(&values).map_err(|m| param_err(kind.name(), m))?;
+        Ok(StrategySpec::Nav2 {
+            kind: *kind,
+            values,
+        })
+    }
+
+    /// A relative tree path taken from `base` (an experiment's folder); others unchanged.
+    pub fn relative_to(&self, base: &Path) -> StrategySpec {
+        match self {
+            StrategySpec::Bt(p) if p.is_relative() => StrategySpec::Bt(base.join(p)),
+            s => s.clone(),
+        }
+    }
+
+    /// Reads what the policy needs once (a tree file), for building one policy per worker.
+    ///
+    /// # Errors
+    /// A tree file that cannot be read or imported.
+    pub fn prepare(&self) -> Result<Prepared, SpecError> {
+        Ok(match self {
+            StrategySpec::Rule(n) => Prepared {
+                kind: PreparedKind::Rule(n),
+                ignored: Vec::new(),
+            },
+            StrategySpec::Nav2 { kind, values } => Prepared {
+                kind: PreparedKind::Tree(BtPolicy::new(self.to_string(), kind.tree(values))),
+                ignored: Vec::new(),
+            },
+            StrategySpec::Bt(path) => {
+                let imported = bt::import_file(path)?;
+                Prepared {
+                    kind: PreparedKind::Tree(BtPolicy::new(self.label(), imported.tree)),
+                    ignored: imported.ignored,
+                }
+            }
+        })
+    }
+
+    /// One policy.
+    ///
+    /// # Errors
+    /// As [`StrategySpec::prepare`].
+    pub fn build(&self) -> Result<Box<dyn ReplanPolicy>, SpecError> {
+        Ok(self.prepare()?.build())
+    }
+
+    /// The behaviour tree of a Nav2 strategy (`None` for rules and files).
+    pub fn tree(&self) -> Option<NodeSpec> {
+        match self {
+            StrategySpec::Nav2 { kind, values } => Some(kind.tree(values)),
+            _ => None,
+        }
+    }
+}
+
+/// A strategy ready to build policies from (see [`StrategySpec::prepare`]).
+#[derive(Debug, Clone)]
+pub struct Prepared {
+    kind: PreparedKind,
+    ignored: Vec<String>,
+}
+
+#[derive(Debug, Clone)]
+enum PreparedKind {
+    Rule(&'static str),
+    Tree(BtPolicy),
+}
+
+impl Prepared {
+    /// A fresh policy.
+    pub fn build(&self) -> Box<dyn ReplanPolicy> {
+        match &self.kind {
+            PreparedKind::Rule(n) => {
+                build_rule(n).unwrap_or_else(|| Box::new(crate::strategies::NoReplan))
+            }
+            PreparedKind::Tree(p) => Box::new(p.clone()),
+        }
+    }
+
+    /// Nodes of an imported tree that play no part in when to replan (listed once each).
+    pub fn ignored(&self) -> &[String] {
+        &self.ignored
+    }
+}
+
+fn param_names(kind: Nav2Kind) -> String {
+    let v: Vec<String> = kind
+        .params()
+        .iter()
+        .map(|p| format!("{} ({}, default {})", p.name, p.about, p.default))
+        .collect();
+    v.join(", ")
+}
+
+fn check_bound(strategy: &str, key: &str, v: f64, bound: Bound) -> Result<(), SpecError> {
+    let ok = v.is_finite()
+        && match bound {
+            Bound::Positive => v > 0.0,
+            Bound::NonNegative => v >= 0.0,
+        };
+    if ok {
+        Ok(())
+    } else {
+        let want = match bound {
+            Bound::Positive => "a finite number > 0",
+            Bound::NonNegative => "a finite number >= 0",
+        };
+        Err(param_err(strategy, format!("{key}={v}: expected {want}")))
+    }
+}
+
+impl FromStr for StrategySpec {
+    type Err = SpecError;
+
+    fn from_str(s: &str) -> Result<StrategySpec, SpecError> {
+        let s = s.trim();
+        let (name, rest) = match s.split_once(':') {
+            Some((n, r)) => (n.trim(), Some(r.trim())),
+            None => (s, None),
+        };
+        if name == "bt" {
+            return match rest {
+                Some(f) if !f.is_empty() => Ok(StrategySpec::Bt(PathBuf::from(f))),
+                _ => Err(param_err(
+                    "bt",
+                    "expected bt:FILE.xml (a Nav2 behaviour tree)",
+                )),
+            };
+        }
+        if let Some(&rule) = ALL_BUILTIN.iter().find(|r| **r == name) {
+            if rest.is_some_and(|r| !r.is_empty()) {
+                return Err(param_err(rule, "takes no parameters"));
+            }
+            return Ok(StrategySpec::Rule(rule));
+        }
+        let Some(kind) = Nav2Kind::from_name(name) else {
+            return Err(SpecError::Unknown {
+                name: name.to_owned(),
+            });
+        };
+        let mut spec = StrategySpec::nav2_default(kind);
+        let mut seen: Vec<&str> = Vec::new();
+        for item in rest
+            .unwrap_or("")
+            .split(',')
+            .map(str::trim)
+            .filter(|t| !t.is_empty())
+        {
+            let Some((k, v)) = item.split_once('=') else {
+                return Err(param_err(
+                    kind.name(),
+                    format!("{item:?}: expected key=value"),
+                ));
+            };
+            let (k, v) = (k.trim(), v.trim());
+            if seen.contains(&k) {
+                return Err(param_err(kind.name(), format!("{k} given twice")));
+            }
+            seen.push(k);
+            let value: f64 = v
+                .parse()
+                .map_err(|_| param_err(kind.name(), format!("{k}={v}: expected a number")))?;
+            spec = spec.with_param(k, value)?;
+        }
+        Ok(spec)
+    }
+}
+
+impl fmt::Display for StrategySpec {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            StrategySpec::Rule(n) => f.write_str(n),
+            StrategySpec::Bt(p) => write!(f, "bt:{}", p.display()),
+            StrategySpec::Nav2 { kind, values } => {
+                f.write_str(kind.name())?;
+                let mut sep = ':';
+                for (p, v) in kind.params().iter().zip(values) {
+                    if *v != p.default {
+                        write!(f, "{sep}{}={v}", p.name)?;
+                        sep = ',';
+                    }
+                }
+                Ok(())
+            }
+        }
+    }
+}
+
+/// Serialised as its canonical string.
+impl Serialize for StrategySpec {
+    fn serialize<S: Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        s.collect_str(self)
+    }
+}
+
+/// A string (`"nav2-rate:hz=2"`) or a table (`{ strategy = "nav2-rate", hz = 2.0 }`,
+/// `{ strategy = "bt", file = "tree.xml" }`).
+impl<'de> Deserialize<'de> for StrategySpec {
+    fn deserialize<D: Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        struct V;
+        impl<'de> Visitor<'de> for V {
+            type Value = StrategySpec;
+            fn expecting(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+                f.write_str("a strategy name or a table {strategy = \"NAME\", PARAM = VALUE ...}")
+            }
+            fn visit_str<E: de::Error>(self, v: &str) -> Result<StrategySpec, E> {
+                v.parse().map_err(E::custom)
+            }
+            fn visit_map<A: MapAccess<'de>>(self, mut m: A) -> Result<StrategySpec, A::Error> {
+                let mut name: Option<String> = None;
+                let mut file: Option<String> = None;
+                let mut params: Vec<(String, f64)> = Vec::new();
+                while let Some(k) = m.next_key::<String>()? {
+                    match k.as_str() {
+                        "strategy" => name = Some(m.next_value()?),
+                        "file" => file = Some(m.next_value()?),
+                        _ => {
+                            let v: f64 = m.next_value().map_err(|e: A::Error| {
+                                de::Error::custom(format!("{k}: expected a number ({e})"))
+                            })?;
+                            params.push((k, v));
+                        }
+                    }
+                }
+                table_to_spec(name, file, params).map_err(de::Error::custom)
+            }
+        }
+        d.deserialize_any(V)
+    }
+}
+
+/// The table form's fields: `strategy`, `file` (trees) and Nav2 parameters.
+fn table_to_spec(
+    name: Option<String>,
+    file: Option<String>,
+    params: Vec<(String, f64)>,
+) -> Result<StrategySpec, SpecError> {
+    let name = name.ok_or_else(|| param_err("strategy table", "missing `strategy = \"NAME\"`"))?;
+    if name == "bt" {
+        if let Some((k, _)) = params.first() {
+            return Err(param_err(
+                "bt",
+                format!("unknown field {k:?} (expected file)"),
+            ));
+        }
+        let f = file.ok_or_else(|| param_err("bt", "missing `file = \"TREE.xml\"`"))?;
+        return format!("bt:{f}").parse();
+    }
+    if file.is_some() {
+        return Err(param_err(&name, "`file` is only for strategy = \"bt\""));
+    }
+    let mut spec: StrategySpec = name.parse()?;
+    if !params.is_empty() && !matches!(spec, StrategySpec::Nav2 { .. }) {
+        return Err(param_err(&name, "takes no parameters"));
+    }
+    for (k, v) in params {
+        spec = spec.with_param(&k, v)?;
+    }
+    Ok(spec)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn err(s: &str) -> String {
+        s.parse::<StrategySpec>().unwrap_err().to_string()
+    }
+
+    #[test]
+    fn parses_and_round_trips() {
+        for s in [
+            "time-based",
+            "nav2-rate",
+            "nav2-rate:hz=2",
+            "nav2-speed:min_rate=0.2,max_speed=1.5",
+            "nav2-path-expiring:seconds=4",
+            "nav2-consistent:hz=4,seconds=15",
+            "bt:trees/x.xml",
+        ] {
+            let p: StrategySpec = s.parse().unwrap();
+            assert_eq!(p.to_string(), s);
+            assert_eq!(p.to_string().parse::<StrategySpec>().unwrap(), p);
+        }
+        // defaults are left out, numbers are canonical
+        assert_eq!(
+            "nav2-rate:hz=1.0"
+                .parse::<StrategySpec>()
+                .unwrap()
+                .to_string(),
+            "nav2-rate"
+        );
+        assert_eq!(
+            " nav2-distance : distance = 2.50 "
+                .parse::<StrategySpec>()
+                .unwrap()
+                .to_string(),
+            "nav2-distance:distance=2.5"
+        );
+        assert_eq!(
+            "bt:a/b/c.xml".parse::<StrategySpec>().unwrap().label(),
+            "bt:c.xml"
+        );
+    }
+
+    #[test]
+    fn refuses_bad_input_in_one_line() {
+        assert!(err("nav2-rate:hz=0").contains("hz=0: expected a finite number > 0"));
+        assert!(err("nav2-rate:hz=-1").contains("> 0"));
+        assert!(err("nav2-speed:max_rate=0").contains("max_rate"));
+        assert!(err("nav2-speed:min_rate=2").contains("must not exceed"));
+        assert!(err("nav2-speed:min_speed=1,max_speed=0.5").contains("below"));
+        assert!(err("nav2-rate:hz=abc").contains("expected a number"));
+        assert!(err("nav2-rate:rate=2").contains("unknown parameter \"rate\" (expected hz"));
+        assert!(err("nav2-rate:hz=2,hz=3").contains("twice"));
+        assert!(err("nav2-rate:hz").contains("key=value"));
+        assert!(err("time-based:x=1").contains("takes no parameters"));
+        assert!(err("nav2-rat").contains("unknown strategy \"nav2-rat\""));
+        assert!(err("bt:").contains("bt:FILE.xml"));
+        assert!(err("nav2-distance:distance=nan").contains("finite"));
+        for s in ["nav2-rate:hz=0", "nav2-rat", "nav2-speed:min_rate=2"] {
+            assert!(!err(s).contains('\n'));
+        }
+    }
+
+    #[derive(Debug, Deserialize, Serialize)]
+    struct Doc {
+        s: Vec<StrategySpec>,
+    }
+
+    #[test]
+    fn toml_tables_and_strings() {
+        let d: Doc = toml::from_str(
+            "s = [\"nav2-rate:hz=2\", { strategy = \"nav2-rate\", hz = 2.0 }, { strategy = \"nav2-speed\", max_speed = 1 }, { strategy = \"bt\", file = \"t.xml\" }, \"no-replan\"]",
+        )
+        .unwrap();
+        assert_eq!(d.s[0], d.s[1]);
+        assert_eq!(d.s[2].to_string(), "nav2-speed:max_speed=1");
+        assert_eq!(d.s[3], StrategySpec::Bt("t.xml".into()));
+        let back: Doc = toml::from_str(&toml::to_string(&d).unwrap()).unwrap();
+        assert_eq!(back.s, d.s);
+        let bad = |t: &str| toml::from_str::<Doc>(t).unwrap_err().to_string();
+        assert!(bad("s = [{ strategy = \"nav2-rate\", hz = 0.0 }]").contains("hz=0"));
+        assert!(
+            bad("s = [{ strategy = \"nav2-rate\", hz = \"x\" }]").contains("hz: expected a number")
+        );
+        assert!(bad("s = [{ hz = 1.0 }]").contains("missing `strategy"));
+        assert!(
+            bad("s = [{ strategy = \"time-based\", hz = 1.0 }]").contains("takes no parameters")
+        );
+        assert!(bad("s = [{ strategy = \"bt\" }]").contains("missing `file"));
+    }
+
+    #[test]
+    fn builds_every_strategy() {
+        for n in StrategySpec::names() {
+            if n.starts_with("bt") {
+                continue;
+            }
+            let s: StrategySpec = n.parse().unwrap();
+            assert_eq!(s.build().unwrap().name(), n);
+        }
+        let e = "bt:/nonexistent/x.xml"
+            .parse::<StrategySpec>()
+            .unwrap()
+            .build()
+            .err()
+            .unwrap();
+        assert!(e.to_string().contains("/nonexistent/x.xml"), "{e}");
+    }
+}
