@@ -645,13 +645,21 @@ impl Experiment {
     }
 
     /// A tree file must exist (relative to the experiment's folder).
-    fn check_tree_file(&self, field: &str, spec: &replan_pomdp::StrategySpec) -> ExperimentResult<()> {
+    fn check_tree_file(
+        &self,
+        field: &str,
+        spec: &replan_pomdp::StrategySpec,
+    ) -> ExperimentResult<()> {
         if let replan_pomdp::StrategySpec::Bt(p) = spec {
             let full = self.base_dir.join(p);
             if !full.is_file() {
                 return Err(self.invalid(
                     field,
-                    format!("{}: no such tree file ({} from the experiment's folder)", p.display(), full.display()),
+                    format!(
+                        "{}: no such tree file ({} from the experiment's folder)",
+                        p.display(),
+                        full.display()
+                    ),
                 ));
             }
         }
@@ -1206,28 +1214,46 @@ strategies = ["time-based", "nav2-rate:hz=2.0", { strategy = "nav2-path-expiring
         .unwrap();
         assert_eq!(
             e.labels(),
-            ["time-based", "nav2-rate:hz=2", "nav2-path-expiring:seconds=4", "r3"]
+            [
+                "time-based",
+                "nav2-rate:hz=2",
+                "nav2-path-expiring:seconds=4",
+                "r3"
+            ]
         );
         let jobs = e.jobs();
         assert_eq!(jobs[1].id, "eval-16-dijkstra-dwa-nav2-rate_hz_2");
         match &jobs[2].kind {
             JobKind::Eval(s) => {
-                assert_eq!(s.policy, PolicySpec::Rule("nav2-path-expiring:seconds=4".into()))
+                assert_eq!(
+                    s.policy,
+                    PolicySpec::Rule("nav2-path-expiring:seconds=4".into())
+                )
             }
             JobKind::Train(_) => panic!(),
         }
         let back = parse(&e.to_toml()).unwrap();
         assert_eq!(back.file, e.file);
         assert_eq!(back.jobs(), jobs);
-        let bad = |body: &str| err(&format!("name = \"x\"\nmaps = [16]\nstrategies = [{body}]\n"));
+        let bad = |body: &str| {
+            err(&format!(
+                "name = \"x\"\nmaps = [16]\nstrategies = [{body}]\n"
+            ))
+        };
         let m = bad("\"nav2-rate:hz=0\"");
-        assert!(m.starts_with("exp.toml: strategies[0]: nav2-rate: hz=0: expected"), "{m}");
+        assert!(
+            m.starts_with("exp.toml: strategies[0]: nav2-rate: hz=0: expected"),
+            "{m}"
+        );
         let m = bad("{ strategy = \"nav2-rate\", hz = -1.0 }");
         assert!(m.starts_with("exp.toml:3:") && m.contains("hz=-1"), "{m}");
         let m = bad("{ strategy = \"nav2-rate\", rate = 1.0 }");
         assert!(m.contains("unknown parameter \"rate\""), "{m}");
         let m = bad("\"bt:trees/none.xml\"");
-        assert!(m.starts_with("exp.toml: strategies[0]: trees/none.xml: no such tree file"), "{m}");
+        assert!(
+            m.starts_with("exp.toml: strategies[0]: trees/none.xml: no such tree file"),
+            "{m}"
+        );
         assert!(!m.contains('\n'));
     }
 }

@@ -28,7 +28,9 @@ impl ParamRange {
     /// # Errors
     /// A one-line message saying what was expected.
     pub fn parse(s: &str) -> Result<ParamRange, String> {
-        let bad = |why: &str| format!("{s:?}: {why} (expected NAME=START:STOP:STEP, e.g. seconds=2:30:2)");
+        let bad = |why: &str| {
+            format!("{s:?}: {why} (expected NAME=START:STOP:STEP, e.g. seconds=2:30:2)")
+        };
         let (name, spec) = s.split_once('=').ok_or_else(|| bad("no '='"))?;
         let name = name.trim();
         if name.is_empty() {
@@ -120,7 +122,11 @@ pub struct TuneRow {
 pub fn replans_per_minute(records: &[&EpisodeRecord]) -> f64 {
     let nr: u64 = records.iter().map(|r| r.nr).sum();
     let minutes: f64 = records.iter().map(|r| r.at_s).sum::<f64>() / 60.0;
-    if minutes > 0.0 { nr as f64 / minutes } else { 0.0 }
+    if minutes > 0.0 {
+        nr as f64 / minutes
+    } else {
+        0.0
+    }
 }
 
 /// The rows of `strategies` (labels) on every map of `summaries`, with paired differences
@@ -134,7 +140,10 @@ pub fn analyse(
 ) -> Vec<TuneRow> {
     let cfg = BootstrapConfig::default();
     let mut rows = Vec::new();
-    for s in summaries.iter().filter(|s| strategies.contains(&s.strategy)) {
+    for s in summaries
+        .iter()
+        .filter(|s| strategies.contains(&s.strategy))
+    {
         let key = s.key();
         let against = |other: &str| {
             let o = GroupKey {
@@ -151,10 +160,7 @@ pub fn analyse(
             };
             [d(Metric::Success, 100.0), d(Metric::Sgt, 1.0)]
         };
-        let mine: Vec<&EpisodeRecord> = records
-            .iter()
-            .filter(|r| GroupKey::of(r) == key)
-            .collect();
+        let mine: Vec<&EpisodeRecord> = records.iter().filter(|r| GroupKey::of(r) == key).collect();
         rows.push(TuneRow {
             map: s.map.clone(),
             strategy: s.strategy.clone(),
@@ -264,7 +270,15 @@ mod tests {
         assert_eq!(r.values, [0.1, 0.2, 0.3, 0.4, 0.5]);
         assert_eq!(ParamRange::parse("hz=1,2.5").unwrap().values, [1.0, 2.5]);
         assert_eq!(ParamRange::parse("hz=3").unwrap().values, [3.0]);
-        for bad in ["hz", "hz=1:2", "hz=2:1:1", "hz=1:2:0", "hz=a:2:1", "=1", "hz=0:1e6:1"] {
+        for bad in [
+            "hz",
+            "hz=1:2",
+            "hz=2:1:1",
+            "hz=1:2:0",
+            "hz=a:2:1",
+            "=1",
+            "hz=0:1e6:1",
+        ] {
             assert!(ParamRange::parse(bad).is_err(), "{bad}");
         }
     }
@@ -292,7 +306,14 @@ mod tests {
 
     #[test]
     fn pareto_front_keeps_the_undominated() {
-        let pts = [(10.0, 80.0), (5.0, 80.0), (20.0, 90.0), (15.0, 85.0), (30.0, 88.0), (5.0, 70.0)];
+        let pts = [
+            (10.0, 80.0),
+            (5.0, 80.0),
+            (20.0, 90.0),
+            (15.0, 85.0),
+            (30.0, 88.0),
+            (5.0, 70.0),
+        ];
         assert_eq!(pareto_front(&pts), vec![1, 3, 2]);
         assert!(pareto_front(&[]).is_empty());
     }

@@ -81,9 +81,8 @@ where
             .draw_series(s.points.iter().map(|&p| Circle::new(p, 4, c.filled())))
             .map_err(draw_err)?;
         if text {
-            dots.label(format!("{} pillars", s.map)).legend(move |(x, y)| {
-                Circle::new((x + 10, y), 5, c.filled())
-            });
+            dots.label(format!("{} pillars", s.map))
+                .legend(move |(x, y)| Circle::new((x + 10, y), 5, c.filled()));
         }
         chart
             .draw_series(LineSeries::new(front, c.stroke_width(2)))
@@ -155,8 +154,14 @@ mod tests {
     #[test]
     fn draws_without_text_deterministically() {
         let s = vec![
-            ParetoSeries { map: "9".into(), points: vec![(5.0, 90.0), (20.0, 95.0), (30.0, 93.0)] },
-            ParetoSeries { map: "16".into(), points: vec![(6.0, 80.0)] },
+            ParetoSeries {
+                map: "9".into(),
+                points: vec![(5.0, 90.0), (20.0, 95.0), (30.0, 93.0)],
+            },
+            ParetoSeries {
+                map: "16".into(),
+                points: vec![(6.0, 80.0)],
+            },
         ];
         let a = pareto_svg(&s, false).unwrap();
         assert_eq!(a, pareto_svg(&s, false).unwrap());
