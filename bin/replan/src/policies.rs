@@ -85,7 +85,14 @@ pub fn policy_factory(name: &str, model: Option<&Path>) -> Result<Factory> {
             );
         }
     }
-    Ok(Box::new(move || prepared.build()))
+    // A prepared tree holds built nodes (Send, not Sync): workers clone it under a lock.
+    let prepared = std::sync::Mutex::new(prepared);
+    Ok(Box::new(move || {
+        prepared
+            .lock()
+            .unwrap_or_else(std::sync::PoisonError::into_inner)
+            .build()
+    }))
 }
 
 #[cfg(test)]
@@ -96,7 +103,11 @@ mod tests {
     fn parameters_stay_with_their_strategy() {
         assert_eq!(
             split_strategies("nav2-speed:min_rate=0.2,max_speed=1, time-based,nav2-rate:hz=2"),
-            ["nav2-speed:min_rate=0.2,max_speed=1", "time-based", "nav2-rate:hz=2"]
+            [
+                "nav2-speed:min_rate=0.2,max_speed=1",
+                "time-based",
+                "nav2-rate:hz=2"
+            ]
         );
         assert_eq!(split_strategies("all,dqn"), ["all", "dqn"]);
     }

@@ -118,7 +118,13 @@ pub fn run(a: TuneArgs, common: &Common) -> Result<()> {
         ..SummaryOptions::default()
     };
     let summaries = summarise_with(&merged.records, &order);
-    let rows = analyse(&merged.records, &summaries, &strategies[1..], &default, TIME_BASED);
+    let rows = analyse(
+        &merged.records,
+        &summaries,
+        &strategies[1..],
+        &default,
+        TIME_BASED,
+    );
     let mut report = format!(
         "## {} tuned on maps {} ({} episodes each, seeds {}..{})\n\n{}",
         kind.name(),
