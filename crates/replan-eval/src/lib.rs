@@ -33,6 +33,7 @@ mod runner;
 mod scenario_export;
 pub mod sweep;
 mod table;
+pub mod tune;
 
 pub use crate::error::{Error, Result};
 pub use crate::intervals::{
