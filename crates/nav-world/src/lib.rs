@@ -5,6 +5,7 @@
 //!
 //! Knows nothing about planning, learning or tensors.
 
+mod atomic;
 mod costmap;
 mod distance;
 mod f32_steps;
@@ -13,7 +14,6 @@ mod inflation;
 mod lidar;
 pub mod math;
 mod pillars;
-mod pnm;
 mod ray_table;
 pub mod rng;
 mod robot;
@@ -21,6 +21,7 @@ mod ros_map;
 mod stats;
 mod world;
 
+pub use crate::atomic::write_atomic;
 pub use crate::costmap::{
     Costmap, INFLATION_RADIUS_M, ROBOT_RADIUS_M, SPAWN_CLEARANCE_M, StaticLayer, inflate_with_field,
 };

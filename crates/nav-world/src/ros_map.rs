@@ -16,7 +16,6 @@ use std::path::{Path, PathBuf};
 
 use crate::grid::{Cell, GridGeometry, OccupancyGrid, occ};
 use crate::math::Vec2;
-use crate::pnm;
 
 /// Nav2's interpretation modes of pixel values.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
@@ -333,14 +332,32 @@ impl Grey {
     }
 }
 
+/// Whether `bytes` start like a PGM (P2 plain or P5 binary).
+fn is_pgm(bytes: &[u8]) -> bool {
+    bytes.starts_with(b"P2") || bytes.starts_with(b"P5")
+}
+
 fn decode_image(bytes: &[u8]) -> Result<Grey, String> {
-    if pnm::is_pgm(bytes) {
-        let p = pnm::decode_pgm(bytes)?;
+    if is_pgm(bytes) {
+        // `image` reads P2 and P5, 8- and 16-bit, with comments. A maxval other than 255 or
+        // 65535 is rescaled to the full 8/16-bit range (rounded), as image viewers show it.
+        let img = image::load_from_memory_with_format(bytes, image::ImageFormat::Pnm)
+            .map_err(|e| format!("bad PGM: {}", first_line(&e.to_string())))?;
+        let (width, height) = (img.width() as usize, img.height() as usize);
+        let (num, denom): (Vec<u32>, f64) = match img {
+            image::DynamicImage::ImageLuma8(g) => {
+                (g.into_raw().into_iter().map(u32::from).collect(), 255.0)
+            }
+            image::DynamicImage::ImageLuma16(g) => {
+                (g.into_raw().into_iter().map(u32::from).collect(), 65_535.0)
+            }
+            _ => return Err("bad PGM: not a grey image".into()),
+        };
         return Ok(Grey {
-            width: p.width,
-            height: p.height,
-            num: p.samples.iter().map(|&v| v as u32).collect(),
-            denom: p.maxval as f64,
+            width,
+            height,
+            num,
+            denom,
             alpha_ok: None,
         });
     }
@@ -378,6 +395,22 @@ fn first_line(s: &str) -> String {
     s.lines().next().unwrap_or("").trim().to_string()
 }
 
+/// An 8-bit P5 PGM, rows top first.
+fn encode_p5(width: usize, height: usize, samples: &[u8]) -> image::ImageResult<Vec<u8>> {
+    use image::ImageEncoder as _;
+    use image::codecs::pnm::{PnmEncoder, PnmSubtype, SampleEncoding};
+    let mut out = Vec::with_capacity(samples.len() + 20);
+    PnmEncoder::new(&mut out)
+        .with_subtype(PnmSubtype::Graymap(SampleEncoding::Binary))
+        .write_image(
+            samples,
+            width as u32,
+            height as u32,
+            image::ExtendedColorType::L8,
+        )?;
+    Ok(out)
+}
+
 /// Writes `dir/<stem>.pgm` (P5; free 254, occupied 0, unknown 205) and `dir/<stem>.yaml`
 /// (trinary, negate 0, thresholds 0.65 / 0.196) like Nav2's map saver, each atomically
 /// (temp file + rename, the image first). Loading the YAML gives back an equal grid.
@@ -409,10 +442,12 @@ pub fn save_ros_map(grid: &OccupancyGrid, dir: &Path, stem: &str) -> Result<(), 
         }));
     }
     let pgm_name = format!("{stem}.pgm");
-    write_atomic(
-        &dir.join(&pgm_name),
-        &pnm::encode_p5(g.width, g.height, &px),
-    )?;
+    let pgm_path = dir.join(&pgm_name);
+    let pgm = encode_p5(g.width, g.height, &px).map_err(|e| MapError::Write {
+        file: pgm_path.clone(),
+        source: std::io::Error::other(e),
+    })?;
+    write_atomic(&pgm_path, &pgm)?;
     let yaml = format!(
         "image: {pgm_name}\nmode: trinary\nresolution: {}\norigin: [{:?}, {:?}, 0.0]\nnegate: 0\n\
          occupied_thresh: 0.65\nfree_thresh: 0.196\n",
@@ -422,19 +457,9 @@ pub fn save_ros_map(grid: &OccupancyGrid, dir: &Path, stem: &str) -> Result<(), 
 }
 
 fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), MapError> {
-    let name = path
-        .file_name()
-        .map(|n| n.to_string_lossy().into_owned())
-        .unwrap_or_default();
-    let tmp = path.with_file_name(format!(".{name}.tmp{}", std::process::id()));
-    let werr = |source| MapError::Write {
+    crate::atomic::write_atomic(path, bytes).map_err(|source| MapError::Write {
         file: path.into(),
         source,
-    };
-    std::fs::write(&tmp, bytes).map_err(werr)?;
-    std::fs::rename(&tmp, path).map_err(|e| {
-        let _ = std::fs::remove_file(&tmp);
-        werr(e)
     })
 }
 
@@ -454,7 +479,7 @@ mod tests {
 
     /// A 1-row PGM with the given 8-bit values.
     fn row_pgm(v: &[u8]) -> Vec<u8> {
-        pnm::encode_p5(v.len(), 1, v)
+        encode_p5(v.len(), 1, v).unwrap()
     }
 
     fn states(m: &RosMap) -> Vec<u8> {
@@ -468,7 +493,7 @@ mod tests {
         write(
             d.path(),
             "m.pgm",
-            &pnm::encode_p5(2, 2, &[0, 255, 255, 255]),
+            &encode_p5(2, 2, &[0, 255, 255, 255]).unwrap(),
         );
         let y = write(d.path(), "map.yaml", YAML.as_bytes());
         let m = load_ros_map(&y).unwrap();
@@ -686,6 +711,29 @@ mod tests {
         assert!(matches!(e, MapError::Io { .. }), "{e}");
     }
 
+    /// The original's map files, byte for byte in their layout: binary P5, maxval 255, only 0
+    /// and 255, header lines "P5", "W H", "255", and the original's YAML. Decoding them through
+    /// `image` gives exactly the built-in pillar maps.
+    #[test]
+    fn original_style_pgms_read_as_the_built_in_maps() {
+        let d = tempfile::tempdir().unwrap();
+        for n in crate::pillars::PILLAR_COUNTS {
+            let g = crate::pillars::pillar_map(n).unwrap();
+            let mut pgm = format!("P5\n{} {}\n255\n", g.geom.width, g.geom.height).into_bytes();
+            for row in 0..g.geom.height {
+                let j = g.geom.height - 1 - row;
+                pgm.extend((0..g.geom.width).map(|i| match g.get(Cell::new(i, j)) {
+                    occ::OCCUPIED => 0u8,
+                    _ => 255,
+                }));
+            }
+            write(d.path(), "m.pgm", &pgm);
+            let y = write(d.path(), "map.yaml", YAML.as_bytes());
+            let m = load_ros_map(&y).unwrap();
+            assert_eq!(m.grid, g, "{n} pillars");
+        }
+    }
+
     #[test]
     fn save_and_reload_round_trip() {
         let d = tempfile::tempdir().unwrap();
@@ -696,7 +744,11 @@ mod tests {
         let m = load_ros_map(&d.path().join("floor.yaml")).unwrap();
         assert_eq!(m.grid, g);
         let bytes = fs::read(d.path().join("floor.pgm")).unwrap();
-        assert!(bytes.starts_with(b"P5\n250 250\n255\n"));
+        assert!(
+            bytes.starts_with(b"P5\n250 250 255\n"),
+            "{:?}",
+            &bytes[..16]
+        );
         assert!(
             fs::read_dir(d.path()).unwrap().all(|e| !e
                 .unwrap()
