@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""Fail if a workspace crate depends on a crate that is not below it in design.md's DAG."""
+"""Fail if a workspace crate depends on a crate that is not below it in docs/design.md §2's DAG."""
 import json
 import subprocess
 import sys

@@ -155,7 +155,8 @@ fn plan_reports_the_spec_lengths() {
     assert_eq!(v["success"], false);
 }
 
-/// Every accepted corner pair of spec 2.3 (9, 16 and 25 pillars), driven by both local planners
+/// Every accepted corner pair of docs/original-behaviour.md §2.3 (9, 16 and 25 pillars), driven by
+/// both local planners
 /// from the scenario's start yaw, without obstacles and without replanning.
 #[test]
 fn drive_reaches_the_goal_on_every_accepted_pair() {

@@ -1,4 +1,5 @@
-//! The paper's scenarios, built in (spec 2.1), and their documented variants.
+//! The paper's scenarios, built in (docs/original-behaviour.md §2.1), and their documented
+//! variants.
 //!
 //! The three main ones are also committed as `experiments/scenarios/*.toml`; a test keeps the
 //! files and this code equal.
@@ -84,7 +85,7 @@ impl Scenario {
 
     /// The paper's scenario on the `n`-pillar floor: 9, 16 or 25 (`None` otherwise). The 4th
     /// goal is (24, 24) on nine pillars and (21, 21) on sixteen and twenty-five (on sixteen it
-    /// lies inside a pillar and is always rejected, spec 2.3).
+    /// lies inside a pillar and is always rejected, docs/original-behaviour.md §2.3).
     pub fn builtin_for_pillars(n: u32) -> Option<Scenario> {
         Some(match n {
             9 => paper("nine_pillar", 9, [24.0, 24.0]),

@@ -1,11 +1,14 @@
 //! The unforeseen obstacles of replan and the scenarios they are drawn from.
 //!
-//! - [`Obstacle`] with its three [`MotionModel`]s (spec 3): point mass (zero velocity = the
+//! - [`Obstacle`] with its three [`MotionModel`]s (docs/original-behaviour.md §3): point mass (zero
+//!   velocity = the
 //!   "unforeseen static" obstacle), social force, reactive stop; [`step_all`] advances them
 //!   after the robot has moved.
-//! - [`Scenario`]: the TOML scenario format (spec 2.1) and the paper's built-in scenarios.
-//! - [`ScenarioSampler`]: the raw seeded draw of start, goal and obstacles (spec 2.2). The
-//!   feasibility loop (spec 2.4) needs a planner and lives in replan-pomdp.
+//! - [`Scenario`]: the TOML scenario format (docs/original-behaviour.md §2.1) and the paper's
+//!   built-in scenarios.
+//! - [`ScenarioSampler`]: the raw seeded draw of start, goal and obstacles
+//!   (docs/original-behaviour.md §2.2). The
+//!   feasibility loop (docs/original-behaviour.md §2.4) needs a planner and lives in replan-pomdp.
 //!
 //! All maths goes through libm (via nav-world's helpers), all randomness through
 //! `nav_world::rng` streams, so the same seed gives the same bytes on every platform.

@@ -1,4 +1,4 @@
-//! The unforeseen obstacle and its per-step update (spec 3.1).
+//! The unforeseen obstacle and its per-step update (docs/original-behaviour.md §3.1).
 //!
 //! Obstacles ignore each other, the pillars and the map border; the robot is the only thing they
 //! react to, and it has already moved when they step (robot first, then every obstacle).
@@ -15,14 +15,17 @@ use nav_world::Vec2;
 )]
 #[serde(rename_all = "kebab-case")]
 pub enum MotionModel {
-    /// Constant body-frame velocity and yaw rate (spec 3.2). Sampled with zero velocities, so in
+    /// Constant body-frame velocity and yaw rate (docs/original-behaviour.md §3.2). Sampled with
+    /// zero velocities, so in
     /// the paper's scenarios these are the "unforeseen static" obstacles.
     #[serde(alias = "point_mass_model")]
     PointMass,
-    /// Relaxes towards a rotating target velocity, repelled by the robot (spec 3.3).
+    /// Relaxes towards a rotating target velocity, repelled by the robot
+    /// (docs/original-behaviour.md §3.3).
     #[serde(alias = "social_force_model")]
     SocialForce,
-    /// Point mass that freezes while its 3-step prediction nears the robot (spec 3.4).
+    /// Point mass that freezes while its 3-step prediction nears the robot
+    /// (docs/original-behaviour.md §3.4).
     #[serde(alias = "reactive_stop_model")]
     ReactiveStop,
 }
@@ -143,7 +146,7 @@ impl Obstacle {
 }
 
 /// Steps every obstacle by `dt` seconds with the default constants. Call it after the robot has
-/// moved, with the robot's new position (spec 3.1 order).
+/// moved, with the robot's new position (docs/original-behaviour.md §3.1 order).
 pub fn step_all(obstacles: &mut [Obstacle], robot_pos: Vec2, dt: f64) {
     step_all_with(obstacles, robot_pos, dt, &MotionParams::default());
 }

@@ -1,6 +1,8 @@
-//! The point-mass model (spec 3.2): constant body-frame velocity and yaw rate.
+//! The point-mass model (docs/original-behaviour.md §3.2): constant body-frame velocity and yaw
+//! rate.
 //!
-//! With zero velocities (every point-mass obstacle the sampler draws, spec 2.2) this is the
+//! With zero velocities (every point-mass obstacle the sampler draws, docs/original-behaviour.md
+//! §2.2) this is the
 //! "unforeseen static" obstacle. The reactive-stop model reuses this integrator.
 
 use nav_world::Vec2;

@@ -1,4 +1,5 @@
-//! The reactive-stop model (spec 3.4): a point mass that freezes while a short point-mass
+//! The reactive-stop model (docs/original-behaviour.md §3.4): a point mass that freezes while a
+//! short point-mass
 //! prediction of itself comes too close to the robot.
 //!
 //! The original predicts only 3 steps (0.3 s at 0.1 s), not the paper's "~3 s" (PAPER != CODE),

@@ -1,4 +1,5 @@
-//! The raw scenario sampler (spec 2.2): start, goal and obstacles from one seeded stream.
+//! The raw scenario sampler (docs/original-behaviour.md §2.2): start, goal and obstacles from one
+//! seeded stream.
 //!
 //! No feasibility test happens here (that needs a planner and lives in replan-pomdp); this only
 //! draws. Bit-exact replay of NumPy's streams is not a goal, so the original's two draws of the
@@ -88,7 +89,8 @@ impl ScenarioSampler {
             .collect()
     }
 
-    /// One draw in the order of the original's feasibility retry (spec 2.4): start, obstacles,
+    /// One draw in the order of the original's feasibility retry (docs/original-behaviour.md §2.4):
+    /// start, obstacles,
     /// goal.
     pub fn sample(&self, rng: &mut SimRng) -> Draw {
         let start = self.sample_start(rng);

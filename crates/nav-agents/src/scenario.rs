@@ -1,4 +1,5 @@
-//! The scenario format (spec 2.1): where the robot may start, where its goal may be, and how the
+//! The scenario format (docs/original-behaviour.md §2.1): where the robot may start, where its goal
+//! may be, and how the
 //! unforeseen obstacles are drawn. TOML, SI units, unknown fields rejected.
 //!
 //! A scenario is an experiment-level choice, so it has no `Default`; the fields that have the
@@ -25,11 +26,12 @@ pub struct Scenario {
     /// at least one).
     pub start_candidates: Vec<[f64; 3]>,
     /// Goal positions `[x (m), y (m)]`; one is drawn uniformly per episode, independently of
-    /// the start (required, at least one). The goal yaw never matters (spec 4.5).
+    /// the start (required, at least one). The goal yaw never matters (docs/original-behaviour.md
+    /// §4.5).
     pub goal_candidates: Vec<[f64; 2]>,
     /// A draw is feasible only if its optimal (smoothed Dijkstra) path is at least this ratio
     /// times the map width in metres long (dimensionless, default: 1.0, i.e. 25 m on the
-    /// 25 m floor; spec 2.4).
+    /// 25 m floor; docs/original-behaviour.md §2.4).
     #[serde(default = "default_min_path_length_ratio")]
     pub min_path_length_ratio: f64,
     /// How the unforeseen obstacles are drawn (default: [`ObstacleSpec::paper`]).
@@ -41,7 +43,8 @@ fn default_min_path_length_ratio() -> f64 {
     1.0
 }
 
-/// The obstacle template (spec 2.1 "constraints"). Each range is `[lo, hi]` and is sampled
+/// The obstacle template (docs/original-behaviour.md §2.1 "constraints"). Each range is `[lo, hi]`
+/// and is sampled
 /// uniformly in `[lo, hi)`; `lo == hi` gives a constant.
 #[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -252,7 +255,8 @@ impl Scenario {
     }
 
     /// The shortest acceptable optimal path for a map `map_width_m` metres wide, in m:
-    /// `min_path_length_ratio * map_width_m` (spec 2.4; 25.0 m on the paper's floor).
+    /// `min_path_length_ratio * map_width_m` (docs/original-behaviour.md §2.4; 25.0 m on the
+    /// paper's floor).
     pub fn required_path_length_m(&self, map_width_m: f64) -> f64 {
         self.min_path_length_ratio * map_width_m
     }

@@ -1,4 +1,5 @@
-//! The social-force model (spec 3.3): the obstacle relaxes towards a target velocity that turns
+//! The social-force model (docs/original-behaviour.md §3.3): the obstacle relaxes towards a target
+//! velocity that turns
 //! with its yaw, and the robot (the only repeller) pushes it away.
 //!
 //! Reproduced as the original computes it, including the parts a textbook SFM would not have:
@@ -58,7 +59,8 @@ pub struct SocialForceState {
     pub vel: Vec2,
 }
 
-/// One semi-implicit Euler step of the social-force model (spec 3.3, steps 1-5).
+/// One semi-implicit Euler step of the social-force model (docs/original-behaviour.md §3.3, steps
+/// 1-5).
 ///
 /// `target_body` is the constant body-frame target velocity (m/s), `omega` the constant yaw rate
 /// (rad/s), `rho` the obstacle radius (m), `robot` the robot's (already updated) position (m).

@@ -1,4 +1,5 @@
-//! Grid Dijkstra with steepest-descent path extraction, as the original planner (spec 6.1).
+//! Grid Dijkstra with steepest-descent path extraction, as the original planner
+//! (docs/original-behaviour.md §6.1).
 //!
 //! The field is computed from the goal over the 8-connected grid in float32 (costs 0.1 and
 //! 0.1 * sqrt 2 m, accumulated in f32, because the descent ties on exact f32 equality). The path
@@ -20,7 +21,8 @@ use crate::planner::{GlobalPlanner, Plan};
 const MASKED: u8 = 1;
 const CLOSED: u8 = 2;
 const WATCH: u8 = 4;
-/// Orthogonal-mask bits (up 1, right 2, down 4, left 8) that cut each neighbour (spec 6.1).
+/// Orthogonal-mask bits (up 1, right 2, down 4, left 8) that cut each neighbour
+/// (docs/original-behaviour.md §6.1).
 const CUT: [u8; 8] = [0, 0, 0, 0, 0, 2 | 4, 8 | 1, 8 | 4];
 /// Change of the packed tie field (0xFFFF - i) << 16 | (0xFFFF - j) for each offset.
 const TIE_DELTA: [i64; 8] = {
@@ -291,7 +293,8 @@ impl Field {
         self.group = group;
     }
 
-    /// Steepest descent from `start` (spec 6.1). Returns the visited cells, start first.
+    /// Steepest descent from `start` (docs/original-behaviour.md §6.1). Returns the visited cells,
+    /// start first.
     pub(crate) fn descend(&self, start: Cell, sticky_flags: bool, rng: &mut SimRng) -> Vec<Cell> {
         let (w, h) = (self.width as i64, self.height as i64);
         let olen: [f32; 8] = OFFSETS.map(|(di, dj)| (((di * di + dj * dj) as f64).sqrt()) as f32);
@@ -367,7 +370,7 @@ fn insertion_sort(v: &mut [u64]) {
     }
 }
 
-/// The original's grid Dijkstra planner (spec 6.1).
+/// The original's grid Dijkstra planner (docs/original-behaviour.md §6.1).
 ///
 /// Goal and start are the clipped cells of the given points. The path is the list of visited
 /// cell centres, start first; it has one point (a failure) when the start is the goal or the
@@ -678,7 +681,8 @@ mod tests {
 
     #[test]
     fn band_start_fails_at_convex_corners_of_the_16_pillar_band() {
-        // Spec 6.1: goal (12.4, 12.4) on the bare 16-pillar map; of the 2 560 band cells with a
+        // docs/original-behaviour.md §6.1: goal (12.4, 12.4) on the bare 16-pillar map; of the 2
+        // 560 band cells with a
         // finite neighbour, the 240 whose only finite neighbours are diagonals 5..7 fail.
         let map = inflate_brute(&pillar_map(16).unwrap(), 120);
         let g = map.geom;

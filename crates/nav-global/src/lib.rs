@@ -1,5 +1,5 @@
 //! Global planners: the `GlobalPlanner` trait, Dijkstra, PRM and RRT*, as the original runs
-//! them (spec 6), with named options that fix the original's bugs.
+//! them (docs/original-behaviour.md §6), with named options that fix the original's bugs.
 //!
 //! Planners see only the map they are given (a `BlockedGrid`: pillars plus scan hits, inflated by
 //! 1.1 m) and own their random stream, keyed by the seed given at construction or `reseed`. A

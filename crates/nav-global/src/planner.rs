@@ -4,7 +4,7 @@ use nav_world::{BlockedGrid, Vec2};
 #[derive(Debug, Clone, Default, PartialEq)]
 pub struct Plan {
     /// World points from the start to the goal, in the order the local planner walks them.
-    /// Fewer than two points means the planner failed (spec 6).
+    /// Fewer than two points means the planner failed (docs/original-behaviour.md §6).
     pub path: Vec<Vec2>,
 }
 

@@ -1,4 +1,5 @@
-//! Probabilistic roadmap (spec 6.2): 2000 rejection samples, 20 valid directed edges per node,
+//! Probabilistic roadmap (docs/original-behaviour.md §6.2): 2000 rejection samples, 20 valid
+//! directed edges per node,
 //! Dijkstra over the roadmap, then down-sampling and 0.1 m interpolation.
 
 use std::cmp::Reverse;
@@ -47,7 +48,8 @@ impl Default for PrmOptions {
     }
 }
 
-/// The original's PRM planner (spec 6.2). Nodes are the start (index 0, not checked), the free
+/// The original's PRM planner (docs/original-behaviour.md §6.2). Nodes are the start (index 0, not
+/// checked), the free
 /// samples, and the goal (last, not checked); a start or goal in the band has no valid edge.
 pub struct Prm {
     opts: PrmOptions,

@@ -1,4 +1,5 @@
-//! The sampling planners' post-processing (spec 6.2, 6.3): drop near-duplicate points, then
+//! The sampling planners' post-processing (docs/original-behaviour.md §6.2, 6.3): drop
+//! near-duplicate points, then
 //! interpolate at 0.1 m.
 
 use nav_world::Vec2;
@@ -9,7 +10,7 @@ use crate::smoothing::seg_len;
 pub const RESAMPLE_STEP_M: f64 = 0.1;
 
 /// Keeps the first point, then point k+1 whenever the original points k and k+1 are more
-/// than 0.1 m apart (spec 6.2 (a)).
+/// than 0.1 m apart (docs/original-behaviour.md §6.2 (a)).
 pub fn downsample(path: &[Vec2]) -> Vec<Vec2> {
     let mut out = Vec::with_capacity(path.len());
     if let Some(&p0) = path.first() {
@@ -24,7 +25,8 @@ pub fn downsample(path: &[Vec2]) -> Vec<Vec2> {
 }
 
 /// Splits each segment of length l into floor(l / 0.1) equal sub-steps and appends each
-/// sub-step's end point; a segment shorter than 0.1 m adds nothing (spec 6.2 (b)). The first
+/// sub-step's end point; a segment shorter than 0.1 m adds nothing (docs/original-behaviour.md §6.2
+/// (b)). The first
 /// point is kept.
 pub fn interpolate(path: &[Vec2]) -> Vec<Vec2> {
     let mut out = Vec::with_capacity(path.len() * 4);

@@ -1,4 +1,5 @@
-//! RRT* as the original runs it (spec 6.3): uniform samples without goal bias, a fixed 0.5 m
+//! RRT* as the original runs it (docs/original-behaviour.md §6.3): uniform samples without goal
+//! bias, a fixed 0.5 m
 //! steer, best-parent choice over the near set, a rewire step that never fires (QUIRK), the
 //! original's path reconstruction (QUIRK), 0.1 m interpolation and moving-average smoothing.
 
@@ -60,7 +61,7 @@ struct Tree {
     children: Vec<Vec<u32>>,
 }
 
-/// The original's RRT* planner (spec 6.3).
+/// The original's RRT* planner (docs/original-behaviour.md §6.3).
 pub struct RrtStar {
     opts: RrtStarOptions,
     rng: SimRng,

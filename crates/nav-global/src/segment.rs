@@ -1,4 +1,5 @@
-//! The sampling planners' straight-edge test (spec 6.2, 6.3): 10 `linspace` points, both ends
+//! The sampling planners' straight-edge test (docs/original-behaviour.md §6.2, 6.3): 10 `linspace`
+//! points, both ends
 //! included; the edge is invalid if any point's (clipped) cell is band or occupied.
 
 use nav_world::{BlockedGrid, Vec2};

@@ -1,4 +1,4 @@
-//! The original's path smoothing and path lengths (spec 11.2, 6.3).
+//! The original's path smoothing and path lengths (docs/original-behaviour.md §11.2, 6.3).
 //!
 //! Smoothing is a moving average over the index window [i - 5, i + 5), clipped at the ends: up
 //! to 10 points, asymmetric (5 before, the point itself and 4 after). The optimal length OL of
@@ -9,7 +9,8 @@ use nav_world::Vec2;
 /// Half-window of the moving average: indices [i - 5, i + 5).
 pub const SMOOTHING_HALF_WINDOW: usize = 5;
 
-/// Moving average of `path` over indices [i - 5, i + 5), clipped to the path (spec 11.2).
+/// Moving average of `path` over indices [i - 5, i + 5), clipped to the path
+/// (docs/original-behaviour.md §11.2).
 pub fn smooth(path: &[Vec2]) -> Vec<Vec2> {
     let n = path.len();
     (0..n)
@@ -27,7 +28,8 @@ pub fn path_length(path: &[Vec2]) -> f64 {
     path.windows(2).map(|w| seg_len(w[0], w[1])).sum()
 }
 
-/// Length of the smoothed path, metres: the original's optimal length OL (spec 11.2).
+/// Length of the smoothed path, metres: the original's optimal length OL
+/// (docs/original-behaviour.md §11.2).
 pub fn smoothed_length(path: &[Vec2]) -> f64 {
     path_length(&smooth(path))
 }

@@ -1,4 +1,5 @@
-//! Reference numbers of the original on the bare pillar maps (spec 2.3, 12.11): smoothed
+//! Reference numbers of the original on the bare pillar maps (docs/original-behaviour.md §2.3,
+//! 12.11): smoothed
 //! Dijkstra lengths of the corner pairs.
 
 use nav_global::{Dijkstra, DijkstraOptions, GlobalPlanner, smoothed_length};

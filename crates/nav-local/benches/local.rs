@@ -1,5 +1,5 @@
 //! One control step of DWA and MPC on the 16-pillar map, following a Dijkstra-like path
-//! (design.md 5: DWA <= 20 us per step). Each bench asserts the planner's output first.
+//! (docs/design.md §5: DWA <= 20 us per step). Each bench asserts the planner's output first.
 //!
 //! Run: `cargo bench -p nav-local`.
 

@@ -1,4 +1,5 @@
-//! Dynamic Window Approach, as the original's `dwa_planner.py` runs it (spec 7.1).
+//! Dynamic Window Approach, as the original's `dwa_planner.py` runs it (docs/original-behaviour.md
+//! §7.1).
 //!
 //! Per control step: a dynamic window around the current velocity, 5 x 3 x 8 velocity targets
 //! sampled by linspace, a 1 s constant-velocity roll-out per target, and the cost
@@ -315,7 +316,7 @@ impl Default for Dwa {
 impl LocalPlanner for Dwa {
     fn step(&mut self, ctx: &LocalContext<'_>) -> LocalOutput {
         let pos = ctx.pose.pos();
-        // The original's None-path shortcut and goal test (spec 4.5, 7.1).
+        // The original's None-path shortcut and goal test (docs/original-behaviour.md §4.5, 7.1).
         if ctx.path.is_empty() || norm(pos - ctx.goal) < self.cfg.goal_tolerance_m {
             self.last_best = None;
             return LocalOutput {

@@ -14,9 +14,9 @@ use crate::planner::LocalPlanner;
 )]
 #[serde(rename_all = "lowercase")]
 pub enum LocalPlannerKind {
-    /// Dynamic Window Approach (spec 7.1).
+    /// Dynamic Window Approach (docs/original-behaviour.md §7.1).
     Dwa,
-    /// Sampling-based MPC (spec 7.2).
+    /// Sampling-based MPC (docs/original-behaviour.md §7.2).
     Mpc,
 }
 

@@ -1,4 +1,5 @@
-//! The planners' collision test, inlined: "the clipped cell of the pose is blocked" (spec 1.6).
+//! The planners' collision test, inlined: "the clipped cell of the pose is blocked"
+//! (docs/original-behaviour.md §1.6).
 //!
 //! Same arithmetic as `nav_world::GridGeometry::world_to_cell` + `BlockedGrid::is_blocked`
 //! (float32 offset and division, truncation toward zero, clipping to the grid), written here so

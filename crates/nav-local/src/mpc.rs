@@ -1,4 +1,5 @@
-//! Randomised (sampling-based) MPC, as the original's `randomized_mpc_planner.py` (spec 7.2).
+//! Randomised (sampling-based) MPC, as the original's `randomized_mpc_planner.py`
+//! (docs/original-behaviour.md §7.2).
 //!
 //! Not MPPI: 300 random input sequences over a 5 s horizon are predicted, those touching a
 //! blocked cell are dropped, and the first inputs of the 5 cheapest survivors are averaged.

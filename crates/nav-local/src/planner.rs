@@ -33,7 +33,8 @@ pub trait LocalPlanner: Send {
     fn step(&mut self, ctx: &LocalContext<'_>) -> LocalOutput;
     /// Restarts the planner's random stream for a new episode (no-op for deterministic planners).
     fn reseed(&mut self, seed: u64);
-    /// The speed bound used for the optimal time OT: sqrt(vx_max^2 + vy_max^2) (spec 4.2).
+    /// The speed bound used for the optimal time OT: sqrt(vx_max^2 + vy_max^2)
+    /// (docs/original-behaviour.md §4.2).
     fn max_speed(&self) -> f64;
     /// The CLI name: `dwa` or `mpc`.
     fn name(&self) -> &'static str;

@@ -1,6 +1,7 @@
 //! Behaviour of DWA and MPC through the public API: windows, candidate order, fallbacks, goal
 //! test, corridor following, determinism, and bit-exact agreement with plain reference
-//! implementations of spec 7.1 / 7.2 (which proves the pruning changes no result).
+//! implementations of docs/original-behaviour.md §7.1 / 7.2 (which proves the pruning changes no
+//! result).
 
 use std::f64::consts::{FRAC_PI_2, PI};
 use std::sync::OnceLock;
@@ -60,7 +61,7 @@ fn ctx<'a>(
     }
 }
 
-/// The simulator's kinematics (spec 4.1), written out independently.
+/// The simulator's kinematics (docs/original-behaviour.md §4.1), written out independently.
 fn integrate(p: Pose, u: Twist, dt: f64) -> Pose {
     let (s, c) = (libm::sin(p.yaw), libm::cos(p.yaw));
     Pose::new(
@@ -268,8 +269,9 @@ fn goal_test_and_empty_path_stop_both_planners() {
     }
 }
 
-/// Drives `planner` with the spec's kinematics; returns the steps to the goal. Panics if a
-/// pose enters a blocked cell or the goal is not reached within `max_steps`.
+/// Drives `planner` with the original's kinematics (docs/original-behaviour.md §4.1); returns
+/// the steps to the goal. Panics if a pose enters a blocked cell or the goal is not reached
+/// within `max_steps`.
 fn drive(
     planner: &mut dyn LocalPlanner,
     map: &BlockedGrid,
@@ -464,7 +466,8 @@ fn mpc_rejects_bad_configs_with_the_field_name() {
 }
 
 // ----------------------------------------------------------------------------------------------
-// Reference implementations: spec 7.1 / 7.2 written plainly, no pruning, no sharing.
+// Reference implementations: docs/original-behaviour.md §7.1 / 7.2 written plainly, no pruning, no
+// sharing.
 // ----------------------------------------------------------------------------------------------
 
 fn first_nearest(path: &[Vec2], q: Vec2) -> (usize, f64) {

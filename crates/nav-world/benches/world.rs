@@ -1,6 +1,6 @@
 //! The per-step world work on the 16-pillar map with 10 obstacles at seeded positions: one lidar
 //! scan, one costmap update after the obstacles move a step, one `set_obstacles`.
-//! Budget (design.md 5): lidar + costmap update <= 30 us on one core. Outputs are asserted.
+//! Budget (docs/design.md §5): lidar + costmap update <= 30 us on one core. Outputs are asserted.
 
 use std::sync::Arc;
 

@@ -1,4 +1,5 @@
-//! The planners' inflated view P = inflate(static + scan hits) (spec 1.3 item 6, 1.6).
+//! The planners' inflated view P = inflate(static + scan hits) (docs/original-behaviour.md §1.3
+//! item 6, 1.6).
 //!
 //! The original rebuilds the distance transform and re-inflates the whole map at every control
 //! step (about 0.2 s). Here the static part is inflated once per map (`StaticLayer`) and the
@@ -11,11 +12,13 @@ use crate::distance::DistanceField;
 use crate::grid::{BlockedGrid, Cell, OccupancyGrid, blocked, occ};
 use crate::inflation::inflation_max_d2;
 
-/// Inflation radius of every planner: robot radius 1.0 m + inflation 0.1 m (spec 1.6).
+/// Inflation radius of every planner: robot radius 1.0 m + inflation 0.1 m
+/// (docs/original-behaviour.md §1.6).
 pub const INFLATION_RADIUS_M: f64 = 1.1;
-/// Robot radius of the collision test (spec 4.3), metres.
+/// Robot radius of the collision test (docs/original-behaviour.md §4.3), metres.
 pub const ROBOT_RADIUS_M: f64 = 1.0;
-/// Start/goal clearance radius of the scenario feasibility test (spec 2.4), metres.
+/// Start/goal clearance radius of the scenario feasibility test (docs/original-behaviour.md §2.4),
+/// metres.
 pub const SPAWN_CLEARANCE_M: f64 = 1.3;
 
 /// Everything about a map that never changes during an episode: built once per map.
@@ -37,7 +40,8 @@ impl StaticLayer {
         Self::with_inflation_radius(grid, INFLATION_RADIUS_M)
     }
 
-    /// Static layer with an inflation radius in metres (band: |sdf| <= radius, spec 0.1).
+    /// Static layer with an inflation radius in metres (band: |sdf| <= radius,
+    /// docs/original-behaviour.md §0.1).
     pub fn with_inflation_radius(grid: OccupancyGrid, radius_m: f64) -> Self {
         let dist = DistanceField::from_grid(&grid);
         let band_max_d2 = inflation_max_d2(grid.geom.resolution, radius_m);

@@ -1,8 +1,9 @@
 //! Exact squared Euclidean distance transform (Felzenszwalb and Huttenlocher 2012).
 //!
 //! The original's SDF is sqrt(d^2) * res in float32 with d^2 the integer squared distance in
-//! cells between cell centres (spec 1.5), so an exact integer EDT reproduces every value and every
-//! clearance test (spec 0.1) becomes an integer comparison on d^2.
+//! cells between cell centres (docs/original-behaviour.md §1.5), so an exact integer EDT reproduces
+//! every value and every
+//! clearance test (docs/original-behaviour.md §0.1) becomes an integer comparison on d^2.
 
 use crate::grid::{Cell, GridGeometry, OccupancyGrid};
 
@@ -84,7 +85,7 @@ impl DistanceField {
     }
 
     /// Signed distance in metres as the original's float32 SDF: sqrt(d^2) * res, -0.0 on a
-    /// source cell (spec 1.5), +infinity when the grid has no source.
+    /// source cell (docs/original-behaviour.md §1.5), +infinity when the grid has no source.
     pub fn sdf_m(&self, c: Cell) -> f32 {
         let d2 = self.d2(c);
         if d2 == NO_SOURCE {

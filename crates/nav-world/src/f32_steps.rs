@@ -1,6 +1,7 @@
 //! Repeated float32 accumulation `x <- fl(x + d)`, k times, in a few operations.
 //!
-//! The lidar steps its rays by adding float32 increments (spec 5.2), so the cells it visits
+//! The lidar steps its rays by adding float32 increments (docs/original-behaviour.md §5.2), so the
+//! cells it visits
 //! depend on every rounding. Inside one binade [2^e, 2^(e+1)) the grid spacing u is fixed and x
 //! is a multiple of u, so fl(x + d) = x + q with q = d rounded to a multiple of u, unless d/u
 //! ends in exactly one half (then ties-to-even makes the step depend on x's parity). The

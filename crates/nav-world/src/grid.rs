@@ -171,7 +171,8 @@ pub mod blocked {
 }
 
 /// The inflated map every planner reads: a cell is blocked when it is occupied or in the band.
-/// "In collision" for DWA, MPC, PRM and RRT* and the Dijkstra mask all mean `is_blocked` (spec 1.6).
+/// "In collision" for DWA, MPC, PRM and RRT* and the Dijkstra mask all mean `is_blocked`
+/// (docs/original-behaviour.md §1.6).
 #[derive(Debug, Clone, PartialEq)]
 pub struct BlockedGrid {
     pub geom: GridGeometry,

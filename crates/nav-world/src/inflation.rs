@@ -1,4 +1,5 @@
-//! Clearance rules in cells (spec 0.1), derived from metres for any resolution.
+//! Clearance rules in cells (docs/original-behaviour.md §0.1), derived from metres for any
+//! resolution.
 //!
 //! The original compares float32 SDF values (sqrt(d^2) * res) against radii. Every test is
 //! therefore a test on the integer d^2 to the nearest obstacle cell; these functions find the

@@ -1,4 +1,5 @@
-//! The simulated laser scan of the original (spec 5.1-5.4): 200 world-frame rays stepped in
+//! The simulated laser scan of the original (docs/original-behaviour.md §5.1-5.4): 200 world-frame
+//! rays stepped in
 //! float32 over the merged map, first hit per ray; the scan points relative to the robot with the
 //! blind-sector QUIRK; and the 20-point down-sampling of the observation.
 
@@ -13,7 +14,8 @@ use crate::world::MergedMap;
 #[derive(Debug, Clone)]
 pub struct Lidar {
     angles: Vec<f32>,
-    /// Stretched directions (di, dj): the larger component is (about) +-1 (spec 5.2 step 1).
+    /// Stretched directions (di, dj): the larger component is (about) +-1
+    /// (docs/original-behaviour.md §5.2 step 1).
     dirs: Vec<(f32, f32)>,
     range_m: f32,
     /// The ray table of the first grid scanned (built or taken from the process-wide cache).
@@ -21,7 +23,8 @@ pub struct Lidar {
 }
 
 impl Default for Lidar {
-    /// 200 rays at linspace(-pi, pi, 200) (both ends included), range 10 m (spec 5.1).
+    /// 200 rays at linspace(-pi, pi, 200) (both ends included), range 10 m
+    /// (docs/original-behaviour.md §5.1).
     fn default() -> Self {
         Self::new(200, 10.0)
     }
@@ -311,7 +314,8 @@ impl Lidar {
         hits.dedup();
     }
 
-    /// The plain stepping of spec 5.2, one test per sub-step: the reference for `scan`.
+    /// The plain stepping of docs/original-behaviour.md §5.2, one test per sub-step: the reference
+    /// for `scan`.
     pub fn scan_plain(&self, map: &MergedMap, pos: Vec2, hits: &mut Vec<Cell>) {
         hits.clear();
         let g = map.geom();
@@ -328,7 +332,7 @@ impl Lidar {
     }
 }
 
-/// One ray of the plain stepping (spec 5.2): its first hit, if any.
+/// One ray of the plain stepping (docs/original-behaviour.md §5.2): its first hit, if any.
 fn plain_ray(
     cells: &[u8],
     (w, h): (i64, i64),
@@ -421,7 +425,8 @@ fn max_inc(o: i64, d: f32, n: i64) -> u64 {
     f.max(0.0) as u64 // truncation is floor here: f >= 0
 }
 
-/// Scan points relative to the robot, in world axes (spec 5.3), sorted by relative bearing.
+/// Scan points relative to the robot, in world axes (docs/original-behaviour.md §5.3), sorted by
+/// relative bearing.
 ///
 /// For each hit cell (i, j), in the given order: dx = (i - fi) * res, dy = (j - fj) * res with
 /// (fi, fj) the robot's float cell coordinates clipped to [0, n - 1] (the cell corner, not its
@@ -464,7 +469,8 @@ pub fn scan_points(
 /// Number of scan points in the observation.
 pub const SCAN_POINTS: usize = 20;
 
-/// The observation's 20 scan points (spec 5.4), robot frame, as x0, y0, x1, y1, ... in float32.
+/// The observation's 20 scan points (docs/original-behaviour.md §5.4), robot frame, as x0, y0, x1,
+/// y1, ... in float32.
 ///
 /// N = 0: all zeros ("nothing seen"). N < 20: (20 - N) copies of point 0 in front of the
 /// points. N >= 20: stride floor(N / 20) from index 0 (QUIRK: only the first 20 * stride points
@@ -544,7 +550,8 @@ mod tests {
             let l = Lidar::default();
             let (mut a, mut b) = (Vec::new(), Vec::new());
             for _ in 0..8 {
-                // Include the border strips, where the stretched rays shift (spec 5.2 step 1).
+                // Include the border strips, where the stretched rays shift
+                // (docs/original-behaviour.md §5.2 step 1).
                 let p = if u(0.0, 1.0) < 0.3 { Vec2::new(u(-0.5, 0.3), u(-0.5, 25.5)) } else { Vec2::new(u(-0.5, 25.5), u(-0.5, 25.5)) };
                 l.scan(&m, p, &mut a);
                 l.scan_plain(&m, p, &mut b);

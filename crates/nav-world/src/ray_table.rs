@@ -1,4 +1,5 @@
-//! Precomputed cell sequences of the lidar's float32 rays (spec 5.2), for `Lidar::scan`.
+//! Precomputed cell sequences of the lidar's float32 rays (docs/original-behaviour.md §5.2), for
+//! `Lidar::scan`.
 //!
 //! A ray from the observer corner (oi, oj) steps `fi <- fl(fi + di)`, `fj <- fl(fj + dj)`
 //! independently per axis, so the truncated i-coordinates depend only on (di, oi) and the

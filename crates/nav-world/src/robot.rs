@@ -1,4 +1,4 @@
-//! Robot state and kinematics of the original's simulator (spec 4.1).
+//! Robot state and kinematics of the original's simulator (docs/original-behaviour.md §4.1).
 
 use crate::math::{Pose, Twist, Vec2, rotate, wrap_angle};
 

@@ -1,5 +1,5 @@
 //! ROS map_server maps (YAML + PGM/PNG) with Nav2's Jazzy-and-later rules
-//! (ecosystem-notes 1.3): thresholds compared with >= and <=, modes trinary/scale/raw, negate.
+//! (docs/design.md §6): thresholds compared with >= and <=, modes trinary/scale/raw, negate.
 //!
 //! Mapping to the simulator's three cell states:
 //! - trinary: occupied if occ >= occupied_thresh, free if occ <= free_thresh, else unknown;

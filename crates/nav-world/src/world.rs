@@ -1,5 +1,6 @@
-//! The ground truth merged map M = static + moving-obstacle disks (spec 1.3, 3.1), and the
-//! robot's collision test on it (spec 4.3).
+//! The ground truth merged map M = static + moving-obstacle disks (docs/original-behaviour.md §1.3,
+//! 3.1), and the
+//! robot's collision test on it (docs/original-behaviour.md §4.3).
 //!
 //! Disks are kept as per-cell coverage counters and moved by row-span differences, so a step
 //! touches only the cells an obstacle enters or leaves; the grid is never cleared.
@@ -39,7 +40,8 @@ impl MergedMap {
         Self::with_obstacle_radius(layer, OBSTACLE_RADIUS_M)
     }
 
-    /// A merged map whose disks have radius `int(radius_m / res)` pixels (spec 3.1).
+    /// A merged map whose disks have radius `int(radius_m / res)` pixels
+    /// (docs/original-behaviour.md §3.1).
     pub fn with_obstacle_radius(layer: Arc<StaticLayer>, radius_m: f64) -> Self {
         let g = layer.grid.geom;
         let radius_px = g.metres_to_pixels(radius_m);
@@ -86,7 +88,7 @@ impl MergedMap {
         self.radius_px
     }
 
-    /// Current disk centre cells (clipped, spec 3.1 border-sticking QUIRK).
+    /// Current disk centre cells (clipped, docs/original-behaviour.md §3.1 border-sticking QUIRK).
     pub fn centres(&self) -> &[Cell] {
         &self.centres
     }
@@ -115,7 +117,7 @@ impl MergedMap {
 
     /// Places the obstacles at world positions `centres` (metres). Each disk is centred on the
     /// clipped cell of its position, so an obstacle off the map is drawn at the border (QUIRK,
-    /// spec 3.1). Only disks whose centre cell changed are repainted.
+    /// docs/original-behaviour.md §3.1). Only disks whose centre cell changed are repainted.
     pub fn set_obstacles(&mut self, centres: &[Vec2]) {
         let g = self.geom();
         let n = self.centres.len().max(centres.len());

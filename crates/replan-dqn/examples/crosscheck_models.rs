@@ -4,7 +4,7 @@
 //! (k - 31) / 10) with the expected ones, tolerance 1e-4. One line per model; exit code 1 on
 //! any mismatch or missing data, 2 on bad usage.
 //!
-//! Run: `cargo run -p replan-dqn --example crosscheck_models -- /work/shared`
+//! Run: `cargo run -p replan-dqn --example crosscheck_models -- DATA_DIR` (the folder holding `when2replan/`)
 
 use std::path::PathBuf;
 use std::process::ExitCode;

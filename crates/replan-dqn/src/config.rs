@@ -1,4 +1,5 @@
-//! `DqnConfig`: every training hyper-parameter, defaults = the paper's settings (spec 10.1).
+//! `DqnConfig`: every training hyper-parameter, defaults = the paper's settings
+//! (docs/original-behaviour.md §10.1).
 
 use serde::{Deserialize, Serialize};
 
@@ -46,14 +47,16 @@ impl ReplayKind {
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "kebab-case")]
 pub enum IsWeights {
-    /// The original (QUIRK, spec 10.2): loss = mean(w) * batch-mean MSE; weights only scale the loss.
+    /// The original (QUIRK, docs/original-behaviour.md §10.2): loss = mean(w) * batch-mean MSE;
+    /// weights only scale the loss.
     Scalar,
     /// Textbook PER: loss = mean(w_i * (q_i - y_i)^2).
     PerSample,
 }
 
 /// DQN training configuration. Defaults reproduce `config/train/default.yaml` of the original
-/// (spec 10.1); the units are env transitions (POMDP steps summed over all envs) unless noted.
+/// (docs/original-behaviour.md §10.1); the units are env transitions (POMDP steps summed over all
+/// envs) unless noted.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct DqnConfig {

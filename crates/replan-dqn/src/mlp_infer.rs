@@ -1,7 +1,7 @@
 //! `QMlp`: a plain-Rust f32 MLP (Linear, ReLU, ..., Linear) used for every decision.
 //!
 //! candle pays thread and allocation overhead that dominates a single 62x128x128x2 forward
-//! (design.md 5); this loop does one observation in a few microseconds and is also the host
+//! (docs/design.md §5); this loop does one observation in a few microseconds and is also the host
 //! mirror of the trained parameters.
 
 /// One linear layer; `weight` is row-major `[out_dim, in_dim]` (PyTorch's layout).

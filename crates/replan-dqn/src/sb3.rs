@@ -1,4 +1,5 @@
-//! Stable-Baselines3 DQN zips (spec 11.4): `policy.pth` inside the zip is itself a torch zip
+//! Stable-Baselines3 DQN zips (docs/original-behaviour.md §11.4): `policy.pth` inside the zip is
+//! itself a torch zip
 //! whose `<archive>/data.pkl` maps state-dict keys to raw little-endian float32 storages
 //! `<archive>/data/<key>`. We parse the pickle (no code runs) to map keys to storages, then
 //! check dtype, contiguity and sizes before reading `q_net.q_net.{0,2,4}.{weight,bias}`.

@@ -1,4 +1,5 @@
-//! The training schedule (spec 10.1), separated from the networks so it can be pinned by tests.
+//! The training schedule (docs/original-behaviour.md §10.1), separated from the networks so it can
+//! be pinned by tests.
 //!
 //! SB3's off-policy loop: roll-outs of `train_freq` vector steps; after every vector step
 //! `num_timesteps += n_envs`, epsilon is re-evaluated and `_on_step` counts calls (a hard target

@@ -1,4 +1,5 @@
-//! The DQN trainer (spec 10.1): n_envs environments stepped in parallel on a given rayon pool,
+//! The DQN trainer (docs/original-behaviour.md §10.1): n_envs environments stepped in parallel on a
+//! given rayon pool,
 //! epsilon-greedy acting with the host `QMlp`, replay, training on the schedule, hard target
 //! copies, progress.csv, checkpoints, stop-and-resume.
 //!

@@ -1,5 +1,5 @@
 //! 95 % intervals: Wilson score intervals for rates, percentile bootstrap for means, and a paired
-//! bootstrap for the difference of two strategies over common seeds (design.md section 6).
+//! bootstrap for the difference of two strategies over common seeds (docs/design.md §6).
 //!
 //! The bootstrap draws from `nav_world::rng::stream_rng(seed, stream::BOOTSTRAP)` with the unbiased
 //! `rng::below`, so every interval is a pure function of the sample and the seed.

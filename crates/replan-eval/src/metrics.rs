@@ -1,4 +1,5 @@
-//! The per-episode score formulas and the per-group summary (spec 9.4, 9.5, 11.3).
+//! The per-episode score formulas and the per-group summary (docs/original-behaviour.md §9.4, 9.5,
+//! 11.3).
 //!
 //! Every score formula of the crate is in this file. A [`Summary`] aggregates the episodes of one
 //! (map, global planner, local planner, strategy) group: SR and CR in percent with Wilson
@@ -11,7 +12,8 @@ use crate::intervals::{
 };
 use crate::record::{EpisodeRecord, Outcome};
 
-/// The code's SGT (spec 9.5, 11.3; the paper's alpha = 1, beta = 4, discrepancy 13.1-2):
+/// The code's SGT (docs/original-behaviour.md §9.5, 11.3; the paper's alpha = 1, beta = 4,
+/// discrepancy 13.1-2):
 ///
 /// `sgt = 0` if the collision flag is set, else `OT / clip(AT, OT, 4 OT)`,
 ///
@@ -40,7 +42,8 @@ pub fn sgt_paper(reached_goal: bool, collided: bool, at_s: f64, ot_s: f64) -> f6
     ot_s / at_s.clamp(ALPHA * ot_s, BETA * ot_s)
 }
 
-/// SPL as the code computes it (spec 9.5; the paper's AL/max(AL, OL) is a typo, 13.3):
+/// SPL as the code computes it (docs/original-behaviour.md §9.5; the paper's AL/max(AL, OL) is a
+/// typo, 13.3):
 ///
 /// `spl = OL / max(OL, AL)` if the goal flag is set, else 0. Lengths in metres.
 /// A non-positive or non-finite OL scores 0.
@@ -136,7 +139,7 @@ pub struct Summary {
     pub episodes: u64,
     /// Episodes with outcome `success`.
     pub successes: u64,
-    /// Episodes with the collision flag (may include successes, spec 11.3).
+    /// Episodes with the collision flag (may include successes, docs/original-behaviour.md §11.3).
     pub collisions: u64,
     /// Episodes with outcome `timeout`.
     pub timeouts: u64,

@@ -2,11 +2,13 @@
 //! our summaries against them.
 //!
 //! Transcribed by hand from `shared/paper/when-to-replan-icra2024.tex`; each row cites its line.
-//! Units, as concluded from the paper's text and the original code (spec 11.3):
+//! Units, as concluded from the paper's text and the original code (docs/original-behaviour.md
+//! §11.3):
 //! - SR and CR are percent over 100 trials (tablenotes, line 395), i.e. counts out of 100.
 //! - SGT is in [0, 1]. The text says alpha = 4, beta = 8 (line 366), but that bounds SGT by 0.25
 //!   and the tables print 0.418-0.600, so the published SGT is the code's (alpha = 1, beta = 4,
-//!   time-outs scoring >= 0.25; spec 13.1-2). We compare it with our `sgt`, not `sgt_paper`.
+//!   time-outs scoring >= 0.25; docs/original-behaviour.md §13.1-2). We compare it with our `sgt`,
+//!   not `sgt_paper`.
 //! - SPL is in [0, 1] (the code's OL / max(OL, AL)).
 //! - NR is "the number of replanning over 100 trials" (line 369): a total over 100 episodes
 //!   (e.g. 3063 for time-based = about 31 replans per episode). "--" for no replan is `None`.

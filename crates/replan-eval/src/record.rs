@@ -7,14 +7,16 @@ use serde::{Deserialize, Serialize};
 
 use crate::metrics::{sgt_code, sgt_paper, spl};
 
-/// Control interval of the simulator in seconds (spec 4.4): AT = control steps x 0.1 s.
+/// Control interval of the simulator in seconds (docs/original-behaviour.md §4.4): AT = control
+/// steps x 0.1 s.
 pub const CONTROL_DT_S: f64 = 0.1;
 
 /// How an episode ended. Serialised lowercase: `success`, `collision`, `timeout`.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize, Deserialize)]
 #[serde(rename_all = "lowercase")]
 pub enum Outcome {
-    /// The goal flag was set (even if a collision was flagged on the same step, spec 11.3).
+    /// The goal flag was set (even if a collision was flagged on the same step,
+    /// docs/original-behaviour.md §11.3).
     Success,
     /// A collision without the goal flag.
     Collision,
@@ -23,7 +25,8 @@ pub enum Outcome {
 }
 
 impl Outcome {
-    /// The outcome from the episode's flags, with the precedence of spec 11.3: the goal flag
+    /// The outcome from the episode's flags, with the precedence of docs/original-behaviour.md
+    /// §11.3: the goal flag
     /// wins even over a collision on the same step, then collision, else time-out.
     pub fn from_flags(reached_goal: bool, collided: bool) -> Outcome {
         if reached_goal {
@@ -62,17 +65,19 @@ pub struct RawEpisode {
     pub reached_goal: bool,
     /// The collision flag (maximum over the logged steps).
     pub collided: bool,
-    /// Control steps of the episode (can reach 509, spec 12.4).
+    /// Control steps of the episode (can reach 509, docs/original-behaviour.md §12.4).
     pub control_steps: u64,
-    /// Optimal time OT = OL / speed_max, seconds (spec 11.2).
+    /// Optimal time OT = OL / speed_max, seconds (docs/original-behaviour.md §11.2).
     pub ot_s: f64,
     /// Optimal length OL of the smoothed reset-time Dijkstra path, metres.
     pub ol_m: f64,
     /// Actual travelled length AL, metres.
     pub al_m: f64,
-    /// Replans decided by the strategy; the reset-time plan is not counted (spec 11.3).
+    /// Replans decided by the strategy; the reset-time plan is not counted
+    /// (docs/original-behaviour.md §11.3).
     pub nr: u64,
-    /// Replans whose planner returned no path (they still count in `nr`, spec 12.2).
+    /// Replans whose planner returned no path (they still count in `nr`, docs/original-behaviour.md
+    /// §12.2).
     pub failed_plans: u64,
 }
 
@@ -90,10 +95,11 @@ pub struct EpisodeRecord {
     pub local: String,
     /// Strategy name.
     pub strategy: String,
-    /// success | collision | timeout (precedence of spec 11.3).
+    /// success | collision | timeout (precedence of docs/original-behaviour.md §11.3).
     pub outcome: Outcome,
     /// The collision flag. It is set on a success too when goal and collision coincide; CR counts
-    /// this flag, as the original's `sum(collision)` does (spec 11.3), not `outcome == collision`.
+    /// this flag, as the original's `sum(collision)` does (docs/original-behaviour.md §11.3), not
+    /// `outcome == collision`.
     pub collided: bool,
     /// Actual time AT = control steps x 0.1, seconds.
     pub at_s: f64,

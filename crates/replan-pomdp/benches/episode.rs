@@ -1,6 +1,6 @@
 //! Whole episodes of the POMDP on one core: the time-based strategy over 20 seeded 16-pillar
 //! episodes (replans included), reported per control step by dividing the median by the steps.
-//! Budget (design.md section 5): <= 100 us per control step; the original: ~215 000 us.
+//! Budget (docs/design.md §5): <= 100 us per control step; the original: ~215 000 us.
 
 use std::sync::Arc;
 

@@ -11,22 +11,24 @@ use serde::{Deserialize, Serialize};
 #[serde(deny_unknown_fields, default)]
 pub struct Fidelity {
     /// The observation, its collision flag and the goal flag describe the state one control step
-    /// before the simulator's (spec 9.2). Default: true.
+    /// before the simulator's (docs/original-behaviour.md §9.2). Default: true.
     pub observation_lag: bool,
     /// Scan points in the rear sector of width |yaw| are dropped (unwrapped bearing filter,
-    /// spec 5.3). Default: true.
+    /// docs/original-behaviour.md §5.3). Default: true.
     pub scan_blind_sector: bool,
-    /// Dijkstra's path descent never resets its diagonal-blocking flags (spec 6.1). Default: true.
+    /// Dijkstra's path descent never resets its diagonal-blocking flags (docs/original-behaviour.md
+    /// §6.1). Default: true.
     pub dijkstra_sticky_flags: bool,
-    /// PRM samples a fresh roadmap at every plan (spec 6.2). Default: true.
+    /// PRM samples a fresh roadmap at every plan (docs/original-behaviour.md §6.2). Default: true.
     pub prm_resample_each_plan: bool,
-    /// RRT* rewiring never happens (spec 6.3). Default: true.
+    /// RRT* rewiring never happens (docs/original-behaviour.md §6.3). Default: true.
     pub rrt_star_noop_rewire: bool,
     /// RRT* path reconstruction skips the last vertex, repeats the start and returns a path to
-    /// the vertex nearest the goal when the goal was never reached (spec 6.3). Default: true.
+    /// the vertex nearest the goal when the goal was never reached (docs/original-behaviour.md
+    /// §6.3). Default: true.
     pub rrt_star_reconstruction_quirk: bool,
     /// A collision during a replan's 9 old-path steps does not end the episode when the extra
-    /// control step leaves the collision zone (spec 12.3). Default: true.
+    /// control step leaves the collision zone (docs/original-behaviour.md §12.3). Default: true.
     pub replan_collision_lost: bool,
 }
 

@@ -1,4 +1,5 @@
-//! The replanning POMDP (spec 6.5, 9): reset with the feasibility loop, variable-length steps,
+//! The replanning POMDP (docs/original-behaviour.md §6.5, 9): reset with the feasibility loop,
+//! variable-length steps,
 //! the lagged observation, reward and episode bookkeeping.
 
 use std::collections::VecDeque;
@@ -55,7 +56,8 @@ pub struct EpisodeInfo {
     /// POMDP steps taken after reset.
     pub decisions: u32,
     /// Replan steps whose pre-rollout stopped on a collision flag that the extra control step
-    /// then cleared, so the episode went on (spec 12.3; original behaviour only).
+    /// then cleared, so the episode went on (docs/original-behaviour.md §12.3; original behaviour
+    /// only).
     pub lost_collisions: u32,
 }
 
@@ -158,8 +160,9 @@ impl ReplanEnv {
         self.trace.as_ref()
     }
 
-    /// Starts the episode of `seed`: feasibility loop (spec 2.4), then the reset plan and its
-    /// control step (spec 9.1).
+    /// Starts the episode of `seed`: feasibility loop (docs/original-behaviour.md §2.4), then the
+    /// reset plan and its
+    /// control step (docs/original-behaviour.md §9.1).
     ///
     /// # Errors
     /// When no feasible scenario is found within `max_reset_attempts` draws.

@@ -1,4 +1,4 @@
-/// Length of the original's observation vector (spec 9.3).
+/// Length of the original's observation vector (docs/original-behaviour.md §9.3).
 pub const OBS_DIM: usize = 62;
 
 /// The POMDP action.
@@ -28,7 +28,7 @@ pub struct Step {
     pub terminated: bool,
     /// The original's `TimeLimit.truncated`: the control-step count reached the limit. As in the
     /// original it is set even when the episode also ended by goal or collision, and a learner
-    /// must then bootstrap (spec 9.5).
+    /// must then bootstrap (docs/original-behaviour.md §9.5).
     pub truncated: bool,
 }
 

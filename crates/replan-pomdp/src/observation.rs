@@ -1,4 +1,4 @@
-//! The 62-value observation in the original's order and frames (spec 9.3):
+//! The 62-value observation in the original's order and frames (docs/original-behaviour.md §9.3):
 //! `[goal (2), scan (40), past trajectory (10), reference path (10)]`, metres, robot frame.
 
 use crate::env_api::OBS_DIM;

@@ -1,13 +1,13 @@
 use crate::env_api::{Action, OBS_DIM};
 
 /// What a replanning policy sees before each POMDP step: the observation plus the fields the
-/// rule-based strategies need (design.md section 6).
+/// rule-based strategies need (docs/design.md §6).
 #[derive(Debug, Clone, Copy)]
 pub struct PolicyContext<'a> {
     pub obs: &'a [f32; OBS_DIM],
     /// Control steps elapsed in the episode.
     pub step_count: u32,
-    /// Accumulated stuck time, seconds (spec 8, stuck detection).
+    /// Accumulated stuck time, seconds (docs/original-behaviour.md §8, stuck detection).
     pub stuck_time: f64,
     /// Travelled path length so far, metres.
     pub travelled: f64,

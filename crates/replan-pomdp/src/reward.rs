@@ -1,4 +1,4 @@
-//! Goal-time scores and the reward (spec 9.4, 11.3).
+//! Goal-time scores and the reward (docs/original-behaviour.md §9.4, 11.3).
 
 /// The code's SGT: 0 on collision, else OT / clip(AT, OT, 4 OT). Time-outs score >= 0.25.
 pub fn sgt_code(collision: bool, at_s: f64, ot_s: f64) -> f64 {

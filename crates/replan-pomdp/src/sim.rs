@@ -1,4 +1,5 @@
-//! The simulator: robot then obstacles per step (spec 3.1), merged map, lidar, collision flag.
+//! The simulator: robot then obstacles per step (docs/original-behaviour.md §3.1), merged map,
+//! lidar, collision flag.
 
 use std::sync::Arc;
 

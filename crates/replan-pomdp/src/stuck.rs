@@ -1,4 +1,5 @@
-//! The original's stuck detector (spec 8), fed the pre-step position every control step.
+//! The original's stuck detector (docs/original-behaviour.md §8), fed the pre-step position every
+//! control step.
 
 use nav_world::Vec2;
 

@@ -1,4 +1,5 @@
-//! The original's `PrioritizedReplayBuffer` (spec 10.2), bugs included and switchable.
+//! The original's `PrioritizedReplayBuffer` (docs/original-behaviour.md §10.2), bugs included and
+//! switchable.
 //!
 //! One sum-tree leaf per slot, shared by the slot's n_envs transitions. `add` writes slot `pos`,
 //! advances `pos`, then adds a leaf with `max_priority` whose payload is the *advanced* pos

@@ -1,4 +1,4 @@
-//! The original's sum tree (spec 10.2), bugs included.
+//! The original's sum tree (docs/original-behaviour.md §10.2), bugs included.
 //!
 //! Array layout: node i has children 2i+1 and 2i+2; the `capacity` leaves sit at
 //! `capacity-1 .. 2*capacity-1`. **Every** node, internal ones included, starts at `eps`, and

@@ -1,4 +1,5 @@
-//! The rule-based replanning strategies of the paper (spec 8), as `ReplanPolicy` implementations.
+//! The rule-based replanning strategies of the paper (docs/original-behaviour.md §8), as
+//! `ReplanPolicy` implementations.
 
 mod distance;
 mod no_replan;

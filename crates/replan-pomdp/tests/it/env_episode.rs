@@ -2,7 +2,8 @@ use replan_pomdp::{EnvConfig, EpisodeEnd, Fidelity, build_rule};
 
 use crate::common::{env, run};
 
-/// Spec 12.3: a collision during a replan's 9 old-path steps is "lost" when the extra control
+/// docs/original-behaviour.md §12.3: a collision during a replan's 9 old-path steps is "lost" when
+/// the extra control
 /// step leaves the collision zone. Seed 56 (16 pillars, time-based) is such an episode: it goes
 /// on to reach the goal in the original, and ends in a collision with the option off.
 #[test]

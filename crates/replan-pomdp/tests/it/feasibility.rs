@@ -5,7 +5,8 @@ use replan_pomdp::{EnvConfig, ReplanEnv};
 
 use crate::common::layer;
 
-/// On the bare 16-pillar map only the three diagonal pairs of spec 2.3 pass the feasibility loop
+/// On the bare 16-pillar map only the three diagonal pairs of docs/original-behaviour.md §2.3 pass
+/// the feasibility loop
 /// (goal (21,21) is inside a pillar; adjacent corners are below 25 m).
 #[test]
 fn bare_sixteen_pillar_accepts_only_three_pairs() {
@@ -29,7 +30,7 @@ fn bare_sixteen_pillar_accepts_only_three_pairs() {
     assert!(rejected > 40 * 3, "rejected {rejected}");
 }
 
-/// Optimal lengths at reset match spec 2.3 within 0.2 m.
+/// Optimal lengths at reset match docs/original-behaviour.md §2.3 within 0.2 m.
 #[test]
 fn optimal_lengths_of_the_accepted_pairs() {
     let mut sc = Scenario::builtin_for_pillars(16).unwrap();

@@ -1,4 +1,4 @@
-//! Scripted checks of the POMDP's timing rules (spec 6.5, 9.2, 12.3, 12.4).
+//! Scripted checks of the POMDP's timing rules (docs/original-behaviour.md §6.5, 9.2, 12.3, 12.4).
 
 use nav_agents::Scenario;
 use replan_pomdp::{Action, EnvConfig, Fidelity, ReplanEnv};
@@ -24,7 +24,8 @@ fn reset_costs_one_control_step_and_replans_cost_ten() {
     assert_eq!(env.info().replans, 1);
 }
 
-/// A replan started one step before the limit runs all its K control steps (spec 12.4): with
+/// A replan started one step before the limit runs all its K control steps
+/// (docs/original-behaviour.md §12.4): with
 /// the original's 500-step limit, a replan at 499 ends at 509. Scaled to a 100-step limit here.
 #[test]
 fn replan_overruns_the_step_limit() {
