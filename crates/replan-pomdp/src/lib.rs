@@ -1,9 +1,44 @@
 //! The replanning POMDP: simulator stepping, the scenario feasibility loop, the Gymnasium-style
 //! environment, the 62-value observation, the reward, and the rule-based replanning policies.
 //!
-//! `ReplanEnv` is the entry point: `try_reset(seed)` draws a feasible scenario and makes the
-//! reset plan; `step_action(Keep | Replan)` runs 1 or K control steps (spec 6.5). Policies get a
-//! [`PolicyContext`] (observation plus the rule strategies' inputs) before each step.
+//! [`ReplanEnv`] is the entry point: [`ReplanEnv::try_reset`] draws a feasible scenario for a
+//! seed and makes the reset plan; [`ReplanEnv::step_action`] runs one POMDP step, 1 control step
+//! for [`Action::Keep`] or K for [`Action::Replan`] (docs/original-behaviour.md §6.5). Policies
+//! get a [`PolicyContext`] (the observation plus the rule strategies' inputs) before each step.
+//! The defaults of [`EnvConfig`] and [`Fidelity`] are the original's behaviour, quirks included.
+//!
+//! One time-based episode on the built-in 16-pillar map:
+//!
+//! ```
+//! use std::sync::Arc;
+//!
+//! use nav_agents::Scenario;
+//! use nav_world::{StaticLayer, pillar_map};
+//! use replan_pomdp::{EnvConfig, EpisodeEnd, OBS_DIM, ReplanEnv, build_rule};
+//!
+//! let layer = Arc::new(StaticLayer::new(pillar_map(16).unwrap()));
+//! let scenario = Scenario::builtin_for_pillars(16).unwrap();
+//! let mut env = ReplanEnv::new(EnvConfig::default(), &scenario, layer).unwrap();
+//! let mut policy = build_rule("time-based").unwrap();
+//!
+//! let seed = 3;
+//! policy.reset(seed);
+//! let first = env.try_reset(seed).unwrap();
+//! assert_eq!(first.len(), OBS_DIM);
+//! while !env.is_done() {
+//!     let action = policy.act(&env.policy_context());
+//!     env.step_action(action);
+//! }
+//! let info = env.info();
+//! assert!(matches!(
+//!     info.end,
+//!     Some(EpisodeEnd::Success | EpisodeEnd::Collision | EpisodeEnd::Timeout)
+//! ));
+//! // The time-based rule replans at every POMDP step; each replan lasts 10 control steps.
+//! assert_eq!(info.replans, info.decisions);
+//! assert!(info.control_steps <= 500 + 9);
+//! assert!(info.ol_m >= 25.0, "the feasibility loop only accepts paths of 25 m or more");
+//! ```
 
 mod config;
 mod env;
