@@ -4,8 +4,8 @@
 //! react to, and it has already moved when they step (robot first, then every obstacle).
 
 use crate::point_mass::point_mass_step;
-use crate::reactive_stop::{ReactiveStopParams, reactive_stop_step};
-use crate::social_force::{SocialForceParams, SocialForceState, social_force_step};
+use crate::reactive_stop::{ReactiveStopConfig, reactive_stop_step};
+use crate::social_force::{SocialForceConfig, SocialForceState, social_force_step};
 use nav_world::Vec2;
 
 /// How an obstacle moves. The TOML names are `point-mass`, `social-force`, `reactive-stop`
@@ -51,11 +51,11 @@ impl MotionModel {
 /// The constants of all motion models together.
 #[derive(Debug, Clone, Copy, PartialEq, Default, serde::Serialize, serde::Deserialize)]
 #[serde(default, deny_unknown_fields)]
-pub struct MotionParams {
-    /// Social-force constants (default: [`SocialForceParams::default`]).
-    pub social_force: SocialForceParams,
-    /// Reactive-stop constants (default: [`ReactiveStopParams::default`]).
-    pub reactive_stop: ReactiveStopParams,
+pub struct MotionConfig {
+    /// Social-force constants (default: [`SocialForceConfig::default`]).
+    pub social_force: SocialForceConfig,
+    /// Reactive-stop constants (default: [`ReactiveStopConfig::default`]).
+    pub reactive_stop: ReactiveStopConfig,
 }
 
 /// One circular obstacle the map does not know.
@@ -97,11 +97,11 @@ impl Obstacle {
     /// Advances by `dt` seconds with the default constants; `robot_pos` is the robot's position
     /// (m) after its own move this step.
     pub fn step(&mut self, robot_pos: Vec2, dt: f64) {
-        self.step_with(robot_pos, dt, &MotionParams::default());
+        self.step_with(robot_pos, dt, &MotionConfig::default());
     }
 
     /// Advances by `dt` seconds with the given constants.
-    pub fn step_with(&mut self, robot_pos: Vec2, dt: f64, params: &MotionParams) {
+    pub fn step_with(&mut self, robot_pos: Vec2, dt: f64, params: &MotionConfig) {
         match self.model {
             MotionModel::PointMass => {
                 (self.pos, self.yaw) =
@@ -148,11 +148,11 @@ impl Obstacle {
 /// Steps every obstacle by `dt` seconds with the default constants. Call it after the robot has
 /// moved, with the robot's new position (docs/original-behaviour.md §3.1 order).
 pub fn step_all(obstacles: &mut [Obstacle], robot_pos: Vec2, dt: f64) {
-    step_all_with(obstacles, robot_pos, dt, &MotionParams::default());
+    step_all_with(obstacles, robot_pos, dt, &MotionConfig::default());
 }
 
 /// [`step_all`] with explicit constants.
-pub fn step_all_with(obstacles: &mut [Obstacle], robot_pos: Vec2, dt: f64, params: &MotionParams) {
+pub fn step_all_with(obstacles: &mut [Obstacle], robot_pos: Vec2, dt: f64, params: &MotionConfig) {
     for o in obstacles {
         o.step_with(robot_pos, dt, params);
     }
@@ -161,7 +161,7 @@ pub fn step_all_with(obstacles: &mut [Obstacle], robot_pos: Vec2, dt: f64, param
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::social_force::SocialForceParams;
+    use crate::social_force::SocialForceConfig;
     use nav_world::math::norm;
 
     /// Circumcentre of three points.
@@ -293,7 +293,7 @@ mod tests {
         for _ in 0..200 {
             o.step(robot, 0.1);
         }
-        let rep = SocialForceParams::default()
+        let rep = SocialForceConfig::default()
             .repulsion(o.pos, robot, 1.5)
             .length();
         assert!(

@@ -13,7 +13,7 @@ use nav_world::math::norm;
 /// Constants of the reactive-stop model.
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
 #[serde(default, deny_unknown_fields)]
-pub struct ReactiveStopParams {
+pub struct ReactiveStopConfig {
     /// Number of point-mass prediction steps, each of the step's `dt` (default: 3).
     pub horizon_steps: u32,
     /// Robot radius added to the obstacle radius for the stop distance, in m (default: 1.0, so
@@ -21,7 +21,7 @@ pub struct ReactiveStopParams {
     pub robot_radius: f64,
 }
 
-impl Default for ReactiveStopParams {
+impl Default for ReactiveStopConfig {
     fn default() -> Self {
         // prediction_horizon = 3 and robot_radius = 1.0 in the original.
         Self {
@@ -31,7 +31,7 @@ impl Default for ReactiveStopParams {
     }
 }
 
-impl ReactiveStopParams {
+impl ReactiveStopConfig {
     /// Whether the obstacle must stop this step: some predicted position `p_k`, k = 1..=horizon,
     /// of a point-mass roll-out from (`pos`, `yaw`, `v_body`, `omega`) lies strictly closer than
     /// `radius + robot_radius` to `robot`. Units: m, rad, m/s, rad/s, s.
@@ -58,7 +58,7 @@ impl ReactiveStopParams {
 }
 
 /// One reactive-stop step: a point-mass step with the stored (`v_body`, `omega`), or with zero
-/// velocities when [`ReactiveStopParams::must_stop`] says so. Returns the new (position, yaw).
+/// velocities when [`ReactiveStopConfig::must_stop`] says so. Returns the new (position, yaw).
 pub fn reactive_stop_step(
     pos: Vec2,
     yaw: f64,
@@ -67,7 +67,7 @@ pub fn reactive_stop_step(
     radius: f64,
     robot: Vec2,
     dt: f64,
-    params: &ReactiveStopParams,
+    params: &ReactiveStopConfig,
 ) -> (Vec2, f64) {
     if params.must_stop(pos, yaw, v_body, omega, radius, robot, dt) {
         point_mass_step(pos, yaw, Vec2::ZERO, 0.0, dt)
@@ -80,7 +80,7 @@ pub fn reactive_stop_step(
 mod tests {
     use super::*;
 
-    const P: ReactiveStopParams = ReactiveStopParams {
+    const P: ReactiveStopConfig = ReactiveStopConfig {
         horizon_steps: 3,
         robot_radius: 1.0,
     };

@@ -13,7 +13,7 @@ use nav_world::math::{norm, rotate, wrap_angle};
 /// radius (1.5 m for every obstacle of the paper's scenarios) and therefore not a field here.
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
 #[serde(default, deny_unknown_fields)]
-pub struct SocialForceParams {
+pub struct SocialForceConfig {
     /// Relaxation time towards the target velocity, in s (default: 0.5).
     pub tau: f64,
     /// Repulsion strength A, in N (default: 40.0).
@@ -24,7 +24,7 @@ pub struct SocialForceParams {
     pub mass: f64,
 }
 
-impl Default for SocialForceParams {
+impl Default for SocialForceConfig {
     fn default() -> Self {
         // The original's `_social_force_model` constants.
         Self {
@@ -36,7 +36,7 @@ impl Default for SocialForceParams {
     }
 }
 
-impl SocialForceParams {
+impl SocialForceConfig {
     /// The repulsive acceleration on an obstacle at `pos` (m) from the robot at `robot` (m), in
     /// m/s^2: `A exp((rho - d)/B) (pos - robot) / m` with `d = |pos - robot|` and `rho` the
     /// obstacle radius (m). Points away from the robot; `pos - robot` is deliberately not
@@ -71,7 +71,7 @@ pub fn social_force_step(
     rho: f64,
     robot: Vec2,
     dt: f64,
-    params: &SocialForceParams,
+    params: &SocialForceConfig,
 ) -> SocialForceState {
     // The desired velocity uses the yaw before this step's rotation.
     let desired = rotate(target_body, s.yaw);
@@ -90,7 +90,7 @@ mod tests {
 
     #[test]
     fn repulsion_magnitude_is_two_d_exp_of_rho_minus_d() {
-        let p = SocialForceParams::default();
+        let p = SocialForceConfig::default();
         // Hand values of 2 d e^(1.5 - d): d = 1 -> 2 e^0.5, d = 2 -> 4 e^-0.5, d = 3 -> 6 e^-1.5.
         let expected = [
             (1.0, 3.297_442_541_400_256),
@@ -116,7 +116,7 @@ mod tests {
 
     #[test]
     fn one_step_matches_hand_computation() {
-        let params = SocialForceParams::default();
+        let params = SocialForceConfig::default();
         // Robot 1 m ahead on +x: F_rep = 2 e^0.5 (-1, 0). Target (1, 0) at yaw 0 -> F_target =
         // (1 - 0)/0.5 = 2 along x. u = (2 - 3.2974425414) * 0.1; p = u * 0.1.
         let s = SocialForceState {
@@ -144,7 +144,7 @@ mod tests {
 
     #[test]
     fn desired_velocity_uses_the_yaw_before_the_update() {
-        let params = SocialForceParams::default();
+        let params = SocialForceConfig::default();
         // Robot far away (repulsion ~ e^-98). yaw pi/2 before, omega 5 rad/s turns it to pi/2+0.5
         // after; u* must be R(pi/2)(1, 0) = (0, 1), so u = (0, 1)/0.5 * 0.1 + u0.
         let s = SocialForceState {

@@ -2,7 +2,7 @@
 
 use divan::{Bencher, black_box};
 use nav_global::{
-    Dijkstra, DijkstraOptions, GlobalPlanner, Prm, PrmOptions, RrtStar, RrtStarOptions,
+    Dijkstra, DijkstraConfig, GlobalPlanner, Prm, PrmConfig, RrtStar, RrtStarConfig,
     smoothed_length,
 };
 use nav_world::{BlockedGrid, Vec2, inflate_brute, pillar_map};
@@ -21,7 +21,7 @@ const GOAL: Vec2 = Vec2::new(24.0, 1.0);
 #[divan::bench(args = [true, false])]
 fn dijkstra_16_pillar(b: Bencher<'_, '_>, sticky_flags: bool) {
     let map = map16();
-    let mut p = Dijkstra::new(DijkstraOptions { sticky_flags }, 1);
+    let mut p = Dijkstra::new(DijkstraConfig { sticky_flags }, 1);
     b.bench_local(|| {
         let plan = p.plan(black_box(&map), START, GOAL);
         assert!(plan.success());
@@ -34,7 +34,7 @@ fn dijkstra_16_pillar(b: Bencher<'_, '_>, sticky_flags: bool) {
 fn dijkstra_16_pillar_near_goal(b: Bencher<'_, '_>) {
     // Early termination: a start 5 m from the goal settles a fraction of the grid.
     let map = map16();
-    let mut p = Dijkstra::new(DijkstraOptions::default(), 1);
+    let mut p = Dijkstra::new(DijkstraConfig::default(), 1);
     b.bench_local(|| {
         let plan = p.plan(black_box(&map), Vec2::new(19.0, 1.0), GOAL);
         assert!(plan.success());
@@ -45,7 +45,7 @@ fn dijkstra_16_pillar_near_goal(b: Bencher<'_, '_>) {
 #[divan::bench(sample_count = 20)]
 fn prm_16_pillar(b: Bencher<'_, '_>) {
     let map = map16();
-    let mut p = Prm::new(PrmOptions::default(), 1);
+    let mut p = Prm::new(PrmConfig::default(), 1);
     b.bench_local(|| {
         let plan = p.plan(black_box(&map), START, GOAL);
         assert!(plan.success());
@@ -60,9 +60,9 @@ fn prm_16_pillar(b: Bencher<'_, '_>) {
 fn rrt_star_16_pillar(b: Bencher<'_, '_>, real_rewire: bool) {
     let map = map16();
     let mut p = RrtStar::new(
-        RrtStarOptions {
+        RrtStarConfig {
             real_rewire,
-            ..RrtStarOptions::default()
+            ..RrtStarConfig::default()
         },
         1,
     );

@@ -2,7 +2,7 @@
 //!
 //! `cargo run -p nav-global --example plan_on_ascii_map`
 
-use nav_global::{GlobalOptions, GlobalPlannerKind, build_global, path_length};
+use nav_global::{GlobalConfig, GlobalPlannerKind, build_global, path_length};
 use nav_world::{BlockedGrid, Cell, GridGeometry, Vec2, blocked};
 
 /// `.` free, `o` band, `#` occupied; the first line is the top row. 0.5 m cells.
@@ -47,8 +47,8 @@ fn main() {
     let (start, goal) = (Vec2::new(9.2, 0.7), Vec2::new(8.7, 5.7));
     for kind in GlobalPlannerKind::ALL {
         for (label, opts) in [
-            ("original", GlobalOptions::original()),
-            ("fixed", GlobalOptions::fixed()),
+            ("original", GlobalConfig::original()),
+            ("fixed", GlobalConfig::fixed()),
         ] {
             let mut planner = build_global(kind, &opts, 42);
             let plan = planner.plan(&map, start, goal);

@@ -51,7 +51,7 @@ pub(crate) const OFFSETS: [(i64, i64); 8] = [
 /// Options of [`Dijkstra`].
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
-pub struct DijkstraOptions {
+pub struct DijkstraConfig {
     /// Keep the descent's four "blocked direction" flags for the whole path extraction instead
     /// of resetting them at every cell. Default `true`: the original's **QUIRK** (sticky flags),
     /// which turns paths into 4-connected staircases after the first turn. `false` resets the
@@ -59,7 +59,7 @@ pub struct DijkstraOptions {
     pub sticky_flags: bool,
 }
 
-impl Default for DijkstraOptions {
+impl Default for DijkstraConfig {
     fn default() -> Self {
         Self { sticky_flags: true }
     }
@@ -376,7 +376,7 @@ fn insertion_sort(v: &mut [u64]) {
 /// cell centres, start first; it has one point (a failure) when the start is the goal or the
 /// descent is trapped (e.g. a start more than one cell deep in the inflation band).
 pub struct Dijkstra {
-    opts: DijkstraOptions,
+    opts: DijkstraConfig,
     rng: SimRng,
     field: Field,
     last_cells: Vec<Cell>,
@@ -384,7 +384,7 @@ pub struct Dijkstra {
 
 impl Dijkstra {
     /// A planner whose tie-breaking stream is `(seed, stream::DIJKSTRA_TIES)`.
-    pub fn new(opts: DijkstraOptions, seed: u64) -> Self {
+    pub fn new(opts: DijkstraConfig, seed: u64) -> Self {
         Self {
             opts,
             rng: rng::stream_rng(seed, stream::DIJKSTRA_TIES),
@@ -393,7 +393,7 @@ impl Dijkstra {
         }
     }
 
-    pub fn options(&self) -> &DijkstraOptions {
+    pub fn options(&self) -> &DijkstraConfig {
         &self.opts
     }
 
@@ -582,7 +582,7 @@ mod tests {
             ..o..
             .....",
         );
-        let mut p = Dijkstra::new(DijkstraOptions::default(), 0);
+        let mut p = Dijkstra::new(DijkstraConfig::default(), 0);
         let plan = p.plan(&map, Vec2::new(0.05, 0.05), Vec2::new(0.25, 0.15));
         assert_eq!(p.last_cells().last(), Some(&Cell::new(2, 1)));
         assert!(plan.success());
@@ -659,9 +659,9 @@ mod tests {
         };
         let diag = |s: &[(i64, i64)]| s.iter().filter(|d| **d == (-1, -1)).count();
         for seed in 0..5 {
-            let mut sticky = Dijkstra::new(DijkstraOptions { sticky_flags: true }, seed);
+            let mut sticky = Dijkstra::new(DijkstraConfig { sticky_flags: true }, seed);
             let mut reset = Dijkstra::new(
-                DijkstraOptions {
+                DijkstraConfig {
                     sticky_flags: false,
                 },
                 seed,

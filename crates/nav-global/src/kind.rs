@@ -5,10 +5,10 @@ use std::str::FromStr;
 
 use serde::{Deserialize, Serialize};
 
-use crate::dijkstra::{Dijkstra, DijkstraOptions};
+use crate::dijkstra::{Dijkstra, DijkstraConfig};
 use crate::planner::GlobalPlanner;
-use crate::prm::{Prm, PrmOptions};
-use crate::rrt_star::{RrtStar, RrtStarOptions};
+use crate::prm::{Prm, PrmConfig};
+use crate::rrt_star::{RrtStar, RrtStarConfig};
 
 /// The global planners. Serde names are snake_case (`dijkstra`, `prm`, `rrt_star`, and the CLI
 /// spelling `rrt-star` is accepted too); `FromStr`/`Display` use the CLI names.
@@ -67,7 +67,7 @@ impl FromStr for GlobalPlannerKind {
 /// see each planner's options for details.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
-pub struct GlobalOptions {
+pub struct GlobalConfig {
     /// Dijkstra descent keeps its blocked-direction flags for the whole path (QUIRK). Default `true`.
     pub sticky_flags: bool,
     /// PRM keeps its samples across plans until reseed. Default `false` (QUIRK: a new roadmap
@@ -81,7 +81,7 @@ pub struct GlobalOptions {
     pub rrt_fix_reconstruction: bool,
 }
 
-impl GlobalOptions {
+impl GlobalConfig {
     /// The original's behaviour, bugs included (the default).
     pub const fn original() -> Self {
         Self {
@@ -103,7 +103,7 @@ impl GlobalOptions {
     }
 }
 
-impl Default for GlobalOptions {
+impl Default for GlobalConfig {
     fn default() -> Self {
         Self::original()
     }
@@ -113,28 +113,28 @@ impl Default for GlobalOptions {
 /// keys the planner's own random stream (Dijkstra ties, PRM or RRT* sampling).
 pub fn build_global(
     kind: GlobalPlannerKind,
-    opts: &GlobalOptions,
+    opts: &GlobalConfig,
     seed: u64,
 ) -> Box<dyn GlobalPlanner> {
     match kind {
         GlobalPlannerKind::Dijkstra => Box::new(Dijkstra::new(
-            DijkstraOptions {
+            DijkstraConfig {
                 sticky_flags: opts.sticky_flags,
             },
             seed,
         )),
         GlobalPlannerKind::Prm => Box::new(Prm::new(
-            PrmOptions {
+            PrmConfig {
                 keep_roadmap: opts.prm_keep_roadmap,
-                ..PrmOptions::default()
+                ..PrmConfig::default()
             },
             seed,
         )),
         GlobalPlannerKind::RrtStar => Box::new(RrtStar::new(
-            RrtStarOptions {
+            RrtStarConfig {
                 real_rewire: opts.rrt_real_rewire,
                 fix_reconstruction: opts.rrt_fix_reconstruction,
-                ..RrtStarOptions::default()
+                ..RrtStarConfig::default()
             },
             seed,
         )),
@@ -150,7 +150,7 @@ mod tests {
         for k in GlobalPlannerKind::ALL {
             assert_eq!(k.cli_name().parse::<GlobalPlannerKind>(), Ok(k));
             assert_eq!(
-                build_global(k, &GlobalOptions::original(), 0).name(),
+                build_global(k, &GlobalConfig::original(), 0).name(),
                 k.cli_name()
             );
         }
@@ -170,17 +170,17 @@ mod tests {
 
     #[test]
     fn options_presets_and_serde() {
-        assert_eq!(GlobalOptions::default(), GlobalOptions::original());
-        let o: GlobalOptions = serde_json::from_str("{\"sticky_flags\": false}").unwrap();
+        assert_eq!(GlobalConfig::default(), GlobalConfig::original());
+        let o: GlobalConfig = serde_json::from_str("{\"sticky_flags\": false}").unwrap();
         assert_eq!(
             o,
-            GlobalOptions {
+            GlobalConfig {
                 sticky_flags: false,
-                ..GlobalOptions::original()
+                ..GlobalConfig::original()
             }
         );
-        assert!(serde_json::from_str::<GlobalOptions>("{\"sticky\": false}").is_err());
-        let f = GlobalOptions::fixed();
+        assert!(serde_json::from_str::<GlobalConfig>("{\"sticky\": false}").is_err());
+        let f = GlobalConfig::fixed();
         assert!(
             !f.sticky_flags && f.prm_keep_roadmap && f.rrt_real_rewire && f.rrt_fix_reconstruction
         );

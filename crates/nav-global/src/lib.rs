@@ -6,11 +6,11 @@
 //! failed search is a normal result (`Plan::path` empty or one point), not an error.
 //!
 //! ```
-//! use nav_global::{build_global, GlobalOptions, GlobalPlannerKind};
+//! use nav_global::{build_global, GlobalConfig, GlobalPlannerKind};
 //! use nav_world::{inflate_brute, pillar_map, Vec2};
 //!
 //! let map = inflate_brute(&pillar_map(16).unwrap(), 120);
-//! let mut planner = build_global(GlobalPlannerKind::Dijkstra, &GlobalOptions::original(), 7);
+//! let mut planner = build_global(GlobalPlannerKind::Dijkstra, &GlobalConfig::original(), 7);
 //! let plan = planner.plan(&map, Vec2::new(1.0, 24.0), Vec2::new(24.0, 1.0));
 //! assert!(plan.success());
 //! let l = nav_global::smoothed_length(&plan.path);
@@ -29,11 +29,11 @@ mod smoothing;
 #[cfg(test)]
 mod testutil;
 
-pub use crate::dijkstra::{Dijkstra, DijkstraOptions};
-pub use crate::kind::{GlobalOptions, GlobalPlannerKind, UnknownPlanner, build_global};
+pub use crate::dijkstra::{Dijkstra, DijkstraConfig};
+pub use crate::kind::{GlobalConfig, GlobalPlannerKind, UnknownPlanner, build_global};
 pub use crate::planner::{GlobalPlanner, Plan};
-pub use crate::prm::{Prm, PrmOptions};
+pub use crate::prm::{Prm, PrmConfig};
 pub use crate::resample::{RESAMPLE_STEP_M, downsample, interpolate, resample};
-pub use crate::rrt_star::{NEAR_GAMMA, RrtStar, RrtStarOptions};
+pub use crate::rrt_star::{NEAR_GAMMA, RrtStar, RrtStarConfig};
 pub use crate::segment::{SEGMENT_CHECK_POINTS, segment_free};
 pub use crate::smoothing::{SMOOTHING_HALF_WINDOW, path_length, smooth, smoothed_length};

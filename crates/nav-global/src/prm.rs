@@ -24,7 +24,7 @@ const MAX_DRAWS_PER_SAMPLE: usize = 100;
 /// Options of [`Prm`].
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
-pub struct PrmOptions {
+pub struct PrmConfig {
     /// Free samples in the roadmap. Default 2000 (the original).
     pub samples: usize,
     /// Valid directed edges kept per node, nearest first. Default 20 (the original).
@@ -38,7 +38,7 @@ pub struct PrmOptions {
     pub keep_roadmap: bool,
 }
 
-impl Default for PrmOptions {
+impl Default for PrmConfig {
     fn default() -> Self {
         Self {
             samples: 2000,
@@ -52,7 +52,7 @@ impl Default for PrmOptions {
 /// checked), the free
 /// samples, and the goal (last, not checked); a start or goal in the band has no valid edge.
 pub struct Prm {
-    opts: PrmOptions,
+    opts: PrmConfig,
     seed: u64,
     rng: SimRng,
     /// Samples of the kept roadmap and the geometry they were drawn on.
@@ -66,7 +66,7 @@ pub struct Prm {
 
 impl Prm {
     /// A planner whose sampling stream is `(seed, stream::PRM)`.
-    pub fn new(opts: PrmOptions, seed: u64) -> Self {
+    pub fn new(opts: PrmConfig, seed: u64) -> Self {
         Self {
             opts,
             seed,
@@ -79,7 +79,7 @@ impl Prm {
         }
     }
 
-    pub fn options(&self) -> &PrmOptions {
+    pub fn options(&self) -> &PrmConfig {
         &self.opts
     }
 
@@ -258,7 +258,7 @@ mod tests {
     fn plans_from_start_to_goal_through_free_nodes() {
         let map = map16();
         let (s, t) = (Vec2::new(1.0, 24.0), Vec2::new(24.0, 1.0));
-        let mut p = Prm::new(PrmOptions::default(), 4);
+        let mut p = Prm::new(PrmConfig::default(), 4);
         let plan = p.plan(&map, s, t);
         assert!(plan.success());
         assert_eq!(plan.path[0], s);
@@ -277,9 +277,9 @@ mod tests {
     fn knn_edges_match_a_full_sort() {
         let map = map16();
         let mut p = Prm::new(
-            PrmOptions {
+            PrmConfig {
                 samples: 400,
-                ..PrmOptions::default()
+                ..PrmConfig::default()
             },
             8,
         );
@@ -316,9 +316,9 @@ mod tests {
         ];
         for (first, second) in [(1u32, 2u32), (2, 1)] {
             let mut p = Prm::new(
-                PrmOptions {
+                PrmConfig {
                     k_edges: 2,
-                    ..PrmOptions::default()
+                    ..PrmConfig::default()
                 },
                 0,
             );
@@ -332,15 +332,15 @@ mod tests {
     fn quirk_prm_resamples_every_plan() {
         let map = map16();
         let (s, t) = (Vec2::new(1.0, 24.0), Vec2::new(24.0, 1.0));
-        let mut fresh = Prm::new(PrmOptions::default(), 2);
+        let mut fresh = Prm::new(PrmConfig::default(), 2);
         let a = fresh.plan(&map, s, t);
         let b = fresh.plan(&map, s, t);
         assert!(a.success() && b.success());
         assert_ne!(a, b, "the original draws a new roadmap at every plan");
         let mut kept = Prm::new(
-            PrmOptions {
+            PrmConfig {
                 keep_roadmap: true,
-                ..PrmOptions::default()
+                ..PrmConfig::default()
             },
             2,
         );
@@ -360,7 +360,7 @@ mod tests {
         // 1.0 m left of the pillar at x in [2.1, 4.2], y in [2.2, 4.3]: inside the band.
         let s = Vec2::new(1.15, 3.0);
         assert!(map.is_blocked_world(s));
-        let mut p = Prm::new(PrmOptions::default(), 0);
+        let mut p = Prm::new(PrmConfig::default(), 0);
         assert!(p.plan(&map, s, Vec2::new(24.0, 1.0)).path.is_empty());
         assert!(p.last_waypoints().is_empty());
     }
@@ -369,9 +369,9 @@ mod tests {
     fn sampling_gives_up_on_a_blocked_map() {
         let map = ascii_map("ooo\nooo");
         let mut p = Prm::new(
-            PrmOptions {
+            PrmConfig {
                 samples: 50,
-                ..PrmOptions::default()
+                ..PrmConfig::default()
             },
             0,
         );

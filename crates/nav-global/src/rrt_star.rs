@@ -22,7 +22,7 @@ const NONE: usize = usize::MAX;
 /// Options of [`RrtStar`].
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
-pub struct RrtStarOptions {
+pub struct RrtStarConfig {
     /// Sampling iterations per plan. Default 10 000 (the original).
     pub iterations: usize,
     /// Steer length and goal-connection distance, metres. Default 0.5 (the original).
@@ -43,7 +43,7 @@ pub struct RrtStarOptions {
     pub fix_reconstruction: bool,
 }
 
-impl Default for RrtStarOptions {
+impl Default for RrtStarConfig {
     fn default() -> Self {
         Self {
             iterations: 10_000,
@@ -63,7 +63,7 @@ struct Tree {
 
 /// The original's RRT* planner (docs/original-behaviour.md §6.3).
 pub struct RrtStar {
-    opts: RrtStarOptions,
+    opts: RrtStarConfig,
     rng: SimRng,
     index: Option<PointIndex>,
     near: Vec<usize>,
@@ -74,7 +74,7 @@ pub struct RrtStar {
 
 impl RrtStar {
     /// A planner whose sampling stream is `(seed, stream::RRT_STAR)`.
-    pub fn new(opts: RrtStarOptions, seed: u64) -> Self {
+    pub fn new(opts: RrtStarConfig, seed: u64) -> Self {
         Self {
             opts,
             rng: rng::stream_rng(seed, stream::RRT_STAR),
@@ -86,7 +86,7 @@ impl RrtStar {
         }
     }
 
-    pub fn options(&self) -> &RrtStarOptions {
+    pub fn options(&self) -> &RrtStarConfig {
         &self.opts
     }
 
@@ -384,9 +384,9 @@ mod tests {
         for seed in 0..4 {
             let (s, t) = (Vec2::new(1.0, 1.0), Vec2::new(9.0, 9.0));
             let mut p = RrtStar::new(
-                RrtStarOptions {
+                RrtStarConfig {
                     iterations: 3000,
-                    ..RrtStarOptions::default()
+                    ..RrtStarConfig::default()
                 },
                 seed,
             );
@@ -404,16 +404,16 @@ mod tests {
     fn quirk_rrt_reconstruction_doubles_the_start_and_skips_the_last_vertex() {
         let map = small_map();
         let (s, t) = (Vec2::new(1.0, 1.0), Vec2::new(9.0, 9.0));
-        let mut q = RrtStar::new(RrtStarOptions::default(), 1);
+        let mut q = RrtStar::new(RrtStarConfig::default(), 1);
         q.plan(&map, s, t);
         assert!(q.last_reached_goal());
         let w = q.last_waypoints();
         assert_eq!((w[0], w[1]), (s, s), "the start appears twice");
         assert_eq!(*w.last().unwrap(), t);
         let mut f = RrtStar::new(
-            RrtStarOptions {
+            RrtStarConfig {
                 fix_reconstruction: true,
-                ..RrtStarOptions::default()
+                ..RrtStarConfig::default()
             },
             1,
         );
@@ -430,9 +430,9 @@ mod tests {
     fn unreached_goal_returns_a_path_only_in_original_mode() {
         let map = small_map();
         let (s, t) = (Vec2::new(1.0, 1.0), Vec2::new(9.0, 9.0));
-        let opts = RrtStarOptions {
+        let opts = RrtStarConfig {
             iterations: 30,
-            ..RrtStarOptions::default()
+            ..RrtStarConfig::default()
         };
         let mut q = RrtStar::new(opts, 1);
         let plan = q.plan(&map, s, t);
@@ -442,7 +442,7 @@ mod tests {
             "QUIRK: a path towards the vertex nearest the goal"
         );
         let mut f = RrtStar::new(
-            RrtStarOptions {
+            RrtStarConfig {
                 fix_reconstruction: true,
                 ..opts
             },
@@ -458,10 +458,10 @@ mod tests {
         let median = |real_rewire: bool| {
             let mut costs: Vec<f64> = (0..50)
                 .map(|seed| {
-                    let opts = RrtStarOptions {
+                    let opts = RrtStarConfig {
                         real_rewire,
                         fix_reconstruction: true,
-                        ..RrtStarOptions::default()
+                        ..RrtStarConfig::default()
                     };
                     let mut p = RrtStar::new(opts, seed);
                     p.plan(&map, s, t);
@@ -482,9 +482,9 @@ mod tests {
         let s = Vec2::new(1.15, 3.0);
         assert!(map.is_blocked_world(s));
         let mut p = RrtStar::new(
-            RrtStarOptions {
+            RrtStarConfig {
                 iterations: 500,
-                ..RrtStarOptions::default()
+                ..RrtStarConfig::default()
             },
             0,
         );

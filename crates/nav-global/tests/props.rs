@@ -1,6 +1,6 @@
 //! Properties of every planner and option on random small maps.
 
-use nav_global::{GlobalOptions, GlobalPlanner, GlobalPlannerKind, Plan, build_global};
+use nav_global::{GlobalConfig, GlobalPlanner, GlobalPlannerKind, Plan, build_global};
 use nav_world::{
     BlockedGrid, Cell, GridGeometry, OccupancyGrid, Vec2, blocked, inflate_brute, occ,
 };
@@ -29,7 +29,7 @@ fn occupied(map: &BlockedGrid, p: Vec2) -> bool {
     map.cells[map.geom.idx(map.geom.world_to_cell(p))] == blocked::OCCUPIED
 }
 
-fn planners(opts: &GlobalOptions, seed: u64) -> Vec<(GlobalPlannerKind, Box<dyn GlobalPlanner>)> {
+fn planners(opts: &GlobalConfig, seed: u64) -> Vec<(GlobalPlannerKind, Box<dyn GlobalPlanner>)> {
     GlobalPlannerKind::ALL
         .iter()
         .map(|&k| (k, build_global(k, opts, seed)))
@@ -94,7 +94,7 @@ proptest! {
     #[test]
     fn paths_start_end_and_avoid_obstacles(rects in rects(), s in point(), t in point(), seed in 0u64..1000, fixed in any::<bool>()) {
         let map = build_map(&rects);
-        let opts = if fixed { GlobalOptions::fixed() } else { GlobalOptions::original() };
+        let opts = if fixed { GlobalConfig::fixed() } else { GlobalConfig::original() };
         for (kind, mut p) in planners(&opts, seed) {
             let plan = p.plan(&map, s, t);
             if kind == GlobalPlannerKind::RrtStar && !opts.rrt_fix_reconstruction {
@@ -102,7 +102,7 @@ proptest! {
                 // ending with an unchecked jump to the vertex nearest the goal, which may cross
                 // obstacles. Check only the occupied-cell property, and only when the goal was
                 // reached (that path still skips the last vertex: its last segment is unchecked).
-                let mut r = nav_global::RrtStar::new(nav_global::RrtStarOptions::default(), seed);
+                let mut r = nav_global::RrtStar::new(nav_global::RrtStarConfig::default(), seed);
                 let again = r.plan(&map, s, t);
                 prop_assert_eq!(&again, &plan);
                 if r.last_reached_goal() {
@@ -120,23 +120,23 @@ proptest! {
     fn vertices_avoid_the_band_unless_the_start_is_in_it(rects in rects(), s in point(), t in point(), seed in 0u64..1000, fixed in any::<bool>()) {
         let map = build_map(&rects);
         prop_assume!(!map.is_blocked_world(s) && !map.is_blocked_world(t));
-        let opts = if fixed { GlobalOptions::fixed() } else { GlobalOptions::original() };
+        let opts = if fixed { GlobalConfig::fixed() } else { GlobalConfig::original() };
         let g = map.geom;
         // Dijkstra: every visited cell.
-        let mut d = nav_global::Dijkstra::new(nav_global::DijkstraOptions { sticky_flags: opts.sticky_flags }, seed);
+        let mut d = nav_global::Dijkstra::new(nav_global::DijkstraConfig { sticky_flags: opts.sticky_flags }, seed);
         d.plan(&map, s, t);
         for &c in d.last_cells() {
             prop_assert!(!map.is_blocked(c), "{:?}", c);
         }
         // PRM: the roadmap nodes of the path.
-        let mut p = nav_global::Prm::new(nav_global::PrmOptions { keep_roadmap: opts.prm_keep_roadmap, ..Default::default() }, seed);
+        let mut p = nav_global::Prm::new(nav_global::PrmConfig { keep_roadmap: opts.prm_keep_roadmap, ..Default::default() }, seed);
         p.plan(&map, s, t);
         for &q in p.last_waypoints() {
             prop_assert!(!map.is_blocked_world(q), "{:?}", q);
         }
         // RRT*: the tree vertices of the path (the interpolated points between them are only
         // checked at 10 points per edge, and in original mode the last segment not at all).
-        let mut r = nav_global::RrtStar::new(nav_global::RrtStarOptions {
+        let mut r = nav_global::RrtStar::new(nav_global::RrtStarConfig {
             real_rewire: opts.rrt_real_rewire,
             fix_reconstruction: opts.rrt_fix_reconstruction,
             ..Default::default()
@@ -151,7 +151,7 @@ proptest! {
     #[test]
     fn same_seed_same_path(rects in rects(), s in point(), t in point(), seed in 0u64..1000, fixed in any::<bool>()) {
         let map = build_map(&rects);
-        let opts = if fixed { GlobalOptions::fixed() } else { GlobalOptions::original() };
+        let opts = if fixed { GlobalConfig::fixed() } else { GlobalConfig::original() };
         let a: Vec<Plan> = planners(&opts, seed).into_iter().map(|(_, mut p)| p.plan(&map, s, t)).collect();
         let b: Vec<Plan> = planners(&opts, seed).into_iter().map(|(_, mut p)| p.plan(&map, s, t)).collect();
         prop_assert_eq!(a, b);

@@ -2,7 +2,7 @@
 //! 12.11): smoothed
 //! Dijkstra lengths of the corner pairs.
 
-use nav_global::{Dijkstra, DijkstraOptions, GlobalPlanner, smoothed_length};
+use nav_global::{Dijkstra, DijkstraConfig, GlobalPlanner, smoothed_length};
 use nav_world::{Vec2, inflate_brute, pillar_map};
 
 const STARTS: [(f64, f64); 4] = [(1.0, 1.0), (1.0, 24.0), (24.0, 1.0), (24.0, 24.0)];
@@ -51,7 +51,7 @@ fn corner_pair_smoothed_lengths_match_the_original() {
     for (n, fourth, accepted) in table() {
         let map = inflate_brute(&pillar_map(n).unwrap(), 120);
         let goals = [(1.0, 1.0), (1.0, 24.0), (24.0, 1.0), fourth];
-        let mut planner = Dijkstra::new(DijkstraOptions::default(), u64::from(n));
+        let mut planner = Dijkstra::new(DijkstraConfig::default(), u64::from(n));
         let mut n_accepted = 0;
         for s in STARTS {
             for t in goals {
@@ -90,7 +90,7 @@ fn corner_pair_smoothed_lengths_match_the_original() {
 #[test]
 fn goal_inside_a_sixteen_pillar_fails_and_start_equal_goal_fails() {
     let map = inflate_brute(&pillar_map(16).unwrap(), 120);
-    let mut p = Dijkstra::new(DijkstraOptions::default(), 0);
+    let mut p = Dijkstra::new(DijkstraConfig::default(), 0);
     assert_eq!(
         p.plan(&map, Vec2::new(1.0, 1.0), Vec2::new(21.0, 21.0))
             .path

@@ -1,6 +1,6 @@
 //! Environment configuration: timing, radii, planners and the fidelity switches.
 
-use nav_global::{GlobalOptions, GlobalPlannerKind};
+use nav_global::{GlobalConfig, GlobalPlannerKind};
 use nav_local::LocalPlannerKind;
 use serde::{Deserialize, Serialize};
 
@@ -72,8 +72,8 @@ impl Fidelity {
         }
     }
 
-    pub fn global_options(&self) -> GlobalOptions {
-        GlobalOptions {
+    pub fn global_options(&self) -> GlobalConfig {
+        GlobalConfig {
             sticky_flags: self.dijkstra_sticky_flags,
             prm_keep_roadmap: !self.prm_resample_each_plan,
             rrt_real_rewire: !self.rrt_star_noop_rewire,

@@ -6,7 +6,7 @@ use std::collections::VecDeque;
 use std::sync::Arc;
 
 use nav_agents::{Scenario, ScenarioSampler};
-use nav_global::{Dijkstra, DijkstraOptions, GlobalPlanner, build_global, smoothed_length};
+use nav_global::{Dijkstra, DijkstraConfig, GlobalPlanner, build_global, smoothed_length};
 use nav_local::{LocalContext, LocalPlanner, build_local};
 use nav_world::rng::{self, stream};
 use nav_world::{Costmap, Pose, StaticLayer, Vec2, downsample_scan, scan_points};
@@ -18,7 +18,7 @@ use crate::observation::{TRAJECTORY_WINDOW, build_observation};
 use crate::policy::PolicyContext;
 use crate::reward::reward;
 use crate::sim::{SimObservation, Simulator};
-use crate::stuck::{StuckDetector, StuckParams};
+use crate::stuck::{StuckConfig, StuckDetector};
 use crate::trace::EpisodeTrace;
 
 /// How an episode ended.
@@ -113,7 +113,7 @@ impl ReplanEnv {
         let global = build_global(cfg.global, &opts, 0);
         let reference = (global.name() != "dijkstra").then(|| {
             Dijkstra::new(
-                DijkstraOptions {
+                DijkstraConfig {
                     sticky_flags: opts.sticky_flags,
                 },
                 0,
@@ -134,9 +134,9 @@ impl ReplanEnv {
             o_prev: SimObservation::default(),
             last_goal_reached: false,
             trajectory: VecDeque::with_capacity(TRAJECTORY_WINDOW + 1),
-            stuck: StuckDetector::new(StuckParams {
+            stuck: StuckDetector::new(StuckConfig {
                 dt: cfg.dt,
-                ..StuckParams::default()
+                ..StuckConfig::default()
             }),
             obs: [0.0; OBS_DIM],
             info: empty_info(0),
@@ -229,9 +229,9 @@ impl ReplanEnv {
         self.last_goal_reached = false;
         self.trajectory.clear();
         self.trajectory.push_back(start.pos());
-        self.stuck = StuckDetector::new(StuckParams {
+        self.stuck = StuckDetector::new(StuckConfig {
             dt: self.cfg.dt,
-            ..StuckParams::default()
+            ..StuckConfig::default()
         });
         self.done = false;
         if let Some(t) = self.trace.as_mut() {

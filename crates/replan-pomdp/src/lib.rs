@@ -59,5 +59,5 @@ pub use crate::error::EnvError;
 pub use crate::policy::{PolicyContext, ReplanPolicy};
 pub use crate::sim::{SimObservation, Simulator};
 pub use crate::strategies::{ALL_BUILTIN, RULE_STRATEGIES, build_rule};
-pub use crate::stuck::{StuckDetector, StuckParams};
+pub use crate::stuck::{StuckConfig, StuckDetector};
 pub use crate::trace::{EpisodeTrace, ReplanMark};

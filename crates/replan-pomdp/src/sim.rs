@@ -3,7 +3,7 @@
 
 use std::sync::Arc;
 
-use nav_agents::{MotionParams, Obstacle, step_all_with};
+use nav_agents::{MotionConfig, Obstacle, step_all_with};
 use nav_world::{Cell, Lidar, MergedMap, Pose, RobotState, StaticLayer, Twist, Vec2};
 
 /// What the simulator observes of one state (the original's per-step observation).
@@ -24,7 +24,7 @@ pub struct Simulator {
     lidar: Lidar,
     robot: RobotState,
     obstacles: Vec<Obstacle>,
-    motion: MotionParams,
+    motion: MotionConfig,
     dt: f64,
     robot_radius_m: f64,
     obs: SimObservation,
@@ -38,7 +38,7 @@ impl Simulator {
             lidar: Lidar::default(),
             robot: RobotState::default(),
             obstacles: Vec::new(),
-            motion: MotionParams::default(),
+            motion: MotionConfig::default(),
             dt,
             robot_radius_m,
             obs: SimObservation::default(),

@@ -5,13 +5,13 @@ use nav_world::Vec2;
 
 /// Check interval and radius of the original (`stuck_check_interval` 1.0 s, `stuck_radius` 0.5 m).
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct StuckParams {
+pub struct StuckConfig {
     pub check_interval_s: f64,
     pub radius_m: f64,
     pub dt: f64,
 }
 
-impl Default for StuckParams {
+impl Default for StuckConfig {
     fn default() -> Self {
         Self {
             check_interval_s: 1.0,
@@ -27,7 +27,7 @@ impl Default for StuckParams {
 /// check fires every 11 control steps (1.1 s), as in the original.
 #[derive(Debug, Clone, PartialEq)]
 pub struct StuckDetector {
-    params: StuckParams,
+    params: StuckConfig,
     checked: Option<Vec2>,
     timer: f64,
     stuck_time: f64,
@@ -35,7 +35,7 @@ pub struct StuckDetector {
 }
 
 impl StuckDetector {
-    pub fn new(params: StuckParams) -> Self {
+    pub fn new(params: StuckConfig) -> Self {
         Self {
             params,
             checked: None,
@@ -79,7 +79,7 @@ mod tests {
 
     #[test]
     fn fires_every_eleven_control_steps() {
-        let mut d = StuckDetector::new(StuckParams::default());
+        let mut d = StuckDetector::new(StuckConfig::default());
         let steps: Vec<u32> = (1..=40u32).filter(|_| d.update(Vec2::ZERO)).collect();
         assert_eq!(steps, vec![11, 22, 33]);
         assert_eq!(d.stuck_time(), 3.0);
@@ -87,7 +87,7 @@ mod tests {
 
     #[test]
     fn moving_resets_stuck_time() {
-        let mut d = StuckDetector::new(StuckParams::default());
+        let mut d = StuckDetector::new(StuckConfig::default());
         for _ in 0..22 {
             d.update(Vec2::ZERO);
         }
