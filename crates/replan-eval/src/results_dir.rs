@@ -1,4 +1,4 @@
-//! The results folder of a run (design.md section 6): `config.resolved.toml`, `episodes.csv`,
+//! The results folder of a run (docs/design.md §6): `config.resolved.toml`, `episodes.csv`,
 //! `summary.csv`, `table.md`, `table.tex`, `timings.csv`, plus any figure through
 //! [`ResultsDir::write_bytes`].
 //!
@@ -9,9 +9,7 @@
 //! affected by that rule (serde_json keeps full precision).
 
 use std::fs;
-use std::io::Write as _;
 use std::path::{Path, PathBuf};
-use std::sync::atomic::{AtomicU64, Ordering};
 
 use serde::ser::{self, Serialize, Serializer};
 
@@ -234,38 +232,17 @@ fn to_csv<T: Serialize>(path: &Path, rows: &[T]) -> Result<Vec<u8>> {
     })
 }
 
-/// Writes `bytes` to `path` through a temporary file in the same folder and a rename.
+/// Writes `bytes` to `path` atomically ([`nav_world::write_atomic`]: temporary file in the same
+/// folder, flushed, renamed).
 ///
 /// # Errors
 /// [`Error::Io`] naming `path`.
 pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<()> {
-    static COUNTER: AtomicU64 = AtomicU64::new(0);
-    let io_err = |action, source| Error::Io {
-        action,
+    nav_world::write_atomic(path, bytes).map_err(|source| Error::Io {
+        action: "write",
         path: path.to_path_buf(),
         source,
-    };
-    let dir = match path.parent() {
-        Some(d) if !d.as_os_str().is_empty() => d.to_path_buf(),
-        _ => PathBuf::from("."),
-    };
-    let name = path
-        .file_name()
-        .map(|n| n.to_string_lossy().into_owned())
-        .unwrap_or_default();
-    let n = COUNTER.fetch_add(1, Ordering::Relaxed);
-    let tmp = dir.join(format!(".{name}.tmp-{}-{n}", std::process::id()));
-    let result = (|| {
-        let mut f = fs::File::create(&tmp)?;
-        f.write_all(bytes)?;
-        f.sync_all()?;
-        fs::rename(&tmp, path)
-    })();
-    if let Err(source) = result {
-        let _ = fs::remove_file(&tmp);
-        return Err(io_err("write", source));
-    }
-    Ok(())
+    })
 }
 
 /// Serialises the wrapped value with every `f32`/`f64` as a string with six decimals.

@@ -1,6 +1,7 @@
 //! Episode figures on real short episodes of the 16-pillar map: the SVG has one reference-path
 //! polyline per path (NR + 1) and one marker per replan (NR), the same seed gives the same
-//! bytes, and the PNG and GIF decode to the declared size and frame count.
+//! bytes, the PNG and GIF decode to the declared size and frame count, and SVG and PNG carry
+//! the same caption, legend and scale bar.
 
 use std::path::Path;
 use std::sync::Arc;
@@ -149,11 +150,134 @@ fn png_has_the_declared_size_and_draws_the_robot() {
     let img = image::load_from_memory_with_format(&png, image::ImageFormat::Png)
         .expect("decodes")
         .to_rgb8();
-    assert_eq!(img.dimensions(), (400, 400));
-    let robot = img.pixels().filter(|p| p.0 == [30, 90, 200]).count();
-    let pillar = img.pixels().filter(|p| p.0 == [60, 60, 60]).count();
+    // The map part is 400 x 400; the footer (legend and scale bar, no caption) adds rows.
+    let (w, h) = img.dimensions();
+    assert_eq!(w, 400);
+    assert!(h > 400 && h < 520, "height {h}");
+    let map = image::imageops::crop_imm(&img, 0, 0, 400, 400).to_image();
+    let robot = map.pixels().filter(|p| p.0 == [30, 90, 200]).count();
+    let pillar = map.pixels().filter(|p| p.0 == [60, 60, 60]).count();
     assert!(robot > 100, "robot trajectory pixels: {robot}");
     assert!(pillar > 1000, "pillar pixels: {pillar}");
+}
+
+/// The longest run of pure black pixels along one row of `img` in rows `y0..`.
+fn longest_black_run(img: &image::RgbImage, y0: u32) -> u32 {
+    let mut best = 0;
+    for y in y0..img.height() {
+        let mut run = 0;
+        for x in 0..img.width() {
+            if img.get_pixel(x, y).0 == [0, 0, 0] {
+                run += 1;
+                best = best.max(run);
+            } else {
+                run = 0;
+            }
+        }
+    }
+    best
+}
+
+#[test]
+fn svg_and_png_carry_the_same_caption_legend_and_scale_bar() {
+    let layer = layer();
+    let (_, trace) = episode(&layer, "time-based", 27);
+    let caption = "map 16, seed 27, time-based (dijkstra + dwa): collision";
+    let fig = EpisodeFigure {
+        trace: &trace,
+        layer: &layer,
+        caption,
+    };
+    let opts = FigureOptions {
+        png_size_px: 400,
+        ..FigureOptions::default()
+    };
+    let svg = episode_svg(&fig, &opts);
+    assert_eq!(count(&svg, "class=\"caption\""), 1);
+    assert!(svg.contains(&format!(">{caption}</text>")));
+    assert_eq!(count(&svg, "class=\"legend-entry\""), 11);
+    for kind in [
+        "pillar",
+        "inflation-band",
+        "static-obstacle",
+        "moving-obstacle",
+        "reference-path",
+        "final-path",
+        "robot-trajectory",
+        "replan",
+        "failed-replan",
+        "start",
+        "goal",
+    ] {
+        assert_eq!(count(&svg, &format!("data-kind=\"{kind}\"")), 1, "{kind}");
+    }
+    // 25 m floor: a 5 m bar, 100 px at the SVG's 20 px per metre.
+    assert_eq!(count(&svg, "class=\"scale-bar\" data-metres=\"5\""), 1);
+    let bar = svg.split("class=\"scale-bar\"").nth(1).expect("bar");
+    assert!(bar.contains("width=\"100.00\""), "{bar}");
+    assert!(bar.contains(">5 m</text>"));
+    // The footer does not disturb the counted classes of the map.
+    assert_eq!(count(&svg, "class=\"start\""), 1);
+    assert_eq!(count(&svg, "class=\"replan-marker\""), trace.replans.len());
+    let svg_no_band = episode_svg(
+        &fig,
+        &FigureOptions {
+            show_band: false,
+            ..opts.clone()
+        },
+    );
+    assert_eq!(count(&svg_no_band, "class=\"legend-entry\""), 10);
+
+    let decode = |png: Vec<u8>| {
+        image::load_from_memory_with_format(&png, image::ImageFormat::Png)
+            .expect("decodes")
+            .to_rgb8()
+    };
+    let img = decode(episode_png(&fig, &opts).expect("png"));
+    // 400 px for 25 m: 16 px per metre, so the 5 m bar is the longest black run, 80 px.
+    assert_eq!(longest_black_run(&img, 400), 80);
+    // Text: black pixels in the caption line right under the map, none above it.
+    let ink = |y0: u32, y1: u32| {
+        (y0..y1)
+            .flat_map(|y| (0..img.width()).map(move |x| (x, y)))
+            .filter(|&(x, y)| img.get_pixel(x, y).0 == [0, 0, 0])
+            .count()
+    };
+    assert!(ink(406, 413) > 100, "caption pixels: {}", ink(406, 413));
+    // Every legend swatch colour appears in the footer.
+    let footer = image::imageops::crop_imm(&img, 0, 400, 400, img.height() - 400).to_image();
+    for colour in [
+        [60, 60, 60],
+        [222, 222, 222],
+        [150, 110, 80],
+        [230, 140, 30],
+        [40, 160, 70],
+        [0, 110, 30],
+        [30, 90, 200],
+        [210, 30, 40],
+        [200, 0, 160],
+    ] {
+        assert!(
+            footer.pixels().any(|p| p.0 == colour),
+            "legend colour {colour:?} missing"
+        );
+    }
+    // Without a caption the footer is one text line (12 px at this size) shorter, and
+    // another caption gives other pixels.
+    let bare = decode(episode_png(&EpisodeFigure { caption: "", ..fig }, &opts).expect("png"));
+    assert_eq!(img.height() - bare.height(), 12);
+    let other = decode(
+        episode_png(
+            &EpisodeFigure {
+                caption: "map 16, seed 27, time-based (dijkstra + dwa): success",
+                ..fig
+            },
+            &opts,
+        )
+        .expect("png"),
+    );
+    assert_eq!(other.dimensions(), img.dimensions());
+    assert_ne!(other, img);
 }
 
 #[test]

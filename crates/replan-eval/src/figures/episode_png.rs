@@ -1,12 +1,16 @@
 //! The episode figure as a raster image (PNG; the GIF frames reuse the pieces): the map is
 //! written pixel by pixel from its cells once, the episode is drawn over it with plotters'
-//! bitmap backend, and the image crate encodes it. No text, so the bytes do not depend on fonts.
+//! bitmap backend, the footer (caption, legend, scale bar) is added under the map with the
+//! built-in bitmap font, and the image crate encodes it. The bytes do not depend on any
+//! installed font.
 
 use nav_world::{Cell, StaticLayer, Vec2, blocked};
 use plotters::coord::Shift;
 use plotters::prelude::*;
 use replan_pomdp::EpisodeTrace;
 
+use super::glyphs::draw_text;
+use super::legend::{self, Footer, Swatch};
 use super::scene::{ObstacleTrack, Rgb, View, obstacle_tracks, palette};
 use super::{EpisodeFigure, FigureError, FigureOptions};
 
@@ -223,7 +227,79 @@ fn draw_episode(
     c.present().map_err(draw_err)
 }
 
-/// Renders the whole episode as a PNG whose larger side is `opts.png_size_px`.
+/// Draws `footer` into the rows below the map of an RGB8 buffer of `size` (the whole figure).
+fn draw_footer(
+    buf: &mut [u8],
+    size: (u32, u32),
+    st: &Strokes,
+    footer: &Footer,
+) -> Result<(), FigureError> {
+    let px = |v: f64| v.round() as i32;
+    {
+        let c = BitMapBackend::with_buffer(buf, size).into_drawing_area();
+        for p in &footer.legend {
+            let ((x, y), (sw, sh)) = (p.swatch_xy, p.swatch_wh);
+            let (cx, cy, r) = (x + sw / 2.0, y + sh / 2.0, sh / 2.0);
+            match p.entry.swatch {
+                Swatch::Square(col) => c
+                    .draw(&Rectangle::new(
+                        [(px(cx - r), px(y)), (px(cx + r), px(y + sh))],
+                        rgb(col).filled(),
+                    ))
+                    .map_err(draw_err)?,
+                Swatch::Disk(col) => c
+                    .draw(&Circle::new((px(cx), px(cy)), px(r), rgb(col).filled()))
+                    .map_err(draw_err)?,
+                Swatch::Ring(col) => c
+                    .draw(&Circle::new(
+                        (px(cx), px(cy)),
+                        px(r),
+                        rgb(col).stroke_width(st.thin),
+                    ))
+                    .map_err(draw_err)?,
+                Swatch::Line { colour, thick } => c
+                    .draw(&PathElement::new(
+                        vec![(px(x), px(cy)), (px(x + sw), px(cy))],
+                        rgb(colour).stroke_width(if thick { st.thick } else { st.thin }),
+                    ))
+                    .map_err(draw_err)?,
+            }
+        }
+        let b = &footer.scale;
+        let ink = rgb(legend::TEXT).filled();
+        let half = b.thickness / 2.0;
+        c.draw(&Rectangle::new(
+            [(px(b.x0), px(b.y - half)), (px(b.x1), px(b.y + half))],
+            ink,
+        ))
+        .map_err(draw_err)?;
+        for x in [b.x0, b.x1 - b.thickness] {
+            c.draw(&Rectangle::new(
+                [
+                    (px(x), px(b.y - b.tick / 2.0)),
+                    (px(x + b.thickness), px(b.y + b.tick / 2.0)),
+                ],
+                ink,
+            ))
+            .map_err(draw_err)?;
+        }
+        c.present().map_err(draw_err)?;
+    }
+    let (w, k) = (size.0 as usize, footer.metrics.k);
+    let at = |(x, y): (f64, f64)| (x.round() as usize, y.round() as usize);
+    for (line, xy) in &footer.caption {
+        draw_text(buf, w, at(*xy), line, k, legend::TEXT);
+    }
+    for p in &footer.legend {
+        draw_text(buf, w, at(p.label_xy), p.entry.label, k, legend::TEXT);
+    }
+    let b = &footer.scale;
+    draw_text(buf, w, at(b.label_xy), &b.label, k, legend::TEXT);
+    Ok(())
+}
+
+/// Renders the whole episode as a PNG: the map part's larger side is `opts.png_size_px`, and
+/// the footer (caption, legend, scale bar) adds rows under it.
 ///
 /// # Errors
 /// [`FigureError::Draw`] or [`FigureError::Encode`] (neither happens for a valid trace).
@@ -234,7 +310,21 @@ pub fn episode_png(fig: &EpisodeFigure<'_>, opts: &FigureOptions) -> Result<Vec<
     let mut buf = background(fig.layer, &view, size, opts.show_band);
     let st = Strokes::new(view, fig.trace.obstacle_radius_m);
     draw_episode(&mut buf, size, &st, fig.trace, &obstacle_tracks(fig.trace))?;
-    encode_png(buf, size)
+    let footer = legend::footer(
+        f64::from(size.0),
+        f64::from(size.1),
+        view.scale,
+        fig.caption,
+        opts.show_band,
+    );
+    let full = (size.0, size.1 + footer.height as u32);
+    let bg = palette::BACKGROUND;
+    buf.resize(full.0 as usize * full.1 as usize * 3, 0);
+    for px in buf[size.0 as usize * size.1 as usize * 3..].chunks_exact_mut(3) {
+        px.copy_from_slice(&[bg.0, bg.1, bg.2]);
+    }
+    draw_footer(&mut buf, full, &st, &footer)?;
+    encode_png(buf, full)
 }
 
 /// PNG bytes of an RGB8 buffer.

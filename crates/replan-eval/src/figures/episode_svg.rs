@@ -5,12 +5,15 @@
 //! Classes a reader can rely on: `reference-path` (one polyline per reference path: the reset
 //! path, then the path after each replan, so NR + 1), `replan-marker` (one per replan, with
 //! `data-step` and `data-success`), `robot-trajectory`, `obstacle-track`, `static-obstacle`,
-//! `moving-obstacle`, `pillar`, `inflation-band`, `start`, `goal`.
+//! `moving-obstacle`, `pillar`, `inflation-band`, `start`, `goal`; under the map, the footer:
+//! `caption` (the caption's lines), `legend-entry` (one per element kind, with `data-kind`) and
+//! `scale-bar` (with `data-metres`).
 
 use std::fmt::Write as _;
 
 use nav_world::Vec2;
 
+use super::legend::{self, Footer, Swatch};
 use super::scene::{
     CellRect, View, band_rects, hex, obstacle_tracks, palette, pillar_rects, rect_world,
 };
@@ -44,6 +47,105 @@ fn xml_escape(s: &str) -> String {
     o
 }
 
+/// Writes the caption, the legend and the scale bar (laid out by [`legend::footer`]).
+fn write_footer(o: &mut String, f: &Footer, s: f64) {
+    let m = f.metrics;
+    let font = |o: &mut String| {
+        let _ = write!(
+            o,
+            "font-family=\"sans-serif\" font-size=\"{:.2}\" fill=\"{}\"",
+            10.0 * m.k as f64,
+            hex(legend::TEXT)
+        );
+    };
+    // Text is placed by its top-left corner in the layout; SVG places the baseline.
+    let text = |o: &mut String, class: &str, (x, y): (f64, f64), t: &str| {
+        let _ = write!(
+            o,
+            "<text class=\"{class}\" x=\"{x:.2}\" y=\"{:.2}\" ",
+            y + m.cap()
+        );
+        font(o);
+        let _ = writeln!(o, ">{}</text>", xml_escape(t));
+    };
+    o.push_str("<g class=\"footer\">\n");
+    for (line, xy) in &f.caption {
+        text(o, "caption", *xy, line);
+    }
+    for p in &f.legend {
+        let _ = writeln!(
+            o,
+            "<g class=\"legend-entry\" data-kind=\"{}\">",
+            p.entry.kind
+        );
+        let ((x, y), (sw, sh)) = (p.swatch_xy, p.swatch_wh);
+        let (cx, cy, r) = (x + sw / 2.0, y + sh / 2.0, sh / 2.0);
+        match p.entry.swatch {
+            Swatch::Square(c) => {
+                let _ = writeln!(
+                    o,
+                    "<rect x=\"{:.2}\" y=\"{y:.2}\" width=\"{sh:.2}\" height=\"{sh:.2}\" fill=\"{}\"/>",
+                    cx - r,
+                    hex(c)
+                );
+            }
+            Swatch::Disk(c) => {
+                let _ = writeln!(
+                    o,
+                    "<circle cx=\"{cx:.2}\" cy=\"{cy:.2}\" r=\"{r:.2}\" fill=\"{}\"/>",
+                    hex(c)
+                );
+            }
+            Swatch::Ring(c) => {
+                let sw_ = 0.08 * s;
+                let _ = writeln!(
+                    o,
+                    "<circle cx=\"{cx:.2}\" cy=\"{cy:.2}\" r=\"{:.2}\" fill=\"none\" stroke=\"{}\" stroke-width=\"{sw_:.2}\"/>",
+                    r - sw_ / 2.0,
+                    hex(c)
+                );
+            }
+            Swatch::Line { colour, thick } => {
+                let wid = if thick { 0.12 } else { 0.08 } * s;
+                let _ = writeln!(
+                    o,
+                    "<line x1=\"{x:.2}\" y1=\"{cy:.2}\" x2=\"{:.2}\" y2=\"{cy:.2}\" stroke=\"{}\" stroke-width=\"{wid:.2}\"/>",
+                    x + sw,
+                    hex(colour)
+                );
+            }
+        }
+        text(o, "legend-label", p.label_xy, p.entry.label);
+        o.push_str("</g>\n");
+    }
+    let b = &f.scale;
+    let _ = writeln!(
+        o,
+        "<g class=\"scale-bar\" data-metres=\"{}\" fill=\"{}\">",
+        b.metres,
+        hex(legend::TEXT)
+    );
+    let _ = writeln!(
+        o,
+        "<rect x=\"{:.2}\" y=\"{:.2}\" width=\"{:.2}\" height=\"{:.2}\"/>",
+        b.x0,
+        b.y - b.thickness / 2.0,
+        b.x1 - b.x0,
+        b.thickness
+    );
+    for x in [b.x0, b.x1 - b.thickness] {
+        let _ = writeln!(
+            o,
+            "<rect x=\"{x:.2}\" y=\"{:.2}\" width=\"{:.2}\" height=\"{:.2}\"/>",
+            b.y - b.tick / 2.0,
+            b.thickness,
+            b.tick
+        );
+    }
+    text(o, "scale-label", b.label_xy, &b.label);
+    o.push_str("</g>\n</g>\n");
+}
+
 /// Renders the episode as an SVG document (see the module doc for its classes).
 pub fn episode_svg(fig: &EpisodeFigure<'_>, opts: &FigureOptions) -> String {
     let trace = fig.trace;
@@ -51,7 +153,8 @@ pub fn episode_svg(fig: &EpisodeFigure<'_>, opts: &FigureOptions) -> String {
     let view = View::new(&geom, opts.svg_px_per_m);
     let s = view.scale;
     let (w, h) = (view.width_px, view.height_px);
-    let caption_h = if fig.caption.is_empty() { 0.0 } else { 0.9 * s };
+    let footer = legend::footer(w, h, s, fig.caption, opts.show_band);
+    let caption_h = footer.height;
     let mut o = String::with_capacity(64 * 1024);
     o.push_str("<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n");
     let _ = writeln!(
@@ -199,16 +302,7 @@ pub fn episode_svg(fig: &EpisodeFigure<'_>, opts: &FigureOptions) -> String {
         hex(palette::GOAL),
         0.06 * s
     );
-    if !fig.caption.is_empty() {
-        let _ = writeln!(
-            o,
-            "<text class=\"caption\" x=\"{:.2}\" y=\"{:.2}\" font-family=\"sans-serif\" font-size=\"{:.2}\">{}</text>",
-            0.2 * s,
-            h + 0.65 * s,
-            0.5 * s,
-            xml_escape(fig.caption)
-        );
-    }
+    write_footer(&mut o, &footer, s);
     o.push_str("</svg>\n");
     o
 }

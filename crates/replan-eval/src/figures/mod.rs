@@ -5,10 +5,11 @@
 //! [`trace_episode`]): the map's pillars and the planners' inflation band, the obstacles (static
 //! ones as filled disks, moving ones with their tracks), every reference path (the reset path,
 //! then one per replan: NR + 1), the robot's trajectory, a marker at each replanning point
-//! (NR), the start and the goal. The SVG is written by hand so it is small, deterministic text
-//! whose elements carry classes ([`episode_svg`] lists them); the rasters use plotters' bitmap
-//! backend and the image crate's encoders, and carry no text, so their bytes never depend on
-//! the fonts of the machine.
+//! (NR), the start and the goal. Under the map, SVG and PNG carry the same footer: the caption,
+//! a legend of every element kind and a scale bar in metres. The SVG is written by hand so it
+//! is small, deterministic text whose elements carry classes ([`episode_svg`] lists them); the
+//! rasters use plotters' bitmap backend, a built-in bitmap font and the image crate's encoders,
+//! so their bytes never depend on the fonts of the machine. GIF frames show the map only.
 //!
 //! Training curves ([`write_training_curves`]) come from `progress.csv` ([`read_progress_csv`]);
 //! their titles and axis labels use a system font found at run time ([`chart_font`]), and the
@@ -19,6 +20,8 @@ mod episode_png;
 mod episode_svg;
 mod font;
 mod gif;
+mod glyphs;
+mod legend;
 mod progress;
 mod scene;
 
@@ -113,8 +116,8 @@ pub fn check_gif_path(path: &Path) -> Result<(), FigureError> {
     }
 }
 
-/// An episode to draw: its trace, the static map it ran on, and a one-line caption (SVG only;
-/// empty for none).
+/// An episode to draw: its trace, the static map it ran on, and a caption (SVG and PNG, wrapped
+/// to the figure's width; empty for none).
 #[derive(Debug, Clone, Copy)]
 pub struct EpisodeFigure<'a> {
     pub trace: &'a EpisodeTrace,
@@ -129,7 +132,7 @@ pub struct FigureOptions {
     pub show_band: bool,
     /// SVG scale in pixels per metre (default: 20, a 500 px wide figure of the 25 m floor).
     pub svg_px_per_m: f64,
-    /// Larger side of the PNG in pixels (default: 800).
+    /// Larger side of the PNG's map part in pixels (default: 800); the footer adds rows.
     pub png_size_px: u32,
     /// Larger side of the GIF frames in pixels (default: 250).
     pub gif_size_px: u32,
