@@ -10,7 +10,6 @@
 //! `checkpoint.json` is written last, so a directory whose json is present is complete.
 
 use std::collections::VecDeque;
-use std::io::Write;
 use std::path::{Path, PathBuf};
 
 use safetensors::tensor::{Dtype, SafeTensors, TensorView};
@@ -114,20 +113,11 @@ pub struct CheckpointMeta {
     pub resume: Option<ResumeState>,
 }
 
-/// Writes `bytes` to `path` through a temp file and a rename.
+/// Writes `bytes` to `path` atomically ([`nav_world::write_atomic`]), creating the folder first.
 pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), DqnError> {
     let dir = path.parent().unwrap_or(Path::new("."));
     std::fs::create_dir_all(dir).map_err(|e| DqnError::io(dir, e))?;
-    let name = path
-        .file_name()
-        .map(|n| n.to_string_lossy().into_owned())
-        .unwrap_or_default();
-    let tmp = dir.join(format!(".{name}.tmp"));
-    let mut f = std::fs::File::create(&tmp).map_err(|e| DqnError::io(&tmp, e))?;
-    f.write_all(bytes).map_err(|e| DqnError::io(&tmp, e))?;
-    f.sync_all().map_err(|e| DqnError::io(&tmp, e))?;
-    drop(f);
-    std::fs::rename(&tmp, path).map_err(|e| DqnError::io(path, e))
+    nav_world::write_atomic(path, bytes).map_err(|e| DqnError::io(path, e))
 }
 
 fn le_bytes(v: &[f32]) -> Vec<u8> {
