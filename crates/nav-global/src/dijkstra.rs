@@ -1,4 +1,5 @@
-//! Grid Dijkstra with steepest-descent path extraction, as the original planner (spec 6.1).
+//! Grid Dijkstra with steepest-descent path extraction, as the original planner
+//! (docs/original-behaviour.md §6.1).
 //!
 //! The field is computed from the goal over the 8-connected grid in float32 (costs 0.1 and
 //! 0.1 * sqrt 2 m, accumulated in f32, because the descent ties on exact f32 equality). The path
@@ -20,7 +21,8 @@ use crate::tie_break::{TieBreak, TiePick};
 const MASKED: u8 = 1;
 const CLOSED: u8 = 2;
 const WATCH: u8 = 4;
-/// Orthogonal-mask bits (up 1, right 2, down 4, left 8) that cut each neighbour (spec 6.1).
+/// Orthogonal-mask bits (up 1, right 2, down 4, left 8) that cut each neighbour
+/// (docs/original-behaviour.md §6.1).
 const CUT: [u8; 8] = [0, 0, 0, 0, 0, 2 | 4, 8 | 1, 8 | 4];
 /// Change of the packed tie field (0xFFFF - i) << 16 | (0xFFFF - j) for each offset.
 const TIE_DELTA: [i64; 8] = {
@@ -49,7 +51,7 @@ pub(crate) const OFFSETS: [(i64, i64); 8] = [
 /// Options of [`Dijkstra`].
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
-pub struct DijkstraOptions {
+pub struct DijkstraConfig {
     /// Keep the descent's four "blocked direction" flags for the whole path extraction instead
     /// of resetting them at every cell. Default `true`: the original's **QUIRK** (sticky flags),
     /// which turns paths into 4-connected staircases after the first turn. `false` resets the
@@ -57,7 +59,7 @@ pub struct DijkstraOptions {
     pub sticky_flags: bool,
 }
 
-impl Default for DijkstraOptions {
+impl Default for DijkstraConfig {
     fn default() -> Self {
         Self { sticky_flags: true }
     }
@@ -291,7 +293,8 @@ impl Field {
         self.group = group;
     }
 
-    /// Steepest descent from `start` (spec 6.1). Returns the visited cells, start first.
+    /// Steepest descent from `start` (docs/original-behaviour.md §6.1). Returns the visited cells,
+    /// start first.
     pub(crate) fn descend(
         &self,
         start: Cell,
@@ -368,13 +371,13 @@ fn insertion_sort(v: &mut [u64]) {
     }
 }
 
-/// The original's grid Dijkstra planner (spec 6.1).
+/// The original's grid Dijkstra planner (docs/original-behaviour.md §6.1).
 ///
 /// Goal and start are the clipped cells of the given points. The path is the list of visited
 /// cell centres, start first; it has one point (a failure) when the start is the goal or the
 /// descent is trapped (e.g. a start more than one cell deep in the inflation band).
 pub struct Dijkstra {
-    opts: DijkstraOptions,
+    opts: DijkstraConfig,
     rng: TieBreak,
     field: Field,
     last_cells: Vec<Cell>,
@@ -382,7 +385,7 @@ pub struct Dijkstra {
 
 impl Dijkstra {
     /// A planner whose tie-breaking stream is `(seed, stream::DIJKSTRA_TIES)`.
-    pub fn new(opts: DijkstraOptions, seed: u64) -> Self {
+    pub fn new(opts: DijkstraConfig, seed: u64) -> Self {
         Self {
             opts,
             rng: TieBreak::chacha(seed),
@@ -391,7 +394,7 @@ impl Dijkstra {
         }
     }
 
-    pub fn options(&self) -> &DijkstraOptions {
+    pub fn options(&self) -> &DijkstraConfig {
         &self.opts
     }
 
@@ -593,7 +596,7 @@ mod tests {
             ..o..
             .....",
         );
-        let mut p = Dijkstra::new(DijkstraOptions::default(), 0);
+        let mut p = Dijkstra::new(DijkstraConfig::default(), 0);
         let plan = p.plan(&map, Vec2::new(0.05, 0.05), Vec2::new(0.25, 0.15));
         assert_eq!(p.last_cells().last(), Some(&Cell::new(2, 1)));
         assert!(plan.success());
@@ -670,9 +673,9 @@ mod tests {
         };
         let diag = |s: &[(i64, i64)]| s.iter().filter(|d| **d == (-1, -1)).count();
         for seed in 0..5 {
-            let mut sticky = Dijkstra::new(DijkstraOptions { sticky_flags: true }, seed);
+            let mut sticky = Dijkstra::new(DijkstraConfig { sticky_flags: true }, seed);
             let mut reset = Dijkstra::new(
-                DijkstraOptions {
+                DijkstraConfig {
                     sticky_flags: false,
                 },
                 seed,
@@ -692,7 +695,8 @@ mod tests {
 
     #[test]
     fn band_start_fails_at_convex_corners_of_the_16_pillar_band() {
-        // Spec 6.1: goal (12.4, 12.4) on the bare 16-pillar map; of the 2 560 band cells with a
+        // docs/original-behaviour.md §6.1: goal (12.4, 12.4) on the bare 16-pillar map; of the 2
+        // 560 band cells with a
         // finite neighbour, the 240 whose only finite neighbours are diagonals 5..7 fail.
         let map = inflate_brute(&pillar_map(16).unwrap(), 120);
         let g = map.geom;

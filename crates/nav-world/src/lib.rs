@@ -5,6 +5,7 @@
 //!
 //! Knows nothing about planning, learning or tensors.
 
+mod atomic;
 mod costmap;
 mod distance;
 mod f32_steps;
@@ -14,7 +15,6 @@ mod lidar;
 pub mod math;
 pub mod numpy;
 mod pillars;
-mod pnm;
 mod ray_table;
 pub mod rng;
 mod robot;
@@ -22,6 +22,7 @@ mod ros_map;
 mod stats;
 mod world;
 
+pub use crate::atomic::write_atomic;
 pub use crate::costmap::{
     Costmap, INFLATION_RADIUS_M, ROBOT_RADIUS_M, SPAWN_CLEARANCE_M, StaticLayer, inflate_with_field,
 };

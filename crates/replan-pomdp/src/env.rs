@@ -1,11 +1,12 @@
-//! The replanning POMDP (spec 6.5, 9): reset with the feasibility loop, variable-length steps,
+//! The replanning POMDP (docs/original-behaviour.md §6.5, 9): reset with the feasibility loop,
+//! variable-length steps,
 //! the lagged observation, reward and episode bookkeeping.
 
 use std::collections::VecDeque;
 use std::sync::Arc;
 
 use nav_agents::{Draw, NumpySampler, Scenario, ScenarioSampler, ScenarioSet};
-use nav_global::{Dijkstra, DijkstraOptions, GlobalPlanner, build_global, smoothed_length};
+use nav_global::{Dijkstra, DijkstraConfig, GlobalPlanner, build_global, smoothed_length};
 use nav_local::{LocalContext, LocalPlanner, build_local};
 use nav_world::numpy::{Generator, LEGACY_SEED_LIMIT};
 use nav_world::rng::{self, SimRng, stream};
@@ -18,7 +19,7 @@ use crate::observation::{TRAJECTORY_WINDOW, build_observation};
 use crate::policy::{CostmapView, PolicyContext};
 use crate::reward::reward;
 use crate::sim::{SimObservation, Simulator};
-use crate::stuck::{StuckDetector, StuckParams};
+use crate::stuck::{StuckConfig, StuckDetector};
 use crate::trace::EpisodeTrace;
 
 /// How an episode ended.
@@ -56,7 +57,8 @@ pub struct EpisodeInfo {
     /// POMDP steps taken after reset.
     pub decisions: u32,
     /// Replan steps whose pre-rollout stopped on a collision flag that the extra control step
-    /// then cleared, so the episode went on (spec 12.3; original behaviour only).
+    /// then cleared, so the episode went on (docs/original-behaviour.md §12.3; original behaviour
+    /// only).
     pub lost_collisions: u32,
 }
 
@@ -140,7 +142,7 @@ impl ReplanEnv {
         let global = build_global(cfg.global, &opts, 0);
         let reference = (global.name() != "dijkstra").then(|| {
             Dijkstra::new(
-                DijkstraOptions {
+                DijkstraConfig {
                     sticky_flags: opts.sticky_flags,
                 },
                 0,
@@ -162,9 +164,9 @@ impl ReplanEnv {
             o_prev: SimObservation::default(),
             last_goal_reached: false,
             trajectory: VecDeque::with_capacity(TRAJECTORY_WINDOW + 1),
-            stuck: StuckDetector::new(StuckParams {
+            stuck: StuckDetector::new(StuckConfig {
                 dt: cfg.dt,
-                ..StuckParams::default()
+                ..StuckConfig::default()
             }),
             obs: [0.0; OBS_DIM],
             info: empty_info(0),
@@ -188,8 +190,10 @@ impl ReplanEnv {
         self.trace.as_ref()
     }
 
-    /// Starts the episode of `seed`: feasibility loop (spec 2.4), then the reset plan and its
-    /// control step (spec 9.1). With a scenario set, the set's entry of `seed` replaces the
+    /// Starts the episode of `seed`: feasibility loop (docs/original-behaviour.md §2.4), then the
+    /// reset plan and its
+    /// control step (docs/original-behaviour.md §9.1). With a scenario set, the set's entry of
+    /// `seed` replaces the
     /// loop (it must still pass the feasibility tests).
     ///
     /// # Errors
@@ -372,9 +376,9 @@ impl ReplanEnv {
         self.last_goal_reached = false;
         self.trajectory.clear();
         self.trajectory.push_back(start.pos());
-        self.stuck = StuckDetector::new(StuckParams {
+        self.stuck = StuckDetector::new(StuckConfig {
             dt: self.cfg.dt,
-            ..StuckParams::default()
+            ..StuckConfig::default()
         });
         self.done = false;
         if let Some(t) = self.trace.as_mut() {

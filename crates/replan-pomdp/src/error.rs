@@ -26,7 +26,8 @@ pub enum EnvError {
     Build(String),
 }
 
-/// The feasibility rule that rejected a scenario draw (spec 2.4), in test order.
+/// The feasibility rule that rejected a scenario draw (docs/original-behaviour.md §2.4), in test
+/// order.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum RejectRule {
     /// The start is within the spawn clearance of a pillar or obstacle.

@@ -3,7 +3,7 @@ use nav_world::{Cell, Pose, StaticLayer, Twist, Vec2};
 use crate::env_api::{Action, OBS_DIM};
 
 /// What the global planner would see at a decision: the static map plus the current scan hits
-/// (design.md section 6: planners see pillars + scan hits). Nav2's condition nodes check paths
+/// (docs/design.md §6: planners see pillars + scan hits). Nav2's condition nodes check paths
 /// against it.
 #[derive(Debug, Clone, Copy)]
 pub struct CostmapView<'a> {
@@ -16,13 +16,13 @@ pub struct CostmapView<'a> {
 }
 
 /// What a replanning policy sees before each POMDP step: the observation plus the fields the
-/// rule-based strategies and Nav2's triggers need (design.md section 6).
+/// rule-based strategies and Nav2's triggers need (docs/design.md §6).
 #[derive(Debug, Clone, Copy)]
 pub struct PolicyContext<'a> {
     pub obs: &'a [f32; OBS_DIM],
     /// Control steps elapsed in the episode.
     pub step_count: u32,
-    /// Accumulated stuck time, seconds (spec 8, stuck detection).
+    /// Accumulated stuck time, seconds (docs/original-behaviour.md §8, stuck detection).
     pub stuck_time: f64,
     /// Travelled path length so far, metres.
     pub travelled: f64,
