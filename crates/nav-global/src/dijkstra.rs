@@ -17,6 +17,9 @@ use serde::{Deserialize, Serialize};
 
 use crate::planner::{GlobalPlanner, Plan};
 
+mod incremental;
+use incremental::Incremental;
+
 const MASKED: u8 = 1;
 const CLOSED: u8 = 2;
 const WATCH: u8 = 4;
@@ -376,6 +379,8 @@ pub struct Dijkstra {
     opts: DijkstraOptions,
     rng: SimRng,
     field: Field,
+    /// Repairs `field` between plans to the same goal (same values as a full search).
+    incremental: Incremental,
     last_cells: Vec<Cell>,
 }
 
@@ -386,6 +391,7 @@ impl Dijkstra {
             opts,
             rng: rng::stream_rng(seed, stream::DIJKSTRA_TIES),
             field: Field::new(),
+            incremental: Incremental::new(),
             last_cells: Vec::new(),
         }
     }
@@ -404,7 +410,7 @@ impl GlobalPlanner for Dijkstra {
     fn plan(&mut self, map: &BlockedGrid, start: Vec2, goal: Vec2) -> Plan {
         let g = map.geom;
         let (s, t) = (g.world_to_cell(start), g.world_to_cell(goal));
-        self.field.compute(map, t, Some(s), |_, _| {});
+        self.incremental.compute(&mut self.field, map, t, Some(s));
         self.last_cells = self.field.descend(s, self.opts.sticky_flags, &mut self.rng);
         Plan {
             path: self.last_cells.iter().map(|&c| g.cell_center(c)).collect(),

@@ -152,7 +152,7 @@ pub fn bootstrap_means(columns: &[&[f64]], cfg: &BootstrapConfig) -> Vec<Option<
 }
 
 /// Quantile `q` in [0, 1] of a sorted, non-empty slice, linear between order statistics.
-fn quantile_sorted(sorted: &[f64], q: f64) -> f64 {
+pub(crate) fn quantile_sorted(sorted: &[f64], q: f64) -> f64 {
     let pos = q * (sorted.len() - 1) as f64;
     let i = pos.floor() as usize;
     let frac = pos - i as f64;

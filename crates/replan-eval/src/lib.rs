@@ -25,6 +25,7 @@ mod error;
 pub mod experiment;
 pub mod figures;
 mod intervals;
+mod mcnemar;
 mod metrics;
 mod paper;
 mod record;
@@ -32,12 +33,15 @@ mod results_dir;
 mod runner;
 pub mod sweep;
 mod table;
+pub mod train_cache;
+mod two_stage;
 
 pub use crate::error::{Error, Result};
 pub use crate::intervals::{
     BootstrapConfig, Interval, PairedDifference, Z_95, bootstrap_mean, bootstrap_means, mean,
     paired_difference, wilson,
 };
+pub use crate::mcnemar::{McNemar, mcnemar, mcnemar_exact_p, paired_outcomes};
 pub use crate::metrics::{
     GroupKey, Metric, Summary, SummaryOptions, paired_metric_difference, sgt_code, sgt_paper, spl,
     summarise, summarise_with,
@@ -53,3 +57,6 @@ pub use crate::results_dir::{
 };
 pub use crate::runner::{Cell, EpisodeRun, PolicyFactory, run_cell, run_episode};
 pub use crate::table::{Table, TableFormat};
+pub use crate::two_stage::{
+    SeedAggregate, paired_seed_difference, paired_values, two_stage_bootstrap, two_stage_bootstraps,
+};

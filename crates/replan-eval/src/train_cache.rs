@@ -1,0 +1,426 @@
+//! A content-addressed cache of trained models: a training whose resolved configuration equals
+//! one already trained is not run again (design.md section 7, "Training cache").
+//!
+//! Key: SHA-256 of a canonical JSON serialisation of the [`TrainingKey`] (object keys sorted at
+//! every level, never a hash map's order) together with [`BEHAVIOUR_VERSION`]. Entries are folders
+//! `ROOT/train/KEY/`; an entry is written in a private temporary folder next to it and renamed into
+//! place in one step, so a reader sees either no entry or a complete one, and of two concurrent
+//! writers of one key the first rename wins while the second discards its copy (both wrote the same
+//! training, so either copy is the answer). Root: `REPLAN_CACHE` if set, else
+//! `$XDG_CACHE_HOME/replan`, else `$HOME/.cache/replan`.
+
+use std::fs;
+use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicU64, Ordering};
+
+use serde::Serialize;
+use serde_json::Value;
+use sha2::{Digest, Sha256};
+
+use crate::error::{Error, Result};
+
+/// Version of the simulator and learner behaviour. Bump it whenever a change can alter a trained
+/// model for an unchanged configuration (simulation, scenario sampling, learner arithmetic), so
+/// that older entries are no longer found.
+pub const BEHAVIOUR_VERSION: u32 = 1;
+
+/// File inside each entry holding the canonical key text (for people and for checks).
+pub const KEY_FILE: &str = "cache-key.json";
+
+/// Everything that decides a trained model. The typed configurations of the crates that own them
+/// (the DQN configuration, the scenario) are passed as their serde serialisation.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct TrainingKey {
+    /// Map: a built-in pillar count or the map's content digest (not its path).
+    pub map: String,
+    /// Global planner name and its options.
+    pub global: Value,
+    /// Local planner name and its options.
+    pub local: Value,
+    /// Preset (`original` or `fixed`) and any fidelity options.
+    pub preset: Value,
+    /// Scenario configuration.
+    pub scenario: Value,
+    /// The resolved DQN configuration.
+    pub dqn: Value,
+    /// Training seed.
+    pub seed: u64,
+}
+
+/// A cache key: 64 lowercase hex digits.
+#[derive(Debug, Clone, PartialEq, Eq, PartialOrd, Ord, Hash)]
+pub struct CacheKey(String);
+
+impl CacheKey {
+    /// The hex digest.
+    pub fn as_str(&self) -> &str {
+        &self.0
+    }
+}
+
+impl std::fmt::Display for CacheKey {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(&self.0)
+    }
+}
+
+/// The canonical text that is hashed: `{"behaviour_version": V, "training": KEY}` with sorted keys.
+pub fn canonical_text(key: &impl Serialize) -> std::result::Result<String, serde_json::Error> {
+    let v = serde_json::json!({
+        "behaviour_version": BEHAVIOUR_VERSION,
+        "training": serde_json::to_value(key)?,
+    });
+    // serde_json writes an object in its map's iteration order (insertion order with the
+    // preserve_order feature): write it with sorted keys by hand
+    let mut out = String::new();
+    write_sorted(&v, &mut out);
+    Ok(out)
+}
+
+fn write_sorted(v: &Value, out: &mut String) {
+    match v {
+        Value::Object(map) => {
+            let mut keys: Vec<&String> = map.keys().collect();
+            keys.sort();
+            out.push('{');
+            for (n, k) in keys.iter().enumerate() {
+                if n > 0 {
+                    out.push(',');
+                }
+                out.push_str(&Value::String((*k).clone()).to_string());
+                out.push(':');
+                write_sorted(&map[*k], out);
+            }
+            out.push('}');
+        }
+        Value::Array(items) => {
+            out.push('[');
+            for (n, x) in items.iter().enumerate() {
+                if n > 0 {
+                    out.push(',');
+                }
+                write_sorted(x, out);
+            }
+            out.push(']');
+        }
+        other => out.push_str(&other.to_string()),
+    }
+}
+
+/// The key of a training configuration.
+pub fn cache_key(key: &impl Serialize) -> std::result::Result<CacheKey, serde_json::Error> {
+    let text = canonical_text(key)?;
+    let digest = Sha256::digest(text.as_bytes());
+    Ok(CacheKey(
+        digest.iter().map(|b| format!("{b:02x}")).collect(),
+    ))
+}
+
+/// [`TrainCache::default_root`] with the environment read through `var`.
+fn root_from(var: impl Fn(&str) -> Option<std::ffi::OsString>) -> Option<PathBuf> {
+    let var = |name: &str| var(name).filter(|v| !v.is_empty());
+    if let Some(dir) = var("REPLAN_CACHE") {
+        return Some(PathBuf::from(dir));
+    }
+    if let Some(dir) = var("XDG_CACHE_HOME") {
+        return Some(PathBuf::from(dir).join("replan"));
+    }
+    var("HOME").map(|h| PathBuf::from(h).join(".cache").join("replan"))
+}
+
+/// The cache folder.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct TrainCache {
+    root: PathBuf,
+}
+
+fn io(action: &'static str, path: &Path, source: std::io::Error) -> Error {
+    Error::Io {
+        action,
+        path: path.to_path_buf(),
+        source,
+    }
+}
+
+impl TrainCache {
+    /// A cache rooted at `root` (created on the first store).
+    pub fn at(root: impl Into<PathBuf>) -> Self {
+        TrainCache { root: root.into() }
+    }
+
+    /// The default root from the environment: `REPLAN_CACHE`, `XDG_CACHE_HOME/replan`, or
+    /// `HOME/.cache/replan` (empty variables count as unset); `None` when none is set.
+    pub fn default_root() -> Option<PathBuf> {
+        root_from(|name| std::env::var_os(name))
+    }
+
+    /// The root folder.
+    pub fn root(&self) -> &Path {
+        &self.root
+    }
+
+    /// Where the entry of `key` lives (whether or not it exists).
+    pub fn entry_dir(&self, key: &CacheKey) -> PathBuf {
+        self.root.join("train").join(key.as_str())
+    }
+
+    /// The folder of a complete entry, if there is one.
+    pub fn lookup(&self, key: &CacheKey) -> Option<PathBuf> {
+        let dir = self.entry_dir(key);
+        dir.join(KEY_FILE).is_file().then_some(dir)
+    }
+
+    /// Stores an entry: `fill` writes the model files into an empty temporary folder, then the
+    /// folder (with [`KEY_FILE`] holding `key_text`) is renamed into place. If the entry exists
+    /// already (another writer was first), the new copy is discarded. Returns the entry folder.
+    pub fn store(
+        &self,
+        key: &CacheKey,
+        key_text: &str,
+        fill: impl FnOnce(&Path) -> Result<()>,
+    ) -> Result<PathBuf> {
+        static COUNTER: AtomicU64 = AtomicU64::new(0);
+        let dest = self.entry_dir(key);
+        if let Some(d) = self.lookup(key) {
+            return Ok(d);
+        }
+        let parent = self.root.join("train");
+        fs::create_dir_all(&parent).map_err(|e| io("create folder", &parent, e))?;
+        let n = COUNTER.fetch_add(1, Ordering::Relaxed);
+        let nanos = std::time::SystemTime::now()
+            .duration_since(std::time::UNIX_EPOCH)
+            .map_or(0, |d| d.subsec_nanos());
+        let tmp = parent.join(format!(
+            ".tmp-{}-{}-{n}-{nanos}",
+            key.as_str(),
+            std::process::id()
+        ));
+        fs::create_dir(&tmp).map_err(|e| io("create folder", &tmp, e))?;
+        let written = fill(&tmp).and_then(|()| {
+            let kf = tmp.join(KEY_FILE);
+            fs::write(&kf, key_text).map_err(|e| io("write", &kf, e))
+        });
+        if let Err(e) = written {
+            let _ = fs::remove_dir_all(&tmp);
+            return Err(e);
+        }
+        match fs::rename(&tmp, &dest) {
+            Ok(()) => Ok(dest),
+            Err(e) => {
+                let _ = fs::remove_dir_all(&tmp);
+                // a non-empty destination: another writer's complete entry
+                if self.lookup(key).is_some() {
+                    Ok(dest)
+                } else {
+                    Err(io("rename into", &dest, e))
+                }
+            }
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use serde_json::json;
+
+    fn base() -> TrainingKey {
+        TrainingKey {
+            map: "16".into(),
+            global: json!({"name": "dijkstra", "sticky_flags": true}),
+            local: json!({"name": "dwa"}),
+            preset: json!("original"),
+            scenario: json!({"obstacles": 10, "kinds": ["static", "social-force"]}),
+            dqn: json!({"learning_rate": 1e-4, "total_timesteps": 100000, "net_arch": [128, 128]}),
+            seed: 0,
+        }
+    }
+
+    #[test]
+    fn any_field_change_changes_the_key() {
+        let k0 = cache_key(&base()).unwrap();
+        assert_eq!(k0.as_str().len(), 64);
+        assert_eq!(k0, cache_key(&base()).unwrap());
+        let variants: Vec<TrainingKey> = vec![
+            TrainingKey {
+                map: "9".into(),
+                ..base()
+            },
+            TrainingKey {
+                global: json!({"name": "dijkstra", "sticky_flags": false}),
+                ..base()
+            },
+            TrainingKey {
+                local: json!({"name": "mpc"}),
+                ..base()
+            },
+            TrainingKey {
+                preset: json!("fixed"),
+                ..base()
+            },
+            TrainingKey {
+                scenario: json!({"obstacles": 11, "kinds": ["static", "social-force"]}),
+                ..base()
+            },
+            TrainingKey {
+                scenario: json!({"obstacles": 10, "kinds": ["social-force", "static"]}),
+                ..base()
+            },
+            TrainingKey {
+                dqn: json!({"learning_rate": 2e-4, "total_timesteps": 100000, "net_arch": [128, 128]}),
+                ..base()
+            },
+            TrainingKey {
+                dqn: json!({"learning_rate": 1e-4, "total_timesteps": 100000, "net_arch": [128, 64]}),
+                ..base()
+            },
+            TrainingKey { seed: 1, ..base() },
+        ];
+        let mut keys = vec![k0];
+        for v in &variants {
+            keys.push(cache_key(v).unwrap());
+        }
+        let mut unique = keys.clone();
+        unique.sort();
+        unique.dedup();
+        assert_eq!(unique.len(), keys.len(), "a field change kept the key");
+        // object key order does not matter, values do
+        let reordered = TrainingKey {
+            dqn: json!({"net_arch": [128, 128], "total_timesteps": 100000, "learning_rate": 1e-4}),
+            ..base()
+        };
+        assert_eq!(cache_key(&reordered).unwrap(), keys[0]);
+        let text = canonical_text(&base()).unwrap();
+        assert!(
+            text.starts_with(&format!("{{\"behaviour_version\":{BEHAVIOUR_VERSION},")),
+            "{text}"
+        );
+    }
+
+    #[test]
+    fn pinned_key_of_a_fixed_configuration() {
+        // A change of this digest means every cached model is invalidated: do it on purpose only
+        // (and then bump BEHAVIOUR_VERSION if behaviour changed).
+        let text = canonical_text(&base()).unwrap();
+        assert_eq!(
+            text,
+            "{\"behaviour_version\":1,\"training\":{\"dqn\":{\"learning_rate\":0.0001,\"net_arch\":[128,128],\
+             \"total_timesteps\":100000},\"global\":{\"name\":\"dijkstra\",\"sticky_flags\":true},\"local\":\
+             {\"name\":\"dwa\"},\"map\":\"16\",\"preset\":\"original\",\"scenario\":{\"kinds\":[\"static\",\
+             \"social-force\"],\"obstacles\":10},\"seed\":0}}"
+        );
+        let digest = Sha256::digest(text.as_bytes());
+        let hex: String = digest.iter().map(|b| format!("{b:02x}")).collect();
+        assert_eq!(cache_key(&base()).unwrap().as_str(), hex);
+        // SHA-256 itself, pinned against the FIPS 180-2 test vector
+        let abc: String = Sha256::digest(b"abc")
+            .iter()
+            .map(|b| format!("{b:02x}"))
+            .collect();
+        assert_eq!(
+            abc,
+            "ba7816bf8f01cfea414140de5dae2223b00361a396177a9cb410ff61f20015ad"
+        );
+    }
+
+    #[test]
+    fn store_lookup_and_failed_fill() {
+        let tmp = tempfile::tempdir().unwrap();
+        let cache = TrainCache::at(tmp.path());
+        let key = cache_key(&base()).unwrap();
+        assert_eq!(cache.lookup(&key), None);
+        let err = cache.store(&key, "k", |_| {
+            Err(Error::Malformed {
+                path: "x".into(),
+                problem: "fill failed".into(),
+            })
+        });
+        assert!(err.is_err());
+        assert_eq!(cache.lookup(&key), None);
+        let dir = cache
+            .store(&key, "k", |d| {
+                fs::write(d.join("model.safetensors"), b"weights").map_err(|e| io("write", d, e))
+            })
+            .unwrap();
+        assert_eq!(cache.lookup(&key), Some(dir.clone()));
+        assert_eq!(fs::read(dir.join("model.safetensors")).unwrap(), b"weights");
+        // a second store of the same key keeps the first entry and never calls fill
+        let again = cache
+            .store(&key, "k", |_| panic!("fill called for a cached key"))
+            .unwrap();
+        assert_eq!(again, dir);
+        let leftovers = fs::read_dir(tmp.path().join("train")).unwrap().count();
+        assert_eq!(leftovers, 1, "temporary folders left behind");
+    }
+
+    #[test]
+    fn concurrent_writers_of_one_key_leave_one_complete_entry() {
+        let tmp = tempfile::tempdir().unwrap();
+        let root = tmp.path().to_path_buf();
+        let key = cache_key(&base()).unwrap();
+        for round in 0..5 {
+            let _ = fs::remove_dir_all(root.join("train"));
+            let barrier = std::sync::Barrier::new(8);
+            std::thread::scope(|s| {
+                for w in 0..8u32 {
+                    let (root, key, barrier) = (&root, &key, &barrier);
+                    s.spawn(move || {
+                        let cache = TrainCache::at(root);
+                        barrier.wait();
+                        cache
+                            .store(key, "k", |d| {
+                                // two files that must come from the same writer
+                                let tag = format!("writer {w} round {round}");
+                                for f in ["a", "b"] {
+                                    fs::write(d.join(f), tag.repeat(2000))
+                                        .map_err(|e| io("write", d, e))?;
+                                }
+                                Ok(())
+                            })
+                            .unwrap();
+                    });
+                }
+            });
+            let dir = TrainCache::at(&root).lookup(&key).unwrap();
+            let a = fs::read_to_string(dir.join("a")).unwrap();
+            let b = fs::read_to_string(dir.join("b")).unwrap();
+            assert_eq!(a, b, "files of two writers mixed");
+            assert!(a.starts_with("writer ") && a.len() > 10_000);
+            let entries: Vec<_> = fs::read_dir(root.join("train")).unwrap().collect();
+            assert_eq!(entries.len(), 1, "temporary folders left behind");
+        }
+    }
+
+    #[test]
+    fn default_root_order() {
+        let env = |pairs: &'static [(&'static str, &'static str)]| {
+            move |name: &str| {
+                pairs
+                    .iter()
+                    .find(|(k, _)| *k == name)
+                    .map(|(_, v)| std::ffi::OsString::from(v))
+            }
+        };
+        let all: &'static [(&str, &str)] = &[
+            ("REPLAN_CACHE", "/c"),
+            ("XDG_CACHE_HOME", "/x"),
+            ("HOME", "/h"),
+        ];
+        assert_eq!(root_from(env(all)), Some(PathBuf::from("/c")));
+        let no_override: &'static [(&str, &str)] = &[
+            ("REPLAN_CACHE", ""),
+            ("XDG_CACHE_HOME", "/x"),
+            ("HOME", "/h"),
+        ];
+        assert_eq!(
+            root_from(env(no_override)),
+            Some(PathBuf::from("/x/replan"))
+        );
+        let home: &'static [(&str, &str)] = &[("HOME", "/h")];
+        assert_eq!(
+            root_from(env(home)),
+            Some(PathBuf::from("/h/.cache/replan"))
+        );
+        assert_eq!(root_from(env(&[])), None);
+    }
+}
