@@ -18,6 +18,9 @@ use serde::{Deserialize, Serialize};
 use crate::planner::{GlobalPlanner, Plan};
 use crate::tie_break::{TieBreak, TiePick};
 
+mod incremental;
+use incremental::Incremental;
+
 const MASKED: u8 = 1;
 const CLOSED: u8 = 2;
 const WATCH: u8 = 4;
@@ -380,6 +383,8 @@ pub struct Dijkstra {
     opts: DijkstraConfig,
     rng: TieBreak,
     field: Field,
+    /// Repairs `field` between plans to the same goal (same values as a full search).
+    incremental: Incremental,
     last_cells: Vec<Cell>,
 }
 
@@ -390,6 +395,7 @@ impl Dijkstra {
             opts,
             rng: TieBreak::chacha(seed),
             field: Field::new(),
+            incremental: Incremental::new(),
             last_cells: Vec::new(),
         }
     }
@@ -408,7 +414,7 @@ impl GlobalPlanner for Dijkstra {
     fn plan(&mut self, map: &BlockedGrid, start: Vec2, goal: Vec2) -> Plan {
         let g = map.geom;
         let (s, t) = (g.world_to_cell(start), g.world_to_cell(goal));
-        self.field.compute(map, t, Some(s), |_, _| {});
+        self.incremental.compute(&mut self.field, map, t, Some(s));
         self.last_cells = self.field.descend(s, self.opts.sticky_flags, &mut self.rng);
         Plan {
             path: self.last_cells.iter().map(|&c| g.cell_center(c)).collect(),
