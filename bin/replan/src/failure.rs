@@ -1,5 +1,5 @@
 //! Exit codes: 0 success, 2 bad usage or bad input (one line naming the file and field),
-//! 1 a failure while running.
+//! 1 a failure while running, 130 / 143 a run stopped by SIGINT / SIGTERM (resumable).
 
 use std::fmt::Display;
 use std::process::ExitCode;
@@ -16,6 +16,21 @@ impl Display for InputError {
 
 impl std::error::Error for InputError {}
 
+/// A run stopped by a signal after saving a resumable checkpoint (exit code 128 + signal).
+#[derive(Debug)]
+pub struct Stopped {
+    pub code: u8,
+    pub message: String,
+}
+
+impl Display for Stopped {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(&self.message)
+    }
+}
+
+impl std::error::Error for Stopped {}
+
 /// Wraps any displayable error as an input error.
 pub fn bad_input(e: impl Display) -> anyhow::Error {
     anyhow::Error::new(InputError(e.to_string()))
@@ -26,6 +41,10 @@ pub fn exit_code(r: anyhow::Result<()>) -> ExitCode {
     match r {
         Ok(()) => ExitCode::SUCCESS,
         Err(e) => {
+            if let Some(s) = e.downcast_ref::<Stopped>() {
+                eprintln!("replan: {}", s.message);
+                return ExitCode::from(s.code);
+            }
             let line = format!("{e:#}").replace('\n', " ");
             eprintln!("replan: error: {line}");
             if e.chain().any(|c| c.is::<InputError>()) {

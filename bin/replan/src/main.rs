@@ -8,6 +8,7 @@ mod failure;
 mod maps;
 mod output;
 mod policies;
+mod signals;
 
 fn main() -> ExitCode {
     failure::exit_code(cli::run())

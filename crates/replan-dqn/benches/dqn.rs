@@ -1,6 +1,8 @@
 //! Benches (divan): one gradient step (batch 128, 62-128-128-2, single-threaded candle is
 //! the intended setting: run with RAYON_NUM_THREADS=1), one QMlp decision, one PER sample of
-//! 128. Each bench asserts its output so a broken build cannot report a fast time.
+//! 128, and the replay part of a periodic checkpoint (a full 100k-transition buffer encoded and
+//! written atomically). Each bench asserts its output so a broken build cannot report a fast
+//! time.
 
 use divan::Bencher;
 use nav_world::rng::{stream_rng, uniform};
@@ -8,7 +10,7 @@ use replan_dqn::adam::Adam;
 use replan_dqn::config::IsWeights;
 use replan_dqn::init::pytorch_default_init;
 use replan_dqn::learner::{Learner, LossSettings, PriorityError};
-use replan_dqn::replay::{PerParams, PerReplay, VecTransition};
+use replan_dqn::replay::{PerParams, PerReplay, Replay, VecTransition, codec};
 
 fn main() {
     divan::main();
@@ -83,5 +85,20 @@ fn per_sample_128(b: Bencher<'_, '_>) {
         let s = per.sample(128, &mut rng);
         assert_eq!(s.n, 128);
         s
+    });
+}
+
+/// The replay snapshot of a resumable checkpoint at full capacity (100 000 transitions of 62
+/// values, the paper's buffer), encoded and written through a temp file, fsync and rename.
+#[divan::bench(sample_count = 10)]
+fn checkpoint_replay_100k(b: Bencher<'_, '_>) {
+    let replay = Replay::Per(filled_per());
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("replay.bin");
+    b.bench_local(|| {
+        let bytes = codec::encode(&replay);
+        assert!(bytes.len() > 100_000 * 62 * 8);
+        replan_dqn::checkpoint::write_atomic(&path, &bytes).unwrap();
+        bytes.len()
     });
 }

@@ -4,10 +4,14 @@
 //! - `model.safetensors`: online (`q_net.q_net.*`) and target (`q_net_target.q_net.*`) weights,
 //!   f32, SB3's key names;
 //! - `checkpoint.json`: [`CheckpointMeta`] (config, counters, run description, resume state);
-//! - for resumable checkpoints also `optimizer.safetensors` (Adam moments `adam.m.<name>`,
-//!   `adam.v.<name>`) and `replay.bin` (see `replay::codec`).
+//! - for resumable checkpoints also a state folder `resume-N` (N = transitions collected) with
+//!   its own `model.safetensors`, `optimizer.safetensors` (Adam moments `adam.m.NAME`,
+//!   `adam.v.NAME`) and `replay.bin` (see `replay::codec`).
 //!
-//! `checkpoint.json` is written last, so a directory whose json is present is complete.
+//! `checkpoint.json` is written last and names its state folder; older state folders are
+//! removed only after it. A kill at any point (SIGKILL included) therefore leaves either the
+//! previous checkpoint or the new one complete, never a mix of the two. Checkpoints of the
+//! first layout (state files beside checkpoint.json, no folder named) are still read.
 
 use std::collections::VecDeque;
 use std::io::Write;
@@ -29,6 +33,8 @@ pub const MODEL_FILE: &str = "model.safetensors";
 pub const META_FILE: &str = "checkpoint.json";
 pub const OPTIMIZER_FILE: &str = "optimizer.safetensors";
 pub const REPLAY_FILE: &str = "replay.bin";
+/// Name prefix of a resumable checkpoint's state folder (`resume-N`).
+pub const STATE_DIR_PREFIX: &str = "resume-";
 /// Format tag of checkpoint.json.
 pub const FORMAT: &str = "replan-dqn-checkpoint/1";
 
@@ -84,6 +90,10 @@ pub struct EnvResume {
 /// Everything needed to continue a run exactly.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct ResumeState {
+    /// The state folder (`resume-N`) holding model, optimizer and replay; None in the first
+    /// layout, whose files sit beside checkpoint.json.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub dir: Option<String>,
     pub epsilon: f64,
     pub adam_t: u64,
     /// ChaCha8 word positions (decimal strings: JSON has no u128).
@@ -405,6 +415,35 @@ pub fn read_meta(path: &Path) -> Result<CheckpointMeta, DqnError> {
         });
     }
     Ok(meta)
+}
+
+/// The folder holding a resumable checkpoint's model, optimizer and replay files.
+pub fn state_dir(dir: &Path, rs: &ResumeState) -> Result<PathBuf, DqnError> {
+    match &rs.dir {
+        None => Ok(dir.to_path_buf()),
+        Some(d) if d.starts_with(STATE_DIR_PREFIX) && !d.contains(['/', '\\']) => Ok(dir.join(d)),
+        Some(d) => Err(DqnError::Checkpoint {
+            path: dir.join(META_FILE),
+            detail: format!("resume.dir `{d}` is not a {STATE_DIR_PREFIX}N folder name"),
+        }),
+    }
+}
+
+/// Removes state folders other than `keep` and the first layout's state files, which the
+/// checkpoint.json just written no longer refers to.
+pub fn remove_stale_states(dir: &Path, keep: Option<&str>) -> Result<(), DqnError> {
+    let entries = std::fs::read_dir(dir).map_err(|e| DqnError::io(dir, e))?;
+    for e in entries {
+        let e = e.map_err(|e| DqnError::io(dir, e))?;
+        let name = e.file_name().to_string_lossy().into_owned();
+        let path = e.path();
+        if name.starts_with(STATE_DIR_PREFIX) && Some(name.as_str()) != keep && path.is_dir() {
+            std::fs::remove_dir_all(&path).map_err(|e| DqnError::io(&path, e))?;
+        } else if name == OPTIMIZER_FILE || name == REPLAY_FILE {
+            std::fs::remove_file(&path).map_err(|e| DqnError::io(&path, e))?;
+        }
+    }
+    Ok(())
 }
 
 /// Writes checkpoint.json.

@@ -157,6 +157,11 @@ impl Default for DqnConfig {
     }
 }
 
+/// Largest accepted `n_envs`: each environment holds its own costmaps and planners.
+pub const MAX_ENVS: usize = 1024;
+/// Largest accepted `buffer_size` (about 5 GB of observations at 62 values per transition).
+pub const MAX_BUFFER: usize = 10_000_000;
+
 impl DqnConfig {
     /// Replay slots (one slot holds one vector step, i.e. n_envs transitions).
     pub fn replay_slots(&self) -> usize {
@@ -171,8 +176,11 @@ impl DqnConfig {
                 detail: detail.to_string(),
             })
         };
-        if self.n_envs == 0 {
-            return bad("n_envs", "must be >= 1");
+        if self.n_envs == 0 || self.n_envs > MAX_ENVS {
+            return bad("n_envs", &format!("must be between 1 and {MAX_ENVS}"));
+        }
+        if self.total_timesteps == 0 {
+            return bad("total_timesteps", "must be >= 1");
         }
         if self.train_freq == 0 {
             return bad("train_freq", "must be >= 1");
@@ -185,6 +193,9 @@ impl DqnConfig {
         }
         if self.buffer_size < self.n_envs {
             return bad("buffer_size", "must be >= n_envs");
+        }
+        if self.buffer_size > MAX_BUFFER {
+            return bad("buffer_size", &format!("must be <= {MAX_BUFFER}"));
         }
         if !(0.0..=1.0).contains(&self.exploration_fraction) {
             return bad("exploration_fraction", "must be in [0, 1]");

@@ -76,6 +76,20 @@ impl ProgressWriter {
         })
     }
 
+    /// Opens `path` for a run resumed at `up_to` transitions: rows written after that
+    /// checkpoint (by a session that was killed later) are dropped first, as are a torn last
+    /// line and any row that does not advance `time/total_timesteps`, so the file stays
+    /// monotonic and the resumed session writes those rows again.
+    pub fn resume(path: &Path, up_to: u64) -> Result<Self, DqnError> {
+        if let Ok(text) = std::fs::read_to_string(path) {
+            let kept = rows_up_to(&text, up_to);
+            if kept.len() != text.len() {
+                crate::checkpoint::write_atomic(path, kept.as_bytes())?;
+            }
+        }
+        Self::open(path)
+    }
+
     /// Writes one row and flushes.
     pub fn write(&mut self, p: &ProgressInfo) -> Result<(), DqnError> {
         let row = [
@@ -96,9 +110,71 @@ impl ProgressWriter {
     }
 }
 
+/// The header and the complete rows of `text` with strictly increasing
+/// `time/total_timesteps` not above `up_to`.
+fn rows_up_to(text: &str, up_to: u64) -> String {
+    let col = PROGRESS_KEYS
+        .iter()
+        .position(|k| *k == "time/total_timesteps")
+        .unwrap_or(6);
+    let mut out = String::with_capacity(text.len());
+    let mut last: Option<u64> = None;
+    for (i, line) in text.split_inclusive('\n').enumerate() {
+        if !line.ends_with('\n') {
+            break; // torn by a kill mid-write
+        }
+        if i == 0 {
+            out.push_str(line);
+            continue;
+        }
+        let t = line
+            .trim_end()
+            .split(',')
+            .nth(col)
+            .and_then(|v| v.parse::<u64>().ok());
+        match t {
+            Some(t) if t <= up_to && last.is_none_or(|l| t > l) => {
+                last = Some(t);
+                out.push_str(line);
+            }
+            _ => break,
+        }
+    }
+    out
+}
+
 fn csv_err(path: &Path, e: csv::Error) -> DqnError {
     DqnError::Csv {
         path: path.to_path_buf(),
         detail: e.to_string(),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::rows_up_to;
+
+    #[test]
+    fn resume_keeps_only_rows_up_to_the_checkpoint() {
+        let head = "a,b,c,d,e,f,time/total_timesteps,h,i\n";
+        let row = |t: u64| format!(",,1,,0,9.0,{t},,0\n");
+        let text = format!("{head}{}{}{}{}", row(100), row(200), row(300), row(400));
+        assert_eq!(
+            rows_up_to(&text, 250),
+            format!("{head}{}{}", row(100), row(200))
+        );
+        assert_eq!(rows_up_to(&text, 400), text);
+        // a torn last line and a backwards row end the kept part
+        let torn = format!("{head}{}{},,1,,0,9.0,30", row(100), row(200));
+        assert_eq!(
+            rows_up_to(&torn, 1000),
+            format!("{head}{}{}", row(100), row(200))
+        );
+        let back = format!("{head}{}{}{}", row(100), row(200), row(200));
+        assert_eq!(
+            rows_up_to(&back, 1000),
+            format!("{head}{}{}", row(100), row(200))
+        );
+        assert_eq!(rows_up_to("", 10), "");
     }
 }

@@ -10,7 +10,8 @@
 //! before any thread starts (candle is faster single-threaded for these small matrices), and
 //! passes a separately sized pool for the environments.
 //!
-//! Resume point: a vector-step boundary (after that step's training). Environments cannot be
+//! Resume point: a vector-step boundary (after that step's training), written when the stop
+//! flag is seen and, with `RunControl::checkpoint_every`, periodically. Environments cannot be
 //! serialised, so the checkpoint stores each env's episode seed and the actions of its
 //! in-progress episode; resuming resets each env with that seed and replays the actions, then
 //! checks that the observation equals the saved one bit for bit. A resumed run is therefore
@@ -66,6 +67,9 @@ pub struct RunControl<'a> {
     pub stop: Option<Arc<AtomicBool>>,
     /// Called after every vector step (for a progress bar).
     pub on_step: Option<&'a mut dyn FnMut(&ProgressInfo)>,
+    /// With an output dir: also write a resumable checkpoint at the first vector-step boundary
+    /// at or past every multiple of this many transitions (None or 0: only on stop).
+    pub checkpoint_every: Option<u64>,
 }
 
 struct Slot<E> {
@@ -154,6 +158,8 @@ pub struct Trainer<E: Env> {
     out_dir: Option<PathBuf>,
     progress: Option<ProgressWriter>,
     session_start: (Instant, u64),
+    /// num_timesteps of the resumable checkpoint on disk, if any (its state is this one's).
+    saved_at: Option<u64>,
 }
 
 impl<E: Env> Trainer<E> {
@@ -244,6 +250,7 @@ impl<E: Env> Trainer<E> {
             out_dir: out_dir.map(Path::to_path_buf),
             progress,
             session_start: (Instant::now(), 0),
+            saved_at: None,
             cfg,
         })
     }
@@ -268,7 +275,8 @@ impl<E: Env> Trainer<E> {
         if rs.envs.len() != cfg.n_envs {
             return Err(bad("env count does not match the config"));
         }
-        let (online, target) = checkpoint::read_model(&dir.join(MODEL_FILE))?;
+        let state = checkpoint::state_dir(dir, &rs)?;
+        let (online, target) = checkpoint::read_model(&state.join(MODEL_FILE))?;
         let target = target.ok_or_else(|| bad("model.safetensors has no target network"))?;
         let mut adam = Adam::new(
             cfg.learning_rate,
@@ -277,9 +285,9 @@ impl<E: Env> Trainer<E> {
             cfg.adam_eps,
             &Learner::param_sizes(&online),
         );
-        adam = checkpoint::read_optimizer(&dir.join(OPTIMIZER_FILE), &online, adam)?;
+        adam = checkpoint::read_optimizer(&state.join(OPTIMIZER_FILE), &online, adam)?;
         adam.t = rs.adam_t;
-        let replay_path = dir.join(REPLAY_FILE);
+        let replay_path = state.join(REPLAY_FILE);
         let replay = codec::decode(&checkpoint::read_file(&replay_path)?).map_err(|detail| {
             DqnError::Checkpoint {
                 path: replay_path.clone(),
@@ -326,7 +334,10 @@ impl<E: Env> Trainer<E> {
         explore_rng.set_word_pos(parse(&rs.exploration_word_pos)?);
         let mut replay_rng = stream_rng(seed, stream::REPLAY);
         replay_rng.set_word_pos(parse(&rs.replay_word_pos)?);
-        let progress = Some(ProgressWriter::open(&dir.join("progress.csv"))?);
+        let progress = Some(ProgressWriter::resume(
+            &dir.join("progress.csv"),
+            meta.counters.num_timesteps,
+        )?);
         Ok(Trainer {
             schedule: Schedule::new(&cfg),
             meta: meta.meta,
@@ -345,6 +356,7 @@ impl<E: Env> Trainer<E> {
             out_dir: Some(dir.to_path_buf()),
             progress,
             session_start: (Instant::now(), meta.counters.num_timesteps),
+            saved_at: Some(meta.counters.num_timesteps),
             cfg,
         })
     }
@@ -520,6 +532,9 @@ impl<E: Env> Trainer<E> {
         mut ctl: RunControl<'_>,
     ) -> Result<RunStatus, DqnError> {
         self.session_start = (Instant::now(), self.counters.num_timesteps);
+        let every = ctl.checkpoint_every.filter(|&n| n > 0);
+        let next_after = |t: u64, n: u64| (t / n).saturating_add(1).saturating_mul(n);
+        let mut next_checkpoint = every.map(|n| next_after(self.counters.num_timesteps, n));
         if self
             .schedule
             .finished(self.counters.vector_steps, self.counters.num_timesteps)
@@ -553,48 +568,68 @@ impl<E: Env> Trainer<E> {
                 }
                 return Ok(RunStatus::Stopped);
             }
+            if let (Some(n), Some(at)) = (every, next_checkpoint)
+                && self.counters.num_timesteps >= at
+            {
+                if let Some(dir) = self.out_dir.clone() {
+                    self.save_checkpoint(&dir, true)?;
+                }
+                next_checkpoint = Some(next_after(self.counters.num_timesteps, n));
+            }
         }
     }
 
-    /// Writes a checkpoint into `dir`: model + metadata, and with `resumable` also the Adam
-    /// moments, the replay contents and the resume state.
-    pub fn save_checkpoint(&self, dir: &Path, resumable: bool) -> Result<(), DqnError> {
+    /// Writes a checkpoint into `dir`: model + metadata, and with `resumable` also a state
+    /// folder with the weights, Adam moments and replay contents, and the resume state (see
+    /// `checkpoint` for why a kill cannot leave a mixed checkpoint). A non-resumable
+    /// (final) checkpoint removes the state folders.
+    pub fn save_checkpoint(&mut self, dir: &Path, resumable: bool) -> Result<(), DqnError> {
+        let ts = self.counters.num_timesteps;
+        if resumable && self.saved_at == Some(ts) && self.out_dir.as_deref() == Some(dir) {
+            return Ok(()); // this very state is on disk already
+        }
+        let state_name = resumable.then(|| format!("{}{ts}", checkpoint::STATE_DIR_PREFIX));
+        if let Some(name) = &state_name {
+            let state = dir.join(name);
+            checkpoint::write_model(
+                &state.join(MODEL_FILE),
+                &self.learner.online_host,
+                &self.learner.target_host,
+            )?;
+            checkpoint::write_optimizer(
+                &state.join(OPTIMIZER_FILE),
+                &self.learner.online_host,
+                &self.learner.adam,
+            )?;
+            checkpoint::write_atomic(&state.join(REPLAY_FILE), &codec::encode(&self.replay))?;
+        }
         checkpoint::write_model(
             &dir.join(MODEL_FILE),
             &self.learner.online_host,
             &self.learner.target_host,
         )?;
-        let resume = if resumable {
-            checkpoint::write_optimizer(
-                &dir.join(OPTIMIZER_FILE),
-                &self.learner.online_host,
-                &self.learner.adam,
-            )?;
-            checkpoint::write_atomic(&dir.join(REPLAY_FILE), &codec::encode(&self.replay))?;
-            Some(ResumeState {
-                epsilon: self.epsilon,
-                adam_t: self.learner.adam.t,
-                exploration_word_pos: self.explore_rng.get_word_pos().to_string(),
-                replay_word_pos: self.replay_rng.get_word_pos().to_string(),
-                next_log_at: self.next_log_at,
-                last_loss: self.last_loss,
-                ep_buffer: self.ep_buffer.clone(),
-                envs: self
-                    .slots
-                    .iter()
-                    .map(|s| EnvResume {
-                        episode: s.episode,
-                        seed: s.seed,
-                        actions: s.actions.clone(),
-                        ep_reward: s.ep_reward,
-                        ep_len: s.ep_len,
-                        obs: s.obs.clone(),
-                    })
-                    .collect(),
-            })
-        } else {
-            None
-        };
+        let resume = state_name.as_ref().map(|name| ResumeState {
+            dir: Some(name.clone()),
+            epsilon: self.epsilon,
+            adam_t: self.learner.adam.t,
+            exploration_word_pos: self.explore_rng.get_word_pos().to_string(),
+            replay_word_pos: self.replay_rng.get_word_pos().to_string(),
+            next_log_at: self.next_log_at,
+            last_loss: self.last_loss,
+            ep_buffer: self.ep_buffer.clone(),
+            envs: self
+                .slots
+                .iter()
+                .map(|s| EnvResume {
+                    episode: s.episode,
+                    seed: s.seed,
+                    actions: s.actions.clone(),
+                    ep_reward: s.ep_reward,
+                    ep_len: s.ep_len,
+                    obs: s.obs.clone(),
+                })
+                .collect(),
+        });
         let meta = CheckpointMeta {
             format: FORMAT.to_string(),
             config: self.cfg.clone(),
@@ -609,7 +644,12 @@ impl<E: Env> Trainer<E> {
                 .finished(self.counters.vector_steps, self.counters.num_timesteps),
             resume,
         };
-        checkpoint::write_meta(&dir.join(META_FILE), &meta)
+        checkpoint::write_meta(&dir.join(META_FILE), &meta)?;
+        checkpoint::remove_stale_states(dir, state_name.as_deref())?;
+        if self.out_dir.as_deref() == Some(dir) {
+            self.saved_at = resumable.then_some(ts);
+        }
+        Ok(())
     }
 }
 

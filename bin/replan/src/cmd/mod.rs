@@ -11,6 +11,7 @@ pub mod sweep;
 pub mod table;
 pub mod threads;
 pub mod train;
+pub mod train_settings;
 
 /// Options shared by every subcommand.
 #[derive(Debug, Clone, Copy)]

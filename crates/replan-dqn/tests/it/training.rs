@@ -1,9 +1,10 @@
 //! Trainer tests on the chain env: learning, determinism across pool sizes, stop + resume.
 
+use std::path::Path;
 use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, Ordering};
 
-use replan_dqn::checkpoint::{META_FILE, RunMeta, read_meta};
+use replan_dqn::checkpoint::{META_FILE, RunMeta, STATE_DIR_PREFIX, read_meta};
 use replan_dqn::progress::ProgressInfo;
 use replan_dqn::{DqnConfig, ReplayKind, RunControl, RunStatus, Trainer, build_pool};
 
@@ -126,6 +127,7 @@ fn interrupted_and_resumed_run_matches_an_uninterrupted_one() {
             RunControl {
                 stop: Some(stop.clone()),
                 on_step: Some(&mut cb),
+                checkpoint_every: None,
             },
         )
         .unwrap();
@@ -154,6 +156,92 @@ fn interrupted_and_resumed_run_matches_an_uninterrupted_one() {
     assert!(lines[8].contains(",4000,"), "{}", lines[8]);
 }
 
+fn copy_dir(from: &Path, to: &Path) {
+    std::fs::create_dir_all(to).unwrap();
+    for e in std::fs::read_dir(from).unwrap() {
+        let e = e.unwrap();
+        if e.path().is_dir() {
+            copy_dir(&e.path(), &to.join(e.file_name()));
+        } else {
+            std::fs::copy(e.path(), to.join(e.file_name())).unwrap();
+        }
+    }
+}
+
+fn without_fps(csv: &str) -> Vec<String> {
+    csv.lines()
+        .map(|l| {
+            let mut f: Vec<&str> = l.split(',').collect();
+            f.remove(5); // time/fps: wall clock
+            f.join(",")
+        })
+        .collect()
+}
+
+/// A kill (SIGKILL: no chance to save) right after step 2600 leaves the periodic checkpoint of
+/// 2000 and progress rows up to 2500; resuming from it drops those rows, redoes them, and ends
+/// with the uninterrupted run's weights and counters.
+#[test]
+fn resume_from_a_periodic_checkpoint_after_a_kill_matches_an_uninterrupted_run() {
+    let cfg = DqnConfig {
+        gradient_steps: 2,
+        ..small_cfg(4000)
+    };
+    let work = tempfile::tempdir().unwrap();
+    let (full_dir, killed) = (work.path().join("full"), work.path().join("killed"));
+    let pool = build_pool(2).unwrap();
+    let mut full = Trainer::new(
+        cfg.clone(),
+        |_| ChainEnv::new(OBS),
+        &pool,
+        RunMeta::default(),
+        Some(&full_dir),
+    )
+    .unwrap();
+    let (src, dst) = (full_dir.clone(), killed.clone());
+    let mut snapshot = move |p: &ProgressInfo| {
+        if p.total_timesteps == 2600 {
+            copy_dir(&src, &dst);
+        }
+    };
+    let status = full
+        .run(
+            &pool,
+            RunControl {
+                stop: None,
+                on_step: Some(&mut snapshot),
+                checkpoint_every: Some(1000),
+            },
+        )
+        .unwrap();
+    assert_eq!(status, RunStatus::Finished);
+    // the finished run keeps no state folder
+    let states = |d: &Path| {
+        std::fs::read_dir(d)
+            .unwrap()
+            .filter(|e| {
+                let n = e.as_ref().unwrap().file_name();
+                n.to_string_lossy().starts_with(STATE_DIR_PREFIX)
+            })
+            .count()
+    };
+    assert_eq!(states(&full_dir), 0);
+    let meta = read_meta(&killed.join(META_FILE)).unwrap();
+    assert_eq!(meta.counters.num_timesteps, 2000);
+    assert_eq!(states(&killed), 1);
+    let rows = |d: &Path| std::fs::read_to_string(d.join("progress.csv")).unwrap();
+    assert_eq!(rows(&killed).lines().count(), 1 + 5); // 500 .. 2500
+    let mut r = Trainer::resume(&killed, |_| ChainEnv::new(OBS), &pool).unwrap();
+    assert_eq!(
+        r.run(&pool, RunControl::default()).unwrap(),
+        RunStatus::Finished
+    );
+    assert_eq!(r.counters(), full.counters());
+    assert_eq!(r.model_bytes().unwrap(), full.model_bytes().unwrap());
+    assert_eq!(without_fps(&rows(&killed)), without_fps(&rows(&full_dir)));
+    assert_eq!(rows(&killed).lines().count(), 1 + 8);
+}
+
 #[test]
 fn resume_detects_a_nondeterministic_env() {
     let dir = tempfile::tempdir().unwrap();
@@ -172,7 +260,8 @@ fn resume_detects_a_nondeterministic_env() {
             &pool,
             RunControl {
                 stop: Some(stop),
-                on_step: None
+                on_step: None,
+                checkpoint_every: None,
             }
         )
         .unwrap(),
