@@ -157,7 +157,7 @@ fn sigterm_checkpoints_exits_143_and_resume_finishes() {
     let w = work();
     let out = w.root.join("run");
     let args = train_args(&w, &out, "2000", &["--checkpoint-every", "0"]);
-    let mut child = spawn(&refs(&args));
+    let child = spawn(&refs(&args));
     wait_for("two progress rows", || progress_steps(&out).len() >= 2);
     kill(&child, "-TERM");
     let o = child.wait_with_output().unwrap();
