@@ -13,6 +13,7 @@ pub mod table;
 pub mod threads;
 pub mod train;
 pub mod tune;
+pub mod train_settings;
 
 /// Options shared by every subcommand.
 #[derive(Debug, Clone, Copy)]
