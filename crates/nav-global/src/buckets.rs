@@ -20,6 +20,7 @@ pub(crate) fn dist2(a: Vec2, b: Vec2) -> f64 {
 }
 
 /// Points bucketed on a uniform grid; points outside the extent go to the border buckets.
+#[derive(Clone)]
 pub(crate) struct PointIndex {
     origin: Vec2,
     cell: f64,

@@ -69,6 +69,7 @@ pub(crate) fn huge(geom: &GridGeometry) -> f32 {
 }
 
 /// A distance field on the padded layout (one masked cell of padding on each side).
+#[derive(Clone)]
 pub(crate) struct Field {
     width: usize,
     height: usize,
@@ -372,6 +373,7 @@ fn insertion_sort(v: &mut [u64]) {
 /// Goal and start are the clipped cells of the given points. The path is the list of visited
 /// cell centres, start first; it has one point (a failure) when the start is the goal or the
 /// descent is trapped (e.g. a start more than one cell deep in the inflation band).
+#[derive(Clone)]
 pub struct Dijkstra {
     opts: DijkstraOptions,
     rng: SimRng,

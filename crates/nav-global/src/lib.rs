@@ -31,7 +31,7 @@ mod testutil;
 
 pub use crate::dijkstra::{Dijkstra, DijkstraOptions};
 pub use crate::kind::{GlobalOptions, GlobalPlannerKind, UnknownPlanner, build_global};
-pub use crate::planner::{GlobalPlanner, Plan};
+pub use crate::planner::{GlobalPlanner, GlobalPlannerClone, Plan};
 pub use crate::prm::{Prm, PrmOptions};
 pub use crate::resample::{RESAMPLE_STEP_M, downsample, interpolate, resample};
 pub use crate::rrt_star::{NEAR_GAMMA, RrtStar, RrtStarOptions};

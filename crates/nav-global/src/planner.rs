@@ -16,11 +16,29 @@ impl Plan {
 
 /// A global planner. `&mut self` lets sampling planners keep their RNG (and optionally their
 /// roadmap) across calls.
-pub trait GlobalPlanner: Send {
+pub trait GlobalPlanner: Send + GlobalPlannerClone {
     /// Plans from `start` to `goal` on `map`.
     fn plan(&mut self, map: &BlockedGrid, start: Vec2, goal: Vec2) -> Plan;
     /// Restarts the planner's random stream (and forgets any roadmap) for a new episode.
     fn reseed(&mut self, seed: u64);
     /// The CLI name: `dijkstra`, `prm` or `rrt-star`.
     fn name(&self) -> &'static str;
+}
+
+/// Cloning a boxed planner with its random stream and scratch state, so a forked episode plans
+/// exactly as its parent would. Implemented for every `Clone` planner.
+pub trait GlobalPlannerClone {
+    fn box_clone(&self) -> Box<dyn GlobalPlanner>;
+}
+
+impl<T: GlobalPlanner + Clone + 'static> GlobalPlannerClone for T {
+    fn box_clone(&self) -> Box<dyn GlobalPlanner> {
+        Box::new(self.clone())
+    }
+}
+
+impl Clone for Box<dyn GlobalPlanner> {
+    fn clone(&self) -> Self {
+        self.box_clone()
+    }
 }

@@ -49,6 +49,7 @@ impl Default for PrmOptions {
 
 /// The original's PRM planner (spec 6.2). Nodes are the start (index 0, not checked), the free
 /// samples, and the goal (last, not checked); a start or goal in the band has no valid edge.
+#[derive(Clone)]
 pub struct Prm {
     opts: PrmOptions,
     seed: u64,

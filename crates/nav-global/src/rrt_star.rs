@@ -61,6 +61,7 @@ struct Tree {
 }
 
 /// The original's RRT* planner (spec 6.3).
+#[derive(Clone)]
 pub struct RrtStar {
     opts: RrtStarOptions,
     rng: SimRng,

@@ -38,4 +38,4 @@ pub use crate::dwa::{Dwa, DwaConfig, DynamicWindow};
 pub use crate::error::{ConfigError, UnknownLocalPlanner};
 pub use crate::kind::{LocalPlannerKind, build_local};
 pub use crate::mpc::{Mpc, MpcConfig};
-pub use crate::planner::{LocalContext, LocalOutput, LocalPlanner};
+pub use crate::planner::{LocalContext, LocalOutput, LocalPlanner, LocalPlannerClone};

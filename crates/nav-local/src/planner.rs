@@ -29,7 +29,7 @@ pub struct LocalOutput {
 }
 
 /// A local planner, called once per control step.
-pub trait LocalPlanner: Send {
+pub trait LocalPlanner: Send + LocalPlannerClone {
     fn step(&mut self, ctx: &LocalContext<'_>) -> LocalOutput;
     /// Restarts the planner's random stream for a new episode (no-op for deterministic planners).
     fn reseed(&mut self, seed: u64);
@@ -37,4 +37,22 @@ pub trait LocalPlanner: Send {
     fn max_speed(&self) -> f64;
     /// The CLI name: `dwa` or `mpc`.
     fn name(&self) -> &'static str;
+}
+
+/// Cloning a boxed planner with its random stream and scratch state, so a forked episode drives
+/// exactly as its parent would. Implemented for every `Clone` planner.
+pub trait LocalPlannerClone {
+    fn box_clone(&self) -> Box<dyn LocalPlanner>;
+}
+
+impl<T: LocalPlanner + Clone + 'static> LocalPlannerClone for T {
+    fn box_clone(&self) -> Box<dyn LocalPlanner> {
+        Box::new(self.clone())
+    }
+}
+
+impl Clone for Box<dyn LocalPlanner> {
+    fn clone(&self) -> Self {
+        self.box_clone()
+    }
 }

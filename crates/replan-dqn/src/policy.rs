@@ -148,4 +148,7 @@ impl ReplanPolicy for DqnPolicy {
     fn act(&mut self, ctx: &PolicyContext<'_>) -> Action {
         Action::from_index(self.net.act(ctx.obs))
     }
+    fn box_clone(&self) -> Option<Box<dyn ReplanPolicy>> {
+        Some(Box::new(self.clone()))
+    }
 }

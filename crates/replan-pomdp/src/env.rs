@@ -69,6 +69,11 @@ pub struct StepOutcome {
 }
 
 /// The navigation POMDP of the paper.
+///
+/// `Clone` forks an episode at any POMDP step: the copy owns its simulator, maps, planners and
+/// every random stream (planners', obstacles'), so under the same actions its future is
+/// identical to the parent's, and stepping either never touches the other.
+#[derive(Clone)]
 pub struct ReplanEnv {
     cfg: EnvConfig,
     sampler: ScenarioSampler,
@@ -440,6 +445,13 @@ impl ReplanEnv {
 
     pub fn simulator(&self) -> &Simulator {
         &self.sim
+    }
+
+    /// A fork that records no trace (branches that are only scored need none).
+    pub fn fork(&self) -> ReplanEnv {
+        let mut e = self.clone();
+        e.trace = None;
+        e
     }
 }
 

@@ -22,4 +22,9 @@ pub trait ReplanPolicy: Send {
     /// Called at the start of each episode with the episode seed.
     fn reset(&mut self, seed: u64);
     fn act(&mut self, ctx: &PolicyContext<'_>) -> Action;
+    /// A copy with the same internal state (countdowns, random stream), for forked episodes;
+    /// `None` when the policy cannot be copied (counterfactual runs then refuse it).
+    fn box_clone(&self) -> Option<Box<dyn ReplanPolicy>> {
+        None
+    }
 }

@@ -33,6 +33,9 @@ impl ReplanPolicy for DistanceBased {
             Action::Keep
         }
     }
+    fn box_clone(&self) -> Option<Box<dyn ReplanPolicy>> {
+        Some(Box::new(self.clone()))
+    }
 }
 
 #[cfg(test)]

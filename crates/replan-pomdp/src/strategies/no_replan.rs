@@ -13,4 +13,7 @@ impl ReplanPolicy for NoReplan {
     fn act(&mut self, _ctx: &PolicyContext<'_>) -> Action {
         Action::Keep
     }
+    fn box_clone(&self) -> Option<Box<dyn ReplanPolicy>> {
+        Some(Box::new(self.clone()))
+    }
 }

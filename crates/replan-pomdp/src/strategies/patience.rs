@@ -36,6 +36,9 @@ impl ReplanPolicy for TimeWithPatience {
         };
         if replan { Action::Replan } else { Action::Keep }
     }
+    fn box_clone(&self) -> Option<Box<dyn ReplanPolicy>> {
+        Some(Box::new(self.clone()))
+    }
 }
 
 #[cfg(test)]

@@ -30,6 +30,9 @@ impl ReplanPolicy for RandomReplan {
             Action::Keep
         }
     }
+    fn box_clone(&self) -> Option<Box<dyn ReplanPolicy>> {
+        Some(Box::new(self.clone()))
+    }
 }
 
 #[cfg(test)]

@@ -27,6 +27,9 @@ impl ReplanPolicy for StuckBased {
             Action::Keep
         }
     }
+    fn box_clone(&self) -> Option<Box<dyn ReplanPolicy>> {
+        Some(Box::new(self.clone()))
+    }
 }
 
 #[cfg(test)]

@@ -68,6 +68,9 @@ impl ReplanPolicy for TimeBased {
             Action::Keep
         }
     }
+    fn box_clone(&self) -> Option<Box<dyn ReplanPolicy>> {
+        Some(Box::new(self.clone()))
+    }
 }
 
 #[cfg(test)]

@@ -3,5 +3,6 @@
 mod common;
 mod env_episode;
 mod feasibility;
+mod fork;
 mod golden;
 mod timing;

@@ -1,0 +1,135 @@
+//! Forking: a cloned `ReplanEnv` has the same future as its parent under the same actions, and
+//! running the fork never changes the parent's future (its random streams are its own).
+
+use nav_global::GlobalPlannerKind;
+use nav_local::LocalPlannerKind;
+use nav_world::rng::{self, uniform01};
+use replan_pomdp::{Action, EnvConfig, ReplanEnv, StepOutcome};
+
+use crate::common::env;
+
+/// Everything a step exposes, as bits: observation, reward, flags, the bookkeeping and the path.
+fn fingerprint(e: &ReplanEnv, o: &StepOutcome) -> Vec<u64> {
+    let mut v: Vec<u64> = o.obs.iter().map(|x| u64::from(x.to_bits())).collect();
+    v.push(o.reward.to_bits());
+    v.push(u64::from(o.terminated));
+    v.push(u64::from(o.truncated));
+    let i = e.info();
+    v.extend([
+        u64::from(i.control_steps),
+        i.al_m.to_bits(),
+        i.at_s.to_bits(),
+        u64::from(i.replans),
+        u64::from(i.failed_plans),
+        u64::from(i.decisions),
+        u64::from(i.lost_collisions),
+        u64::from(i.reached_goal),
+        u64::from(i.collision),
+    ]);
+    v.extend(e.path().iter().flat_map(|p| [p.x.to_bits(), p.y.to_bits()]));
+    let ctx = e.policy_context();
+    v.extend([
+        ctx.stuck_time.to_bits(),
+        ctx.dist_to_goal.to_bits(),
+        u64::from(ctx.step_count),
+    ]);
+    v
+}
+
+/// A fixed pseudo-random action sequence (a replan about every `1 / p_replan` steps).
+fn actions(seed: u64, n: usize, p_replan: f64) -> Vec<Action> {
+    let mut r = rng::stream_rng(seed, 1000);
+    (0..n)
+        .map(|_| {
+            if uniform01(&mut r) < p_replan {
+                Action::Replan
+            } else {
+                Action::Keep
+            }
+        })
+        .collect()
+}
+
+/// Runs `acts` from the current state until done; the fingerprints of every step.
+fn drive(e: &mut ReplanEnv, acts: &[Action]) -> Vec<Vec<u64>> {
+    let mut out = Vec::new();
+    for &a in acts {
+        if e.is_done() {
+            break;
+        }
+        let o = e.step_action(a);
+        out.push(fingerprint(e, &o));
+    }
+    out
+}
+
+fn check(cfg: EnvConfig, pillars: u32, seed: u64, fork_at: &[usize], n: usize, p_replan: f64) {
+    let acts = actions(seed, n, p_replan);
+    // The reference episode, never forked.
+    let mut reference = env(pillars, cfg.clone());
+    reference.try_reset(seed).unwrap();
+    let expected = drive(&mut reference, &acts);
+    assert!(expected.len() > *fork_at.iter().max().unwrap());
+    for &k in fork_at {
+        let mut parent = env(pillars, cfg.clone());
+        parent.try_reset(seed).unwrap();
+        let before = drive(&mut parent, &acts[..k]);
+        assert_eq!(before, expected[..k]);
+        let mut child = parent.clone();
+        let mut untraced = parent.fork();
+        // The fork runs to its end first: the parent must not notice.
+        let child_future = drive(&mut child, &acts[k..]);
+        let parent_future = drive(&mut parent, &acts[k..]);
+        let fork_future = drive(&mut untraced, &acts[k..]);
+        assert_eq!(parent_future, expected[k..], "parent after a fork at {k}");
+        assert_eq!(child_future, expected[k..], "clone forked at {k}");
+        assert_eq!(fork_future, expected[k..], "fork() at {k}");
+        assert_eq!(child.info(), reference.info());
+        assert_eq!(child.is_done(), reference.is_done());
+    }
+}
+
+#[test]
+fn fork_dijkstra_dwa_has_the_parents_future() {
+    check(EnvConfig::default(), 16, 3, &[0, 1, 17, 60], 500, 0.2);
+}
+
+#[test]
+fn fork_keeps_the_mpc_and_rrt_star_streams() {
+    let cfg = EnvConfig {
+        global: GlobalPlannerKind::RrtStar,
+        local: LocalPlannerKind::Mpc,
+        ..EnvConfig::default()
+    };
+    check(cfg, 9, 11, &[0, 9], 40, 0.3);
+}
+
+#[test]
+fn fork_keeps_the_prm_stream() {
+    let cfg = EnvConfig {
+        global: GlobalPlannerKind::Prm,
+        local: LocalPlannerKind::Mpc,
+        ..EnvConfig::default()
+    };
+    check(cfg, 9, 2, &[4], 24, 0.5);
+}
+
+/// A fork of a fork, and forks stepped with different actions, stay independent.
+#[test]
+fn forks_with_different_actions_do_not_interfere() {
+    let mut base = env(16, EnvConfig::default());
+    base.try_reset(8).unwrap();
+    let warm = actions(8, 12, 0.3);
+    drive(&mut base, &warm);
+    let keep = vec![Action::Keep; 40];
+    let replan = vec![Action::Replan; 40];
+    let mut a = base.clone();
+    let mut b = base.clone();
+    let mut c = b.clone();
+    let fa = drive(&mut a, &keep);
+    let fb = drive(&mut b, &replan);
+    let fc = drive(&mut c, &replan);
+    assert_ne!(fa, fb);
+    assert_eq!(fb, fc);
+    assert_eq!(drive(&mut base, &keep), fa);
+}
