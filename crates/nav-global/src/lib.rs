@@ -32,7 +32,7 @@ mod tie_break;
 
 pub use crate::dijkstra::{Dijkstra, DijkstraConfig};
 pub use crate::kind::{GlobalConfig, GlobalPlannerKind, UnknownPlanner, build_global};
-pub use crate::planner::{GlobalPlanner, Plan};
+pub use crate::planner::{GlobalPlanner, GlobalPlannerClone, Plan};
 pub use crate::prm::{Prm, PrmConfig};
 pub use crate::resample::{RESAMPLE_STEP_M, downsample, interpolate, resample};
 pub use crate::rrt_star::{NEAR_GAMMA, RrtStar, RrtStarConfig};

@@ -51,6 +51,7 @@ impl Default for PrmConfig {
 /// The original's PRM planner (docs/original-behaviour.md §6.2). Nodes are the start (index 0, not
 /// checked), the free
 /// samples, and the goal (last, not checked); a start or goal in the band has no valid edge.
+#[derive(Clone)]
 pub struct Prm {
     opts: PrmConfig,
     seed: u64,

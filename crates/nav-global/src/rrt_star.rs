@@ -62,6 +62,7 @@ struct Tree {
 }
 
 /// The original's RRT* planner (docs/original-behaviour.md §6.3).
+#[derive(Clone)]
 pub struct RrtStar {
     opts: RrtStarConfig,
     rng: SimRng,

@@ -1,5 +1,5 @@
 //! A content-addressed cache of trained models: a training whose resolved configuration equals
-//! one already trained is not run again (design.md section 7, "Training cache").
+//! one already trained is not run again (docs/design.md §7, "Training cache").
 //!
 //! Key: SHA-256 of a canonical JSON serialisation of the [`TrainingKey`] (object keys sorted at
 //! every level, never a hash map's order) together with [`BEHAVIOUR_VERSION`]. Entries are folders

@@ -4,6 +4,7 @@ mod bt_import;
 mod common;
 mod env_episode;
 mod feasibility;
+mod fork;
 mod golden;
 mod numpy;
 mod nav2_episodes;
