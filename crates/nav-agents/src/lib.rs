@@ -29,7 +29,7 @@ pub use crate::builtin::BUILTIN_SCENARIOS;
 pub use crate::error::ScenarioError;
 pub use crate::map_ref::MapRef;
 pub use crate::numpy_sampler::NumpySampler;
-pub use crate::obstacle::{MotionModel, MotionConfig, Obstacle, step_all, step_all_with};
+pub use crate::obstacle::{MotionConfig, MotionModel, Obstacle, step_all, step_all_with};
 pub use crate::point_mass::point_mass_step;
 pub use crate::reactive_stop::{ReactiveStopConfig, reactive_stop_step};
 pub use crate::sampler::{Draw, ScenarioSampler};

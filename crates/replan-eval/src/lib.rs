@@ -34,8 +34,8 @@ mod runner;
 mod scenario_export;
 pub mod sweep;
 mod table;
-pub mod tune;
 pub mod train_cache;
+pub mod tune;
 mod two_stage;
 
 pub use crate::error::{Error, Result};

@@ -296,7 +296,8 @@ mod tests {
         .unwrap();
         let names: Vec<String> = g.iter().map(ToString::to_string).collect();
         assert_eq!(names[0], "nav2-consistent:hz=1,seconds=5");
-        assert_eq!(names[4], "nav2-consistent:seconds=10");
+        // hz=2, seconds=10 is the default point: its canonical name has no parameters.
+        assert_eq!(names[4], "nav2-consistent");
         assert_eq!(names.len(), 6);
         let e = grid(&base, &[ParamRange::parse("hz=0:1:1").unwrap()]).unwrap_err();
         assert!(e.contains("hz=0"), "{e}");

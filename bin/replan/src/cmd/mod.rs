@@ -12,8 +12,8 @@ pub mod sweep;
 pub mod table;
 pub mod threads;
 pub mod train;
-pub mod tune;
 pub mod train_settings;
+pub mod tune;
 
 /// Options shared by every subcommand.
 #[derive(Debug, Clone, Copy)]

@@ -23,6 +23,7 @@ use nav_world::{BlockedGrid, Cell, GridGeometry};
 use super::{CLOSED, CUT, Field, MASKED, OFFSETS};
 
 /// Incremental state kept beside a [`Field`] (whose `values` are the g-values).
+#[derive(Clone)]
 pub(crate) struct Incremental {
     geom: Option<GridGeometry>,
     goal: usize,

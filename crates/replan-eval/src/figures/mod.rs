@@ -20,9 +20,9 @@ mod episode_png;
 mod episode_svg;
 mod font;
 mod gif;
-mod pareto;
 mod glyphs;
 mod legend;
+mod pareto;
 mod progress;
 mod scene;
 

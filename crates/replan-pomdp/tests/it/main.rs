@@ -6,6 +6,6 @@ mod env_episode;
 mod feasibility;
 mod fork;
 mod golden;
-mod numpy;
 mod nav2_episodes;
+mod numpy;
 mod timing;
