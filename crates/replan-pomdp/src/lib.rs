@@ -13,6 +13,7 @@ pub mod observation;
 mod policy;
 pub mod reward;
 mod sim;
+mod spec;
 pub mod strategies;
 mod stuck;
 mod trace;
@@ -23,6 +24,10 @@ pub use crate::env_api::{Action, Env, OBS_DIM, Step};
 pub use crate::error::EnvError;
 pub use crate::policy::{PolicyContext, ReplanPolicy};
 pub use crate::sim::{SimObservation, Simulator};
+pub use crate::spec::{
+    DEFAULT_PILLARS, EnvSpec, LoadedMap, Preset, ResolvedEnv, RngKind, SpecError, derived_scenario,
+    map_label, map_ref_from_arg,
+};
 pub use crate::strategies::{ALL_BUILTIN, RULE_STRATEGIES, build_rule};
 pub use crate::stuck::{StuckDetector, StuckParams};
 pub use crate::trace::{EpisodeTrace, ReplanMark};
