@@ -1,18 +1,21 @@
-//! Strategy names -> policy factories (the rule strategies and the DQN).
+//! Strategy names -> policies, and the plug-in through which replan-eval's job runners load DQN
+//! models and train them (replan-eval does not depend on replan-dqn).
 
 use std::path::Path;
 use std::sync::Arc;
 
 use anyhow::Result;
-use replan_dqn::DqnPolicy;
-use replan_pomdp::{ALL_BUILTIN, RULE_STRATEGIES, ReplanPolicy, build_rule};
+use replan_dqn::{DqnConfig, DqnPolicy, ReplayKind};
+use replan_eval::experiment::{PolicySpec, TrainSpec};
+use replan_eval::{
+    BoxedFactory, JobError, Plugins, StrategyRow, TrainJob, TrainReport, rule_factory,
+};
+use replan_pomdp::{ALL_BUILTIN, RULE_STRATEGIES, ReplanPolicy};
 
-use crate::failure::bad_input;
+use crate::cmd::Common;
+use crate::failure::{InputError, bad_input};
 
-/// A factory building one policy per worker.
-pub type Factory = Box<dyn Fn() -> Box<dyn ReplanPolicy> + Sync>;
-
-/// `all`, a name, or a comma list.
+/// `all`, a name, or a comma list, in order, each once.
 pub fn expand_strategies(arg: &str, model: Option<&Path>) -> Result<Vec<String>> {
     let mut out: Vec<String> = Vec::new();
     for s in arg.split(',').map(str::trim).filter(|s| !s.is_empty()) {
@@ -40,17 +43,82 @@ pub fn expand_strategies(arg: &str, model: Option<&Path>) -> Result<Vec<String>>
     Ok(out)
 }
 
-pub fn policy_factory(name: &str, model: Option<&Path>) -> Result<Factory> {
-    if name == "dqn" {
-        let path = model.ok_or_else(|| bad_input("--strategy dqn: needs --model"))?;
-        let policy = Arc::new(DqnPolicy::load(path).map_err(bad_input)?);
-        return Ok(Box::new(move || {
+/// The rows of `--strategy` (and `--model` for `dqn`).
+pub fn strategy_rows(arg: &str, model: Option<&Path>) -> Result<Vec<StrategyRow>> {
+    Ok(expand_strategies(arg, model)?
+        .into_iter()
+        .map(|label| {
+            let policy = match (label.as_str(), model) {
+                ("dqn", Some(m)) => PolicySpec::Model(m.to_string_lossy().into_owned()),
+                _ => PolicySpec::Rule(label.clone()),
+            };
+            StrategyRow { label, policy }
+        })
+        .collect())
+}
+
+/// One policy factory for `render` (a name from [`expand_strategies`]).
+pub fn policy_factory(name: &str, model: Option<&Path>) -> Result<BoxedFactory> {
+    let plugins = DqnPlugins {
+        common: Common {
+            quiet: true,
+            threads: None,
+        },
+    };
+    let r = match (name, model) {
+        ("dqn", Some(m)) => plugins.load_policy(m),
+        ("dqn", None) => Err(JobError::Input("--strategy dqn: needs --model".into())),
+        _ => rule_factory(name),
+    };
+    r.map_err(crate::failure::job_error)
+}
+
+/// DQN models (ours or SB3 zips) and DQN training, for replan-eval's job runners.
+pub struct DqnPlugins {
+    /// Threads and progress bars of trainings.
+    pub common: Common,
+}
+
+impl Plugins for DqnPlugins {
+    type TrainConfig = DqnConfig;
+
+    fn load_policy(&self, model: &Path) -> Result<BoxedFactory, JobError> {
+        let policy = Arc::new(DqnPolicy::load(model).map_err(|e| JobError::Input(e.to_string()))?);
+        Ok(Box::new(move || {
             Box::new((*policy).clone()) as Box<dyn ReplanPolicy>
-        }));
+        }))
     }
-    build_rule(name).ok_or_else(|| bad_input(format!("--strategy {name}: unknown")))?;
-    let name = name.to_owned();
-    Ok(Box::new(move || {
-        build_rule(&name).unwrap_or_else(|| Box::new(replan_pomdp::strategies::NoReplan))
-    }))
+
+    /// DqnConfig defaults, the entry's `dqn` table, then its named fields.
+    fn train_config(&self, t: &TrainSpec, seed: u64, field: &str) -> Result<DqnConfig, JobError> {
+        let mut dqn = match &t.dqn {
+            Some(table) => {
+                let text = toml::to_string(table)
+                    .map_err(|e| JobError::Failed(format!("serialising train.dqn: {e}")))?;
+                toml::from_str::<DqnConfig>(&text)
+                    .map_err(|e| JobError::Input(format!("{field}: {}", e.message().trim())))?
+            }
+            None => DqnConfig::default(),
+        };
+        dqn.seed = seed;
+        dqn.total_timesteps = t.timesteps;
+        dqn.n_envs = t.envs;
+        dqn.buffer_size = t.buffer;
+        dqn.replay = ReplayKind::from_cli_name(t.replay.name())
+            .ok_or_else(|| JobError::Input(format!("{field}: unknown replay")))?;
+        dqn.validate()
+            .map_err(|e| JobError::Input(format!("{field}: {e}")))?;
+        Ok(dqn)
+    }
+
+    fn train(&self, job: &TrainJob<DqnConfig>, dir: &Path) -> Result<TrainReport, JobError> {
+        crate::cmd::train::train(job, dir, false, &self.common, None).map_err(|e| {
+            let msg = format!("{e:#}");
+            if e.chain().any(|c| c.is::<InputError>()) {
+                JobError::Input(msg)
+            } else {
+                JobError::Failed(msg)
+            }
+        })
+    }
 }

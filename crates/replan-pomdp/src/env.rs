@@ -14,19 +14,12 @@ use crate::config::EnvConfig;
 use crate::env_api::{Action, Env, OBS_DIM, Step};
 use crate::error::EnvError;
 use crate::observation::{TRAJECTORY_WINDOW, build_observation};
+use crate::outcome::EpisodeEnd;
 use crate::policy::PolicyContext;
 use crate::reward::reward;
 use crate::sim::{SimObservation, Simulator};
 use crate::stuck::{StuckDetector, StuckParams};
 use crate::trace::EpisodeTrace;
-
-/// How an episode ended.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum EpisodeEnd {
-    Success,
-    Collision,
-    Timeout,
-}
 
 /// Everything the metrics need about a finished (or running) episode.
 #[derive(Debug, Clone, PartialEq)]
@@ -360,13 +353,7 @@ impl ReplanEnv {
             self.done = true;
             self.info.reached_goal = goal_reached;
             self.info.collision = collision;
-            self.info.end = Some(if goal_reached {
-                EpisodeEnd::Success
-            } else if collision {
-                EpisodeEnd::Collision
-            } else {
-                EpisodeEnd::Timeout
-            });
+            self.info.end = Some(EpisodeEnd::from_flags(goal_reached, collision));
         }
         self.obs = self.observe(&pose, lag);
         StepOutcome {

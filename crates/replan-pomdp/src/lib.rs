@@ -10,6 +10,7 @@ mod env;
 mod env_api;
 mod error;
 pub mod observation;
+mod outcome;
 mod policy;
 pub mod reward;
 mod sim;
@@ -18,10 +19,11 @@ pub mod strategies;
 mod stuck;
 mod trace;
 
-pub use crate::config::{EnvConfig, Fidelity};
-pub use crate::env::{EpisodeEnd, EpisodeInfo, ReplanEnv, StepOutcome};
+pub use crate::config::{CONTROL_DT_S, EnvConfig, Fidelity};
+pub use crate::env::{EpisodeInfo, ReplanEnv, StepOutcome};
 pub use crate::env_api::{Action, Env, OBS_DIM, Step};
 pub use crate::error::EnvError;
+pub use crate::outcome::EpisodeEnd;
 pub use crate::policy::{PolicyContext, ReplanPolicy};
 pub use crate::sim::{SimObservation, Simulator};
 pub use crate::spec::{

@@ -15,7 +15,7 @@ impl Default for StuckParams {
         Self {
             check_interval_s: 1.0,
             radius_m: 0.5,
-            dt: 0.1,
+            dt: crate::config::CONTROL_DT_S,
         }
     }
 }

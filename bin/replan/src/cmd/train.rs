@@ -7,10 +7,8 @@ use std::time::Instant;
 
 use anyhow::{Context, Result};
 use clap::Args;
-use nav_agents::Scenario;
 use replan_dqn::{DqnConfig, ReplayKind, RunStatus, Trainer};
 use replan_pomdp::{EnvConfig, ReplanEnv};
-use serde::{Deserialize, Serialize};
 
 use super::Common;
 use super::plan::preset;
@@ -64,26 +62,9 @@ pub struct TrainArgs {
     pub resume: Option<PathBuf>,
 }
 
-/// A training job, as the CLI or a sweep describes it.
-#[derive(Debug, Clone, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct TrainJob {
-    /// The `--map` value (a pillar count or a YAML path).
-    pub map: String,
-    pub scenario: Scenario,
-    pub env: EnvConfig,
-    pub dqn: DqnConfig,
-}
-
-/// What a finished (or stopped) training reports.
-#[derive(Debug, Clone)]
-pub struct TrainReport {
-    pub finished: bool,
-    pub timesteps: u64,
-    pub episodes: u64,
-    pub updates: u64,
-    pub wall_s: f64,
-}
+/// A training job, as the CLI or a sweep describes it (the library's, with the DQN settings).
+pub type TrainJob = replan_eval::TrainJob<DqnConfig>;
+pub use replan_eval::TrainReport;
 
 pub fn run(a: TrainArgs, common: &Common) -> Result<()> {
     let stop = Arc::new(AtomicBool::new(false));
