@@ -228,13 +228,25 @@ fn draw_episode(
 /// # Errors
 /// [`FigureError::Draw`] or [`FigureError::Encode`] (neither happens for a valid trace).
 pub fn episode_png(fig: &EpisodeFigure<'_>, opts: &FigureOptions) -> Result<Vec<u8>, FigureError> {
+    let (buf, size) = episode_rgb(fig, opts)?;
+    encode_png(buf, size)
+}
+
+/// The pixels of [`episode_png`]: RGB8, row-major from the top row, and (width, height).
+///
+/// # Errors
+/// [`FigureError::Draw`] (does not happen for a valid trace).
+pub fn episode_rgb(
+    fig: &EpisodeFigure<'_>,
+    opts: &FigureOptions,
+) -> Result<(Vec<u8>, (u32, u32)), FigureError> {
     let geom = fig.layer.grid.geom;
     let view = View::fit(&geom, opts.png_size_px);
     let size = (view.width_px.round() as u32, view.height_px.round() as u32);
     let mut buf = background(fig.layer, &view, size, opts.show_band);
     let st = Strokes::new(view, fig.trace.obstacle_radius_m);
     draw_episode(&mut buf, size, &st, fig.trace, &obstacle_tracks(fig.trace))?;
-    encode_png(buf, size)
+    Ok((buf, size))
 }
 
 /// PNG bytes of an RGB8 buffer.
