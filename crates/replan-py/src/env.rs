@@ -13,6 +13,9 @@ use crate::error::{ArgError, Error, Result};
 use crate::seeds::EpisodeSeeds;
 use crate::spec::ResolvedEnv;
 
+/// An RGB8 image, rows from the top, and its (width, height).
+pub type RgbImage = (Vec<u8>, (u32, u32));
+
 /// One transition as Gymnasium 1.x reports it.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct GymStep {
@@ -67,7 +70,10 @@ impl GymEnv {
     /// seed has no feasible scenario.
     pub fn reset(&mut self, seed: Option<u64>) -> Result<[f32; OBS_DIM]> {
         let s = self.seeds.next(seed).ok_or_else(|| {
-            ArgError::new("seed", "the first reset needs a seed (a non-negative integer)")
+            ArgError::new(
+                "seed",
+                "the first reset needs a seed (a non-negative integer)",
+            )
         })?;
         let obs = self.env.try_reset(s)?;
         self.started = true;
@@ -144,7 +150,7 @@ impl GymEnv {
     ///
     /// # Errors
     /// When drawing fails.
-    pub fn figure_rgb(&self, opts: &FigureOptions) -> Result<Option<(Vec<u8>, (u32, u32))>> {
+    pub fn figure_rgb(&self, opts: &FigureOptions) -> Result<Option<RgbImage>> {
         let Some(trace) = self.env.trace().filter(|_| self.started) else {
             return Ok(None);
         };

@@ -169,7 +169,9 @@ mod tests {
             let e = rule_candidates(&[bad.to_string()]).err().unwrap();
             assert_eq!(e.arg, "strategy");
         }
-        let e = model_candidate(Path::new("no/such/model.safetensors")).err().unwrap();
+        let e = model_candidate(Path::new("no/such/model.safetensors"))
+            .err()
+            .unwrap();
         assert_eq!(e.arg, "model");
     }
 
@@ -184,6 +186,8 @@ mod tests {
         assert_eq!(a.records.len(), 4);
         assert_eq!(a.summaries.len(), 1);
         assert!(a.table_markdown.contains("time-based"));
-        assert!(matches!(evaluate(&[env], &c, &[], None), Err(crate::Error::Arg(e)) if e.arg == "seeds"));
+        assert!(
+            matches!(evaluate(&[env], &c, &[], None), Err(crate::Error::Arg(e)) if e.arg == "seeds")
+        );
     }
 }

@@ -72,7 +72,10 @@ impl EnvArgs {
         let fidelity = Fidelity::preset(&self.preset).ok_or_else(|| {
             ArgError::new(
                 "preset",
-                format!("unknown preset {:?}; expected original or fixed", self.preset),
+                format!(
+                    "unknown preset {:?}; expected original or fixed",
+                    self.preset
+                ),
             )
         })?;
         match self.rng.as_str() {
@@ -165,7 +168,10 @@ mod tests {
         let cases = [
             (args(|a| a.map = "17".into()), "map"),
             (args(|a| a.map = "no/such.yaml".into()), "map"),
-            (args(|a| a.global_planner = "astar".into()), "global_planner"),
+            (
+                args(|a| a.global_planner = "astar".into()),
+                "global_planner",
+            ),
             (args(|a| a.local_planner = "teb".into()), "local_planner"),
             (args(|a| a.preset = "paperish".into()), "preset"),
             (args(|a| a.rng = "pcg".into()), "rng"),

@@ -109,10 +109,11 @@ impl VecCore {
     pub fn step(&mut self, actions: &[i64], buf: StepBuffers<'_>) -> Result<Vec<Event>> {
         self.check_len("actions", actions.len())?;
         if let Some(a) = actions.iter().find(|a| !matches!(a, 0 | 1)) {
-            return Err(
-                ArgError::new("actions", format!("expected 0 (keep) or 1 (replan), got {a}"))
-                    .into(),
-            );
+            return Err(ArgError::new(
+                "actions",
+                format!("expected 0 (keep) or 1 (replan), got {a}"),
+            )
+            .into());
         }
         let n = self.envs.len();
         if buf.obs.len() != n * OBS_DIM
@@ -120,7 +121,9 @@ impl VecCore {
             || buf.terminated.len() != n
             || buf.truncated.len() != n
         {
-            return Err(ArgError::new("buffers", "expected one entry per env (62 floats of obs)").into());
+            return Err(
+                ArgError::new("buffers", "expected one entry per env (62 floats of obs)").into(),
+            );
         }
         let envs = &mut self.envs;
         let autoreset = &mut self.autoreset;
@@ -216,7 +219,10 @@ mod tests {
         v.reset(&seeds, &mut b.obs).unwrap();
         let mut pending = vec![false; n];
         for (i, e) in singles.iter_mut().enumerate() {
-            assert_eq!(&b.obs[i * OBS_DIM..(i + 1) * OBS_DIM], &e.reset(seeds[i]).unwrap());
+            assert_eq!(
+                &b.obs[i * OBS_DIM..(i + 1) * OBS_DIM],
+                &e.reset(seeds[i]).unwrap()
+            );
         }
         let (mut ends, mut resets) = (0, 0);
         for t in 0..700 {
@@ -228,7 +234,10 @@ mod tests {
                 if pending[i] {
                     pending[i] = false;
                     assert_eq!(o, &e.reset(None).unwrap());
-                    assert!(events.contains(&Event::Reset { env: i, seed: e.episode_seed() }));
+                    assert!(events.contains(&Event::Reset {
+                        env: i,
+                        seed: e.episode_seed()
+                    }));
                     resets += 1;
                     continue;
                 }
@@ -254,12 +263,18 @@ mod tests {
     #[test]
     fn bad_vector_arguments_are_named() {
         let spec = EnvArgs::default().resolve().unwrap();
-        assert!(matches!(VecCore::new(&spec, 0, None), Err(crate::Error::Arg(a)) if a.arg == "num_envs"));
+        assert!(
+            matches!(VecCore::new(&spec, 0, None), Err(crate::Error::Arg(a)) if a.arg == "num_envs")
+        );
         let mut v = VecCore::new(&spec, 2, None).unwrap();
         let mut b = Bufs::new(2);
-        assert!(matches!(v.reset(&[Some(1)], &mut b.obs), Err(crate::Error::Arg(a)) if a.arg == "seed"));
+        assert!(
+            matches!(v.reset(&[Some(1)], &mut b.obs), Err(crate::Error::Arg(a)) if a.arg == "seed")
+        );
         v.reset(&[Some(1), Some(2)], &mut b.obs).unwrap();
-        assert!(matches!(v.step(&[0, 3], b.view()), Err(crate::Error::Arg(a)) if a.arg == "actions"));
+        assert!(
+            matches!(v.step(&[0, 3], b.view()), Err(crate::Error::Arg(a)) if a.arg == "actions")
+        );
         assert!(matches!(v.step(&[0], b.view()), Err(crate::Error::Arg(a)) if a.arg == "actions"));
     }
 }

@@ -14,10 +14,10 @@ fn type_name(obj: &Bound<'_, PyAny>) -> String {
 
 /// A map: a pillar count or a ROS map YAML path (str or path-like).
 pub fn map_arg(obj: &Bound<'_, PyAny>) -> Result<String, ArgError> {
-    if !obj.is_instance_of::<PyBool>() {
-        if let Ok(n) = obj.extract::<i64>() {
-            return Ok(n.to_string());
-        }
+    if !obj.is_instance_of::<PyBool>()
+        && let Ok(n) = obj.extract::<i64>()
+    {
+        return Ok(n.to_string());
     }
     if let Ok(s) = obj.cast::<PyString>() {
         return Ok(s.to_string());
@@ -117,10 +117,7 @@ pub fn action_arg(arg: &'static str, obj: &Bound<'_, PyAny>) -> Result<i64, ArgE
         let shown = obj
             .repr()
             .map_or_else(|_| type_name(obj), |r| r.to_string());
-        ArgError::new(
-            arg,
-            format!("expected 0 (keep) or 1 (replan), got {shown}"),
-        )
+        ArgError::new(arg, format!("expected 0 (keep) or 1 (replan), got {shown}"))
     })
 }
 

@@ -105,12 +105,11 @@ impl PyEnv {
         seed: Option<&Bound<'py, PyAny>>,
     ) -> PyResult<(Bound<'py, PyArray1<f32>>, Bound<'py, PyDict>)> {
         let seed = opt_seed_arg("seed", seed).map_err(to_py)?;
-        let (obs, s) = py
-            .detach(|| {
-                let mut env = self.inner.lock().map_err(poisoned)?;
-                let obs = env.reset(seed).map_err(to_py)?;
-                Ok::<_, PyErr>((obs, env.episode_seed()))
-            })?;
+        let (obs, s) = py.detach(|| {
+            let mut env = self.inner.lock().map_err(poisoned)?;
+            let obs = env.reset(seed).map_err(to_py)?;
+            Ok::<_, PyErr>((obs, env.episode_seed()))
+        })?;
         Ok((PyArray1::from_slice(py, &obs), reset_info(py, s)?))
     }
 
@@ -120,7 +119,13 @@ impl PyEnv {
         &self,
         py: Python<'py>,
         action: &Bound<'py, PyAny>,
-    ) -> PyResult<(Bound<'py, PyArray1<f32>>, f64, bool, bool, Bound<'py, PyDict>)> {
+    ) -> PyResult<(
+        Bound<'py, PyArray1<f32>>,
+        f64,
+        bool,
+        bool,
+        Bound<'py, PyDict>,
+    )> {
         let action = action_arg("action", action).map_err(to_py)?;
         let (s, record) = py.detach(|| {
             let mut env = self.inner.lock().map_err(poisoned)?;

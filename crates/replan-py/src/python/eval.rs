@@ -83,7 +83,10 @@ fn callable_candidates(
         d.iter()
             .map(|(k, v)| {
                 let k = k.cast::<PyString>().map_err(|_| {
-                    to_py(ArgError::new("policy", "dict keys must be strategy labels (str)"))
+                    to_py(ArgError::new(
+                        "policy",
+                        "dict keys must be strategy labels (str)",
+                    ))
                 })?;
                 Ok((k.to_string(), v.unbind()))
             })
@@ -146,7 +149,15 @@ pub fn evaluate(
     let envs = maps
         .into_iter()
         .map(|m| {
-            env_args(m, global_planner, local_planner, preset, rng, scenario.clone()).resolve()
+            env_args(
+                m,
+                global_planner,
+                local_planner,
+                preset,
+                rng,
+                scenario.clone(),
+            )
+            .resolve()
         })
         .collect::<Result<Vec<_>, _>>()
         .map_err(to_py)?;

@@ -88,7 +88,9 @@ impl PyVecEnv {
         let obs = PyArray2::<f32>::zeros(py, [self.num_envs, OBS_DIM], false);
         let episode_seeds = {
             let mut rw = obs.readwrite();
-            let o = rw.as_slice_mut().map_err(|e| to_py(ArgError::new("obs", e)))?;
+            let o = rw
+                .as_slice_mut()
+                .map_err(|e| to_py(ArgError::new("obs", e)))?;
             py.detach(|| {
                 let mut core = self.inner.lock().map_err(poisoned)?;
                 core.reset(&seeds, o).map_err(to_py)
@@ -108,7 +110,12 @@ impl PyVecEnv {
                 .unwrap_or_else(|_| a.as_array().to_vec()),
             Err(_) => actions
                 .try_iter()
-                .map_err(|_| to_py(ArgError::new("actions", "expected a sequence of 0/1 values")))?
+                .map_err(|_| {
+                    to_py(ArgError::new(
+                        "actions",
+                        "expected a sequence of 0/1 values",
+                    ))
+                })?
                 .map(|a| action_arg("actions", &a?).map_err(to_py))
                 .collect::<PyResult<_>>()?,
         };
