@@ -21,18 +21,25 @@
 //! assert!(md.contains("| time-based | 100.0 [20.7, 100.0] |"));
 //! ```
 
+mod branch;
+pub mod counterfactual;
 mod error;
 pub mod experiment;
 pub mod figures;
 mod intervals;
 mod metrics;
+pub mod oracle;
 mod paper;
 mod record;
+pub mod replan_metrics;
 mod results_dir;
 mod runner;
 pub mod sweep;
 mod table;
 
+pub use crate::branch::{
+    BranchEnd, BranchValue, ForkError, clone_policy, fork_branch, play_branch,
+};
 pub use crate::error::{Error, Result};
 pub use crate::intervals::{
     BootstrapConfig, Interval, PairedDifference, Z_95, bootstrap_mean, bootstrap_means, mean,
@@ -42,6 +49,7 @@ pub use crate::metrics::{
     GroupKey, Metric, Summary, SummaryOptions, paired_metric_difference, sgt_code, sgt_paper, spl,
     summarise, summarise_with,
 };
+pub use crate::oracle::{Actor, ActorFactory, Oracle, OracleSpec, run_oracle_cell};
 pub use crate::paper::{
     Comparison, MetricComparison, PAPER_ROWS, PaperRow, PaperTable, compare_with_paper, paper_row,
     render_comparison_markdown,
