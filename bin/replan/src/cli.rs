@@ -31,6 +31,10 @@ pub enum Command {
     Drive(cmd::drive::DriveArgs),
     /// Evaluate replanning strategies over seeded episodes and print the paper's table.
     Eval(cmd::eval::EvalArgs),
+    /// Regret of every decision of a strategy: fork the episode, play both actions, compare.
+    Counterfactual(cmd::counterfactual::CounterfactualArgs),
+    /// The hindsight oracle's decisions as a labelled CSV (observation, label, branch values).
+    Dataset(cmd::dataset::DatasetArgs),
     /// Our results beside the paper's Table I, II or III.
     Compare(cmd::compare::CompareArgs),
     /// Train the DQN replanner (prioritized replay with the Q-value-difference priority).
@@ -71,6 +75,8 @@ pub fn run() -> anyhow::Result<()> {
         Command::Render(a) => cmd::render::run(a, &common),
         Command::Plot(a) => cmd::plot::run(a, &common),
         Command::Compare(a) => cmd::compare::run(a, &common),
+        Command::Counterfactual(a) => cmd::counterfactual::run(a, &common),
+        Command::Dataset(a) => cmd::dataset::run(a, &common),
     }
 }
 

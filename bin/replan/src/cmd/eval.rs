@@ -5,8 +5,11 @@ use std::time::Instant;
 
 use anyhow::Result;
 use clap::Args;
+use replan_eval::oracle::actor_factory;
+use replan_eval::replan_metrics::{REPLANNING_FILE, replanning_table, run_cell_with_metrics};
 use replan_eval::{
     Cell, EpisodeRecord, ResultsDir, SummaryOptions, Table, TableFormat, TimingRecord, run_cell,
+    run_oracle_cell,
 };
 use replan_pomdp::{EnvConfig, Fidelity};
 use serde::Serialize;
@@ -17,7 +20,7 @@ use super::threads::env_pool;
 use crate::failure::bad_input;
 use crate::maps::{resolve_maps, scenario_for};
 use crate::output::{print_json, print_text, progress};
-use crate::policies::{expand_strategies, policy_factory};
+use crate::policies::{expand_strategies, oracle_of, policy_factory, policy_name};
 
 #[derive(Debug, Args)]
 pub struct EvalArgs {
@@ -25,7 +28,8 @@ pub struct EvalArgs {
     #[arg(long, default_value = "16")]
     pub map: String,
     /// Strategies: a name, a comma list, or `all` (no-replan, distance-based, stuck-based,
-    /// time-based, time-with-patience). Also: random, dqn (needs --model).
+    /// time-based, time-with-patience). Also: random, dqn (needs --model), and the hindsight
+    /// oracle `oracle[:continue=P][:horizon=H]` (a reference, not a deployable strategy).
     #[arg(long, default_value = "all")]
     pub strategy: String,
     /// Episodes per cell; seeds run from --seed to --seed + episodes - 1.
@@ -56,6 +60,10 @@ pub struct EvalArgs {
     /// Print the summary as one JSON object instead of the table.
     #[arg(long)]
     pub json: bool,
+    /// Also measure the replanning itself (plan flips, Frechet change, commitment, clearance,
+    /// jerk; docs/metrics.md) into replanning.csv; the paper's table is unchanged.
+    #[arg(long)]
+    pub replan_metrics: bool,
 }
 
 /// What `config.resolved.toml` records: everything needed to rerun the evaluation.
@@ -103,7 +111,7 @@ pub fn run(a: EvalArgs, common: &Common) -> Result<()> {
         .collect::<Result<Vec<_>>>()?;
     let factories = strategies
         .iter()
-        .map(|s| policy_factory(s, a.model.as_deref()))
+        .map(|s| policy_factory(&policy_name(s), a.model.as_deref()))
         .collect::<Result<Vec<_>>>()?;
     let out = a.out.clone().unwrap_or_else(|| {
         let labels: Vec<&str> = maps.iter().map(|m| m.label.as_str()).collect();
@@ -122,6 +130,7 @@ pub fn run(a: EvalArgs, common: &Common) -> Result<()> {
     let t0 = Instant::now();
     let mut records: Vec<EpisodeRecord> = Vec::new();
     let mut timings: Vec<TimingRecord> = Vec::new();
+    let mut replanning = Vec::new();
     for (map, scenario) in maps.iter().zip(&scenarios) {
         let layer = map.layer();
         for (name, factory) in strategies.iter().zip(&factories) {
@@ -133,7 +142,20 @@ pub fn run(a: EvalArgs, common: &Common) -> Result<()> {
                 strategy: name.clone(),
             };
             bar.set_message(format!("map {} {name}", map.label));
-            let runs = run_cell(&cell, factory.as_ref(), &seeds, &pool, &|| bar.inc(1))?;
+            let oracle = oracle_of(name);
+            let runs = match &oracle {
+                _ if a.replan_metrics => {
+                    let actor = actor_factory(oracle.as_ref(), factory.as_ref());
+                    let rs = run_cell_with_metrics(&cell, &actor, &seeds, &pool, &|| bar.inc(1))?;
+                    let (runs, m): (Vec<_>, Vec<_>) = rs.into_iter().unzip();
+                    replanning.extend(m);
+                    runs
+                }
+                Some(o) => {
+                    run_oracle_cell(&cell, o, factory.as_ref(), &seeds, &pool, &|| bar.inc(1))?
+                }
+                None => run_cell(&cell, factory.as_ref(), &seeds, &pool, &|| bar.inc(1))?,
+            };
             for r in runs {
                 records.push(r.record);
                 timings.push(r.timing);
@@ -161,6 +183,9 @@ pub fn run(a: EvalArgs, common: &Common) -> Result<()> {
     let summaries = dir.write_run(&records, &order)?;
     let table = Table::new(&summaries);
     dir.write_timings(&timings)?;
+    if a.replan_metrics {
+        dir.write_csv(REPLANNING_FILE, &replanning)?;
+    }
     if a.json {
         print_json(&EvalJson {
             out: out.display().to_string(),
@@ -170,6 +195,9 @@ pub fn run(a: EvalArgs, common: &Common) -> Result<()> {
     } else {
         let steps: u64 = timings.iter().map(|t| t.control_steps).sum();
         print_text(&table.to_string_in(TableFormat::Markdown))?;
+        if a.replan_metrics {
+            print_text(&replanning_table(&replanning))?;
+        }
         print_text(&format!(
             "\n{total} episodes in {wall:.1} s ({:.1} episodes/s, {:.1} us per control step over {steps} steps); results in {}",
             total as f64 / wall,
