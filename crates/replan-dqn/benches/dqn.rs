@@ -1,6 +1,7 @@
-//! Benches (divan): one gradient step (batch 128, 62-128-128-2, single-threaded candle is
-//! the intended setting: run with RAYON_NUM_THREADS=1), one QMlp decision, one PER sample of
-//! 128. Each bench asserts its output so a broken build cannot report a fast time.
+//! Benches (divan): one gradient step (batch 128, 62-128-128-2) with the host kernel and with
+//! the candle reference (single-threaded candle is its intended setting: run with
+//! RAYON_NUM_THREADS=1), one QMlp decision, one PER sample of 128. Each bench asserts its output
+//! so a broken build cannot report a fast time.
 
 use divan::Bencher;
 use nav_world::rng::{stream_rng, uniform};
@@ -8,6 +9,7 @@ use replan_dqn::adam::Adam;
 use replan_dqn::config::IsWeights;
 use replan_dqn::init::pytorch_default_init;
 use replan_dqn::learner::{Learner, LossSettings, PriorityError};
+use replan_dqn::learner_candle::CandleLearner;
 use replan_dqn::replay::{PerParams, PerReplay, VecTransition};
 
 fn main() {
@@ -46,6 +48,28 @@ fn gradient_step_batch128(b: Bencher<'_, '_>) {
     let m = pytorch_default_init(&[62, 128, 128, 2], 0);
     let adam = Adam::new(1e-4, 0.9, 0.999, 1e-8, &Learner::param_sizes(&m));
     let mut learner = Learner::new(m.clone(), m, adam).unwrap();
+    let mut per = filled_per();
+    let mut rng = stream_rng(3, 3);
+    let batch = per.sample(128, &mut rng);
+    let loss = LossSettings {
+        gamma: 0.99,
+        max_grad_norm: 10.0,
+        is_weights: IsWeights::Scalar,
+    };
+    b.bench_local(|| {
+        let r = learner
+            .step(&batch, loss, Some(PriorityError::QDiff))
+            .unwrap();
+        assert!(r.loss.is_finite() && r.priority_errors.len() == 128);
+        r
+    });
+}
+
+#[divan::bench(sample_count = 200)]
+fn gradient_step_batch128_candle(b: Bencher<'_, '_>) {
+    let m = pytorch_default_init(&[62, 128, 128, 2], 0);
+    let adam = Adam::new(1e-4, 0.9, 0.999, 1e-8, &Learner::param_sizes(&m));
+    let mut learner = CandleLearner::new(m.clone(), m, adam).unwrap();
     let mut per = filled_per();
     let mut rng = stream_rng(3, 3);
     let batch = per.sample(128, &mut rng);

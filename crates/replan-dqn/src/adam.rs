@@ -41,6 +41,9 @@ impl Adam {
     }
 
     /// Updates parameter number `k` (sorted-name order) with its gradient, at step `t`.
+    /// Inlined so that it vectorises inside the learner's SIMD context (element-wise, so the
+    /// values do not depend on the vector width).
+    #[inline(always)]
     pub fn update(&mut self, k: usize, p: &mut [f32], g: &[f32]) {
         let t = self.t.max(1) as i32;
         let bc1 = 1.0 - self.beta1.powi(t);

@@ -1,37 +1,23 @@
-//! One DQN gradient step on candle (CPU, f32): TD target from the target net, MSE loss with
-//! the PER weighting mode, backward, global-norm clip, Adam on the host mirror.
+//! The reference gradient step on candle (CPU, f32): TD target from the target net, MSE loss with
+//! the PER weighting mode, candle's autograd backward, global-norm clip, Adam on the host mirror.
 //!
-//! The host `QMlp`s are the source of truth for the parameters; the candle variables are
-//! refreshed from them after every step, so checkpoints and decisions never read candle.
+//! This was the trainer's learner until the host kernel ([`crate::learner::Learner`]) replaced it;
+//! it stays as the reference that the host kernel is tested against (same mathematics, other float
+//! sums) and as the benchmark baseline. The host `QMlp`s are the source of truth for the
+//! parameters; the candle variables are refreshed from them after every step.
 
 use candle_core::{D, Device, Tensor};
 
 use crate::adam::{Adam, clip_grad_norm};
 use crate::config::IsWeights;
 use crate::error::DqnError;
+use crate::learner::{LossSettings, PriorityError, StepResult};
 use crate::mlp_infer::QMlp;
 use crate::params::{
     ONLINE_PREFIX, TARGET_PREFIX, dims_of, param_values, param_values_mut, sorted_params,
 };
 use crate::qnet::QNet;
 use crate::replay::Batch;
-
-/// Which error the PER priorities use.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum PriorityError {
-    /// |Q(s,0) - Q(s,1)| (the paper's).
-    QDiff,
-    /// |Q(s,a) - target|.
-    Td,
-}
-
-/// Loss settings of a gradient step.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct LossSettings {
-    pub gamma: f64,
-    pub max_grad_norm: f64,
-    pub is_weights: IsWeights,
-}
 
 /// The MSE TD loss. `Scalar`: mean(w) * mean((q-y)^2) (the original's quirk);
 /// `PerSample`: mean(w_i (q_i-y_i)^2). `q`, `y`, `w` are `[B]`.
@@ -46,8 +32,8 @@ pub fn td_loss(q: &Tensor, y: &Tensor, w: &Tensor, mode: IsWeights) -> Result<Te
     })
 }
 
-/// Online + target networks with their optimiser.
-pub struct Learner {
+/// Online + target networks on candle with their optimiser.
+pub struct CandleLearner {
     device: Device,
     online: QNet,
     target: QNet,
@@ -59,19 +45,11 @@ pub struct Learner {
     pub adam: Adam,
 }
 
-/// Outcome of one gradient step.
-#[derive(Debug, Clone, PartialEq)]
-pub struct StepResult {
-    pub loss: f32,
-    /// Errors for the priorities, computed with the pre-step online net (empty if not asked).
-    pub priority_errors: Vec<f64>,
-}
-
-impl Learner {
+impl CandleLearner {
     /// Networks from an online parameter set; the target starts as a copy.
     pub fn new(online: QMlp, target: QMlp, adam: Adam) -> Result<Self, DqnError> {
         let device = Device::Cpu;
-        Ok(Learner {
+        Ok(CandleLearner {
             online: QNet::new(&online, ONLINE_PREFIX, &device)?,
             target: QNet::new(&target, TARGET_PREFIX, &device)?,
             online_host: online,

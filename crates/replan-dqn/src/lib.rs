@@ -2,14 +2,19 @@
 //! difference priority, quirks included and switchable), a deterministic resumable trainer,
 //! checkpoints, and a `ReplanPolicy` that loads our safetensors or Stable-Baselines3 zips.
 //!
-//! Decisions use the plain-Rust [`QMlp`]; candle is used only for gradient steps.
+//! Decisions and gradient steps run on the plain-Rust [`QMlp`] (the step in `mlp_grad` with the
+//! `gemm` kernel); candle remains as the reference learner (`learner_candle`) and the tensor
+//! format of the checkpoints.
 
 pub mod adam;
 pub mod checkpoint;
 pub mod config;
 pub mod error;
+pub mod gemm;
 pub mod init;
 pub mod learner;
+pub mod learner_candle;
+pub mod mlp_grad;
 pub mod mlp_infer;
 pub mod params;
 pub mod pickle;
