@@ -25,6 +25,8 @@ impl TiePick for LegacyRandom {
 
 /// The tie stream of one planner.
 #[derive(Debug, Clone)]
+// One per planner, built once per episode: boxing the default variant would only add a pointer hop.
+#[allow(clippy::large_enum_variant)]
 pub enum TieBreak {
     /// `(seed, stream::DIJKSTRA_TIES)` on ChaCha8.
     ChaCha(SimRng),

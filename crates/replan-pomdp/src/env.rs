@@ -75,6 +75,7 @@ pub struct StepOutcome {
 const PROGRESS_EVERY: u32 = 1000;
 
 /// The stream the feasibility loop draws its candidates from.
+#[allow(clippy::large_enum_variant)] // a local of the feasibility loop, one per reset
 enum DrawSource {
     ChaCha(SimRng),
     NumPy(Generator),

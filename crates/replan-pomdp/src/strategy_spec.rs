@@ -74,7 +74,7 @@ impl StrategySpec {
     /// The strategy's name without parameters (`nav2-rate`, `bt`).
     pub fn name(&self) -> &'static str {
         match self {
-            StrategySpec::Rule(n) => *n,
+            StrategySpec::Rule(n) => n,
             StrategySpec::Nav2 { kind, .. } => kind.name(),
             StrategySpec::Bt(_) => "bt",
         }

@@ -47,7 +47,7 @@ impl LegacyRandom {
     /// # Panics
     /// When `n` is 0 or above 2^32 (never in the original: n is a tie count of at most 8).
     pub fn randint(&mut self, n: u64) -> u64 {
-        assert!(n >= 1 && n <= LEGACY_SEED_LIMIT, "randint({n})");
+        assert!((1..=LEGACY_SEED_LIMIT).contains(&n), "randint({n})");
         let rng = (n - 1) as u32;
         if rng == 0 {
             return 0;

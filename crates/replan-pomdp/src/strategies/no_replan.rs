@@ -14,6 +14,6 @@ impl ReplanPolicy for NoReplan {
         Action::Keep
     }
     fn box_clone(&self) -> Option<Box<dyn ReplanPolicy>> {
-        Some(Box::new(self.clone()))
+        Some(Box::new(*self))
     }
 }
