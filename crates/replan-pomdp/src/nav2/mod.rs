@@ -10,20 +10,18 @@
 
 mod compute_path;
 mod distance_controller;
-mod fallback;
 mod global_updated_goal;
 mod goal_updated;
 mod inverter;
 mod is_goal_nearby;
 mod is_path_valid;
 mod no_op;
+mod ordered;
 mod path_expiring_timer;
 mod pipeline_sequence;
 mod rate_controller;
-mod reactive_fallback;
-mod reactive_sequence;
+mod reactive;
 mod recovery_node;
-mod sequence;
 mod speed_controller;
 
 mod strategy;
@@ -208,14 +206,10 @@ impl NodeSpec {
             NodeSpec::GoalUpdated => Box::new(goal_updated::GoalUpdated),
             NodeSpec::GlobalUpdatedGoal => Box::new(global_updated_goal::GlobalUpdatedGoal),
             NodeSpec::Inverter(c) => Box::new(inverter::Inverter::new(b(c))),
-            NodeSpec::Sequence(v) => Box::new(sequence::Sequence::new(many(v))),
-            NodeSpec::ReactiveSequence(v) => {
-                Box::new(reactive_sequence::ReactiveSequence::new(many(v)))
-            }
-            NodeSpec::Fallback(v) => Box::new(fallback::Fallback::new(many(v))),
-            NodeSpec::ReactiveFallback(v) => {
-                Box::new(reactive_fallback::ReactiveFallback::new(many(v)))
-            }
+            NodeSpec::Sequence(v) => Box::new(ordered::Ordered::sequence(many(v))),
+            NodeSpec::ReactiveSequence(v) => Box::new(reactive::Reactive::sequence(many(v))),
+            NodeSpec::Fallback(v) => Box::new(ordered::Ordered::fallback(many(v))),
+            NodeSpec::ReactiveFallback(v) => Box::new(reactive::Reactive::fallback(many(v))),
             NodeSpec::PipelineSequence(v) => {
                 Box::new(pipeline_sequence::PipelineSequence::new(many(v)))
             }

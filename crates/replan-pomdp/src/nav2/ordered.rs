@@ -1,36 +1,48 @@
 use super::{BtNode, Child, Status, Tick, halt_all};
 
-/// BT.CPP's Fallback: children in order from the one that was running; the first SUCCESS
-/// succeeds; FAILURE when every child failed.
+/// BT.CPP's Sequence and Fallback, one algorithm with the outcomes swapped: children in order
+/// from the one that was running; the first child returning `decisive` (FAILURE for a Sequence,
+/// SUCCESS for a Fallback) ends the node with it and restarts it; the other outcome when every
+/// child returned it.
 #[derive(Debug)]
-pub(crate) struct Fallback {
+pub(crate) struct Ordered {
     children: Vec<Child>,
     current: usize,
+    decisive: Status,
+    exhausted: Status,
 }
 
-impl Fallback {
-    pub(crate) fn new(children: Vec<Child>) -> Self {
+impl Ordered {
+    pub(crate) fn sequence(children: Vec<Child>) -> Self {
+        Self::new(children, Status::Failure, Status::Success)
+    }
+    pub(crate) fn fallback(children: Vec<Child>) -> Self {
+        Self::new(children, Status::Success, Status::Failure)
+    }
+    fn new(children: Vec<Child>, decisive: Status, exhausted: Status) -> Self {
         Self {
             children,
             current: 0,
+            decisive,
+            exhausted,
         }
     }
 }
 
-impl BtNode for Fallback {
+impl BtNode for Ordered {
     fn tick(&mut self, t: &mut Tick<'_, '_>) -> Status {
         while self.current < self.children.len() {
             match self.children[self.current].tick(t) {
                 Status::Running => return Status::Running,
-                Status::Success => {
+                s if s == self.decisive => {
                     self.halt();
-                    return Status::Success;
+                    return s;
                 }
                 _ => self.current += 1,
             }
         }
         self.halt();
-        Status::Failure
+        self.exhausted
     }
     fn halt(&mut self) {
         halt_all(&mut self.children);
