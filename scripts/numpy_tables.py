@@ -56,6 +56,20 @@ summary = (
     f"16 pillars no-replan prints SR {key.get('SR', ('?',))[0]}, CR {key.get('CR', ('?',))[0]}, "
     f"SGT {key.get('SGT', ('?',))[0]} (paper 27 / 10 / 0.439)."
 )
+# The same counts with the 16- and 25-pillar stuck-based cells taken at stuck_time=5.
+if os.path.exists("docs/results/table1-stuck5-numpy.md"):
+    five = parse_compare("docs/results/table1-stuck5-numpy.md")
+    paper_setting = dict(rules)
+    for m in ("16", "25"):
+        if (m, "stuck-based:stuck_time=5") in five:
+            paper_setting[(m, "stuck-based")] = five[(m, "stuck-based:stuck_time=5")]
+    p60 = sum(1 for v in paper_setting.values() for m in ["SR", "CR", "SGT", "SPL"] if exact(m, *v[m]))
+    pnr = sum(1 for v in paper_setting.values() if "NR" in v and exact("NR", *v["NR"]))
+    p3 = sum(1 for v in paper_setting.values() for m in ["SR", "CR"] if within(m, *v[m], 3.0))
+    summary += (
+        f" With the stuck-based cells of 16 and 25 pillars at stuck_time=5 (the setting the paper's"
+        f" rows match): {p60} of 60 exact (NR: {pnr} of {nr_n}); SR and CR within 3 points: {p3} of 30."
+    )
 with open("docs/results/table1-numpy-summary.md", "w") as f:
     f.write(summary + "\n")
 
@@ -117,7 +131,7 @@ if os.path.exists(long_c) and os.path.exists(long_n):
 
 p = "docs/results.md"
 s = open(p).read()
-for name in ["table1-numpy", "table1-numpy-summary", "table1-dqn-numpy", "long-run"]:
+for name in ["table1-numpy", "table1-numpy-summary", "table1-stuck5-numpy", "table1-dqn-numpy", "long-run"]:
     f = f"docs/results/{name}.md"
     if not os.path.exists(f):
         continue

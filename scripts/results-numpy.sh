@@ -15,11 +15,14 @@ replan="${CARGO_TARGET_DIR:-target}/release/replan"
 out=runs/results-numpy
 mkdir -p "$out" docs/results
 $replan eval --quiet --map 9,16,25 --strategy all --episodes 100 --rng numpy --out $out/table1-rules --force >/dev/null
+# The paper's 16- and 25-pillar stuck-based rows match a 5 s stuck threshold (docs/results.md).
+$replan eval --quiet --map 9,16,25 --strategy stuck-based:stuck_time=5 --episodes 100 --rng numpy --out $out/table1-stuck5 --force >/dev/null
 for m in 9 16 25; do
   $replan eval --quiet --map $m --strategy dqn --model "$models/${m}pillar.zip" --episodes 100 --rng numpy \
     --out $out/orig-m$m --force >/dev/null
 done
 $replan compare --paper 1 $out/table1-rules > docs/results/table1-numpy.md
+$replan compare --paper 1 $out/table1-stuck5 > docs/results/table1-stuck5-numpy.md
 $replan compare --paper 1 $out/orig-m9 $out/orig-m16 $out/orig-m25 > docs/results/table1-dqn-numpy.md
 if [ "${LONG:-0}" = 1 ]; then
   for rng in chacha numpy; do

@@ -173,3 +173,48 @@ fn an_unreachable_goal_is_an_input_error_naming_the_rule() {
     assert!(last.contains("goal unreachable 10000"), "{e}");
     assert!(e.contains("draws rejected so far"), "{e}");
 }
+
+/// The paper's 16-pillar stuck-based row (Table I: 64 / 13 / SGT 0.493 / SPL 0.605 / NR 739) is
+/// the stuck rule with a 5 s threshold on the original's seeds 0-99 (docs/results.md); the
+/// code's 3 s gives 70 / 11 / NR 778 on the same seeds.
+#[test]
+fn paper_stuck_row_on_sixteen_pillars_is_the_five_second_threshold() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("run");
+    ok(replan(&[
+        "eval",
+        "--quiet",
+        "--map",
+        "16",
+        "--strategy",
+        "stuck-based:stuck_time=5,stuck-based",
+        "--episodes",
+        "100",
+        "--rng",
+        "numpy",
+        "--out",
+        p(&out),
+    ]));
+    let csv = std::fs::read_to_string(out.join("summary.csv")).unwrap();
+    let rows: Vec<Vec<&str>> = csv
+        .lines()
+        .skip(1)
+        .map(|l| l.split(',').collect())
+        .collect();
+    let row = |label: &str| {
+        rows.iter()
+            .find(|r| r[3] == label)
+            .unwrap_or_else(|| panic!("no row {label} in {csv}"))
+    };
+    // successes, collisions (columns 5, 6), SGT (14), SPL (20), NR total (23)
+    let five = row("stuck-based:stuck_time=5");
+    assert_eq!((five[5], five[6], five[23]), ("64", "13", "739"), "{csv}");
+    assert_eq!(format!("{:.3}", five[14].parse::<f64>().unwrap()), "0.493");
+    assert_eq!(format!("{:.3}", five[20].parse::<f64>().unwrap()), "0.605");
+    let three = row("stuck-based");
+    assert_eq!(
+        (three[5], three[6], three[23]),
+        ("70", "11", "778"),
+        "{csv}"
+    );
+}

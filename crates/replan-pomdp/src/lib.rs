@@ -62,7 +62,9 @@ pub use crate::env_api::{Action, Env, OBS_DIM, Step};
 pub use crate::error::{EnvError, RejectRule, Rejections};
 pub use crate::policy::{CostmapView, PolicyContext, ReplanPolicy};
 pub use crate::sim::{SimObservation, Simulator};
-pub use crate::strategies::{ALL_BUILTIN, RULE_STRATEGIES, build_rule};
+pub use crate::strategies::{
+    ALL_BUILTIN, RULE_STRATEGIES, build_rule, build_rule_with, rule_params,
+};
 pub use crate::strategy_spec::{Prepared, SpecError, StrategySpec};
 pub use crate::stuck::{StuckConfig, StuckDetector};
 pub use crate::trace::{EpisodeTrace, ReplanMark};

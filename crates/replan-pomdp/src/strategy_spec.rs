@@ -1,7 +1,8 @@
 //! The one parser of strategy names with parameters, shared by the CLI, experiment files and
 //! every other front end.
 //!
-//! Forms: a rule name (`time-based`), a Nav2 trigger with optional parameters
+//! Forms: a rule name with optional parameters (`time-based`, `stuck-based:stuck_time=5`), a
+//! Nav2 trigger with optional parameters
 //! (`nav2-rate:hz=2`, `nav2-speed:min_rate=0.2,max_speed=1.0`), or a Nav2 behaviour tree
 //! (`bt:trees/my_tree.xml`). In TOML the same is a string or a table
 //! (`{ strategy = "nav2-rate", hz = 2.0 }`, `{ strategy = "bt", file = "my_tree.xml" }`).
@@ -29,15 +30,19 @@ use serde::de::{self, Deserializer, MapAccess, Visitor};
 use serde::{Deserialize, Serialize, Serializer};
 
 use crate::bt::{self, BtError};
-use crate::nav2::{Bound, BtPolicy, Nav2Kind, NodeSpec};
-use crate::policy::ReplanPolicy;
-use crate::strategies::{ALL_BUILTIN, build_rule};
+use crate::env_api::Action;
+use crate::nav2::{Bound, BtPolicy, Nav2Kind, NodeSpec, Param};
+use crate::policy::{PolicyContext, ReplanPolicy};
+use crate::strategies::{ALL_BUILTIN, build_rule_with, rule_params};
 
 /// A strategy with its parameters.
 #[derive(Debug, Clone, PartialEq)]
 pub enum StrategySpec {
-    /// A rule strategy of the paper, or `random`.
-    Rule(&'static str),
+    /// A rule strategy of the paper, or `random`; `values` follow [`rule_params`].
+    Rule {
+        name: &'static str,
+        values: Vec<f64>,
+    },
     /// A Nav2 trigger; `values` follow [`Nav2Kind::params`].
     Nav2 { kind: Nav2Kind, values: Vec<f64> },
     /// A Nav2 behaviour-tree file, as written.
@@ -74,7 +79,7 @@ impl StrategySpec {
     /// The strategy's name without parameters (`nav2-rate`, `bt`).
     pub fn name(&self) -> &'static str {
         match self {
-            StrategySpec::Rule(n) => n,
+            StrategySpec::Rule { name, .. } => name,
             StrategySpec::Nav2 { kind, .. } => kind.name(),
             StrategySpec::Bt(_) => "bt",
         }
@@ -100,16 +105,37 @@ impl StrategySpec {
         }
     }
 
-    /// A parameter's value (defaults included); `None` for an unknown key or a non-Nav2 strategy.
-    pub fn param(&self, key: &str) -> Option<f64> {
+    /// A rule with its default parameters; `None` for an unknown rule name.
+    pub fn rule(name: &str) -> Option<StrategySpec> {
+        let name = *ALL_BUILTIN.iter().find(|r| **r == name)?;
+        Some(StrategySpec::Rule {
+            name,
+            values: rule_params(name).iter().map(|p| p.default).collect(),
+        })
+    }
+
+    /// The parameters this strategy takes (none for a tree file).
+    pub fn params(&self) -> &'static [Param] {
         match self {
-            StrategySpec::Nav2 { kind, values } => kind
-                .params()
-                .iter()
-                .position(|p| p.name == key)
-                .map(|i| values[i]),
-            _ => None,
+            StrategySpec::Rule { name, .. } => rule_params(name),
+            StrategySpec::Nav2 { kind, .. } => kind.params(),
+            StrategySpec::Bt(_) => &[],
         }
+    }
+
+    fn values(&self) -> &[f64] {
+        match self {
+            StrategySpec::Rule { values, .. } | StrategySpec::Nav2 { values, .. } => values,
+            StrategySpec::Bt(_) => &[],
+        }
+    }
+
+    /// A parameter's value (defaults included); `None` for an unknown key.
+    pub fn param(&self, key: &str) -> Option<f64> {
+        self.params()
+            .iter()
+            .position(|p| p.name == key)
+            .map(|i| self.values()[i])
     }
 
     /// The same strategy with `key` set to `value`, validated.
@@ -117,26 +143,32 @@ impl StrategySpec {
     /// # Errors
     /// An unknown key, a value out of its bound, or a failed cross-parameter check.
     pub fn with_param(&self, key: &str, value: f64) -> Result<StrategySpec, SpecError> {
-        let StrategySpec::Nav2 { kind, values } = self else {
+        let params = self.params();
+        if params.is_empty() {
             return Err(param_err(self.name(), "takes no parameters"));
-        };
-        let params = kind.params();
+        }
         let Some(i) = params.iter().position(|p| p.name == key) else {
             return Err(param_err(
-                kind.name(),
+                self.name(),
                 format!(
                     "unknown parameter {key:?} (expected {})",
-                    param_names(*kind)
+                    param_names(params)
                 ),
             ));
         };
-        check_bound(kind.name(), key, value, params[i].bound)?;
-        let mut values = values.clone();
+        check_bound(self.name(), key, value, params[i].bound)?;
+        let mut values = self.values().to_vec();
         values[i] = value;
-        kind.check(&values).map_err(|m| param_err(kind.name(), m))?;
-        Ok(StrategySpec::Nav2 {
-            kind: *kind,
-            values,
+        Ok(match self {
+            StrategySpec::Nav2 { kind, .. } => {
+                kind.check(&values).map_err(|m| param_err(kind.name(), m))?;
+                StrategySpec::Nav2 {
+                    kind: *kind,
+                    values,
+                }
+            }
+            StrategySpec::Rule { name, .. } => StrategySpec::Rule { name, values },
+            StrategySpec::Bt(_) => unreachable!("a tree file has no parameters"),
         })
     }
 
@@ -154,8 +186,12 @@ impl StrategySpec {
     /// A tree file that cannot be read or imported.
     pub fn prepare(&self) -> Result<Prepared, SpecError> {
         Ok(match self {
-            StrategySpec::Rule(n) => Prepared {
-                kind: PreparedKind::Rule(n),
+            StrategySpec::Rule { name, values } => Prepared {
+                kind: PreparedKind::Rule {
+                    name,
+                    values: values.clone(),
+                    label: self.to_string(),
+                },
                 ignored: Vec::new(),
             },
             StrategySpec::Nav2 { kind, values } => Prepared {
@@ -198,7 +234,11 @@ pub struct Prepared {
 
 #[derive(Debug, Clone)]
 enum PreparedKind {
-    Rule(&'static str),
+    Rule {
+        name: &'static str,
+        values: Vec<f64>,
+        label: String,
+    },
     Tree(BtPolicy),
 }
 
@@ -206,8 +246,21 @@ impl Prepared {
     /// A fresh policy.
     pub fn build(&self) -> Box<dyn ReplanPolicy> {
         match &self.kind {
-            PreparedKind::Rule(n) => {
-                build_rule(n).unwrap_or_else(|| Box::new(crate::strategies::NoReplan))
+            PreparedKind::Rule {
+                name,
+                values,
+                label,
+            } => {
+                let inner = build_rule_with(name, values)
+                    .unwrap_or_else(|| Box::new(crate::strategies::NoReplan));
+                if label == name {
+                    inner
+                } else {
+                    Box::new(Labelled {
+                        label: label.clone(),
+                        inner,
+                    })
+                }
             }
             PreparedKind::Tree(p) => Box::new(p.clone()),
         }
@@ -219,9 +272,32 @@ impl Prepared {
     }
 }
 
-fn param_names(kind: Nav2Kind) -> String {
-    let v: Vec<String> = kind
-        .params()
+/// A rule with non-default parameters, named by its canonical string in tables and traces.
+struct Labelled {
+    label: String,
+    inner: Box<dyn ReplanPolicy>,
+}
+
+impl ReplanPolicy for Labelled {
+    fn name(&self) -> String {
+        self.label.clone()
+    }
+    fn reset(&mut self, seed: u64) {
+        self.inner.reset(seed);
+    }
+    fn act(&mut self, ctx: &PolicyContext<'_>) -> Action {
+        self.inner.act(ctx)
+    }
+    fn box_clone(&self) -> Option<Box<dyn ReplanPolicy>> {
+        Some(Box::new(Labelled {
+            label: self.label.clone(),
+            inner: self.inner.box_clone()?,
+        }))
+    }
+}
+
+fn param_names(params: &[Param]) -> String {
+    let v: Vec<String> = params
         .iter()
         .map(|p| format!("{} ({}, default {})", p.name, p.about, p.default))
         .collect();
@@ -263,18 +339,15 @@ impl FromStr for StrategySpec {
                 )),
             };
         }
-        if let Some(&rule) = ALL_BUILTIN.iter().find(|r| **r == name) {
-            if rest.is_some_and(|r| !r.is_empty()) {
-                return Err(param_err(rule, "takes no parameters"));
+        let mut spec = match (StrategySpec::rule(name), Nav2Kind::from_name(name)) {
+            (Some(rule), _) => rule,
+            (None, Some(kind)) => StrategySpec::nav2_default(kind),
+            (None, None) => {
+                return Err(SpecError::Unknown {
+                    name: name.to_owned(),
+                });
             }
-            return Ok(StrategySpec::Rule(rule));
-        }
-        let Some(kind) = Nav2Kind::from_name(name) else {
-            return Err(SpecError::Unknown {
-                name: name.to_owned(),
-            });
         };
-        let mut spec = StrategySpec::nav2_default(kind);
         let mut seen: Vec<&str> = Vec::new();
         for item in rest
             .unwrap_or("")
@@ -284,18 +357,18 @@ impl FromStr for StrategySpec {
         {
             let Some((k, v)) = item.split_once('=') else {
                 return Err(param_err(
-                    kind.name(),
+                    spec.name(),
                     format!("{item:?}: expected key=value"),
                 ));
             };
             let (k, v) = (k.trim(), v.trim());
             if seen.contains(&k) {
-                return Err(param_err(kind.name(), format!("{k} given twice")));
+                return Err(param_err(spec.name(), format!("{k} given twice")));
             }
             seen.push(k);
             let value: f64 = v
                 .parse()
-                .map_err(|_| param_err(kind.name(), format!("{k}={v}: expected a number")))?;
+                .map_err(|_| param_err(spec.name(), format!("{k}={v}: expected a number")))?;
             spec = spec.with_param(k, value)?;
         }
         Ok(spec)
@@ -305,12 +378,11 @@ impl FromStr for StrategySpec {
 impl fmt::Display for StrategySpec {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         match self {
-            StrategySpec::Rule(n) => f.write_str(n),
             StrategySpec::Bt(p) => write!(f, "bt:{}", p.display()),
-            StrategySpec::Nav2 { kind, values } => {
-                f.write_str(kind.name())?;
+            StrategySpec::Rule { .. } | StrategySpec::Nav2 { .. } => {
+                f.write_str(self.name())?;
                 let mut sep = ':';
-                for (p, v) in kind.params().iter().zip(values) {
+                for (p, v) in self.params().iter().zip(self.values()) {
                     if *v != p.default {
                         write!(f, "{sep}{}={v}", p.name)?;
                         sep = ',';
@@ -386,9 +458,6 @@ fn table_to_spec(
         return Err(param_err(&name, "`file` is only for strategy = \"bt\""));
     }
     let mut spec: StrategySpec = name.parse()?;
-    if !params.is_empty() && !matches!(spec, StrategySpec::Nav2 { .. }) {
-        return Err(param_err(&name, "takes no parameters"));
-    }
     for (k, v) in params {
         spec = spec.with_param(&k, v)?;
     }
@@ -413,6 +482,9 @@ mod tests {
             "nav2-path-expiring:seconds=4",
             "nav2-consistent:hz=4,seconds=15",
             "bt:trees/x.xml",
+            "stuck-based:stuck_time=5",
+            "time-with-patience:distance=2,stuck_time=3",
+            "distance-based:distance=0.5",
         ] {
             let p: StrategySpec = s.parse().unwrap();
             assert_eq!(p.to_string(), s);
@@ -451,12 +523,42 @@ mod tests {
         assert!(err("nav2-rate:hz=2,hz=3").contains("twice"));
         assert!(err("nav2-rate:hz").contains("key=value"));
         assert!(err("time-based:x=1").contains("takes no parameters"));
+        assert!(err("no-replan:stuck_time=1").contains("takes no parameters"));
+        assert!(err("stuck-based:stuck_time=-1").contains(">= 0"));
+        assert!(
+            err("stuck-based:threshold=5")
+                .contains("unknown parameter \"threshold\" (expected stuck_time")
+        );
         assert!(err("nav2-rat").contains("unknown strategy \"nav2-rat\""));
         assert!(err("bt:").contains("bt:FILE.xml"));
         assert!(err("nav2-distance:distance=nan").contains("finite"));
         for s in ["nav2-rate:hz=0", "nav2-rat", "nav2-speed:min_rate=2"] {
             assert!(!err(s).contains('\n'));
         }
+    }
+
+    #[test]
+    fn rule_parameters_change_the_rule_and_its_name() {
+        use crate::strategies::test_util::ctx;
+        let default: StrategySpec = "stuck-based:stuck_time=3".parse().unwrap();
+        assert_eq!(default.to_string(), "stuck-based");
+        assert_eq!(default.build().unwrap().name(), "stuck-based");
+        let five: StrategySpec = "stuck-based:stuck_time=5".parse().unwrap();
+        assert_eq!(five.param("stuck_time"), Some(5.0));
+        let mut p = five.build().unwrap();
+        assert_eq!(p.name(), "stuck-based:stuck_time=5");
+        assert_eq!(p.act(&ctx(50, 4.0, 0.0, 10.0)), Action::Keep);
+        assert_eq!(p.act(&ctx(50, 5.0, 0.0, 10.0)), Action::Replan);
+        let mut q = p.box_clone().unwrap();
+        assert_eq!(q.name(), "stuck-based:stuck_time=5");
+        assert_eq!(q.act(&ctx(50, 5.0, 0.0, 10.0)), Action::Replan);
+        let mut d = "distance-based:distance=2"
+            .parse::<StrategySpec>()
+            .unwrap()
+            .build()
+            .unwrap();
+        assert_eq!(d.act(&ctx(5, 0.0, 1.5, 10.0)), Action::Keep);
+        assert_eq!(d.act(&ctx(6, 0.0, 2.0, 10.0)), Action::Replan);
     }
 
     #[derive(Debug, Deserialize, Serialize)]

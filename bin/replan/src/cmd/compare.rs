@@ -75,10 +75,11 @@ pub fn run(a: CompareArgs, _common: &Common) -> Result<()> {
             .iter()
             .find(|(f, _)| *f == s.strategy)
             .map_or(s.strategy.as_str(), |(_, t)| t.as_str());
+        // A rule with parameters (stuck-based:stuck_time=5) is compared with the rule's row.
         let base = if strategy.starts_with("dqn") {
             "dqn"
         } else {
-            strategy
+            strategy.split(':').next().unwrap_or(strategy)
         };
         let pillars: u32 = s.map.parse().unwrap_or(0);
         let row = paper_row(

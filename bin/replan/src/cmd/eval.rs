@@ -25,7 +25,10 @@ pub struct EvalArgs {
     #[arg(long, default_value = "16")]
     pub map: String,
     /// Strategies: a name, a comma list, or `all` (no-replan, distance-based, stuck-based,
-    /// time-based, time-with-patience). Also: random, dqn (needs --model).
+    /// time-based, time-with-patience). Also: random, dqn (needs --model), the Nav2 triggers
+    /// (nav2-rate, nav2-distance, nav2-speed, nav2-path-expiring, nav2-path-invalid,
+    /// nav2-consistent) and bt:FILE.xml. Parameters follow a colon: stuck-based:stuck_time=5,
+    /// nav2-rate:hz=2.
     #[arg(long, default_value = "all")]
     pub strategy: String,
     /// Episodes per cell; seeds run from --seed to --seed + episodes - 1.

@@ -65,11 +65,17 @@ pub fn run(a: TuneArgs, common: &Common) -> Result<()> {
         .strategy
         .parse()
         .map_err(|e| bad_input(format!("--strategy {e}")))?;
-    let StrategySpec::Nav2 { kind, .. } = &base else {
-        return Err(bad_input(format!(
-            "--strategy {}: only nav2-* strategies have parameters to tune",
-            a.strategy
-        )));
+    let default_spec = match &base {
+        StrategySpec::Nav2 { kind, .. } => StrategySpec::nav2_default(*kind),
+        StrategySpec::Rule { name, .. } if !base.params().is_empty() => {
+            StrategySpec::rule(name).unwrap_or_else(|| base.clone())
+        }
+        _ => {
+            return Err(bad_input(format!(
+                "--strategy {}: has no parameters to tune (expected a nav2-* strategy, distance-based, stuck-based or time-with-patience)",
+                a.strategy
+            )));
+        }
     };
     let ranges = a
         .params
@@ -80,7 +86,7 @@ pub fn run(a: TuneArgs, common: &Common) -> Result<()> {
     if a.episodes == 0 {
         return Err(bad_input("--episodes: expected at least 1"));
     }
-    let default = StrategySpec::nav2_default(*kind).to_string();
+    let default = default_spec.to_string();
     let labels: Vec<String> = points.iter().map(ToString::to_string).collect();
     let mut strategies = vec![TIME_BASED.to_owned(), default.clone()];
     for l in &labels {
@@ -89,7 +95,7 @@ pub fn run(a: TuneArgs, common: &Common) -> Result<()> {
         }
     }
     let maps = map_items(&a.map)?;
-    let text = experiment_text(&a, kind.name(), &maps, &strategies);
+    let text = experiment_text(&a, base.name(), &maps, &strategies);
     let file = a.out.join(TUNE_FILE);
     // Validate (and refuse a folder of another tuning) before writing anything.
     let exp = Experiment::parse(&text, &file, &a.out).map_err(bad_input)?;
@@ -127,7 +133,7 @@ pub fn run(a: TuneArgs, common: &Common) -> Result<()> {
     );
     let mut report = format!(
         "## {} tuned on maps {} ({} episodes each, seeds {}..{})\n\n{}",
-        kind.name(),
+        base.name(),
         a.map,
         a.episodes,
         a.seed,
@@ -151,17 +157,19 @@ pub fn run(a: TuneArgs, common: &Common) -> Result<()> {
     let figs = write_pareto(&series, &a.out).map_err(anyhow::Error::new)?;
     if let Some(best) = recommend(&rows, &labels) {
         let spec: StrategySpec = best.parse().map_err(anyhow::Error::new)?;
-        let tree = spec
-            .tree()
-            .ok_or_else(|| anyhow::anyhow!("{best}: no tree"))?;
-        let snippet = bt::to_xml(&tree);
-        write_atomic(
-            &a.out.join(RECOMMENDED_XML),
-            bt::to_xml_file(&tree, "NavigateWithTunedReplanning").as_bytes(),
-        )?;
         report.push_str(&format!(
-            "\nRecommended: {best} (highest SR averaged over the maps, ties to fewer replans per minute).\nPaste into the PipelineSequence of a Nav2 tree, in place of its replanning branch:\n\n```xml\n{snippet}```\n"
+            "\nRecommended: {best} (highest SR averaged over the maps, ties to fewer replans per minute).\n"
         ));
+        if let Some(tree) = spec.tree() {
+            let snippet = bt::to_xml(&tree);
+            write_atomic(
+                &a.out.join(RECOMMENDED_XML),
+                bt::to_xml_file(&tree, "NavigateWithTunedReplanning").as_bytes(),
+            )?;
+            report.push_str(&format!(
+                "Paste into the PipelineSequence of a Nav2 tree, in place of its replanning branch:\n\n```xml\n{snippet}```\n"
+            ));
+        }
     }
     write_atomic(&a.out.join(TUNE_MD), report.as_bytes())?;
     print_text(&report)?;

@@ -15,6 +15,7 @@ pub use random::RandomReplan;
 pub use stuck::StuckBased;
 pub use time::TimeBased;
 
+use crate::nav2::{Bound, Param};
 use crate::policy::ReplanPolicy;
 
 /// Strategy names accepted by the CLI (`--strategy`), in Table I's row order.
@@ -36,14 +37,60 @@ pub const ALL_BUILTIN: [&str; 6] = [
     "random",
 ];
 
+const DISTANCE: Param = Param {
+    name: "distance",
+    default: 1.0,
+    bound: Bound::NonNegative,
+    about: "metres travelled since the last trigger (distance_replan_threshold)",
+};
+const STUCK_TIME: Param = Param {
+    name: "stuck_time",
+    default: 3.0,
+    bound: Bound::NonNegative,
+    about: "seconds of accumulated stuck time (stuck_replan_time_threshold)",
+};
+const PATIENCE_DISTANCE: Param = Param {
+    name: "distance",
+    default: 3.0,
+    bound: Bound::NonNegative,
+    about: "metres to the goal inside which only stuck time triggers",
+};
+const PATIENCE_STUCK_TIME: Param = Param {
+    name: "stuck_time",
+    default: 5.0,
+    bound: Bound::NonNegative,
+    about: "seconds of stuck time that trigger near the goal",
+};
+
+/// The parameters a rule takes, with the original's values as defaults
+/// (docs/original-behaviour.md §8). Empty for an unknown name.
+pub fn rule_params(name: &str) -> &'static [Param] {
+    match name {
+        "distance-based" => &[DISTANCE],
+        "stuck-based" => &[STUCK_TIME],
+        "time-with-patience" => &[PATIENCE_DISTANCE, PATIENCE_STUCK_TIME],
+        _ => &[],
+    }
+}
+
 /// Builds a rule-based strategy with the original's parameters, or `None` for an unknown name.
 pub fn build_rule(name: &str) -> Option<Box<dyn ReplanPolicy>> {
+    let defaults: Vec<f64> = rule_params(name).iter().map(|p| p.default).collect();
+    build_rule_with(name, &defaults)
+}
+
+/// Builds a rule with `values` in the order of [`rule_params`]; `None` for an unknown name or
+/// the wrong number of values.
+pub fn build_rule_with(name: &str, values: &[f64]) -> Option<Box<dyn ReplanPolicy>> {
+    if values.len() != rule_params(name).len() {
+        return None;
+    }
     Some(match name {
         "no-replan" => Box::new(NoReplan),
-        "distance-based" => Box::new(DistanceBased::new(1.0)),
-        "stuck-based" => Box::new(StuckBased::new(3.0)),
+        "distance-based" => Box::new(DistanceBased::new(values[0])),
+        "stuck-based" => Box::new(StuckBased::new(values[0])),
         "time-based" => Box::new(TimeBased::new(10)),
-        "time-with-patience" => Box::new(TimeWithPatience::new(10, 3.0, 5.0)),
+        "time-with-patience" => Box::new(TimeWithPatience::new(10, values[0], values[1])),
         "random" => Box::new(RandomReplan::default()),
         _ => return None,
     })
