@@ -8,7 +8,7 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 shared="${1:-../shared}"
 tune_episodes="${2:-200}"
-if [ ! -f "$shared/when2replan/trained_model/DijkstraxDWA/16pillar.zip" ]; then
+if [ ! -f "$shared/when2replan/trained_model/DijkstraxDWA/25pillar.zip" ]; then
   echo "nav2-results: the original's model not found under $shared/when2replan" >&2
   exit 1
 fi

@@ -289,6 +289,26 @@ fn bad_inputs_exit_2_with_one_line_naming_file_and_field() {
         ),
         &["d.toml", "strategies[0].model", "none.zip", "not found"],
     );
+    // `${MAP}` takes each map's label; a relative --shared is relative to the working folder.
+    let p = write(
+        tmp.path(),
+        "m.toml",
+        "name = \"m\"\nmaps = [9, 25]\nstrategies = [{ model = \"${SHARED}/${MAP}pillar.zip\" }]\n",
+    );
+    let o = Command::new(env!("CARGO_BIN_EXE_replan"))
+        .args(["--quiet", "sweep", "--experiment", s(&p), "--out", s(&out)])
+        .args(["--shared", "rel/shared"])
+        .current_dir({
+            let w = tmp.path().join("work");
+            fs::create_dir_all(&w).unwrap();
+            w
+        })
+        .env_remove("REPLAN_SHARED")
+        .output()
+        .unwrap();
+    let cwd = tmp.path().join("work").canonicalize().unwrap();
+    let want = format!("{}/rel/shared/9pillar.zip not found", cwd.display());
+    bad(o, &["m.toml", "strategies[0].model", &want]);
     bad(
         run(
             "e.toml",

@@ -20,7 +20,9 @@
 //!
 //! Relative paths (maps, models) are relative to the folder of the experiment file. A model path
 //! may contain `${SHARED}`, replaced by the shared data folder given to [`Experiment::resolve_path`]
-//! (the CLI's `--shared DIR` or the `REPLAN_SHARED` variable).
+//! (the CLI's `--shared DIR` or the `REPLAN_SHARED` variable), and `${MAP}`, replaced by each
+//! map's label (the pillar count or the YAML's stem), so one entry can take a model per map:
+//! `{ model = "${SHARED}/when2replan/trained_model/DijkstraxDWA/${MAP}pillar.zip" }`.
 //!
 //! A `train` entry trains one DQN per (map, planner pair, training seed) and evaluates it; its
 //! fields, all optional: `seeds` (default `[0]`), `timesteps` (env transitions, default 100 000),
@@ -206,6 +208,9 @@ fn default_preset() -> String {
 fn default_planners() -> Vec<[String; 2]> {
     vec![["dijkstra".to_owned(), "dwa".to_owned()]]
 }
+
+/// Stands for the map's label in a model path (see the module doc).
+pub const MAP_VAR: &str = "${MAP}";
 
 /// A DQN strategy entry: exactly one of `model` and `train`.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -772,7 +777,8 @@ impl Experiment {
                         }
                         StrategySpec::Dqn(d) => {
                             if let Some(m) = &d.model {
-                                eval.push(eval_job(d.base_label(), PolicySpec::Model(m.clone())));
+                                let m = m.replace(MAP_VAR, &map.label());
+                                eval.push(eval_job(d.base_label(), PolicySpec::Model(m)));
                             }
                             if let Some(t) = &d.train {
                                 let base = d.base_label();
@@ -837,7 +843,17 @@ impl Experiment {
         self.file
             .strategies
             .iter()
-            .position(|s| matches!(s, StrategySpec::Dqn(d) if d.model.as_deref() == Some(written)))
+            .position(|s| {
+                let StrategySpec::Dqn(DqnEntry { model: Some(m), .. }) = s else {
+                    return false;
+                };
+                m == written
+                    || self
+                        .file
+                        .maps
+                        .iter()
+                        .any(|map| m.replace(MAP_VAR, &map.label()) == written)
+            })
             .map_or_else(
                 || "strategies".to_owned(),
                 |i| format!("strategies[{i}].model"),
@@ -1065,6 +1081,32 @@ strategies = ["stuck-based", { model = "m.safetensors", label = "mine" }, { trai
             JobKind::Train(t) => assert_eq!(t.train.timesteps, 77),
             JobKind::Eval(_) => panic!(),
         }
+    }
+
+    #[test]
+    fn map_variable_gives_one_model_per_map() {
+        let e = Experiment::parse(
+            "name = \"m\"\nmaps = [9, 25]\nstrategies = [{ model = \"${SHARED}/${MAP}pillar.zip\", label = \"dqn\" }]",
+            Path::new("exp.toml"),
+            Path::new("."),
+        )
+        .unwrap();
+        let models: Vec<String> = e
+            .jobs()
+            .iter()
+            .filter_map(|j| match &j.kind {
+                JobKind::Eval(EvalJobSpec {
+                    policy: PolicySpec::Model(m),
+                    ..
+                }) => Some(m.clone()),
+                _ => None,
+            })
+            .collect();
+        assert_eq!(models, ["${SHARED}/9pillar.zip", "${SHARED}/25pillar.zip"]);
+        assert_eq!(
+            e.model_field("${SHARED}/25pillar.zip"),
+            "strategies[0].model"
+        );
     }
 
     #[test]

@@ -69,10 +69,12 @@ pub fn run(a: SweepArgs, common: &Common) -> Result<()> {
         }
         exp.set_train_timesteps(t);
     }
+    // Relative to where the user stands, not to the experiment's folder.
     let shared = a
         .shared
         .clone()
-        .or_else(|| std::env::var_os("REPLAN_SHARED").map(PathBuf::from));
+        .or_else(|| std::env::var_os("REPLAN_SHARED").map(PathBuf::from))
+        .map(|p| std::path::absolute(&p).unwrap_or(p));
     let shard = match &a.shard {
         Some(s) => Shard::parse(s).map_err(|e| bad_input(format!("--shard: {e}")))?,
         None => {

@@ -37,30 +37,35 @@ pub const ALL_BUILTIN: [&str; 6] = [
     "random",
 ];
 
-const DISTANCE: Param = Param {
-    name: "distance",
-    default: 1.0,
-    bound: Bound::NonNegative,
-    about: "metres travelled since the last trigger (distance_replan_threshold)",
-};
-const STUCK_TIME: Param = Param {
-    name: "stuck_time",
-    default: 3.0,
-    bound: Bound::NonNegative,
-    about: "seconds of accumulated stuck time (stuck_replan_time_threshold)",
-};
-const PATIENCE_DISTANCE: Param = Param {
-    name: "distance",
-    default: 3.0,
-    bound: Bound::NonNegative,
-    about: "metres to the goal inside which only stuck time triggers",
-};
-const PATIENCE_STUCK_TIME: Param = Param {
-    name: "stuck_time",
-    default: 5.0,
-    bound: Bound::NonNegative,
-    about: "seconds of stuck time that trigger near the goal",
-};
+const fn param(name: &'static str, default: f64, about: &'static str) -> Param {
+    Param {
+        name,
+        default,
+        bound: Bound::NonNegative,
+        about,
+    }
+}
+
+const DISTANCE: Param = param(
+    "distance",
+    1.0,
+    "metres travelled since the last trigger (distance_replan_threshold)",
+);
+const STUCK_TIME: Param = param(
+    "stuck_time",
+    3.0,
+    "seconds of accumulated stuck time (stuck_replan_time_threshold)",
+);
+const PATIENCE_DISTANCE: Param = param(
+    "distance",
+    3.0,
+    "metres to the goal inside which only stuck time triggers",
+);
+const PATIENCE_STUCK_TIME: Param = param(
+    "stuck_time",
+    5.0,
+    "seconds of stuck time that trigger near the goal",
+);
 
 /// The parameters a rule takes, with the original's values as defaults
 /// (docs/original-behaviour.md §8). Empty for an unknown name.
