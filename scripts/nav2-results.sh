@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # Nav2 triggers (docs/results.md, "Nav2 triggers"): the 1000-episode comparison of
 # experiments/nav2/triggers.toml, paired against time-based and the DQN, then the tuning of
-# PathExpiringTimer's seconds on 9, 16 and 25 pillars.
+# PathExpiringTimer's seconds on 9, 16 and 25 pillars; scripts/nav2_tables.py splices the tables.
 # Usage: scripts/nav2-results.sh [SHARED_DIR] [TUNE_EPISODES] (defaults ../shared, 200).
 # Reruns resume (sweep folders under runs/).
 set -euo pipefail
@@ -15,12 +15,7 @@ fi
 cargo build --locked --release -q -p replan
 bin=target/release/replan
 $bin --quiet sweep --experiment experiments/nav2/triggers.toml --shared "$shared" --out runs/nav2-triggers
-for ref in time-based dqn; do
-  for s in nav2-rate nav2-distance nav2-speed nav2-path-expiring nav2-path-invalid nav2-consistent; do
-    [ "$s" = "$ref" ] && continue
-    echo "== $s - $ref"
-    $bin table runs/nav2-triggers --paired "$s,$ref" | sed -n '/paired/,$p'
-  done
-done
 $bin --quiet tune --strategy nav2-path-expiring --param seconds=2:30:2 --map 9,16,25 \
   --episodes "$tune_episodes" --out runs/nav2-tune-expiring
+python3 scripts/nav2_tables.py "$bin"
+echo "nav2-results: docs/results.md updated"
