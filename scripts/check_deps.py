@@ -10,6 +10,8 @@ LAYER = {
     "replan-pomdp": 2,
     "replan-dqn": 3, "replan-eval": 3,
     "replan": 4,
+    # the Python bindings sit beside the binary: they may use every library, nothing uses them
+    "replan-py": 4,
 }
 meta = json.loads(subprocess.check_output(
     ["cargo", "metadata", "--format-version", "1", "--no-deps", "--locked"]))

@@ -55,7 +55,7 @@ pub use crate::paper::{
 pub use crate::record::{CONTROL_DT_S, EpisodeRecord, Outcome, RawEpisode, TimingRecord};
 pub use crate::results_dir::{
     CONFIG_FILE, CSV_FLOAT_DECIMALS, EPISODES_FILE, ResultsDir, SUMMARY_FILE, TABLE_MD_FILE,
-    TABLE_TEX_FILE, TIMINGS_FILE, read_episodes_csv, write_atomic,
+    TABLE_TEX_FILE, TIMINGS_FILE, read_episodes_csv, records_as_written, write_atomic,
 };
 pub use crate::runner::{Cell, EpisodeRun, PolicyFactory, run_cell, run_episode};
 pub use crate::scenario_export::draw_scenario_set;

@@ -215,6 +215,16 @@ fn parse_episodes(path: &Path, bytes: &[u8]) -> Result<Vec<EpisodeRecord>> {
         .map_err(csv_err)
 }
 
+/// The records as `episodes.csv` stores them (floats at [`CSV_FLOAT_DECIMALS`]), so that
+/// summaries of them equal those of [`ResultsDir::write_run`] without writing a folder.
+///
+/// # Errors
+/// [`Error::Csv`] (does not happen for records the runner made).
+pub fn records_as_written(records: &[EpisodeRecord]) -> Result<Vec<EpisodeRecord>> {
+    let path = Path::new(EPISODES_FILE);
+    parse_episodes(path, &to_csv(path, records)?)
+}
+
 /// The CSV bytes of `rows` with a header from serde and floats at [`CSV_FLOAT_DECIMALS`].
 fn to_csv<T: Serialize>(path: &Path, rows: &[T]) -> Result<Vec<u8>> {
     let csv_err = |source| Error::Csv {

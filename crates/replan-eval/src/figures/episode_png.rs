@@ -304,6 +304,18 @@ fn draw_footer(
 /// # Errors
 /// [`FigureError::Draw`] or [`FigureError::Encode`] (neither happens for a valid trace).
 pub fn episode_png(fig: &EpisodeFigure<'_>, opts: &FigureOptions) -> Result<Vec<u8>, FigureError> {
+    let (buf, size) = episode_rgb(fig, opts)?;
+    encode_png(buf, size)
+}
+
+/// The pixels of [`episode_png`]: RGB8, row-major from the top row, and (width, height).
+///
+/// # Errors
+/// [`FigureError::Draw`] (does not happen for a valid trace).
+pub fn episode_rgb(
+    fig: &EpisodeFigure<'_>,
+    opts: &FigureOptions,
+) -> Result<(Vec<u8>, (u32, u32)), FigureError> {
     let geom = fig.layer.grid.geom;
     let view = View::fit(&geom, opts.png_size_px);
     let size = (view.width_px.round() as u32, view.height_px.round() as u32);
@@ -324,7 +336,7 @@ pub fn episode_png(fig: &EpisodeFigure<'_>, opts: &FigureOptions) -> Result<Vec<
         px.copy_from_slice(&[bg.0, bg.1, bg.2]);
     }
     draw_footer(&mut buf, full, &st, &footer)?;
-    encode_png(buf, full)
+    Ok((buf, full))
 }
 
 /// PNG bytes of an RGB8 buffer.

@@ -35,7 +35,7 @@ pub use self::curves::{
     CURVES_SIZE_PX, CURVES_STEM, Curve, training_curves_png, training_curves_svg,
     write_training_curves,
 };
-pub use self::episode_png::episode_png;
+pub use self::episode_png::{episode_png, episode_rgb};
 pub use self::episode_svg::episode_svg;
 pub use self::font::{FONT_CANDIDATES, chart_font};
 pub use self::gif::episode_gif;

@@ -1,0 +1,193 @@
+//! `replan.evaluate`: the evaluation of `replan eval` (the same runner, records, summaries and
+//! intervals) over any list of seeds, with rule strategies, a DQN model file, or policies the
+//! caller supplies (the Python module wraps a callable as one).
+
+use std::path::Path;
+use std::sync::Arc;
+
+use replan_dqn::DqnPolicy;
+use replan_eval::{
+    Cell, EpisodeRecord, PolicyFactory, Summary, SummaryOptions, Table, TableFormat,
+    records_as_written, run_cell, summarise_with,
+};
+use replan_pomdp::{ALL_BUILTIN, RULE_STRATEGIES, ReplanPolicy, build_rule};
+
+use crate::error::{ArgError, Result};
+use crate::spec::ResolvedEnv;
+
+/// One evaluated strategy: its label in the tables and a factory of one policy per worker.
+pub struct Candidate<'a> {
+    pub label: String,
+    pub factory: Box<PolicyFactory<'a>>,
+}
+
+/// The result of an evaluation.
+#[derive(Debug, Clone, PartialEq)]
+pub struct EvalOutput {
+    /// One per (map, planners, strategy), in the order of `replan eval`.
+    pub summaries: Vec<Summary>,
+    /// One per episode (floats as `episodes.csv` stores them), map by map, strategy by
+    /// strategy, in seed order.
+    pub records: Vec<EpisodeRecord>,
+    /// The paper-layout table in Markdown.
+    pub table_markdown: String,
+}
+
+/// Rule strategies by name: `all` (Table I's five rows) or names of [`ALL_BUILTIN`], in order,
+/// without repeats.
+///
+/// # Errors
+/// [`ArgError`] on `strategy` for an unknown name.
+pub fn rule_candidates(names: &[String]) -> Result<Vec<Candidate<'static>>, ArgError> {
+    let mut out: Vec<String> = Vec::new();
+    for s in names {
+        let expanded: Vec<String> = if s == "all" {
+            RULE_STRATEGIES.iter().map(|s| s.to_string()).collect()
+        } else if ALL_BUILTIN.contains(&s.as_str()) {
+            vec![s.clone()]
+        } else if s == "dqn" {
+            return Err(ArgError::new(
+                "strategy",
+                "\"dqn\" is evaluated by passing model=PATH (a model.safetensors or an SB3 zip)",
+            ));
+        } else {
+            return Err(ArgError::new(
+                "strategy",
+                format!(
+                    "unknown strategy {s:?} (expected all or one of {})",
+                    ALL_BUILTIN.join(", ")
+                ),
+            ));
+        };
+        for e in expanded {
+            if !out.contains(&e) {
+                out.push(e);
+            }
+        }
+    }
+    Ok(out
+        .into_iter()
+        .map(|name| {
+            let n = name.clone();
+            Candidate {
+                label: name,
+                factory: Box::new(move || {
+                    build_rule(&n).unwrap_or_else(|| Box::new(replan_pomdp::strategies::NoReplan))
+                }),
+            }
+        })
+        .collect())
+}
+
+/// The greedy DQN of a model file (ours or an SB3 zip), labelled `dqn`.
+///
+/// # Errors
+/// [`ArgError`] on `model` when the file does not load.
+pub fn model_candidate(path: &Path) -> Result<Candidate<'static>, ArgError> {
+    let policy = Arc::new(DqnPolicy::load(path).map_err(|e| ArgError::new("model", e))?);
+    Ok(Candidate {
+        label: "dqn".into(),
+        factory: Box::new(move || Box::new((*policy).clone()) as Box<dyn ReplanPolicy>),
+    })
+}
+
+/// Runs every candidate on every map over `seeds` (on `threads` workers, default all cores)
+/// and summarises like `replan eval`.
+///
+/// # Errors
+/// [`ArgError`] for no seeds, no candidates or `threads` = 0; the first environment error.
+pub fn evaluate(
+    envs: &[ResolvedEnv],
+    candidates: &[Candidate<'_>],
+    seeds: &[u64],
+    threads: Option<usize>,
+) -> Result<EvalOutput> {
+    if seeds.is_empty() {
+        return Err(ArgError::new("seeds", "expected at least one seed").into());
+    }
+    if candidates.is_empty() {
+        return Err(ArgError::new(
+            "strategy",
+            "nothing to evaluate: give strategy names, a policy or a model",
+        )
+        .into());
+    }
+    if threads == Some(0) {
+        return Err(ArgError::new("threads", "expected at least 1").into());
+    }
+    let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(threads.unwrap_or(cores))
+        .thread_name(|k| format!("replan-eval-{k}"))
+        .build()
+        .map_err(|e| ArgError::new("threads", e))?;
+    let mut records = Vec::with_capacity(envs.len() * candidates.len() * seeds.len());
+    for env in envs {
+        for c in candidates {
+            let cell = Cell {
+                map_label: env.map_label.clone(),
+                scenario: &env.scenario,
+                layer: env.layer.clone(),
+                env: env.config.clone(),
+                strategy: c.label.clone(),
+            };
+            let runs = run_cell(&cell, c.factory.as_ref(), seeds, &pool, &|| {})?;
+            records.extend(runs.into_iter().map(|r| r.record));
+        }
+    }
+    let records = records_as_written(&records)?;
+    let order = SummaryOptions {
+        strategy_order: candidates.iter().map(|c| c.label.clone()).collect(),
+        ..SummaryOptions::default()
+    };
+    let summaries = summarise_with(&records, &order);
+    let table_markdown = Table::new(&summaries).to_string_in(TableFormat::Markdown);
+    Ok(EvalOutput {
+        summaries,
+        records,
+        table_markdown,
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::spec::EnvArgs;
+
+    #[test]
+    fn strategy_names_expand_like_the_cli() {
+        let names = |v: &[&str]| -> Vec<String> {
+            rule_candidates(&v.iter().map(|s| s.to_string()).collect::<Vec<_>>())
+                .unwrap()
+                .into_iter()
+                .map(|c| c.label)
+                .collect()
+        };
+        assert_eq!(names(&["all"]), RULE_STRATEGIES.to_vec());
+        assert_eq!(names(&["random", "all", "random"]).len(), 6);
+        for bad in ["dqn", "sometimes"] {
+            let e = rule_candidates(&[bad.to_string()]).err().unwrap();
+            assert_eq!(e.arg, "strategy");
+        }
+        let e = model_candidate(Path::new("no/such/model.safetensors"))
+            .err()
+            .unwrap();
+        assert_eq!(e.arg, "model");
+    }
+
+    #[test]
+    fn results_do_not_depend_on_threads() {
+        let env = EnvArgs::default().resolve().unwrap();
+        let c = rule_candidates(&["time-based".to_string()]).unwrap();
+        let seeds = [0, 1, 2, 3];
+        let a = evaluate(std::slice::from_ref(&env), &c, &seeds, Some(1)).unwrap();
+        let b = evaluate(std::slice::from_ref(&env), &c, &seeds, Some(2)).unwrap();
+        assert_eq!(a, b);
+        assert_eq!(a.records.len(), 4);
+        assert_eq!(a.summaries.len(), 1);
+        assert!(a.table_markdown.contains("time-based"));
+        assert!(
+            matches!(evaluate(&[env], &c, &[], None), Err(crate::Error::Arg(e)) if e.arg == "seeds")
+        );
+    }
+}

@@ -1,0 +1,55 @@
+//! Which episode a reset plays. `reset(seed=s)` plays episode `s` (the same episode as
+//! `replan eval --seed s`); each later `reset()` without a seed plays the next episode of that
+//! seed's sequence, `mix(s, [k])` for the k-th reset after it, so a training run never repeats
+//! an episode by accident and is reproducible from the one seed.
+
+use nav_world::rng::mix;
+
+/// The episode-seed sequence of one environment.
+#[derive(Debug, Clone, Default, PartialEq, Eq)]
+pub struct EpisodeSeeds {
+    base: Option<u64>,
+    resets: u64,
+}
+
+impl EpisodeSeeds {
+    /// Whether a seed was ever given.
+    pub fn is_seeded(&self) -> bool {
+        self.base.is_some()
+    }
+
+    /// The episode seed of the next reset: `seed` when given (restarting the sequence), else the
+    /// next one after the last given seed; `None` when no seed was ever given.
+    pub fn next(&mut self, seed: Option<u64>) -> Option<u64> {
+        match seed {
+            Some(s) => {
+                self.base = Some(s);
+                self.resets = 0;
+                Some(s)
+            }
+            None => {
+                let base = self.base?;
+                self.resets += 1;
+                Some(mix(base, &[self.resets]))
+            }
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_given_seed_plays_itself_and_restarts_the_sequence() {
+        let mut s = EpisodeSeeds::default();
+        assert_eq!(s.next(None), None);
+        assert_eq!(s.next(Some(7)), Some(7));
+        let a = s.next(None).unwrap();
+        let b = s.next(None).unwrap();
+        assert!(a != 7 && b != a);
+        assert_eq!(s.next(Some(7)), Some(7));
+        assert_eq!(s.next(None), Some(a));
+        assert_eq!(s.next(None), Some(b));
+    }
+}

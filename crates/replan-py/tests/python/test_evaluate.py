@@ -1,0 +1,88 @@
+"""replan.evaluate: Python policies beside the rule strategies, equal to `replan eval`."""
+
+import json
+import subprocess
+
+import numpy as np
+
+import replan
+from conftest import replan_binary
+
+SEEDS = range(20)
+
+
+def without_label(rows):
+    return [{k: v for k, v in r.items() if k != "strategy"} for r in rows]
+
+
+def cli_eval(strategy, tmp_path):
+    out = subprocess.run(
+        [
+            str(replan_binary()), "--quiet", "eval", "--map", "16", "--strategy", strategy,
+            "--seed", "0", "--episodes", str(len(SEEDS)), "--out", str(tmp_path / strategy),
+            "--json",
+        ],
+        capture_output=True, text=True,
+    )
+    assert out.returncode == 0, out.stderr
+    return json.loads(out.stdout)["results"]
+
+
+def test_keep_only_python_policy_equals_cli_no_replan(tmp_path):
+    py = replan.evaluate(policy=lambda obs: 0, seeds=SEEDS)
+    rust = replan.evaluate("no-replan", seeds=SEEDS)
+    cli = cli_eval("no-replan", tmp_path)
+    assert [s["strategy"] for s in py.summary] == ["python"]
+    assert without_label(py.summary) == without_label(rust.summary) == without_label(cli)
+    assert without_label(py.episodes) == without_label(rust.episodes)
+    assert py.summary[0]["episodes"] == 20 and py.summary[0]["nr_total"] == 0
+
+
+def test_python_time_based_equals_time_based(tmp_path):
+    # the original's time-based rule with its threshold of 10 control steps replans at every
+    # decision, since a replan step lasts 10 control steps
+    py = replan.evaluate(policy={"always-replan": lambda obs: 1}, seeds=SEEDS)
+    rust = replan.evaluate("time-based", seeds=SEEDS)
+    cli = cli_eval("time-based", tmp_path)
+    assert py.summary[0]["strategy"] == "always-replan"
+    assert without_label(py.summary) == without_label(rust.summary) == without_label(cli)
+    assert py.summary[0]["nr_total"] > 0
+
+
+def test_policies_beside_rule_strategies_and_records_pandas_can_take():
+    seen = []
+
+    def nearest_obstacle_policy(obs):
+        seen.append(obs.copy())
+        scan = obs[2:42].reshape(20, 2)
+        return int(np.min(np.hypot(scan[:, 0], scan[:, 1])) < 2.0)
+
+    res = replan.evaluate(
+        ["no-replan", "time-based"], policy=nearest_obstacle_policy, seeds=range(4), threads=2
+    )
+    assert [s["strategy"] for s in res.summary] == ["no-replan", "time-based", "python"]
+    for key in ("sr", "sr_lo", "sr_hi", "cr", "sgt", "sgt_lo", "spl", "spl_hi", "nr_per_episode"):
+        assert all(isinstance(s[key], float) for s in res.summary), key
+    assert len(res.episodes) == 12
+    cols = set(res.episodes[0])
+    assert {"seed", "strategy", "outcome", "sgt", "spl", "nr", "control_steps"} <= cols
+    assert all(set(r) == cols for r in res.episodes)
+    assert all(isinstance(v, (int, float, str, bool)) for r in res.episodes for v in r.values())
+    assert "| python |" in res.table
+    assert seen and all(o.shape == (62,) and o.dtype == np.float32 for o in seen[:5])
+    again = replan.evaluate(["no-replan", "time-based"], policy=nearest_obstacle_policy, seeds=range(4), threads=1)
+    assert again.summary == res.summary and again.episodes == res.episodes
+
+
+def test_gym_episode_info_matches_the_evaluation_record():
+    rec = replan.evaluate("no-replan", seeds=[7]).episodes[0]
+    env = replan.ReplanEnv()
+    env.reset(seed=7)
+    while True:
+        _, _, term, trunc, info = env.step(0)
+        if term or trunc:
+            break
+    for k in ("outcome", "control_steps", "nr", "failed_plans"):
+        assert info[k] == rec[k], k
+    for k in ("sgt", "spl", "ol_m", "al_m"):
+        assert round(info[k], 6) == rec[k], k
