@@ -6,28 +6,12 @@ use std::sync::Arc;
 
 use anyhow::Result;
 use replan_dqn::DqnPolicy;
-use replan_pomdp::{RULE_STRATEGIES, ReplanPolicy, SpecError, StrategySpec};
+use replan_pomdp::{RULE_STRATEGIES, ReplanPolicy, SpecError, StrategySpec, split_strategies};
 
 use crate::failure::bad_input;
 
 /// A factory building one policy per worker.
 pub type Factory = Box<dyn Fn() -> Box<dyn ReplanPolicy> + Sync>;
-
-/// Splits a comma list of strategies; `key=value` items belong to the strategy before them
-/// (`nav2-speed:min_rate=0.2,max_speed=1,time-based` is two strategies).
-pub fn split_strategies(arg: &str) -> Vec<String> {
-    let mut out: Vec<String> = Vec::new();
-    for t in arg.split(',').map(str::trim).filter(|s| !s.is_empty()) {
-        match out.last_mut() {
-            Some(prev) if t.contains('=') && !t.contains(':') && prev.contains(':') => {
-                prev.push(',');
-                prev.push_str(t);
-            }
-            _ => out.push(t.to_owned()),
-        }
-    }
-    out
-}
 
 /// `all`, a name, or a comma list, as canonical strategy strings (the table labels).
 pub fn expand_strategies(arg: &str, model: Option<&Path>) -> Result<Vec<String>> {
@@ -93,22 +77,4 @@ pub fn policy_factory(name: &str, model: Option<&Path>) -> Result<Factory> {
             .unwrap_or_else(std::sync::PoisonError::into_inner)
             .build()
     }))
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn parameters_stay_with_their_strategy() {
-        assert_eq!(
-            split_strategies("nav2-speed:min_rate=0.2,max_speed=1, time-based,nav2-rate:hz=2"),
-            [
-                "nav2-speed:min_rate=0.2,max_speed=1",
-                "time-based",
-                "nav2-rate:hz=2"
-            ]
-        );
-        assert_eq!(split_strategies("all,dqn"), ["all", "dqn"]);
-    }
 }

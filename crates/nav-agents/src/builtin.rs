@@ -87,12 +87,17 @@ impl Scenario {
     /// goal is (24, 24) on nine pillars and (21, 21) on sixteen and twenty-five (on sixteen it
     /// lies inside a pillar and is always rejected, docs/original-behaviour.md §2.3).
     pub fn builtin_for_pillars(n: u32) -> Option<Scenario> {
-        Some(match n {
+        matches!(n, 9 | 16 | 25).then(|| Scenario::paper_or_sixteen(n))
+    }
+
+    /// The paper's scenario on the `n`-pillar floor, or its 16-pillar scenario for a floor the
+    /// paper has none for (the map is left as the paper's; callers set it).
+    pub fn paper_or_sixteen(n: u32) -> Scenario {
+        match n {
             9 => paper("nine_pillar", 9, [24.0, 24.0]),
-            16 => paper("sixteen_pillar", 16, [21.0, 21.0]),
             25 => paper("twenty_five_pillar", 25, [21.0, 21.0]),
-            _ => return None,
-        })
+            _ => paper("sixteen_pillar", 16, [21.0, 21.0]),
+        }
     }
 }
 

@@ -63,6 +63,6 @@ pub use crate::error::{EnvError, RejectRule, Rejections};
 pub use crate::policy::{CostmapView, PolicyContext, ReplanPolicy};
 pub use crate::sim::{SimObservation, Simulator};
 pub use crate::strategies::{ALL_BUILTIN, RULE_STRATEGIES, build_rule};
-pub use crate::strategy_spec::{Prepared, SpecError, StrategySpec};
+pub use crate::strategy_spec::{Prepared, SpecError, StrategySpec, split_strategies};
 pub use crate::stuck::{StuckConfig, StuckDetector};
 pub use crate::trace::{EpisodeTrace, ReplanMark};

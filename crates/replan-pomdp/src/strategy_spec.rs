@@ -245,6 +245,22 @@ fn check_bound(strategy: &str, key: &str, v: f64, bound: Bound) -> Result<(), Sp
     }
 }
 
+/// Splits a comma list of strategies (the CLI's `--strategy`); `key=value` items belong to the
+/// strategy before them (`nav2-speed:min_rate=0.2,max_speed=1,time-based` is two strategies).
+pub fn split_strategies(arg: &str) -> Vec<String> {
+    let mut out: Vec<String> = Vec::new();
+    for t in arg.split(',').map(str::trim).filter(|s| !s.is_empty()) {
+        match out.last_mut() {
+            Some(prev) if t.contains('=') && !t.contains(':') && prev.contains(':') => {
+                prev.push(',');
+                prev.push_str(t);
+            }
+            _ => out.push(t.to_owned()),
+        }
+    }
+    out
+}
+
 impl FromStr for StrategySpec {
     type Err = SpecError;
 
@@ -398,6 +414,19 @@ fn table_to_spec(
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn parameters_stay_with_their_strategy() {
+        assert_eq!(
+            split_strategies("nav2-speed:min_rate=0.2,max_speed=1, time-based,nav2-rate:hz=2"),
+            [
+                "nav2-speed:min_rate=0.2,max_speed=1",
+                "time-based",
+                "nav2-rate:hz=2"
+            ]
+        );
+        assert_eq!(split_strategies("all,dqn"), ["all", "dqn"]);
+    }
 
     fn err(s: &str) -> String {
         s.parse::<StrategySpec>().unwrap_err().to_string()
