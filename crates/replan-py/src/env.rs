@@ -42,6 +42,7 @@ pub struct GymEnv {
     seeds: EpisodeSeeds,
     layer: Arc<StaticLayer>,
     map_label: String,
+    rng: replan_pomdp::RngSource,
     started: bool,
 }
 
@@ -56,7 +57,8 @@ impl GymEnv {
         env.enable_trace(trace);
         Ok(Self {
             env,
-            seeds: EpisodeSeeds::default(),
+            seeds: EpisodeSeeds::for_source(spec.config.rng),
+            rng: spec.config.rng,
             layer: spec.layer.clone(),
             map_label: spec.map_label.clone(),
             started: false,
@@ -66,9 +68,12 @@ impl GymEnv {
     /// Starts an episode: `seed` plays that episode, `None` the next one of the sequence.
     ///
     /// # Errors
-    /// [`ArgError`] for `None` before any seed was given; the environment's error when the
-    /// seed has no feasible scenario.
+    /// [`ArgError`] for `None` before any seed was given or a seed outside the random
+    /// source's range; the environment's error when the seed has no feasible scenario.
     pub fn reset(&mut self, seed: Option<u64>) -> Result<[f32; OBS_DIM]> {
+        if let Some(s) = seed {
+            crate::spec::check_seed(self.rng, "seed", s)?;
+        }
         let s = self.seeds.next(seed).ok_or_else(|| {
             ArgError::new(
                 "seed",

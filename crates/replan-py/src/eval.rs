@@ -3,14 +3,14 @@
 //! caller supplies (the Python module wraps a callable as one).
 
 use std::path::Path;
-use std::sync::Arc;
+use std::sync::{Arc, Mutex};
 
 use replan_dqn::DqnPolicy;
 use replan_eval::{
     Cell, EpisodeRecord, PolicyFactory, Summary, SummaryOptions, Table, TableFormat,
     records_as_written, run_cell, summarise_with,
 };
-use replan_pomdp::{ALL_BUILTIN, RULE_STRATEGIES, ReplanPolicy, build_rule};
+use replan_pomdp::{RULE_STRATEGIES, ReplanPolicy, SpecError, StrategySpec, split_strategies};
 
 use crate::error::{ArgError, Result};
 use crate::spec::ResolvedEnv;
@@ -33,50 +33,67 @@ pub struct EvalOutput {
     pub table_markdown: String,
 }
 
-/// Rule strategies by name: `all` (Table I's five rows) or names of [`ALL_BUILTIN`], in order,
-/// without repeats.
+/// Strategies by name as `replan eval --strategy` takes them: `all` (Table I's five rows), rule
+/// names, Nav2 triggers with parameters (`nav2-rate:hz=2`), behaviour trees (`bt:FILE.xml`),
+/// each item possibly a comma list; parsed by [`StrategySpec`], labelled with its canonical
+/// form, in order, without repeats.
 ///
 /// # Errors
-/// [`ArgError`] on `strategy` for an unknown name.
+/// [`ArgError`] on `strategy` for a name that does not parse or a tree that does not import.
 pub fn rule_candidates(names: &[String]) -> Result<Vec<Candidate<'static>>, ArgError> {
-    let mut out: Vec<String> = Vec::new();
-    for s in names {
-        let expanded: Vec<String> = if s == "all" {
-            RULE_STRATEGIES.iter().map(|s| s.to_string()).collect()
-        } else if ALL_BUILTIN.contains(&s.as_str()) {
-            vec![s.clone()]
+    let mut specs: Vec<(String, StrategySpec)> = Vec::new();
+    let mut push = |spec: StrategySpec| {
+        let label = spec.to_string();
+        if !specs.iter().any(|(l, _)| *l == label) {
+            specs.push((label, spec));
+        }
+    };
+    for s in names.iter().flat_map(|n| split_strategies(n)) {
+        if s == "all" {
+            RULE_STRATEGIES
+                .iter()
+                .for_each(|r| push(StrategySpec::Rule(r)));
         } else if s == "dqn" {
             return Err(ArgError::new(
                 "strategy",
-                "\"dqn\" is evaluated by passing model=PATH (a model.safetensors or an SB3 zip)",
+                "dqn: evaluated by passing model=PATH (a model.safetensors or an SB3 zip)",
             ));
         } else {
-            return Err(ArgError::new(
-                "strategy",
-                format!(
-                    "unknown strategy {s:?} (expected all or one of {})",
-                    ALL_BUILTIN.join(", ")
-                ),
-            ));
-        };
-        for e in expanded {
-            if !out.contains(&e) {
-                out.push(e);
-            }
+            let spec: StrategySpec = s.parse().map_err(|e| spec_error(&s, e))?;
+            push(spec);
         }
     }
-    Ok(out
+    specs
         .into_iter()
-        .map(|name| {
-            let n = name.clone();
-            Candidate {
-                label: name,
+        .map(|(label, spec)| {
+            let prepared = spec.prepare().map_err(|e| spec_error(&label, e))?;
+            // A prepared tree holds built nodes (Send, not Sync): workers clone it under a lock.
+            let prepared = Mutex::new(prepared);
+            Ok(Candidate {
+                label,
                 factory: Box::new(move || {
-                    build_rule(&n).unwrap_or_else(|| Box::new(replan_pomdp::strategies::NoReplan))
+                    prepared
+                        .lock()
+                        .unwrap_or_else(std::sync::PoisonError::into_inner)
+                        .build()
                 }),
-            }
+            })
         })
-        .collect())
+        .collect()
+}
+
+fn spec_error(s: &str, e: SpecError) -> ArgError {
+    match e {
+        SpecError::Unknown { .. } => ArgError::new(
+            "strategy",
+            format!(
+                "{s}: unknown (expected all, dqn or one of {})",
+                StrategySpec::names().join(", ")
+            ),
+        ),
+        SpecError::Bt(e) => ArgError::new("strategy", format!("{s}: {e}")),
+        e => ArgError::new("strategy", e),
+    }
 }
 
 /// The greedy DQN of a model file (ours or an SB3 zip), labelled `dqn`.
@@ -104,6 +121,11 @@ pub fn evaluate(
 ) -> Result<EvalOutput> {
     if seeds.is_empty() {
         return Err(ArgError::new("seeds", "expected at least one seed").into());
+    }
+    for env in envs {
+        for &s in seeds {
+            env.check_seed("seeds", s)?;
+        }
     }
     if candidates.is_empty() {
         return Err(ArgError::new(
@@ -165,7 +187,11 @@ mod tests {
         };
         assert_eq!(names(&["all"]), RULE_STRATEGIES.to_vec());
         assert_eq!(names(&["random", "all", "random"]).len(), 6);
-        for bad in ["dqn", "sometimes"] {
+        assert_eq!(
+            names(&["nav2-rate:hz=2.0,time-based", "nav2-speed"]),
+            ["nav2-rate:hz=2", "time-based", "nav2-speed"]
+        );
+        for bad in ["dqn", "sometimes", "nav2-rate:hz=0", "bt:no/such/tree.xml"] {
             let e = rule_candidates(&[bad.to_string()]).err().unwrap();
             assert_eq!(e.arg, "strategy");
         }

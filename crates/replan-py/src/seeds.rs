@@ -1,18 +1,30 @@
 //! Which episode a reset plays. `reset(seed=s)` plays episode `s` (the same episode as
 //! `replan eval --seed s`); each later `reset()` without a seed plays the next episode of that
 //! seed's sequence, `mix(s, [k])` for the k-th reset after it, so a training run never repeats
-//! an episode by accident and is reproducible from the one seed.
+//! an episode by accident and is reproducible from the one seed. With `rng="numpy"` the
+//! derived seeds are taken modulo 2^32, NumPy's seed range.
 
+use nav_world::numpy::LEGACY_SEED_LIMIT;
 use nav_world::rng::mix;
+use replan_pomdp::RngSource;
 
 /// The episode-seed sequence of one environment.
 #[derive(Debug, Clone, Default, PartialEq, Eq)]
 pub struct EpisodeSeeds {
     base: Option<u64>,
     resets: u64,
+    numpy: bool,
 }
 
 impl EpisodeSeeds {
+    /// The sequence for an environment drawing from `rng`.
+    pub fn for_source(rng: RngSource) -> Self {
+        Self {
+            numpy: rng == RngSource::NumPy,
+            ..Self::default()
+        }
+    }
+
     /// Whether a seed was ever given.
     pub fn is_seeded(&self) -> bool {
         self.base.is_some()
@@ -30,7 +42,8 @@ impl EpisodeSeeds {
             None => {
                 let base = self.base?;
                 self.resets += 1;
-                Some(mix(base, &[self.resets]))
+                let s = mix(base, &[self.resets]);
+                Some(if self.numpy { s % LEGACY_SEED_LIMIT } else { s })
             }
         }
     }
@@ -51,5 +64,8 @@ mod tests {
         assert_eq!(s.next(Some(7)), Some(7));
         assert_eq!(s.next(None), Some(a));
         assert_eq!(s.next(None), Some(b));
+        let mut n = EpisodeSeeds::for_source(RngSource::NumPy);
+        n.next(Some(7));
+        assert_eq!(n.next(None), Some(a % LEGACY_SEED_LIMIT));
     }
 }

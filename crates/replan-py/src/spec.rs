@@ -1,14 +1,15 @@
-//! TEMPORARY resolution of the environment arguments (map, planners, preset, scenario, rng)
-//! into an environment configuration, as `replan eval` resolves its flags. It goes away when the
-//! library's `EnvSpec` lands (issue 9): the bindings will then only translate keyword arguments
-//! into an `EnvSpec` and call the library.
+//! The environment arguments (map, planners, preset, scenario, rng) resolved into an
+//! environment configuration with the library parsers `replan eval` uses
+//! (`nav_agents::ResolvedMap`, the planner kinds' and `RngSource`'s `FromStr`,
+//! `Fidelity::preset`); only the argument names in the errors are the bindings' own.
 
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 use std::sync::Arc;
 
-use nav_agents::{MapRef, Scenario};
-use nav_world::{PILLAR_COUNTS, StaticLayer, load_ros_map, pillar_map};
-use replan_pomdp::{EnvConfig, Fidelity};
+use nav_agents::{MapArgError, ResolvedMap, Scenario};
+use nav_world::StaticLayer;
+use nav_world::numpy::LEGACY_SEED_LIMIT;
+use replan_pomdp::{EnvConfig, Fidelity, RngSource};
 
 use crate::error::ArgError;
 
@@ -23,7 +24,7 @@ pub struct EnvArgs {
     pub local_planner: String,
     /// `original` or `fixed`.
     pub preset: String,
-    /// `chacha` (`numpy` is wired by the NumPy-stream work).
+    /// `chacha` (our streams) or `numpy` (the original's NumPy streams, seeds below 2^32).
     pub rng: String,
     /// A scenario TOML; default: the paper's scenario of the map.
     pub scenario: Option<PathBuf>,
@@ -52,8 +53,27 @@ pub struct ResolvedEnv {
     pub config: EnvConfig,
 }
 
-/// The random sources `rng` accepts.
-pub const RNG_SOURCES: [&str; 2] = ["chacha", "numpy"];
+impl ResolvedEnv {
+    /// Checks that `seed` is an episode seed of this environment's random source (NumPy's
+    /// streams take seeds below 2^32), naming `arg` otherwise.
+    ///
+    /// # Errors
+    /// [`ArgError`] on `arg`.
+    pub fn check_seed(&self, arg: &'static str, seed: u64) -> Result<(), ArgError> {
+        check_seed(self.config.rng, arg, seed)
+    }
+}
+
+/// See [`ResolvedEnv::check_seed`].
+pub(crate) fn check_seed(rng: RngSource, arg: &'static str, seed: u64) -> Result<(), ArgError> {
+    if rng == RngSource::NumPy && seed >= LEGACY_SEED_LIMIT {
+        return Err(ArgError::new(
+            arg,
+            format!("{seed}: rng=\"numpy\" takes seeds below 2**32 (NumPy's seed range)"),
+        ));
+    }
+    Ok(())
+}
 
 impl EnvArgs {
     /// Checks every argument and loads the map and scenario.
@@ -72,77 +92,30 @@ impl EnvArgs {
         let fidelity = Fidelity::preset(&self.preset).ok_or_else(|| {
             ArgError::new(
                 "preset",
-                format!(
-                    "unknown preset {:?}; expected original or fixed",
-                    self.preset
-                ),
+                format!("{}: expected original or fixed", self.preset),
             )
         })?;
-        match self.rng.as_str() {
-            "chacha" => {}
-            "numpy" => {
-                return Err(ArgError::new(
-                    "rng",
-                    "\"numpy\" (the original's NumPy streams) is not available in this build; expected chacha",
-                ));
-            }
-            other => {
-                return Err(ArgError::new(
-                    "rng",
-                    format!("unknown random source {other:?}; expected one of chacha, numpy"),
-                ));
-            }
-        }
-        let (map_label, grid, source) = resolve_map(&self.map)?;
-        let mut scenario = match &self.scenario {
-            Some(f) => Scenario::from_toml_file(f).map_err(|e| ArgError::new("scenario", e))?,
-            None => match source {
-                MapRef::Pillars(n) => Scenario::builtin_for_pillars(n),
-                MapRef::Path(_) => None,
-            }
-            .or_else(|| Scenario::builtin_for_pillars(16))
-            .ok_or_else(|| ArgError::new("scenario", "the built-in scenario is missing"))?,
-        };
-        scenario.map = source;
+        let rng: RngSource = self.rng.parse().map_err(|e| ArgError::new("rng", e))?;
+        let map = ResolvedMap::from_arg(&self.map).map_err(|e| match e {
+            MapArgError::Ros(e) => ArgError::new("map", e),
+            e => ArgError::new("map", format!("{}: {e}", self.map)),
+        })?;
+        let scenario = map
+            .scenario(self.scenario.as_deref())
+            .map_err(|e| ArgError::new("scenario", e))?;
         Ok(ResolvedEnv {
-            map_label,
+            layer: map.layer(),
+            map_label: map.label,
             scenario,
-            layer: Arc::new(StaticLayer::new(grid)),
             config: EnvConfig {
                 global,
                 local,
                 fidelity,
+                rng,
                 ..EnvConfig::default()
             },
         })
     }
-}
-
-fn resolve_map(arg: &str) -> Result<(String, nav_world::OccupancyGrid, MapRef), ArgError> {
-    if let Ok(n) = arg.parse::<u32>() {
-        let grid = pillar_map(n).ok_or_else(|| {
-            ArgError::new(
-                "map",
-                format!("no built-in map with {n} pillars (expected one of {PILLAR_COUNTS:?} or a ROS map YAML path)"),
-            )
-        })?;
-        return Ok((n.to_string(), grid, MapRef::Pillars(n)));
-    }
-    let path = Path::new(arg);
-    if !path.exists() {
-        return Err(ArgError::new(
-            "map",
-            format!("{arg:?} is not a pillar count ({PILLAR_COUNTS:?}) and no such file"),
-        ));
-    }
-    let map = load_ros_map(path).map_err(|e| ArgError::new("map", e))?;
-    let label = path
-        .parent()
-        .and_then(|p| p.file_name())
-        .filter(|_| path.file_stem().is_some_and(|s| s == "map"))
-        .or(path.file_stem())
-        .map_or_else(|| arg.to_owned(), |s| s.to_string_lossy().into_owned());
-    Ok((label, map.grid, MapRef::Path(arg.to_owned())))
 }
 
 #[cfg(test)]
@@ -160,7 +133,17 @@ mod tests {
         let r = EnvArgs::default().resolve().unwrap();
         assert_eq!(r.map_label, "16");
         assert_eq!(r.config, EnvConfig::default());
-        assert_eq!(r.scenario.map, MapRef::Pillars(16));
+        assert_eq!(r.scenario.map, nav_agents::MapRef::Pillars(16));
+        let numpy = EnvArgs {
+            rng: "numpy".into(),
+            ..EnvArgs::default()
+        }
+        .resolve()
+        .unwrap();
+        assert_eq!(numpy.config.rng, RngSource::NumPy);
+        assert!(numpy.check_seed("seed", (1 << 32) - 1).is_ok());
+        assert_eq!(numpy.check_seed("seed", 1 << 32).unwrap_err().arg, "seed");
+        assert!(r.check_seed("seed", u64::MAX).is_ok());
     }
 
     #[test]

@@ -57,7 +57,8 @@ def _obs_space(bound: float) -> spaces.Box:
 
 
 def _entropy_seed(rng: np.random.Generator) -> int:
-    return int(rng.integers(2**63))
+    # below 2**32, so that an unseeded first reset works with rng="numpy" too
+    return int(rng.integers(2**32))
 
 
 class ReplanEnv(gym.Env):
@@ -212,8 +213,9 @@ def evaluate(
     threads: Optional[int] = None,
     policy_name: str = "python",
 ) -> EvalResult:
-    """``replan eval`` from Python: each strategy (rule names, ``"all"``, a DQN ``model`` file
-    labelled ``dqn``, and ``policy``, a callable obs -> 0/1 or a dict of them by label) runs
+    """``replan eval`` from Python: each strategy (names as ``replan eval --strategy`` takes
+    them: ``"all"``, rule names, ``"nav2-rate:hz=2"``, ``"bt:tree.xml"``; a DQN ``model`` file
+    labelled ``dqn``; and ``policy``, a callable obs -> 0/1 or a dict of them by label) runs
     the episodes of ``seeds`` on every map; the same seeds give the same numbers as the CLI.
     With neither a policy nor a model, ``strategy`` defaults to ``"all"``."""
     summary, episodes, table = _core.evaluate(

@@ -40,6 +40,11 @@ def test_bad_seeds_and_actions():
     for action in (2, -1, "keep", 0.5):
         with pytest.raises(ValueError, match=r"^action: "):
             env.step(action)
+    numpy_env = replan.ReplanEnv(rng="numpy")
+    with pytest.raises(ValueError, match=r"^seed: .*2\*\*32"):
+        numpy_env.reset(seed=2**32)
+    numpy_env.reset(seed=2**32 - 1)
+    assert numpy_env.reset()[1]["episode_seed"] < 2**32
     vec = replan.VectorEnv(2)
     with pytest.raises(ValueError, match=r"^seed: "):
         vec.reset(seed=-3)
@@ -63,6 +68,9 @@ def test_bad_evaluate_arguments():
     cases = [
         (dict(strategy="sometimes"), "strategy"),
         (dict(strategy="dqn"), "strategy"),
+        (dict(strategy="nav2-rate:hz=0"), "strategy"),
+        (dict(strategy="bt:no/such/tree.xml"), "strategy"),
+        (dict(strategy="no-replan", rng="numpy", seeds=[2**32]), "seeds"),
         (dict(strategy="no-replan", seeds=[0, -1]), "seeds"),
         (dict(strategy="no-replan", seeds=[]), "seeds"),
         (dict(model="no/such/model.safetensors"), "model"),

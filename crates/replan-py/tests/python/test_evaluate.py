@@ -15,12 +15,12 @@ def without_label(rows):
     return [{k: v for k, v in r.items() if k != "strategy"} for r in rows]
 
 
-def cli_eval(strategy, tmp_path):
+def cli_eval(strategy, tmp_path, *extra):
     out = subprocess.run(
         [
             str(replan_binary()), "--quiet", "eval", "--map", "16", "--strategy", strategy,
-            "--seed", "0", "--episodes", str(len(SEEDS)), "--out", str(tmp_path / strategy),
-            "--json",
+            "--seed", "0", "--episodes", str(len(SEEDS)), "--out", str(tmp_path / "out"),
+            "--json", *extra,
         ],
         capture_output=True, text=True,
     )
@@ -86,3 +86,15 @@ def test_gym_episode_info_matches_the_evaluation_record():
         assert info[k] == rec[k], k
     for k in ("sgt", "spl", "ol_m", "al_m"):
         assert round(info[k], 6) == rec[k], k
+
+
+def test_nav2_strategies_and_numpy_streams_equal_the_cli(tmp_path):
+    # strategy strings go through the library's one parser, as on the CLI (comma lists keep
+    # key=value with their strategy; labels are canonical)
+    names = "nav2-rate:hz=2.0,nav2-distance"
+    py = replan.evaluate(names, seeds=SEEDS)
+    assert [s["strategy"] for s in py.summary] == ["nav2-rate:hz=2", "nav2-distance"]
+    assert py.summary == cli_eval(names, tmp_path)
+    numpy = replan.evaluate("no-replan", rng="numpy", seeds=SEEDS)
+    assert numpy.summary == cli_eval("no-replan", tmp_path / "numpy", "--rng", "numpy")
+    assert numpy.episodes != replan.evaluate("no-replan", seeds=SEEDS).episodes
