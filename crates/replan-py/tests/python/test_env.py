@@ -93,13 +93,17 @@ def test_render_returns_the_episode_figure():
     env = gym.make(replan.ENV_ID, render_mode="rgb_array", **KW)
     env.reset(seed=2)
     first = env.render()
-    for _ in range(30):
-        env.step(1)
+    for _ in range(30):  # a replan lasts 10 control steps: the episode may end before 30
+        _, _, term, trunc, _ = env.step(1)
+        if term or trunc:
+            break
     img = env.render()
     assert img.dtype == np.uint8 and img.ndim == 3 and img.shape[2] == 3
     assert img.shape == first.shape and img.shape[0] >= 500
     assert not np.array_equal(img, first)  # the trajectory and the replans are drawn
-    assert gym.make(replan.ENV_ID, **KW).render() is None
+    plain = gym.make(replan.ENV_ID, **KW)
+    plain.reset(seed=2)
+    assert plain.render() is None
 
 
 def test_maps_by_pillar_count_and_by_ros_yaml(empty_ros_map):

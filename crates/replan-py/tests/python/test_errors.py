@@ -16,7 +16,8 @@ import replan
         (dict(local_planner="teb"), "local_planner"),
         (dict(preset="paperish"), "preset"),
         (dict(rng="mt19937"), "rng"),
-        (dict(render_mode="human"), "render_mode"),
+        # (not "human": gymnasium.make turns that into rgb_array plus its HumanRendering wrapper)
+        (dict(render_mode="ansi"), "render_mode"),
     ],
 )
 def test_bad_env_arguments(kwargs, arg):
