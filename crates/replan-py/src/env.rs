@@ -172,6 +172,24 @@ impl GymEnv {
     }
 }
 
+/// Keep-only episodes of `seeds` stepped by a Rust loop over [`GymEnv`]: the reference of
+/// `bench/step_bench.py` (the same episodes a Python loop steps through the module). Returns
+/// the control steps and the wall time, seconds.
+///
+/// # Errors
+/// As [`GymEnv::reset`].
+pub fn keep_only_loop(spec: &ResolvedEnv, seeds: &[u64]) -> Result<(u64, f64)> {
+    let mut env = GymEnv::new(spec, false)?;
+    let t0 = std::time::Instant::now();
+    let mut steps = 0;
+    for &s in seeds {
+        env.reset(Some(s))?;
+        while !env.step(0)?.done() {}
+        steps += u64::from(env.control_steps());
+    }
+    Ok((steps, t0.elapsed().as_secs_f64()))
+}
+
 /// See [`GymEnv::obs_bound_m`].
 pub fn obs_bound_m(layer: &StaticLayer) -> f32 {
     let e = layer.grid.geom.extent_m();

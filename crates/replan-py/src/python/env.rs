@@ -197,3 +197,22 @@ impl PyEnv {
         Ok(d)
     }
 }
+
+/// Benchmark reference (`bench/step_bench.py`): keep-only episodes of `seeds` stepped by a Rust
+/// loop, with the interpreter detached. Returns (control steps, seconds).
+#[pyfunction]
+#[pyo3(name = "_keep_only_loop", signature = (seeds, map=None))]
+pub fn keep_only_loop(
+    py: Python<'_>,
+    seeds: Vec<u64>,
+    map: Option<&Bound<'_, PyAny>>,
+) -> PyResult<(u64, f64)> {
+    let map = map.map(map_arg).transpose().map_err(to_py)?;
+    let args = crate::spec::EnvArgs {
+        map: map.unwrap_or_else(|| "16".into()),
+        ..crate::spec::EnvArgs::default()
+    };
+    let spec = args.resolve().map_err(to_py)?;
+    py.detach(|| crate::env::keep_only_loop(&spec, &seeds))
+        .map_err(to_py)
+}

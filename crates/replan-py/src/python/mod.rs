@@ -37,6 +37,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<env::PyEnv>()?;
     m.add_class::<vector::PyVecEnv>()?;
     m.add_function(wrap_pyfunction!(eval::evaluate, m)?)?;
+    m.add_function(wrap_pyfunction!(env::keep_only_loop, m)?)?;
     m.add("OBS_DIM", replan_pomdp::OBS_DIM)?;
     m.add("OBS_LAYOUT", replan_pomdp::observation::LAYOUT)?;
     m.add("STRATEGIES", replan_pomdp::StrategySpec::names())?;
