@@ -5,9 +5,7 @@
 use std::path::Path;
 use std::sync::Arc;
 
-use nav_world::{
-    MapError, OccupancyGrid, PILLAR_COUNTS, StaticLayer, load_ros_map, pillar_map,
-};
+use nav_world::{MapError, OccupancyGrid, PILLAR_COUNTS, StaticLayer, load_ros_map, pillar_map};
 
 use crate::{MapRef, Scenario, ScenarioError};
 
