@@ -65,6 +65,6 @@ pub use crate::sim::{SimObservation, Simulator};
 pub use crate::strategies::{
     ALL_BUILTIN, RULE_STRATEGIES, build_rule, build_rule_with, rule_params,
 };
-pub use crate::strategy_spec::{Prepared, SpecError, StrategySpec};
+pub use crate::strategy_spec::{Prepared, SpecError, StrategySpec, split_strategies};
 pub use crate::stuck::{StuckConfig, StuckDetector};
 pub use crate::trace::{EpisodeTrace, ReplanMark};

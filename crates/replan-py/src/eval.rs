@@ -1,0 +1,219 @@
+//! `replan.evaluate`: the evaluation of `replan eval` (the same runner, records, summaries and
+//! intervals) over any list of seeds, with rule strategies, a DQN model file, or policies the
+//! caller supplies (the Python module wraps a callable as one).
+
+use std::path::Path;
+use std::sync::{Arc, Mutex};
+
+use replan_dqn::DqnPolicy;
+use replan_eval::{
+    Cell, EpisodeRecord, PolicyFactory, Summary, SummaryOptions, Table, TableFormat,
+    records_as_written, run_cell, summarise_with,
+};
+use replan_pomdp::{RULE_STRATEGIES, ReplanPolicy, SpecError, StrategySpec, split_strategies};
+
+use crate::error::{ArgError, Result};
+use crate::spec::ResolvedEnv;
+
+/// One evaluated strategy: its label in the tables and a factory of one policy per worker.
+pub struct Candidate<'a> {
+    pub label: String,
+    pub factory: Box<PolicyFactory<'a>>,
+}
+
+/// The result of an evaluation.
+#[derive(Debug, Clone, PartialEq)]
+pub struct EvalOutput {
+    /// One per (map, planners, strategy), in the order of `replan eval`.
+    pub summaries: Vec<Summary>,
+    /// One per episode (floats as `episodes.csv` stores them), map by map, strategy by
+    /// strategy, in seed order.
+    pub records: Vec<EpisodeRecord>,
+    /// The paper-layout table in Markdown.
+    pub table_markdown: String,
+}
+
+/// Strategies by name as `replan eval --strategy` takes them: `all` (Table I's five rows), rule
+/// names, Nav2 triggers with parameters (`nav2-rate:hz=2`), behaviour trees (`bt:FILE.xml`),
+/// each item possibly a comma list; parsed by [`StrategySpec`], labelled with its canonical
+/// form, in order, without repeats.
+///
+/// # Errors
+/// [`ArgError`] on `strategy` for a name that does not parse or a tree that does not import.
+pub fn rule_candidates(names: &[String]) -> Result<Vec<Candidate<'static>>, ArgError> {
+    let mut specs: Vec<(String, StrategySpec)> = Vec::new();
+    let mut push = |spec: StrategySpec| {
+        let label = spec.to_string();
+        if !specs.iter().any(|(l, _)| *l == label) {
+            specs.push((label, spec));
+        }
+    };
+    for s in names.iter().flat_map(|n| split_strategies(n)) {
+        if s == "all" {
+            RULE_STRATEGIES
+                .iter()
+                .for_each(|r| push(StrategySpec::Rule(r)));
+        } else if s == "dqn" {
+            return Err(ArgError::new(
+                "strategy",
+                "dqn: evaluated by passing model=PATH (a model.safetensors or an SB3 zip)",
+            ));
+        } else {
+            let spec: StrategySpec = s.parse().map_err(|e| spec_error(&s, e))?;
+            push(spec);
+        }
+    }
+    specs
+        .into_iter()
+        .map(|(label, spec)| {
+            let prepared = spec.prepare().map_err(|e| spec_error(&label, e))?;
+            // A prepared tree holds built nodes (Send, not Sync): workers clone it under a lock.
+            let prepared = Mutex::new(prepared);
+            Ok(Candidate {
+                label,
+                factory: Box::new(move || {
+                    prepared
+                        .lock()
+                        .unwrap_or_else(std::sync::PoisonError::into_inner)
+                        .build()
+                }),
+            })
+        })
+        .collect()
+}
+
+fn spec_error(s: &str, e: SpecError) -> ArgError {
+    match e {
+        SpecError::Unknown { .. } => ArgError::new(
+            "strategy",
+            format!(
+                "{s}: unknown (expected all, dqn or one of {})",
+                StrategySpec::names().join(", ")
+            ),
+        ),
+        SpecError::Bt(e) => ArgError::new("strategy", format!("{s}: {e}")),
+        e => ArgError::new("strategy", e),
+    }
+}
+
+/// The greedy DQN of a model file (ours or an SB3 zip), labelled `dqn`.
+///
+/// # Errors
+/// [`ArgError`] on `model` when the file does not load.
+pub fn model_candidate(path: &Path) -> Result<Candidate<'static>, ArgError> {
+    let policy = Arc::new(DqnPolicy::load(path).map_err(|e| ArgError::new("model", e))?);
+    Ok(Candidate {
+        label: "dqn".into(),
+        factory: Box::new(move || Box::new((*policy).clone()) as Box<dyn ReplanPolicy>),
+    })
+}
+
+/// Runs every candidate on every map over `seeds` (on `threads` workers, default all cores)
+/// and summarises like `replan eval`.
+///
+/// # Errors
+/// [`ArgError`] for no seeds, no candidates or `threads` = 0; the first environment error.
+pub fn evaluate(
+    envs: &[ResolvedEnv],
+    candidates: &[Candidate<'_>],
+    seeds: &[u64],
+    threads: Option<usize>,
+) -> Result<EvalOutput> {
+    if seeds.is_empty() {
+        return Err(ArgError::new("seeds", "expected at least one seed").into());
+    }
+    for env in envs {
+        for &s in seeds {
+            env.check_seed("seeds", s)?;
+        }
+    }
+    if candidates.is_empty() {
+        return Err(ArgError::new(
+            "strategy",
+            "nothing to evaluate: give strategy names, a policy or a model",
+        )
+        .into());
+    }
+    if threads == Some(0) {
+        return Err(ArgError::new("threads", "expected at least 1").into());
+    }
+    let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(threads.unwrap_or(cores))
+        .thread_name(|k| format!("replan-eval-{k}"))
+        .build()
+        .map_err(|e| ArgError::new("threads", e))?;
+    let mut records = Vec::with_capacity(envs.len() * candidates.len() * seeds.len());
+    for env in envs {
+        for c in candidates {
+            let cell = Cell {
+                map_label: env.map_label.clone(),
+                scenario: &env.scenario,
+                layer: env.layer.clone(),
+                env: env.config.clone(),
+                strategy: c.label.clone(),
+            };
+            let runs = run_cell(&cell, c.factory.as_ref(), seeds, &pool, &|| {})?;
+            records.extend(runs.into_iter().map(|r| r.record));
+        }
+    }
+    let records = records_as_written(&records)?;
+    let order = SummaryOptions {
+        strategy_order: candidates.iter().map(|c| c.label.clone()).collect(),
+        ..SummaryOptions::default()
+    };
+    let summaries = summarise_with(&records, &order);
+    let table_markdown = Table::new(&summaries).to_string_in(TableFormat::Markdown);
+    Ok(EvalOutput {
+        summaries,
+        records,
+        table_markdown,
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::spec::EnvArgs;
+
+    #[test]
+    fn strategy_names_expand_like_the_cli() {
+        let names = |v: &[&str]| -> Vec<String> {
+            rule_candidates(&v.iter().map(|s| s.to_string()).collect::<Vec<_>>())
+                .unwrap()
+                .into_iter()
+                .map(|c| c.label)
+                .collect()
+        };
+        assert_eq!(names(&["all"]), RULE_STRATEGIES.to_vec());
+        assert_eq!(names(&["random", "all", "random"]).len(), 6);
+        assert_eq!(
+            names(&["nav2-rate:hz=2.0,time-based", "nav2-speed"]),
+            ["nav2-rate:hz=2", "time-based", "nav2-speed"]
+        );
+        for bad in ["dqn", "sometimes", "nav2-rate:hz=0", "bt:no/such/tree.xml"] {
+            let e = rule_candidates(&[bad.to_string()]).err().unwrap();
+            assert_eq!(e.arg, "strategy");
+        }
+        let e = model_candidate(Path::new("no/such/model.safetensors"))
+            .err()
+            .unwrap();
+        assert_eq!(e.arg, "model");
+    }
+
+    #[test]
+    fn results_do_not_depend_on_threads() {
+        let env = EnvArgs::default().resolve().unwrap();
+        let c = rule_candidates(&["time-based".to_string()]).unwrap();
+        let seeds = [0, 1, 2, 3];
+        let a = evaluate(std::slice::from_ref(&env), &c, &seeds, Some(1)).unwrap();
+        let b = evaluate(std::slice::from_ref(&env), &c, &seeds, Some(2)).unwrap();
+        assert_eq!(a, b);
+        assert_eq!(a.records.len(), 4);
+        assert_eq!(a.summaries.len(), 1);
+        assert!(a.table_markdown.contains("time-based"));
+        assert!(
+            matches!(evaluate(&[env], &c, &[], None), Err(crate::Error::Arg(e)) if e.arg == "seeds")
+        );
+    }
+}

@@ -1,0 +1,174 @@
+//! The environment arguments (map, planners, preset, scenario, rng) resolved into an
+//! environment configuration with the library parsers `replan eval` uses
+//! (`nav_agents::ResolvedMap`, the planner kinds' and `RngSource`'s `FromStr`,
+//! `Fidelity::preset`); only the argument names in the errors are the bindings' own.
+
+use std::path::PathBuf;
+use std::sync::Arc;
+
+use nav_agents::{MapArgError, ResolvedMap, Scenario};
+use nav_world::StaticLayer;
+use nav_world::numpy::LEGACY_SEED_LIMIT;
+use replan_pomdp::{EnvConfig, Fidelity, RngSource};
+
+use crate::error::ArgError;
+
+/// The environment arguments as the user gave them (CLI spellings).
+#[derive(Debug, Clone, PartialEq)]
+pub struct EnvArgs {
+    /// A pillar count (`16`) or a ROS map YAML path.
+    pub map: String,
+    /// `dijkstra`, `prm` or `rrt-star`.
+    pub global_planner: String,
+    /// `dwa` or `mpc`.
+    pub local_planner: String,
+    /// `original` or `fixed`.
+    pub preset: String,
+    /// `chacha` (our streams) or `numpy` (the original's NumPy streams, seeds below 2^32).
+    pub rng: String,
+    /// A scenario TOML; default: the paper's scenario of the map.
+    pub scenario: Option<PathBuf>,
+}
+
+impl Default for EnvArgs {
+    fn default() -> Self {
+        Self {
+            map: "16".into(),
+            global_planner: "dijkstra".into(),
+            local_planner: "dwa".into(),
+            preset: "original".into(),
+            rng: "chacha".into(),
+            scenario: None,
+        }
+    }
+}
+
+/// Everything an environment is built from.
+#[derive(Debug, Clone)]
+pub struct ResolvedEnv {
+    /// The map's label in tables (`16`, or the YAML's stem).
+    pub map_label: String,
+    pub scenario: Scenario,
+    pub layer: Arc<StaticLayer>,
+    pub config: EnvConfig,
+}
+
+impl ResolvedEnv {
+    /// Checks that `seed` is an episode seed of this environment's random source (NumPy's
+    /// streams take seeds below 2^32), naming `arg` otherwise.
+    ///
+    /// # Errors
+    /// [`ArgError`] on `arg`.
+    pub fn check_seed(&self, arg: &'static str, seed: u64) -> Result<(), ArgError> {
+        check_seed(self.config.rng, arg, seed)
+    }
+}
+
+/// See [`ResolvedEnv::check_seed`].
+pub(crate) fn check_seed(rng: RngSource, arg: &'static str, seed: u64) -> Result<(), ArgError> {
+    if rng == RngSource::NumPy && seed >= LEGACY_SEED_LIMIT {
+        return Err(ArgError::new(
+            arg,
+            format!("{seed}: rng=\"numpy\" takes seeds below 2**32 (NumPy's seed range)"),
+        ));
+    }
+    Ok(())
+}
+
+impl EnvArgs {
+    /// Checks every argument and loads the map and scenario.
+    ///
+    /// # Errors
+    /// [`ArgError`] naming the argument at fault.
+    pub fn resolve(&self) -> Result<ResolvedEnv, ArgError> {
+        let global = self
+            .global_planner
+            .parse()
+            .map_err(|e| ArgError::new("global_planner", e))?;
+        let local = self
+            .local_planner
+            .parse()
+            .map_err(|e| ArgError::new("local_planner", e))?;
+        let fidelity = Fidelity::preset(&self.preset).ok_or_else(|| {
+            ArgError::new(
+                "preset",
+                format!("{}: expected original or fixed", self.preset),
+            )
+        })?;
+        let rng: RngSource = self.rng.parse().map_err(|e| ArgError::new("rng", e))?;
+        let map = ResolvedMap::from_arg(&self.map).map_err(|e| match e {
+            MapArgError::Ros(e) => ArgError::new("map", e),
+            e => ArgError::new("map", format!("{}: {e}", self.map)),
+        })?;
+        let scenario = map
+            .scenario(self.scenario.as_deref())
+            .map_err(|e| ArgError::new("scenario", e))?;
+        Ok(ResolvedEnv {
+            layer: map.layer(),
+            map_label: map.label,
+            scenario,
+            config: EnvConfig {
+                global,
+                local,
+                fidelity,
+                rng,
+                ..EnvConfig::default()
+            },
+        })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn args(f: impl FnOnce(&mut EnvArgs)) -> EnvArgs {
+        let mut a = EnvArgs::default();
+        f(&mut a);
+        a
+    }
+
+    #[test]
+    fn defaults_resolve_to_the_papers_16_pillar_setup() {
+        let r = EnvArgs::default().resolve().unwrap();
+        assert_eq!(r.map_label, "16");
+        assert_eq!(r.config, EnvConfig::default());
+        assert_eq!(r.scenario.map, nav_agents::MapRef::Pillars(16));
+        let numpy = EnvArgs {
+            rng: "numpy".into(),
+            ..EnvArgs::default()
+        }
+        .resolve()
+        .unwrap();
+        assert_eq!(numpy.config.rng, RngSource::NumPy);
+        assert!(numpy.check_seed("seed", (1 << 32) - 1).is_ok());
+        assert_eq!(numpy.check_seed("seed", 1 << 32).unwrap_err().arg, "seed");
+        assert!(r.check_seed("seed", u64::MAX).is_ok());
+    }
+
+    #[test]
+    fn every_bad_argument_is_named() {
+        let cases = [
+            (args(|a| a.map = "17".into()), "map"),
+            (args(|a| a.map = "no/such.yaml".into()), "map"),
+            (
+                args(|a| a.global_planner = "astar".into()),
+                "global_planner",
+            ),
+            (args(|a| a.local_planner = "teb".into()), "local_planner"),
+            (args(|a| a.preset = "paperish".into()), "preset"),
+            (args(|a| a.rng = "pcg".into()), "rng"),
+            (
+                args(|a| a.scenario = Some("no/such/scenario.toml".into())),
+                "scenario",
+            ),
+        ];
+        for (a, arg) in cases {
+            let e = a.resolve().unwrap_err();
+            assert_eq!(e.arg, arg);
+            let line = e.to_string();
+            assert!(line.starts_with(&format!("{arg}: ")), "{line}");
+            assert!(!line.contains('\n'), "{line}");
+        }
+    }
+}
