@@ -52,7 +52,8 @@ pub fn rule_candidates(names: &[String]) -> Result<Vec<Candidate<'static>>, ArgE
         if s == "all" {
             RULE_STRATEGIES
                 .iter()
-                .for_each(|r| push(StrategySpec::Rule(r)));
+                .filter_map(|r| StrategySpec::rule(r))
+                .for_each(&mut push);
         } else if s == "dqn" {
             return Err(ArgError::new(
                 "strategy",
