@@ -1,5 +1,6 @@
-//! Exit codes: 0 success, 2 bad usage or bad input (one line naming the file and field),
-//! 1 a failure while running, 130 / 143 a run stopped by SIGINT / SIGTERM (resumable).
+//! Exit codes, the same for every subcommand (README "Exit codes"): 0 success, 2 bad usage or
+//! bad input (one line naming the flag, file or field; nothing written), 1 a failure while
+//! running, 130 / 143 a run stopped by SIGINT / SIGTERM (resumable).
 
 use std::fmt::Display;
 use std::process::ExitCode;
@@ -34,6 +35,15 @@ impl std::error::Error for Stopped {}
 /// Wraps any displayable error as an input error.
 pub fn bad_input(e: impl Display) -> anyhow::Error {
     anyhow::Error::new(InputError(e.to_string()))
+}
+
+/// A job runner's error with its exit code: input errors exit 2, failures 1.
+pub fn job_error(e: replan_eval::JobError) -> anyhow::Error {
+    if e.is_input() {
+        bad_input(e)
+    } else {
+        anyhow::Error::new(e)
+    }
 }
 
 #[allow(clippy::print_stderr)] // the binary's one error line

@@ -1,83 +1,58 @@
-//! Resolving `--map` (a built-in pillar count or a ROS map YAML) and its scenario.
+//! `--map` and `--scenario` values: thin wrappers over `replan_pomdp::EnvSpec`, which owns map
+//! loading and scenario resolution; errors name the flag and exit 2.
 
-use std::path::{Path, PathBuf};
-use std::sync::Arc;
+use std::path::PathBuf;
 
 use anyhow::Result;
-use nav_agents::{MapRef, Scenario};
-use nav_world::{OccupancyGrid, PILLAR_COUNTS, StaticLayer, load_ros_map, pillar_map};
+use nav_global::GlobalPlannerKind;
+use nav_local::LocalPlannerKind;
+use replan_pomdp::{EnvSpec, LoadedMap, Preset, ResolvedEnv, map_ref_from_arg};
 
 use crate::failure::bad_input;
 
-/// A resolved map: its table label, the grid, and where it came from.
-pub struct ResolvedMap {
-    pub label: String,
-    pub grid: OccupancyGrid,
-    pub source: MapRef,
+/// `--map 16` or `--map path/to/map.yaml`, loaded.
+pub fn resolve_map(arg: &str) -> Result<LoadedMap> {
+    LoadedMap::load(&map_ref_from_arg(arg)).map_err(|e| bad_input(format!("--map {arg}: {e}")))
 }
 
-impl ResolvedMap {
-    pub fn layer(&self) -> Arc<StaticLayer> {
-        Arc::new(StaticLayer::new(self.grid.clone()))
+/// The environment of one `--map` value (or of the scenario file's map when `map` is `None`).
+pub fn env_spec(
+    map: Option<&str>,
+    scenario: Option<&PathBuf>,
+    global: GlobalPlannerKind,
+    local: LocalPlannerKind,
+    preset: Preset,
+) -> EnvSpec {
+    EnvSpec {
+        map: map.map(map_ref_from_arg),
+        scenario: scenario.cloned(),
+        global,
+        local,
+        preset,
+        ..EnvSpec::default()
     }
 }
 
-/// `--map 16` or `--map path/to/map.yaml`.
-pub fn resolve_map(arg: &str) -> Result<ResolvedMap> {
-    if let Ok(n) = arg.parse::<u32>() {
-        let grid = pillar_map(n).ok_or_else(|| {
-            bad_input(format!(
-                "--map {arg}: no built-in map with {n} pillars (expected one of {PILLAR_COUNTS:?} or a ROS map YAML path)"
-            ))
-        })?;
-        return Ok(ResolvedMap {
-            label: n.to_string(),
-            grid,
-            source: MapRef::Pillars(n),
-        });
-    }
-    let path = Path::new(arg);
-    if !path.exists() {
-        return Err(bad_input(format!(
-            "--map {arg}: not a pillar count ({PILLAR_COUNTS:?}) and no such file"
-        )));
-    }
-    let map = load_ros_map(path).map_err(bad_input)?;
-    let label = path
-        .parent()
-        .and_then(|p| p.file_name())
-        .filter(|_| path.file_stem().is_some_and(|s| s == "map"))
-        .or(path.file_stem())
-        .map_or_else(|| arg.to_owned(), |s| s.to_string_lossy().into_owned());
-    Ok(ResolvedMap {
-        label,
-        grid: map.grid,
-        source: MapRef::Path(arg.to_owned()),
+/// Resolves a spec; errors name `--map` or `--scenario`.
+pub fn resolve_env(spec: &EnvSpec) -> Result<ResolvedEnv> {
+    spec.resolve().map_err(|e| {
+        let flag = match (&spec.map, &spec.scenario) {
+            (_, Some(f)) => format!("--scenario {}", f.display()),
+            (Some(nav_agents::MapRef::Pillars(n)), None) => format!("--map {n}"),
+            (Some(nav_agents::MapRef::Path(p)), None) => format!("--map {p}"),
+            (None, None) => "--map".to_owned(),
+        };
+        bad_input(format!("{flag}: {e}"))
     })
 }
 
-/// Comma-separated `--map 9,16,25`.
-pub fn resolve_maps(arg: &str) -> Result<Vec<ResolvedMap>> {
-    arg.split(',')
-        .map(str::trim)
-        .filter(|s| !s.is_empty())
-        .map(resolve_map)
-        .collect()
-}
-
-/// The scenario of a map: `--scenario FILE` when given, else the paper's scenario of that
-/// pillar count, else the paper's 16-pillar scenario with the map replaced.
-pub fn scenario_for(map: &ResolvedMap, file: Option<&PathBuf>) -> Result<Scenario> {
-    let mut sc = match file {
-        Some(f) => Scenario::from_toml_file(f).map_err(bad_input)?,
-        None => match map.source {
-            MapRef::Pillars(n) => Scenario::builtin_for_pillars(n)
-                .or_else(|| Scenario::builtin_for_pillars(16))
-                .ok_or_else(|| anyhow::anyhow!("built-in scenario missing"))?,
-            MapRef::Path(_) => Scenario::builtin_for_pillars(16)
-                .ok_or_else(|| anyhow::anyhow!("built-in scenario missing"))?,
-        },
+/// The scenario of a loaded map: the `--scenario` file when given (its map must be this map),
+/// else the paper's scenario of the map (see `replan_pomdp::EnvSpec`).
+pub fn scenario_for(map: &LoadedMap, file: Option<&PathBuf>) -> Result<nav_agents::Scenario> {
+    let spec = EnvSpec {
+        map: Some(map.source.clone()),
+        scenario: file.cloned(),
+        ..EnvSpec::default()
     };
-    sc.map = map.source.clone();
-    Ok(sc)
+    Ok(resolve_env(&spec)?.scenario)
 }

@@ -35,3 +35,59 @@ pub fn progress(len: u64, msg: &str, quiet: bool) -> indicatif::ProgressBar {
     pb.set_message(msg.to_owned());
     pb
 }
+
+/// Progress of replan-eval's job runners: one bar per phase, lines on stdout.
+pub struct Bars {
+    quiet: bool,
+    bar: std::sync::Mutex<Option<indicatif::ProgressBar>>,
+}
+
+impl Bars {
+    /// Bars unless `quiet` (or stderr is not a terminal).
+    pub fn new(quiet: bool) -> Self {
+        Self {
+            quiet,
+            bar: std::sync::Mutex::new(None),
+        }
+    }
+
+    fn with(&self, f: impl FnOnce(&mut Option<indicatif::ProgressBar>)) {
+        // A poisoned lock only loses a progress bar.
+        if let Ok(mut b) = self.bar.lock() {
+            f(&mut b);
+        }
+    }
+}
+
+impl replan_eval::Reporter for Bars {
+    fn begin(&self, total: u64, label: &str) {
+        let quiet = self.quiet;
+        self.with(|b| *b = Some(progress(total, label, quiet)));
+    }
+
+    fn tick(&self) {
+        self.with(|b| {
+            if let Some(b) = b {
+                b.inc(1);
+            }
+        });
+    }
+
+    fn end(&self) {
+        self.with(|b| {
+            if let Some(b) = b.take() {
+                b.finish_and_clear();
+            }
+        });
+    }
+
+    fn line(&self, text: &str) {
+        // Stdout closed (e.g. a pipe to head) only loses the line.
+        let _ = print_text(text);
+    }
+
+    #[allow(clippy::print_stderr)] // warnings go to stderr, quiet or not
+    fn note(&self, text: &str) {
+        eprintln!("{text}");
+    }
+}

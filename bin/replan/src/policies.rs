@@ -1,17 +1,21 @@
-//! Strategy names -> policy factories. Every non-learned strategy (rules, `nav2-*`, `bt:FILE`)
-//! is parsed and built by `replan_pomdp::StrategySpec`; the DQN is wired in here.
+//! Strategy names -> policies, and the plug-in through which replan-eval's job runners load DQN
+//! models and train them (replan-eval does not depend on replan-dqn). Every non-learned strategy
+//! (rules, `nav2-*`, `bt:FILE`) is parsed and built by `replan_pomdp::StrategySpec` (through
+//! `replan_eval::rule_factory`); the DQN is wired in here.
 
 use std::path::Path;
 use std::sync::Arc;
 
 use anyhow::Result;
-use replan_dqn::DqnPolicy;
+use replan_dqn::{DqnConfig, DqnPolicy, ReplayKind};
+use replan_eval::experiment::{PolicySpec, TrainSpec};
+use replan_eval::{
+    BoxedFactory, JobError, Plugins, Reporter, StrategyRow, TrainJob, TrainReport, rule_factory,
+};
 use replan_pomdp::{RULE_STRATEGIES, ReplanPolicy, SpecError, StrategySpec};
 
-use crate::failure::bad_input;
-
-/// A factory building one policy per worker.
-pub type Factory = Box<dyn Fn() -> Box<dyn ReplanPolicy> + Sync>;
+use crate::cmd::Common;
+use crate::failure::{InputError, bad_input};
 
 /// Splits a comma list of strategies; `key=value` items belong to the strategy before them
 /// (`nav2-speed:min_rate=0.2,max_speed=1,time-based` is two strategies).
@@ -29,7 +33,8 @@ pub fn split_strategies(arg: &str) -> Vec<String> {
     out
 }
 
-/// `all`, a name, or a comma list, as canonical strategy strings (the table labels).
+/// `all`, a name, or a comma list, as canonical strategy strings (the table labels), in order,
+/// each once.
 pub fn expand_strategies(arg: &str, model: Option<&Path>) -> Result<Vec<String>> {
     let mut out: Vec<String> = Vec::new();
     for s in split_strategies(arg) {
@@ -66,33 +71,88 @@ fn spec_error(s: &str, e: SpecError) -> anyhow::Error {
     }
 }
 
-pub fn policy_factory(name: &str, model: Option<&Path>) -> Result<Factory> {
-    if name == "dqn" {
-        let path = model.ok_or_else(|| bad_input("--strategy dqn: needs --model"))?;
-        let policy = Arc::new(DqnPolicy::load(path).map_err(bad_input)?);
-        return Ok(Box::new(move || {
+/// The rows of `--strategy` (and `--model` for `dqn`).
+pub fn strategy_rows(arg: &str, model: Option<&Path>) -> Result<Vec<StrategyRow>> {
+    Ok(expand_strategies(arg, model)?
+        .into_iter()
+        .map(|label| {
+            let policy = match (label.as_str(), model) {
+                ("dqn", Some(m)) => PolicySpec::Model(m.to_string_lossy().into_owned()),
+                _ => PolicySpec::Rule(label.clone()),
+            };
+            StrategyRow { label, policy }
+        })
+        .collect())
+}
+
+/// One policy factory for `render` (a name from [`expand_strategies`]).
+pub fn policy_factory(
+    name: &str,
+    model: Option<&Path>,
+    reporter: &dyn Reporter,
+) -> Result<BoxedFactory> {
+    let plugins = DqnPlugins {
+        common: Common {
+            quiet: true,
+            threads: None,
+        },
+    };
+    let r = match (name, model) {
+        ("dqn", Some(m)) => plugins.load_policy(m),
+        ("dqn", None) => Err(JobError::Input("--strategy dqn: needs --model".into())),
+        _ => rule_factory(name, reporter),
+    };
+    r.map_err(crate::failure::job_error)
+}
+
+/// DQN models (ours or SB3 zips) and DQN training, for replan-eval's job runners.
+pub struct DqnPlugins {
+    /// Threads and progress bars of trainings.
+    pub common: Common,
+}
+
+impl Plugins for DqnPlugins {
+    type TrainConfig = DqnConfig;
+
+    fn load_policy(&self, model: &Path) -> Result<BoxedFactory, JobError> {
+        let policy = Arc::new(DqnPolicy::load(model).map_err(|e| JobError::Input(e.to_string()))?);
+        Ok(Box::new(move || {
             Box::new((*policy).clone()) as Box<dyn ReplanPolicy>
-        }));
+        }))
     }
-    let spec: StrategySpec = name.parse().map_err(|e| spec_error(name, e))?;
-    let prepared = spec.prepare().map_err(|e| spec_error(name, e))?;
-    if !prepared.ignored().is_empty() {
-        #[allow(clippy::print_stderr)] // listed once per imported tree
-        {
-            eprintln!(
-                "{name}: nodes outside the replanning decision (ignored): {}",
-                prepared.ignored().join(", ")
-            );
-        }
+
+    /// DqnConfig defaults, the entry's `dqn` table, then its named fields.
+    fn train_config(&self, t: &TrainSpec, seed: u64, field: &str) -> Result<DqnConfig, JobError> {
+        let mut dqn = match &t.dqn {
+            Some(table) => {
+                let text = toml::to_string(table)
+                    .map_err(|e| JobError::Failed(format!("serialising train.dqn: {e}")))?;
+                toml::from_str::<DqnConfig>(&text)
+                    .map_err(|e| JobError::Input(format!("{field}: {}", e.message().trim())))?
+            }
+            None => DqnConfig::default(),
+        };
+        dqn.seed = seed;
+        dqn.total_timesteps = t.timesteps;
+        dqn.n_envs = t.envs;
+        dqn.buffer_size = t.buffer;
+        dqn.replay = ReplayKind::from_cli_name(t.replay.name())
+            .ok_or_else(|| JobError::Input(format!("{field}: unknown replay")))?;
+        dqn.validate()
+            .map_err(|e| JobError::Input(format!("{field}: {e}")))?;
+        Ok(dqn)
     }
-    // A prepared tree holds built nodes (Send, not Sync): workers clone it under a lock.
-    let prepared = std::sync::Mutex::new(prepared);
-    Ok(Box::new(move || {
-        prepared
-            .lock()
-            .unwrap_or_else(std::sync::PoisonError::into_inner)
-            .build()
-    }))
+
+    fn train(&self, job: &TrainJob<DqnConfig>, dir: &Path) -> Result<TrainReport, JobError> {
+        crate::cmd::train::train(job, dir, false, &self.common, None).map_err(|e| {
+            let msg = format!("{e:#}");
+            if e.chain().any(|c| c.is::<InputError>()) {
+                JobError::Input(msg)
+            } else {
+                JobError::Failed(msg)
+            }
+        })
+    }
 }
 
 #[cfg(test)]

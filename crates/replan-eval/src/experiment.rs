@@ -37,8 +37,11 @@ use std::path::{Path, PathBuf};
 use serde::de::{self, Deserializer, MapAccess, SeqAccess, Visitor};
 use serde::{Deserialize, Serialize};
 
+use nav_agents::MapRef;
+use nav_global::GlobalPlannerKind;
+use nav_local::LocalPlannerKind;
 use nav_world::PILLAR_COUNTS;
-use replan_pomdp::{EnvConfig, Fidelity, RULE_STRATEGIES, RngSource};
+use replan_pomdp::{EnvSpec, Preset, RULE_STRATEGIES, RngSource, map_label};
 
 /// Errors of experiment files. Every message names the file and the field at fault.
 #[derive(Debug, thiserror::Error)]
@@ -77,6 +80,13 @@ pub enum ExperimentError {
     },
 }
 
+/// Most parallel environments of one training.
+pub const MAX_ENVS: usize = 1024;
+/// Most transitions of one training.
+pub const MAX_TIMESTEPS: u64 = 1_000_000_000;
+/// Most evaluation episodes per cell.
+pub const MAX_CELL_EPISODES: u64 = 1_000_000;
+
 /// `Result` with [`ExperimentError`].
 pub type ExperimentResult<T> = std::result::Result<T, ExperimentError>;
 
@@ -94,16 +104,14 @@ impl MapSpec {
     /// The map's label in tables: the pillar count, or the YAML's stem (its folder's name when
     /// the file is called `map.yaml`), as `replan eval --map` labels it.
     pub fn label(&self) -> String {
+        map_label(&self.to_map_ref())
+    }
+
+    /// The map as a scenario and an [`EnvSpec`] name it (path as written).
+    pub fn to_map_ref(&self) -> MapRef {
         match self {
-            MapSpec::Pillars(n) => n.to_string(),
-            MapSpec::Path(p) => {
-                let path = Path::new(p);
-                path.parent()
-                    .and_then(|d| d.file_name())
-                    .filter(|_| path.file_stem().is_some_and(|s| s == "map"))
-                    .or(path.file_stem())
-                    .map_or_else(|| p.clone(), |s| s.to_string_lossy().into_owned())
-            }
+            MapSpec::Pillars(n) => MapRef::Pillars(*n),
+            MapSpec::Path(p) => MapRef::Path(p.clone()),
         }
     }
 }
@@ -344,14 +352,8 @@ pub enum PolicySpec {
 /// A training job: one DQN on one map and planner pair with one seed.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct TrainJobSpec {
-    /// The map.
-    pub map: MapSpec,
-    /// Global planner name.
-    pub global: String,
-    /// Local planner name.
-    pub local: String,
-    /// Fidelity preset.
-    pub preset: String,
+    /// The environment (map as written in the experiment, planners, preset).
+    pub env: EnvSpec,
     /// Training run seed.
     pub seed: u64,
     /// The training settings (its `seeds` list is the entry's, not only this job's seed).
@@ -361,14 +363,9 @@ pub struct TrainJobSpec {
 /// An evaluation job: one (map, planner pair, strategy) cell over the experiment's seeds.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct EvalJobSpec {
-    /// The map.
-    pub map: MapSpec,
-    /// Global planner name.
-    pub global: String,
-    /// Local planner name.
-    pub local: String,
-    /// Fidelity preset.
-    pub preset: String,
+    /// The environment (map as written in the experiment, planners, preset, the episodes'
+    /// random source).
+    pub env: EnvSpec,
     /// Row label in the tables.
     pub strategy: String,
     /// The policy.
@@ -377,10 +374,6 @@ pub struct EvalJobSpec {
     pub seed0: u64,
     /// Episodes (seeds `seed0 .. seed0 + episodes`).
     pub episodes: u64,
-    /// Random source of the episodes (absent for the default `chacha`, so older job
-    /// fingerprints stay valid).
-    #[serde(default, skip_serializing_if = "RngSource::is_chacha")]
-    pub rng: RngSource,
 }
 
 impl EvalJobSpec {
@@ -438,6 +431,10 @@ pub struct Experiment {
     pub path: PathBuf,
     /// The folder relative paths are resolved against.
     pub base_dir: PathBuf,
+    /// `planners`, parsed (validated once, never parsed again).
+    planner_kinds: Vec<(GlobalPlannerKind, LocalPlannerKind)>,
+    /// `preset`, parsed.
+    preset: Preset,
 }
 
 impl Experiment {
@@ -466,10 +463,12 @@ impl Experiment {
     /// [`ExperimentError::Parse`] or [`ExperimentError::Invalid`].
     pub fn parse(text: &str, path: &Path, base_dir: &Path) -> ExperimentResult<Experiment> {
         let file: ExperimentFile = toml::from_str(text).map_err(|e| parse_error(path, text, &e))?;
-        let exp = Experiment {
+        let mut exp = Experiment {
             file,
             path: path.to_path_buf(),
             base_dir: base_dir.to_path_buf(),
+            planner_kinds: Vec::new(),
+            preset: Preset::Original,
         };
         exp.validate()?;
         Ok(exp)
@@ -483,7 +482,7 @@ impl Experiment {
         }
     }
 
-    fn validate(&self) -> ExperimentResult<()> {
+    fn validate(&mut self) -> ExperimentResult<()> {
         let f = &self.file;
         if f.name.trim().is_empty() {
             return Err(self.invalid("name", "expected a non-empty name"));
@@ -510,29 +509,29 @@ impl Experiment {
         if f.planners.is_empty() {
             return Err(self.invalid("planners", "expected at least one [global, local] pair"));
         }
+        let mut kinds = Vec::with_capacity(f.planners.len());
         for (i, [g, l]) in f.planners.iter().enumerate() {
             // Parsed into the simulator's own planner kinds, so the names accepted are its names.
-            let _checked = EnvConfig {
-                global: g
-                    .parse()
-                    .map_err(|e| self.invalid(format!("planners[{i}][0]"), format!("{e}")))?,
-                local: l
-                    .parse()
-                    .map_err(|e| self.invalid(format!("planners[{i}][1]"), format!("{e}")))?,
-                ..EnvConfig::default()
-            };
+            let global: GlobalPlannerKind = g
+                .parse()
+                .map_err(|e| self.invalid(format!("planners[{i}][0]"), format!("{e}")))?;
+            let local: LocalPlannerKind = l
+                .parse()
+                .map_err(|e| self.invalid(format!("planners[{i}][1]"), format!("{e}")))?;
             if f.planners[..i].iter().any(|p| p == &f.planners[i]) {
                 return Err(self.invalid(format!("planners[{i}]"), "listed twice"));
             }
+            kinds.push((global, local));
         }
-        if Fidelity::preset(&f.preset).is_none() {
+        let preset: Preset = f
+            .preset
+            .parse()
+            .map_err(|e| self.invalid("preset", format!("{e}")))?;
+        if f.episodes == 0 || f.episodes > MAX_CELL_EPISODES {
             return Err(self.invalid(
-                "preset",
-                format!("unknown preset {:?} (expected original or fixed)", f.preset),
+                "episodes",
+                format!("{}: expected 1 to {MAX_CELL_EPISODES}", f.episodes),
             ));
-        }
-        if f.episodes == 0 {
-            return Err(self.invalid("episodes", "expected at least 1"));
         }
         if f.seed0.checked_add(f.episodes).is_none() {
             return Err(self.invalid("seed0", "seed0 + episodes overflows u64"));
@@ -558,6 +557,8 @@ impl Experiment {
                 ));
             }
         }
+        self.planner_kinds = kinds;
+        self.preset = preset;
         Ok(())
     }
 
@@ -626,11 +627,15 @@ impl Experiment {
                             self.invalid(tf("seeds"), format!("seed {} listed twice", dup.1))
                         );
                     }
-                    if t.timesteps == 0 {
-                        return Err(self.invalid(tf("timesteps"), "expected at least 1"));
+                    if t.timesteps == 0 || t.timesteps > MAX_TIMESTEPS {
+                        return Err(self.invalid(
+                            tf("timesteps"),
+                            format!("{}: expected 1 to {MAX_TIMESTEPS}", t.timesteps),
+                        ));
                     }
-                    if t.envs == 0 {
-                        return Err(self.invalid(tf("envs"), "expected at least 1"));
+                    if t.envs == 0 || t.envs > MAX_ENVS {
+                        return Err(self
+                            .invalid(tf("envs"), format!("{}: expected 1 to {MAX_ENVS}", t.envs)));
                     }
                     // The entry's own fields set these; a second place would silently lose.
                     let owned = [
@@ -738,20 +743,28 @@ impl Experiment {
         let mut eval = Vec::new();
         for map in &f.maps {
             let tag = folder_tag(&map.label());
-            for [g, l] in &f.planners {
+            for &(g, l) in &self.planner_kinds {
+                let env = EnvSpec {
+                    map: Some(map.to_map_ref()),
+                    global: g,
+                    local: l,
+                    preset: self.preset,
+                    ..EnvSpec::default()
+                };
                 let cell = |kind: &str, label: &str| format!("{kind}-{tag}-{g}-{l}-{label}");
+                // Training keeps its own ChaCha episode seeds; evaluations use the file's source.
+                let eval_env = EnvSpec {
+                    rng: f.rng,
+                    ..env.clone()
+                };
                 let eval_job = |strategy: String, policy: PolicySpec| Job {
                     id: cell("eval", &id_tag(&strategy)),
                     kind: JobKind::Eval(EvalJobSpec {
-                        map: map.clone(),
-                        global: g.clone(),
-                        local: l.clone(),
-                        preset: f.preset.clone(),
+                        env: eval_env.clone(),
                         strategy,
                         policy,
                         seed0: f.seed0,
                         episodes: f.episodes,
-                        rng: f.rng,
                     }),
                 };
                 for s in &f.strategies {
@@ -786,10 +799,7 @@ impl Experiment {
                                     train.push(Job {
                                         id: id.clone(),
                                         kind: JobKind::Train(TrainJobSpec {
-                                            map: map.clone(),
-                                            global: g.clone(),
-                                            local: l.clone(),
-                                            preset: f.preset.clone(),
+                                            env: env.clone(),
                                             seed,
                                             train: t.clone(),
                                         }),

@@ -7,6 +7,11 @@
 //! (one (map, planners, strategy) group, from [`summarise`]) and [`Table`]. The modules take
 //! plain records, not simulator types, so tables can be re-rendered from files alone.
 //!
+//! The job runners live here too: [`EvalJob::run`] (maps x strategies into one results folder)
+//! and [`run_sweep`] (an experiment, sharded and resumable). What this crate must not know, DQN
+//! models and training, comes in through the [`Plugins`] trait; [`RulesOnly`] runs rule
+//! strategies without it. Settings precedence (default < file < flag) is [`Settings::pick`].
+//!
 //! ```
 //! use replan_eval::{summarise, EpisodeRecord, RawEpisode, Table, TableFormat};
 //! let raw = RawEpisode {
@@ -22,35 +27,49 @@
 //! ```
 
 mod error;
+mod eval_job;
 pub mod experiment;
 pub mod figures;
 mod intervals;
+mod job;
 mod mcnemar;
 mod metrics;
+mod paired;
 mod paper;
 mod record;
 mod results_dir;
 mod runner;
 mod scenario_export;
+mod settings;
 pub mod sweep;
+mod sweep_run;
 mod table;
 pub mod train_cache;
 pub mod tune;
 mod two_stage;
 
 pub use crate::error::{Error, Result};
+pub use crate::eval_job::{
+    EvalJob, EvalReport, MAX_EPISODES, OutDir, PreparedCell, StrategyRow, check_seed_range,
+    run_cells, write_results,
+};
 pub use crate::intervals::{
     BootstrapConfig, Interval, PairedDifference, Z_95, bootstrap_mean, bootstrap_means, mean,
     paired_difference, wilson,
 };
+pub use crate::job::{
+    BoxedFactory, JobError, MODEL_FILE, Plugins, Reporter, RulesOnly, Silent, TrainJob,
+    TrainReport, policy_factory, rule_factory,
+};
 pub use crate::mcnemar::{McNemar, mcnemar, mcnemar_exact_p, paired_outcomes};
 pub use crate::metrics::{
-    GroupKey, Metric, Summary, SummaryOptions, paired_metric_difference, sgt_code, sgt_paper, spl,
-    summarise, summarise_with,
+    GroupKey, Metric, MetricDisplay, Summary, SummaryOptions, paired_metric_difference, sgt_code,
+    sgt_paper, spl, summarise, summarise_with,
 };
+pub use crate::paired::{PairedRow, paired_rows, render_paired};
 pub use crate::paper::{
     Comparison, MetricComparison, PAPER_ROWS, PaperRow, PaperTable, compare_with_paper, paper_row,
-    render_comparison_markdown,
+    render_comparison, variant_of,
 };
 pub use crate::record::{CONTROL_DT_S, EpisodeRecord, Outcome, RawEpisode, TimingRecord};
 pub use crate::results_dir::{
@@ -59,6 +78,8 @@ pub use crate::results_dir::{
 };
 pub use crate::runner::{Cell, EpisodeRun, PolicyFactory, run_cell, run_episode};
 pub use crate::scenario_export::draw_scenario_set;
+pub use crate::settings::{Setting, Settings, Source};
+pub use crate::sweep_run::{MAX_TRAIN_TIMESTEPS, SweepOptions, SweepReport, run_sweep};
 pub use crate::table::{Table, TableFormat};
 pub use crate::two_stage::{
     SeedAggregate, paired_seed_difference, paired_values, two_stage_bootstrap, two_stage_bootstraps,

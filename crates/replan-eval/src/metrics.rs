@@ -12,19 +12,7 @@ use crate::intervals::{
 };
 use crate::record::{EpisodeRecord, Outcome};
 
-/// The code's SGT (docs/original-behaviour.md §9.5, 11.3; the paper's alpha = 1, beta = 4,
-/// discrepancy 13.1-2):
-///
-/// `sgt = 0` if the collision flag is set, else `OT / clip(AT, OT, 4 OT)`,
-///
-/// for successes **and time-outs** (a time-out therefore scores >= 0.25). AT and OT in seconds.
-/// A non-positive or non-finite OT (degenerate episode) scores 0 instead of dividing by zero.
-pub fn sgt_code(collided: bool, at_s: f64, ot_s: f64) -> f64 {
-    if collided || !positive(ot_s) {
-        return 0.0;
-    }
-    ot_s / at_s.clamp(ot_s, 4.0 * ot_s)
-}
+pub use replan_pomdp::reward::sgt_code;
 
 /// The paper's SGT, equation (1) of the paper with its stated alpha = 4, beta = 8:
 ///
@@ -77,7 +65,60 @@ pub enum Metric {
     Nr,
 }
 
+/// How a metric is shown in a paired-difference table.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct MetricDisplay {
+    /// Markdown header of its difference column.
+    pub md: &'static str,
+    /// LaTeX header of its difference column.
+    pub tex: &'static str,
+    /// Factor from the per-episode value to the shown unit (100 for percentage points).
+    pub scale: f64,
+    /// Decimals shown.
+    pub decimals: usize,
+}
+
 impl Metric {
+    /// Every metric, in column order.
+    pub const ALL: [Metric; 6] = [
+        Metric::Success,
+        Metric::Collision,
+        Metric::Sgt,
+        Metric::SgtPaper,
+        Metric::Spl,
+        Metric::Nr,
+    ];
+
+    /// Its column in paired-difference tables.
+    pub fn display(self) -> MetricDisplay {
+        let d = |md, tex, scale, decimals| MetricDisplay {
+            md,
+            tex,
+            scale,
+            decimals,
+        };
+        match self {
+            Metric::Success => d("ΔSR [pp]", r"$\Delta$SR [pp]", 100.0, 1),
+            Metric::Collision => d("ΔCR [pp]", r"$\Delta$CR [pp]", 100.0, 1),
+            Metric::Sgt => d("ΔSGT", r"$\Delta$SGT", 1.0, 3),
+            Metric::SgtPaper => d("ΔSGT α=4,β=8", r"$\Delta$SGT$_{\alpha=4,\beta=8}$", 1.0, 3),
+            Metric::Spl => d("ΔSPL", r"$\Delta$SPL", 1.0, 3),
+            Metric::Nr => d("ΔNR per episode", r"$\Delta$NR/episode", 1.0, 2),
+        }
+    }
+
+    /// The snake_case name (`success`, ..., `nr`), as serialised.
+    pub fn name(self) -> &'static str {
+        match self {
+            Metric::Success => "success",
+            Metric::Collision => "collision",
+            Metric::Sgt => "sgt",
+            Metric::SgtPaper => "sgt_paper",
+            Metric::Spl => "spl",
+            Metric::Nr => "nr",
+        }
+    }
+
     /// The metric's value for one episode.
     pub fn value(self, r: &EpisodeRecord) -> f64 {
         match self {

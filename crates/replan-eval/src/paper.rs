@@ -14,7 +14,7 @@
 //!   (e.g. 3063 for time-based = about 31 replans per episode). "--" for no replan is `None`.
 //!   We compare it per 100 episodes: 100 x our mean replans per episode, with its interval.
 
-use std::fmt;
+use std::fmt::Write as _;
 
 use crate::metrics::Summary;
 
@@ -449,41 +449,104 @@ pub fn compare_with_paper(summary: &Summary, paper: &PaperRow) -> Comparison {
     }
 }
 
-/// Renders comparisons as one Markdown table: a row per (published row, metric) with the paper's
-/// value, ours with its interval, and whether the paper's value is inside (`yes` / **no** / `-`).
-pub fn render_comparison_markdown(
-    comparisons: &[Comparison],
-    out: &mut dyn fmt::Write,
-) -> fmt::Result {
-    writeln!(
-        out,
-        "| Table | Map | Planners | Method | Metric | Paper | Ours [95 % interval] | Inside |"
-    )?;
-    writeln!(out, "|:--|--:|:--|:--|:--|--:|--:|:-:|")?;
-    for c in comparisons {
-        let p = &c.paper;
-        for mc in &c.metrics {
-            let d = match mc.metric {
-                "SR [%]" | "CR [%]" => 1,
-                "SGT" | "SPL" => 3,
-                _ => 0,
-            };
-            let paper = mc
-                .paper
-                .map_or_else(|| "--".to_string(), |v| format!("{v:.d$}"));
-            let inside = match mc.inside {
-                Some(true) => "yes",
-                Some(false) => "**no**",
-                None => "-",
-            };
-            writeln!(
-                out,
-                "| {:?} | {} | {} + {} | {} | {} | {paper} | {:.d$} [{:.d$}, {:.d$}] | {inside} |",
-                p.table, p.pillars, p.global, p.local, p.label, mc.metric, mc.ours, mc.lo, mc.hi
-            )?;
-        }
+/// Table III variant of a strategy label (`dqn-per-td` -> `per-td-error` ...), `""` otherwise.
+pub fn variant_of(label: &str) -> &'static str {
+    if label.contains("per-td") {
+        "per-td-error"
+    } else if label.contains("uniform") || label.contains("no-per") {
+        "no-per"
+    } else if label.contains("per-q") {
+        "per-q-error"
+    } else {
+        ""
     }
-    Ok(())
+}
+
+/// Our summaries beside the published rows of `table` as one Markdown table (the tables of
+/// docs/results.md): a row per summary, each metric `ours [95 % interval] / paper` and whether
+/// the paper's value lies inside (`in` / **out** / `-`). `relabel` maps a strategy label to the
+/// strategy it is looked up as (e.g. `dqn-orig` -> `dqn`); labels starting with `dqn` are DQN
+/// rows, their Table III variant read from the label.
+pub fn render_comparison(
+    summaries: &[Summary],
+    table: PaperTable,
+    relabel: &[(String, String)],
+) -> String {
+    let mut out = String::new();
+    // Writing into a String cannot fail.
+    let _ = writeln!(
+        out,
+        "| Map | Planners | Method | SR [%] | CR [%] | SGT | SPL | NR |"
+    );
+    let _ = writeln!(out, "|:--|:--|:--|--:|--:|--:|--:|--:|");
+    let (mut inside, mut total) = (0usize, 0usize);
+    for s in summaries {
+        let strategy = relabel
+            .iter()
+            .find(|(f, _)| *f == s.strategy)
+            .map_or(s.strategy.as_str(), |(_, t)| t.as_str());
+        let base = if strategy.starts_with("dqn") {
+            "dqn"
+        } else {
+            strategy
+        };
+        let pillars: u32 = s.map.parse().unwrap_or(0);
+        let row = paper_row(
+            table,
+            pillars,
+            &s.global,
+            &s.local,
+            base,
+            variant_of(strategy),
+        );
+        let mut cells = Vec::new();
+        match row {
+            Some(p) => {
+                for m in &compare_with_paper(s, p).metrics {
+                    let d = match m.metric {
+                        "SR [%]" | "CR [%]" => 1,
+                        "SGT" | "SPL" => 3,
+                        _ => 0,
+                    };
+                    let mark = match m.inside {
+                        Some(true) => {
+                            inside += 1;
+                            total += 1;
+                            "in"
+                        }
+                        Some(false) => {
+                            total += 1;
+                            "**out**"
+                        }
+                        None => "-",
+                    };
+                    let paper = m
+                        .paper
+                        .map_or_else(|| "--".to_owned(), |v| format!("{v:.d$}"));
+                    cells.push(format!(
+                        "{:.d$} [{:.d$}, {:.d$}] / {paper} {mark}",
+                        m.ours, m.lo, m.hi
+                    ));
+                }
+            }
+            None => cells.push("(no paper row)".to_owned()),
+        }
+        let _ = writeln!(
+            out,
+            "| {} | {} + {} | {} | {} |",
+            s.map,
+            s.global,
+            s.local,
+            s.strategy,
+            cells.join(" | ")
+        );
+    }
+    let _ = writeln!(
+        out,
+        "\nCells: ours [95 % interval] / paper, and whether the paper's value lies inside our interval \
+         ({inside} of {total} paper values inside). NR is the total over the episodes (the paper's 100)."
+    );
+    out
 }
 
 #[cfg(test)]
@@ -601,19 +664,26 @@ mod tests {
     }
 
     #[test]
-    fn comparison_markdown_snapshot() {
-        let p = paper_row(I, 16, "dijkstra", "dwa", "time-based", "").unwrap();
-        let mut s = String::new();
-        render_comparison_markdown(&[compare_with_paper(&summary(), p)], &mut s).unwrap();
+    fn comparison_table_snapshot() {
+        let mut dqn = summary();
+        dqn.strategy = "dqn-orig".into();
+        let other = Summary {
+            map: "office".into(),
+            ..summary()
+        };
+        let relabel = [("dqn-orig".to_owned(), "dqn".to_owned())];
+        let s = render_comparison(&[summary(), dqn, other], I, &relabel);
         let expected = "\
-| Table | Map | Planners | Method | Metric | Paper | Ours [95 % interval] | Inside |
-|:--|--:|:--|:--|:--|--:|--:|:-:|
-| I | 16 | dijkstra + dwa | Time-based | SR [%] | 70.0 | 66.0 [56.3, 74.5] | yes |
-| I | 16 | dijkstra + dwa | Time-based | CR [%] | 10.0 | 12.0 [7.0, 19.8] | yes |
-| I | 16 | dijkstra + dwa | Time-based | SGT | 0.538 | 0.520 [0.500, 0.537] | **no** |
-| I | 16 | dijkstra + dwa | Time-based | SPL | 0.615 | 0.600 [0.550, 0.650] | yes |
-| I | 16 | dijkstra + dwa | Time-based | NR / 100 ep | 3076 | 2900 [2750, 3050] | **no** |
+| Map | Planners | Method | SR [%] | CR [%] | SGT | SPL | NR |
+|:--|:--|:--|--:|--:|--:|--:|--:|
+| 16 | dijkstra + dwa | time-based | 66.0 [56.3, 74.5] / 70.0 in | 12.0 [7.0, 19.8] / 10.0 in | 0.520 [0.500, 0.537] / 0.538 **out** | 0.600 [0.550, 0.650] / 0.615 in | 2900 [2750, 3050] / 3076 **out** |
+| 16 | dijkstra + dwa | dqn-orig | 66.0 [56.3, 74.5] / 77.0 **out** | 12.0 [7.0, 19.8] / 4.0 **out** | 0.520 [0.500, 0.537] / 0.563 **out** | 0.600 [0.550, 0.650] / 0.668 **out** | 2900 [2750, 3050] / 2577 **out** |
+| office | dijkstra + dwa | time-based | (no paper row) |
+
+Cells: ours [95 % interval] / paper, and whether the paper's value lies inside our interval (3 of 10 paper values inside). NR is the total over the episodes (the paper's 100).
 ";
         assert_eq!(s, expected);
+        assert_eq!(variant_of("dqn-per-td-t3"), "per-td-error");
+        assert_eq!(variant_of("dqn"), "");
     }
 }

@@ -7,46 +7,9 @@ use serde::{Deserialize, Serialize};
 
 use crate::metrics::{sgt_code, sgt_paper, spl};
 
-/// Control interval of the simulator in seconds (docs/original-behaviour.md §4.4): AT = control
-/// steps x 0.1 s.
-pub const CONTROL_DT_S: f64 = 0.1;
-
-/// How an episode ended. Serialised lowercase: `success`, `collision`, `timeout`.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize, Deserialize)]
-#[serde(rename_all = "lowercase")]
-pub enum Outcome {
-    /// The goal flag was set (even if a collision was flagged on the same step,
-    /// docs/original-behaviour.md §11.3).
-    Success,
-    /// A collision without the goal flag.
-    Collision,
-    /// Neither flag: the step limit (or any other stop) ended the episode.
-    Timeout,
-}
-
-impl Outcome {
-    /// The outcome from the episode's flags, with the precedence of docs/original-behaviour.md
-    /// §11.3: the goal flag
-    /// wins even over a collision on the same step, then collision, else time-out.
-    pub fn from_flags(reached_goal: bool, collided: bool) -> Outcome {
-        if reached_goal {
-            Outcome::Success
-        } else if collided {
-            Outcome::Collision
-        } else {
-            Outcome::Timeout
-        }
-    }
-
-    /// The lowercase name used in CSV and JSON.
-    pub fn as_str(self) -> &'static str {
-        match self {
-            Outcome::Success => "success",
-            Outcome::Collision => "collision",
-            Outcome::Timeout => "timeout",
-        }
-    }
-}
+pub use replan_pomdp::CONTROL_DT_S;
+/// How an episode ended (the simulator's own decision, one rule for both crates).
+pub use replan_pomdp::EpisodeEnd as Outcome;
 
 /// What the runner measures in one episode, before any score is derived.
 #[derive(Debug, Clone, PartialEq)]
@@ -124,9 +87,16 @@ pub struct EpisodeRecord {
 }
 
 impl EpisodeRecord {
-    /// Derives the outcome and all scores from the raw counters; AT = `control_steps` x 0.1 s.
+    /// Derives the outcome and all scores from the raw counters, with AT = `control_steps` x the
+    /// default control interval (records made without an environment, e.g. in tests).
     pub fn from_outcome(raw: RawEpisode) -> EpisodeRecord {
         let at_s = raw.control_steps as f64 * CONTROL_DT_S;
+        Self::with_elapsed(raw, at_s)
+    }
+
+    /// Derives the outcome and all scores from the raw counters and the environment's own
+    /// elapsed time AT (`EpisodeInfo::at_s`, seconds).
+    pub fn with_elapsed(raw: RawEpisode, at_s: f64) -> EpisodeRecord {
         let outcome = Outcome::from_flags(raw.reached_goal, raw.collided);
         EpisodeRecord {
             sgt: sgt_code(raw.collided, at_s, raw.ot_s),

@@ -76,7 +76,7 @@ pub fn run_episode(
         control_steps: info.control_steps as u64,
     };
     Ok(EpisodeRun {
-        record: EpisodeRecord::from_outcome(raw),
+        record: EpisodeRecord::with_elapsed(raw, info.at_s),
         timing,
     })
 }

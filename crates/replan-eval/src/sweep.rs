@@ -71,6 +71,12 @@ pub struct Shard {
     pub n: usize,
 }
 
+impl Default for Shard {
+    fn default() -> Self {
+        Shard::ALL
+    }
+}
+
 impl Shard {
     /// The whole sweep.
     pub const ALL: Shard = Shard { k: 1, n: 1 };
@@ -414,13 +420,46 @@ pub fn merge(dir: &SweepDir, experiment: &Experiment) -> SweepResult<Merged> {
             continue;
         }
         if dir.is_done(&job)? {
-            let file = dir.job_dir(&job.id).join(EPISODES_FILE);
-            merged.records.extend(read_episodes_csv(&file)?);
+            merged.records.extend(read_job_episodes(dir, &job)?);
         } else {
             merged.missing.push(job.id);
         }
     }
     Ok(merged)
+}
+
+/// The episodes of a done evaluation job, checked against its specification: one row per seed
+/// of the job, in seed order, with the job's strategy label. A file that was truncated, edited
+/// or replaced is an error naming it, never a silently smaller table.
+fn read_job_episodes(dir: &SweepDir, job: &Job) -> SweepResult<Vec<EpisodeRecord>> {
+    let file = dir.job_dir(&job.id).join(EPISODES_FILE);
+    let corrupt = |problem: String| SweepError::Conflict {
+        path: file.clone(),
+        problem: format!("{problem}; delete the job folder to rerun it"),
+    };
+    let records = read_episodes_csv(&file).map_err(|e| corrupt(format!("unreadable ({e})")))?;
+    if let JobKind::Eval(spec) = &job.kind {
+        let seeds = spec.seeds();
+        if records.len() != seeds.len() {
+            return Err(corrupt(format!(
+                "{} episodes, expected {} (job {})",
+                records.len(),
+                seeds.len(),
+                job.id
+            )));
+        }
+        if let Some((r, seed)) = records
+            .iter()
+            .zip(&seeds)
+            .find(|(r, seed)| r.seed != **seed || r.strategy != spec.strategy)
+        {
+            return Err(corrupt(format!(
+                "row of seed {} strategy {:?} where seed {seed} of {:?} was expected",
+                r.seed, r.strategy, spec.strategy
+            )));
+        }
+    }
+    Ok(records)
 }
 
 #[cfg(test)]
@@ -565,6 +604,40 @@ episodes = 4
         assert_eq!(late.commit().unwrap(), Commit::AlreadyDone);
         assert!(!late_path.exists());
         assert!(dir.is_done(&jobs[0]).unwrap());
+    }
+
+    #[test]
+    fn a_corrupt_job_file_is_an_error_never_a_smaller_table() {
+        let tmp = tempfile::tempdir().unwrap();
+        let e =
+            experiment("name = \"x\"\nmaps = [16]\nstrategies = [\"no-replan\"]\nepisodes = 4\n");
+        let dir = SweepDir::create(tmp.path(), &e).unwrap();
+        let job = e.jobs().remove(0);
+        write_eval(&dir, &job, "no-replan");
+        let file = dir.job_dir(&job.id).join(EPISODES_FILE);
+        let text = fs::read_to_string(&file).unwrap();
+        let expect_error = |contents: &str, needle: &str| {
+            fs::write(&file, contents).unwrap();
+            let msg = merge(&dir, &e).unwrap_err().to_string();
+            assert!(
+                msg.contains("episodes.csv") && msg.contains(needle) && msg.contains("rerun"),
+                "{msg}"
+            );
+        };
+        // One row cut off at a line end: still valid CSV, one episode short.
+        let cut: String = text.lines().take(4).map(|l| format!("{l}\n")).collect();
+        expect_error(&cut, "3 episodes, expected 4");
+        expect_error(&text[..text.len() / 2], "unreadable");
+        expect_error(&text.replace("no-replan", "time-based"), "strategy");
+        fs::remove_file(&file).unwrap();
+        assert!(
+            merge(&dir, &e)
+                .unwrap_err()
+                .to_string()
+                .contains("unreadable")
+        );
+        fs::write(&file, &text).unwrap();
+        assert_eq!(merge(&dir, &e).unwrap().records.len(), 4);
     }
 
     #[test]

@@ -140,6 +140,10 @@ impl Fidelity {
     }
 }
 
+/// The control interval of the original, seconds (docs/original-behaviour.md §4.4): the one
+/// definition of the default `dt`; AT = control steps x dt.
+pub const CONTROL_DT_S: f64 = 0.1;
+
 /// The POMDP's constants and planner choice. Defaults are the original's.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
@@ -179,7 +183,7 @@ pub struct EnvConfig {
 impl Default for EnvConfig {
     fn default() -> Self {
         Self {
-            dt: 0.1,
+            dt: CONTROL_DT_S,
             max_steps: 500,
             replan_steps: 10,
             robot_radius_m: 1.0,

@@ -16,19 +16,12 @@ use crate::config::{EnvConfig, RngSource};
 use crate::env_api::{Action, Env, OBS_DIM, Step};
 use crate::error::{EnvError, RejectRule, Rejections};
 use crate::observation::{TRAJECTORY_WINDOW, build_observation};
+use crate::outcome::EpisodeEnd;
 use crate::policy::{CostmapView, PolicyContext};
 use crate::reward::reward;
 use crate::sim::{SimObservation, Simulator};
 use crate::stuck::{StuckConfig, StuckDetector};
 use crate::trace::EpisodeTrace;
-
-/// How an episode ended.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum EpisodeEnd {
-    Success,
-    Collision,
-    Timeout,
-}
 
 /// Everything the metrics need about a finished (or running) episode.
 #[derive(Debug, Clone, PartialEq)]
@@ -516,13 +509,7 @@ impl ReplanEnv {
             self.done = true;
             self.info.reached_goal = goal_reached;
             self.info.collision = collision;
-            self.info.end = Some(if goal_reached {
-                EpisodeEnd::Success
-            } else if collision {
-                EpisodeEnd::Collision
-            } else {
-                EpisodeEnd::Timeout
-            });
+            self.info.end = Some(EpisodeEnd::from_flags(goal_reached, collision));
         }
         self.obs = self.observe(&pose, lag);
         StepOutcome {

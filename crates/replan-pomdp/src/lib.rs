@@ -48,20 +48,27 @@ mod env_api;
 mod error;
 pub mod nav2;
 pub mod observation;
+mod outcome;
 mod policy;
 pub mod reward;
 mod sim;
+mod spec;
 pub mod strategies;
 pub mod strategy_spec;
 mod stuck;
 mod trace;
 
-pub use crate::config::{EnvConfig, Fidelity, RngSource, UnknownRngSource};
-pub use crate::env::{Accepted, EpisodeEnd, EpisodeInfo, ReplanEnv, StepOutcome};
+pub use crate::config::{CONTROL_DT_S, EnvConfig, Fidelity, RngSource, UnknownRngSource};
+pub use crate::env::{Accepted, EpisodeInfo, ReplanEnv, StepOutcome};
 pub use crate::env_api::{Action, Env, OBS_DIM, Step};
 pub use crate::error::{EnvError, RejectRule, Rejections};
+pub use crate::outcome::EpisodeEnd;
 pub use crate::policy::{CostmapView, PolicyContext, ReplanPolicy};
 pub use crate::sim::{SimObservation, Simulator};
+pub use crate::spec::{
+    DEFAULT_PILLARS, EnvSpec, EnvSpecError, LoadedMap, Preset, ResolvedEnv, derived_scenario,
+    map_label, map_ref_from_arg,
+};
 pub use crate::strategies::{ALL_BUILTIN, RULE_STRATEGIES, build_rule};
 pub use crate::strategy_spec::{Prepared, SpecError, StrategySpec};
 pub use crate::stuck::{StuckConfig, StuckDetector};

@@ -16,7 +16,7 @@ impl Default for StuckConfig {
         Self {
             check_interval_s: 1.0,
             radius_m: 0.5,
-            dt: 0.1,
+            dt: crate::config::CONTROL_DT_S,
         }
     }
 }

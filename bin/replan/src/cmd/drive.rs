@@ -14,27 +14,34 @@ use crate::output::{print_json, print_text};
 
 #[derive(Debug, Args)]
 pub struct DriveArgs {
+    /// A built-in pillar map (4, 9, 16, 25, 32) or a ROS map YAML.
     #[arg(long, default_value = "16")]
     pub map: String,
+    /// Global planner: dijkstra, prm or rrt-star.
     #[arg(long = "global", default_value = "dijkstra")]
     pub global: String,
     /// Local planner: dwa or mpc.
     #[arg(long = "local", default_value = "dwa")]
     pub local: String,
+    /// Start X,Y in metres (inside the map).
     #[arg(long, value_parser = parse_point, allow_hyphen_values = true)]
     pub from: nav_world::Vec2,
+    /// Goal X,Y in metres (inside the map).
     #[arg(long, value_parser = parse_point, allow_hyphen_values = true)]
     pub to: nav_world::Vec2,
     /// Initial yaw in radians (default: facing the goal).
     #[arg(long, allow_hyphen_values = true)]
     pub yaw: Option<f64>,
+    /// Seed of the planners' random streams.
     #[arg(long, default_value_t = 0)]
     pub seed: u64,
     /// Control-step limit (0.1 s each).
     #[arg(long, default_value_t = 500)]
     pub max_steps: u32,
+    /// Fidelity preset: original or fixed.
     #[arg(long, default_value = "original")]
     pub preset: String,
+    /// Print one JSON object instead of the summary line.
     #[arg(long)]
     pub json: bool,
 }
@@ -50,6 +57,13 @@ struct DriveReport {
 
 pub fn run(a: DriveArgs, _common: &Common) -> Result<()> {
     let map = resolve_map(&a.map)?;
+    super::check_inside("--from", a.from, &map)?;
+    super::check_inside("--to", a.to, &map)?;
+    if let Some(y) = a.yaw.filter(|y| !y.is_finite()) {
+        return Err(crate::failure::bad_input(format!(
+            "--yaw {y}: expected a finite angle in radians"
+        )));
+    }
     let gk = super::global_kind(&a.global)?;
     let lk = super::local_kind(&a.local)?;
     let fidelity = preset(&a.preset)?;
@@ -88,7 +102,7 @@ pub fn run(a: DriveArgs, _common: &Common) -> Result<()> {
                 break;
             }
             let p0 = robot.pose.pos();
-            robot.step(out.command, 0.1);
+            robot.step(out.command, replan_pomdp::CONTROL_DT_S);
             r.steps += 1;
             r.travelled_m += nav_world::math::norm(robot.pose.pos() - p0);
             if merged.collision(robot.pose.pos(), 1.0) {

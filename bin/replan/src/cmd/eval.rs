@@ -1,53 +1,57 @@
 //! `replan eval`: seeded episodes of (map x strategy) cells, the paper's table, a results folder.
+//! Arguments become a `replan_eval::EvalJob`; the library resolves, runs and writes it.
 
 use std::path::PathBuf;
-use std::time::Instant;
 
 use anyhow::Result;
 use clap::Args;
-use replan_eval::{
-    Cell, EpisodeRecord, ResultsDir, SummaryOptions, Table, TableFormat, TimingRecord, run_cell,
-};
-use replan_pomdp::{EnvConfig, Fidelity};
+use nav_global::GlobalPlannerKind;
+use nav_local::LocalPlannerKind;
+use replan_eval::{EvalJob, OutDir, Settings, Source, TableFormat};
+use replan_pomdp::{EnvSpec, Preset, map_label};
 use serde::Serialize;
 
 use super::Common;
-use super::plan::preset;
 use super::threads::env_pool;
-use crate::failure::bad_input;
-use crate::maps::{resolve_maps, scenario_for};
-use crate::output::{print_json, print_text, progress};
-use crate::policies::{expand_strategies, policy_factory};
+use crate::failure::{bad_input, job_error};
+use crate::maps::env_spec;
+use crate::output::{Bars, print_json, print_text};
+use crate::policies::{DqnPlugins, strategy_rows};
 
 #[derive(Debug, Args)]
 pub struct EvalArgs {
-    /// Maps: pillar counts and/or ROS map YAML paths, comma-separated (e.g. 9,16,25).
-    #[arg(long, default_value = "16")]
-    pub map: String,
+    /// Maps: pillar counts and/or ROS map YAML paths, comma-separated (e.g. 9,16,25)
+    /// [default: the --scenario file's map, else 16].
+    #[arg(long)]
+    pub map: Option<String>,
     /// Strategies: a name, a comma list, or `all` (no-replan, distance-based, stuck-based,
-    /// time-based, time-with-patience). Also: random, dqn (needs --model).
-    #[arg(long, default_value = "all")]
-    pub strategy: String,
-    /// Episodes per cell; seeds run from --seed to --seed + episodes - 1.
-    #[arg(long, default_value_t = 100)]
-    pub episodes: u64,
-    /// First episode seed.
-    #[arg(long, default_value_t = 0)]
-    pub seed: u64,
-    #[arg(long = "global", default_value = "dijkstra")]
-    pub global: String,
-    #[arg(long = "local", default_value = "dwa")]
-    pub local: String,
+    /// time-based, time-with-patience). Also: random, dqn (needs --model) [default: all].
+    #[arg(long)]
+    pub strategy: Option<String>,
+    /// Episodes per cell, 1 to 1000000; seeds run from --seed to --seed + episodes - 1
+    /// [default: 100].
+    #[arg(long)]
+    pub episodes: Option<u64>,
+    /// First episode seed [default: 0].
+    #[arg(long)]
+    pub seed: Option<u64>,
+    /// Global planner: dijkstra, prm or rrt-star [default: dijkstra].
+    #[arg(long = "global")]
+    pub global: Option<String>,
+    /// Local planner: dwa or mpc [default: dwa].
+    #[arg(long = "local")]
+    pub local: Option<String>,
     /// A DQN model for `--strategy dqn`: our model.safetensors or an SB3 zip (told by content).
     #[arg(long)]
     pub model: Option<PathBuf>,
-    /// Scenario TOML (default: the paper's scenario of the map).
+    /// Scenario TOML; its `map` is used unless --map is given, and a different --map is an
+    /// error [default: the paper's scenario of the map, or one derived from a YAML map's size].
     #[arg(long)]
     pub scenario: Option<PathBuf>,
-    /// Fidelity preset: original (default) or fixed.
-    #[arg(long, default_value = "original")]
-    pub preset: String,
-    /// Results folder (default runs/eval-MAPS-GLOBAL-LOCAL-sSEED-nEPISODES).
+    /// Fidelity preset: original or fixed [default: original].
+    #[arg(long)]
+    pub preset: Option<String>,
+    /// Results folder [default: runs/eval-MAPS-GLOBAL-LOCAL-sSEED-nEPISODES].
     #[arg(long)]
     pub out: Option<PathBuf>,
     /// Write into an existing results folder.
@@ -56,29 +60,14 @@ pub struct EvalArgs {
     /// Print the summary as one JSON object instead of the table.
     #[arg(long)]
     pub json: bool,
-    /// Random source: chacha (default) or numpy (the original's NumPy streams, so seed s is
-    /// the paper's scenario s). With --scenario-set the default is the set's.
+    /// Random source: chacha or numpy (the original's NumPy streams, so seed s is the paper's
+    /// scenario s) [default: the --scenario-set's, else chacha].
     #[arg(long)]
     pub rng: Option<String>,
     /// A scenario set (from `replan scenarios`): evaluate exactly its scenarios, on its map and
     /// seeds (so not with --map, --seed or --episodes).
     #[arg(long, conflicts_with_all = ["map", "seed", "episodes"])]
     pub scenario_set: Option<PathBuf>,
-}
-
-/// What `config.resolved.toml` records: everything needed to rerun the evaluation.
-#[derive(Debug, Serialize)]
-struct ResolvedEval {
-    command: &'static str,
-    maps: Vec<String>,
-    strategies: Vec<String>,
-    episodes: u64,
-    seed: u64,
-    preset: String,
-    model: Option<String>,
-    scenario_set: Option<String>,
-    env: EnvConfig,
-    scenarios: Vec<nav_agents::Scenario>,
 }
 
 #[derive(Debug, Serialize)]
@@ -88,118 +77,158 @@ struct EvalJson<'a> {
     results: &'a [replan_eval::Summary],
 }
 
-pub fn run(a: EvalArgs, common: &Common) -> Result<()> {
-    if a.episodes == 0 {
-        return Err(bad_input("--episodes: expected at least 1"));
-    }
+/// Flags over defaults (`eval` has no config file; the scenario file or the scenario set gives
+/// the map, the set its seeds and its random source).
+fn job_from_args(a: &EvalArgs, settings: &mut Settings) -> Result<EvalJob> {
     let set = super::scenarios::load_set(a.scenario_set.as_deref())?;
-    let (map_arg, seeds) = match &set {
-        Some((s, map)) => (map.clone(), s.seeds()),
-        None => (a.map.clone(), (a.seed..a.seed + a.episodes).collect()),
-    };
-    let rng = match (&a.rng, &set) {
-        (Some(r), _) => super::scenarios::rng_source(r)?,
-        (None, Some((s, _))) => super::scenarios::rng_source(&s.rng)?,
-        (None, None) => replan_pomdp::RngSource::ChaCha,
-    };
-    if rng == replan_pomdp::RngSource::NumPy
-        && seeds
-            .iter()
-            .any(|&s| s >= nav_world::numpy::LEGACY_SEED_LIMIT)
-    {
-        return Err(bad_input(
-            "--rng numpy: episode seeds must be below 2^32 (NumPy's seed range)",
-        ));
-    }
-    let maps = resolve_maps(&map_arg)?;
-    if maps.is_empty() {
-        return Err(bad_input("--map: expected at least one map"));
-    }
-    let strategies = expand_strategies(&a.strategy, a.model.as_deref())?;
-    let global = super::global_kind(&a.global)?;
-    let local = super::local_kind(&a.local)?;
-    let fidelity: Fidelity = preset(&a.preset)?;
-    let env = EnvConfig {
-        global,
-        local,
-        fidelity,
-        rng,
-        scenario_set: set.map(|(s, _)| std::sync::Arc::new(s)),
-        ..EnvConfig::default()
-    };
-    let scenarios = maps
-        .iter()
-        .map(|m| scenario_for(m, a.scenario.as_ref()))
-        .collect::<Result<Vec<_>>>()?;
-    let factories = strategies
-        .iter()
-        .map(|s| policy_factory(s, a.model.as_deref()))
-        .collect::<Result<Vec<_>>>()?;
-    let out = a.out.clone().unwrap_or_else(|| {
-        let labels: Vec<&str> = maps.iter().map(|m| m.label.as_str()).collect();
-        default_out(&format!(
-            "eval-{}-{global}-{local}-s{}-n{}",
-            labels.join("_"),
-            seeds[0],
-            seeds.len()
-        ))
-    });
-    let dir = ResultsDir::create(&out, a.force).map_err(bad_input)?;
-    let pool = env_pool(common.threads)?;
-    let total = (maps.len() * strategies.len()) as u64 * seeds.len() as u64;
-    let bar = progress(total, "episodes", common.quiet);
-    let t0 = Instant::now();
-    let mut records: Vec<EpisodeRecord> = Vec::new();
-    let mut timings: Vec<TimingRecord> = Vec::new();
-    for (map, scenario) in maps.iter().zip(&scenarios) {
-        let layer = map.layer();
-        for (name, factory) in strategies.iter().zip(&factories) {
-            let cell = Cell {
-                map_label: map.label.clone(),
-                scenario,
-                layer: layer.clone(),
-                env: env.clone(),
-                strategy: name.clone(),
-            };
-            bar.set_message(format!("map {} {name}", map.label));
-            let runs = run_cell(&cell, factory.as_ref(), &seeds, &pool, &|| bar.inc(1))?;
-            for r in runs {
-                records.push(r.record);
-                timings.push(r.timing);
+    let set_file = a.scenario_set.clone();
+    let flag = |v: &Option<String>| v.as_deref().map(str::to_owned);
+    let strategy = settings.pick("strategy", flag(&a.strategy), None, "all".to_owned());
+    let strategies = strategy_rows(&strategy, a.model.as_deref())?;
+    let global: GlobalPlannerKind = settings
+        .pick("global", flag(&a.global), None, "dijkstra".to_owned())
+        .parse()
+        .map_err(|e| bad_input(format!("--global: {e}")))?;
+    let local: LocalPlannerKind = settings
+        .pick("local", flag(&a.local), None, "dwa".to_owned())
+        .parse()
+        .map_err(|e| bad_input(format!("--local: {e}")))?;
+    let preset: Preset = settings
+        .pick("preset", flag(&a.preset), None, "original".to_owned())
+        .parse()
+        .map_err(|e| bad_input(format!("--preset: {e}")))?;
+    let rng_name = settings.pick(
+        "rng",
+        flag(&a.rng),
+        set.as_ref()
+            .zip(set_file.clone())
+            .map(|((s, _), f)| (s.rng.clone(), f)),
+        "chacha".to_owned(),
+    );
+    let rng = super::scenarios::rng_source(&rng_name)?;
+    let set_seeds = set.as_ref().map(|(s, _)| s.seeds());
+    let episodes = settings.pick(
+        "episodes",
+        a.episodes,
+        set_seeds
+            .as_ref()
+            .zip(set_file.clone())
+            .map(|(s, f)| (s.len() as u64, f)),
+        100,
+    );
+    let seed = settings.pick(
+        "seed",
+        a.seed,
+        set_seeds
+            .as_ref()
+            .and_then(|s| s.first().copied())
+            .zip(set_file.clone()),
+        0,
+    );
+    let mut envs: Vec<EnvSpec> = match &a.map {
+        Some(list) => {
+            let maps: Vec<&str> = list
+                .split(',')
+                .map(str::trim)
+                .filter(|s| !s.is_empty())
+                .collect();
+            for (i, m) in maps.iter().enumerate() {
+                if maps[..i].contains(m) {
+                    return Err(bad_input(format!("--map {list}: {m} listed twice")));
+                }
             }
+            settings.record("map", &maps, Source::Flag);
+            maps.iter()
+                .map(|m| env_spec(Some(m), a.scenario.as_ref(), global, local, preset))
+                .collect()
         }
+        None => {
+            let spec = EnvSpec {
+                scenario_set: a.scenario_set.clone(),
+                ..env_spec(None, a.scenario.as_ref(), global, local, preset)
+            };
+            let map = spec.map_ref().map_err(|e| {
+                let flag = if a.scenario_set.is_some() {
+                    "--scenario-set"
+                } else {
+                    "--scenario"
+                };
+                bad_input(format!("{flag}: {e}"))
+            })?;
+            let from = match (&a.scenario_set, &a.scenario) {
+                (Some(f), _) | (None, Some(f)) => Source::File(f.clone()),
+                (None, None) => Source::Default,
+            };
+            settings.record("map", &[map_label(&map)], from);
+            vec![spec]
+        }
+    };
+    for e in &mut envs {
+        e.rng = rng;
     }
-    bar.finish_and_clear();
-    let wall = t0.elapsed().as_secs_f64();
-    let resolved = ResolvedEval {
-        command: "eval",
-        maps: maps.iter().map(|m| m.label.clone()).collect(),
-        strategies: strategies.clone(),
-        episodes: seeds.len() as u64,
-        seed: seeds[0],
-        preset: a.preset.clone(),
-        model: a.model.as_ref().map(|p| p.display().to_string()),
-        scenario_set: a.scenario_set.as_ref().map(|p| p.display().to_string()),
-        env,
-        scenarios,
+    if let Some(f) = &a.scenario {
+        settings.record("scenario", f, Source::Flag);
+    }
+    if let Some(f) = &a.scenario_set {
+        settings.record("scenario_set", f, Source::Flag);
+    }
+    Ok(EvalJob {
+        envs,
+        strategies,
+        seed,
+        episodes,
+    })
+}
+
+pub fn run(a: EvalArgs, common: &Common) -> Result<()> {
+    let mut settings = Settings::default();
+    let job = job_from_args(&a, &mut settings)?;
+    job.validate().map_err(job_error)?;
+    let out = match &a.out {
+        Some(o) => o.clone(),
+        None => {
+            let labels: Result<Vec<String>> = job
+                .envs
+                .iter()
+                .map(|e| {
+                    e.map_ref()
+                        .map(|m| map_label(&m))
+                        .map_err(|e| bad_input(format!("--scenario: {e}")))
+                })
+                .collect();
+            let (g, l) = (job.envs[0].global, job.envs[0].local);
+            default_out(&format!(
+                "eval-{}-{g}-{l}-s{}-n{}",
+                labels?.join("_"),
+                job.seed,
+                job.episodes
+            ))
+        }
     };
-    dir.write_config(&resolved)?;
-    let order = SummaryOptions {
-        strategy_order: strategies.clone(),
-        ..SummaryOptions::default()
-    };
-    let summaries = dir.write_run(&records, &order)?;
-    let table = Table::new(&summaries);
-    dir.write_timings(&timings)?;
+    // The folder is not recorded: the same evaluation gives the same bytes wherever it is written.
+    let pool = env_pool(common.threads)?;
+    let plugins = DqnPlugins { common: *common };
+    let report = job
+        .run(
+            &OutDir {
+                path: out.clone(),
+                force: a.force,
+            },
+            &settings,
+            &plugins,
+            &pool,
+            &Bars::new(common.quiet),
+        )
+        .map_err(job_error)?;
     if a.json {
         print_json(&EvalJson {
             out: out.display().to_string(),
-            episodes_total: total,
-            results: &summaries,
+            episodes_total: report.episodes,
+            results: &report.summaries,
         })
     } else {
-        let steps: u64 = timings.iter().map(|t| t.control_steps).sum();
-        print_text(&table.to_string_in(TableFormat::Markdown))?;
+        let (total, wall, steps) = (report.episodes, report.wall_s, report.control_steps);
+        print_text(&report.table().to_string_in(TableFormat::Markdown))?;
         print_text(&format!(
             "\n{total} episodes in {wall:.1} s ({:.1} episodes/s, {:.1} us per control step over {steps} steps); results in {}",
             total as f64 / wall,

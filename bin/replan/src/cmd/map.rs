@@ -30,6 +30,7 @@ pub enum MapCommand {
     },
     /// Write the map as ROS map_server YAML + PGM (free 254, occupied 0, unknown 205).
     Export {
+        /// A built-in pillar map (4, 9, 16, 25, 32) or a ROS map YAML.
         #[arg(long, default_value = "16")]
         map: String,
         /// Output folder (gets map.yaml and map.pgm).

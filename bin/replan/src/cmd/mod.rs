@@ -33,6 +33,25 @@ pub fn parse_point(s: &str) -> Result<nav_world::Vec2, String> {
     }
 }
 
+/// A point of `flag` inside the map's extent, else an input error naming the flag.
+pub fn check_inside(
+    flag: &str,
+    p: nav_world::Vec2,
+    map: &replan_pomdp::LoadedMap,
+) -> anyhow::Result<()> {
+    let g = &map.grid.geom;
+    let ext = g.extent_m();
+    let (x0, y0) = (g.origin.x, g.origin.y);
+    let (x1, y1) = (x0 + ext.x, y0 + ext.y);
+    if p.x >= x0 && p.x <= x1 && p.y >= y0 && p.y <= y1 {
+        return Ok(());
+    }
+    Err(crate::failure::bad_input(format!(
+        "{flag} {},{}: outside map {} (x in [{x0}, {x1:.1}], y in [{y0}, {y1:.1}] m)",
+        p.x, p.y, map.label
+    )))
+}
+
 /// `--global NAME` (dijkstra, prm, rrt-star), as an input error naming the flag.
 pub fn global_kind(name: &str) -> anyhow::Result<nav_global::GlobalPlannerKind> {
     name.parse()

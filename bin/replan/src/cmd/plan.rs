@@ -33,6 +33,7 @@ pub struct PlanArgs {
     /// Fidelity preset: original (default) or fixed.
     #[arg(long, default_value = "original")]
     pub preset: String,
+    /// Print one JSON object instead of the summary line.
     #[arg(long)]
     pub json: bool,
 }
@@ -48,6 +49,8 @@ struct PlanReport {
 
 pub fn run(a: PlanArgs, _common: &Common) -> Result<()> {
     let map = resolve_map(&a.map)?;
+    super::check_inside("--from", a.from, &map)?;
+    super::check_inside("--to", a.to, &map)?;
     let kind = super::global_kind(&a.global)?;
     let fidelity = preset(&a.preset)?;
     let layer = map.layer();

@@ -11,21 +11,20 @@ use replan_eval::figures::{
     trace_episode,
 };
 use replan_eval::write_atomic;
-use replan_pomdp::{EnvConfig, ReplanEnv};
 use serde::Serialize;
 
 use super::Common;
-use super::plan::preset;
 use crate::failure::bad_input;
-use crate::maps::{resolve_map, scenario_for};
-use crate::output::{print_json, print_text};
+use crate::maps::{env_spec, resolve_env};
+use crate::output::{Bars, print_json, print_text};
 use crate::policies::{expand_strategies, policy_factory};
 
 #[derive(Debug, Args)]
 pub struct RenderArgs {
-    /// Map: a pillar count (4, 9, 16, 25, 32) or a ROS map YAML path.
-    #[arg(long, default_value = "16")]
-    pub map: String,
+    /// Map: a pillar count (4, 9, 16, 25, 32) or a ROS map YAML path [default: the --scenario
+    /// file's map, else 16].
+    #[arg(long)]
+    pub map: Option<String>,
     /// Episode seed.
     #[arg(long, default_value_t = 0)]
     pub seed: u64,
@@ -36,11 +35,14 @@ pub struct RenderArgs {
     /// A DQN model for `--strategy dqn`: our model.safetensors or an SB3 zip.
     #[arg(long)]
     pub model: Option<PathBuf>,
+    /// Global planner: dijkstra, prm or rrt-star.
     #[arg(long = "global", default_value = "dijkstra")]
     pub global: String,
+    /// Local planner: dwa or mpc.
     #[arg(long = "local", default_value = "dwa")]
     pub local: String,
-    /// Scenario TOML (default: the paper's scenario of the map).
+    /// Scenario TOML; its `map` is used unless --map is given [default: the paper's scenario of
+    /// the map].
     #[arg(long)]
     pub scenario: Option<PathBuf>,
     /// Fidelity preset: original (default) or fixed.
@@ -92,20 +94,18 @@ pub fn run(a: RenderArgs, _common: &Common) -> Result<()> {
             strategies.len()
         )));
     };
-    let map = resolve_map(&a.map)?;
     let global = super::global_kind(&a.global)?;
     let local = super::local_kind(&a.local)?;
-    let fidelity = preset(&a.preset)?;
-    let scenario = scenario_for(&map, a.scenario.as_ref())?;
-    let factory = policy_factory(strategy, a.model.as_deref())?;
-    let layer = map.layer();
-    let cfg = EnvConfig {
-        global,
-        local,
-        fidelity,
-        ..EnvConfig::default()
-    };
-    let mut env = ReplanEnv::new(cfg, &scenario, layer.clone()).map_err(bad_input)?;
+    let preset = a
+        .preset
+        .parse()
+        .map_err(|e| bad_input(format!("--preset: {e}")))?;
+    let spec = env_spec(a.map.as_deref(), a.scenario.as_ref(), global, local, preset);
+    let resolved = resolve_env(&spec)?;
+    let factory = policy_factory(strategy, a.model.as_deref(), &Bars::new(true))?;
+    let map = &resolved.map;
+    let layer = resolved.layer.clone();
+    let mut env = resolved.build().map_err(bad_input)?;
     let mut policy = factory();
 
     let t0 = Instant::now();

@@ -1,17 +1,13 @@
 //! `replan table`: merge the job results of a sweep folder (from any number of shards) and print
 //! the paper's table, optionally with the paired difference of two strategies.
 
-use std::fmt::Write as _;
 use std::path::PathBuf;
 
 use anyhow::Result;
 use clap::Args;
 use replan_eval::experiment::JobKind;
 use replan_eval::sweep::{SweepDir, merge};
-use replan_eval::{
-    BootstrapConfig, EpisodeRecord, GroupKey, Metric, PairedDifference, SummaryOptions, Table,
-    TableFormat, paired_metric_difference, summarise_with,
-};
+use replan_eval::{SummaryOptions, Table, TableFormat, paired_rows, render_paired, summarise_with};
 
 use crate::failure::bad_input;
 use crate::output::print_text;
@@ -102,166 +98,4 @@ fn parse_pair(p: &str, labels: &[String]) -> Result<(String, String)> {
         )));
     }
     Ok((x, y))
-}
-
-/// The paired differences of one block (map, planner pair).
-struct PairedRow {
-    key: GroupKey,
-    /// SR, CR (percentage points), SGT, SGT(paper), SPL, NR per episode.
-    diffs: Vec<PairedDifference>,
-}
-
-const PAIRED_METRICS: [(Metric, &str, &str, f64, usize); 6] = [
-    (Metric::Success, "ΔSR [pp]", r"$\Delta$SR [pp]", 100.0, 1),
-    (Metric::Collision, "ΔCR [pp]", r"$\Delta$CR [pp]", 100.0, 1),
-    (Metric::Sgt, "ΔSGT", r"$\Delta$SGT", 1.0, 3),
-    (
-        Metric::SgtPaper,
-        "ΔSGT α=4,β=8",
-        r"$\Delta$SGT$_{\alpha=4,\beta=8}$",
-        1.0,
-        3,
-    ),
-    (Metric::Spl, "ΔSPL", r"$\Delta$SPL", 1.0, 3),
-    (Metric::Nr, "ΔNR per episode", r"$\Delta$NR/episode", 1.0, 2),
-];
-
-fn paired_rows(
-    records: &[EpisodeRecord],
-    summaries: &[replan_eval::Summary],
-    x: &str,
-    y: &str,
-    cfg: &BootstrapConfig,
-) -> Vec<PairedRow> {
-    let mut blocks: Vec<GroupKey> = Vec::new();
-    for s in summaries {
-        let k = GroupKey {
-            strategy: String::new(),
-            ..s.key()
-        };
-        if !blocks.contains(&k) {
-            blocks.push(k);
-        }
-    }
-    let mut rows = Vec::new();
-    for block in blocks {
-        let a = GroupKey {
-            strategy: x.to_owned(),
-            ..block.clone()
-        };
-        let b = GroupKey {
-            strategy: y.to_owned(),
-            ..block.clone()
-        };
-        let diffs: Option<Vec<PairedDifference>> = PAIRED_METRICS
-            .iter()
-            .map(|(m, _, _, scale, _)| {
-                paired_metric_difference(records, &a, &b, *m, cfg).map(|d| PairedDifference {
-                    mean: d.mean * scale,
-                    lo: d.lo * scale,
-                    hi: d.hi * scale,
-                    ..d
-                })
-            })
-            .collect();
-        if let Some(diffs) = diffs {
-            rows.push(PairedRow { key: block, diffs });
-        }
-    }
-    rows
-}
-
-fn cell(d: &PairedDifference, decimals: usize) -> String {
-    // `+ 0.0` turns -0.0 into 0.0, so a zero difference always prints as "+0.0".
-    let (m, lo, hi) = (d.mean + 0.0, d.lo + 0.0, d.hi + 0.0);
-    format!("{m:+.decimals$} [{lo:+.decimals$}, {hi:+.decimals$}]")
-}
-
-fn render_paired(out: &mut String, format: TableFormat, x: &str, y: &str, rows: &[PairedRow]) {
-    // Writing into a String cannot fail.
-    match format {
-        TableFormat::Markdown => {
-            let _ = writeln!(
-                out,
-                "\n### Paired difference {x} − {y} (same seeds; mean [95 % bootstrap interval])\n"
-            );
-            let heads: Vec<&str> = PAIRED_METRICS.iter().map(|m| m.1).collect();
-            let _ = writeln!(out, "| Map | Planners | Pairs | {} |", heads.join(" | "));
-            let _ = writeln!(out, "|---|---|---:|{}", "---:|".repeat(heads.len()));
-            for r in rows {
-                let cells: Vec<String> = r
-                    .diffs
-                    .iter()
-                    .zip(PAIRED_METRICS)
-                    .map(|(d, m)| cell(d, m.4))
-                    .collect();
-                let _ = writeln!(
-                    out,
-                    "| {} | {} + {} | {} | {} |",
-                    r.key.map,
-                    r.key.global,
-                    r.key.local,
-                    r.diffs[0].pairs,
-                    cells.join(" | ")
-                );
-            }
-        }
-        TableFormat::Latex => {
-            let _ = writeln!(
-                out,
-                "\n% Paired difference {x} - {y} over common seeds: mean [95 % bootstrap interval]"
-            );
-            let _ = writeln!(
-                out,
-                "\\begin{{tabular}}{{lllr{}}}",
-                "c".repeat(PAIRED_METRICS.len())
-            );
-            let _ = writeln!(out, "\\toprule");
-            let heads: Vec<&str> = PAIRED_METRICS.iter().map(|m| m.2).collect();
-            let _ = writeln!(
-                out,
-                "Map & Global & Local & Pairs & {} \\\\",
-                heads.join(" & ")
-            );
-            let _ = writeln!(out, "\\midrule");
-            for r in rows {
-                let cells: Vec<String> = r
-                    .diffs
-                    .iter()
-                    .zip(PAIRED_METRICS)
-                    .map(|(d, m)| cell(d, m.4))
-                    .collect();
-                let _ = writeln!(
-                    out,
-                    "{} & {} & {} & {} & {} \\\\",
-                    tex_escape(&r.key.map),
-                    tex_escape(&r.key.global),
-                    tex_escape(&r.key.local),
-                    r.diffs[0].pairs,
-                    cells.join(" & ")
-                );
-            }
-            let _ = writeln!(out, "\\bottomrule\n\\end{{tabular}}");
-        }
-        TableFormat::Csv => {
-            let _ = writeln!(out, "\nmap,global,local,a,b,pairs,metric,mean,lo,hi");
-            for r in rows {
-                for (d, m) in r.diffs.iter().zip(PAIRED_METRICS) {
-                    let key = serde_json::to_value(m.0).ok();
-                    let name = key.as_ref().and_then(|v| v.as_str()).unwrap_or("?");
-                    let _ = writeln!(
-                        out,
-                        "{},{},{},{x},{y},{},{name},{:.6},{:.6},{:.6}",
-                        r.key.map, r.key.global, r.key.local, d.pairs, d.mean, d.lo, d.hi
-                    );
-                }
-            }
-        }
-    }
-}
-
-fn tex_escape(s: &str) -> String {
-    s.replace('_', r"\_")
-        .replace('%', r"\%")
-        .replace('&', r"\&")
 }

@@ -8,19 +8,17 @@ use std::time::Instant;
 
 use anyhow::{Context, Result};
 use clap::Args;
-use nav_agents::Scenario;
 use nav_world::StaticLayer;
 use replan_dqn::checkpoint::{self, META_FILE, MODEL_FILE, OPTIMIZER_FILE, REPLAY_FILE};
 use replan_dqn::{DqnConfig, RunStatus, Trainer};
-use replan_pomdp::{EnvConfig, Fidelity, ReplanEnv};
-use serde::{Deserialize, Serialize};
+use replan_pomdp::{EnvSpec, Fidelity, Preset, ReplanEnv, map_ref_from_arg};
 
 use super::Common;
 use super::plan::preset;
 use super::threads::env_pool;
 use super::train_settings::{Contradiction, TrainFlags, TrainSettings};
 use crate::failure::{Stopped, bad_input};
-use crate::maps::{resolve_map, scenario_for};
+use crate::maps::{resolve_env, resolve_map, scenario_for};
 use crate::output::{print_text, progress};
 use crate::signals::StopSignals;
 
@@ -104,26 +102,9 @@ impl TrainArgs {
     }
 }
 
-/// A training job, as the CLI or a sweep describes it.
-#[derive(Debug, Clone, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct TrainJob {
-    /// The `--map` value (a pillar count or a YAML path).
-    pub map: String,
-    pub scenario: Scenario,
-    pub env: EnvConfig,
-    pub dqn: DqnConfig,
-}
-
-/// What a finished (or stopped) training reports.
-#[derive(Debug, Clone)]
-pub struct TrainReport {
-    pub finished: bool,
-    pub timesteps: u64,
-    pub episodes: u64,
-    pub updates: u64,
-    pub wall_s: f64,
-}
+/// A training job, as the CLI or a sweep describes it (the library's, with the DQN settings).
+pub type TrainJob = replan_eval::TrainJob<DqnConfig>;
+pub use replan_eval::TrainReport;
 
 /// Run-time options of a training (none of them changes its result).
 #[derive(Debug, Clone, Default)]
@@ -201,18 +182,23 @@ pub fn run(a: TrainArgs, common: &Common) -> Result<()> {
 }
 
 fn job_from_settings(s: &TrainSettings) -> Result<TrainJob> {
-    let map = resolve_map(&s.map.value)?;
-    let scenario = scenario_for(&map, s.scenario.value.as_ref())?;
-    let env = EnvConfig {
+    let spec = EnvSpec {
+        map: Some(map_ref_from_arg(&s.map.value)),
+        scenario: s.scenario.value.clone(),
         global: super::global_kind(&s.global.value)?,
         local: super::local_kind(&s.local.value)?,
-        fidelity: preset(&s.preset.value)?,
-        ..EnvConfig::default()
+        preset: s
+            .preset
+            .value
+            .parse::<Preset>()
+            .map_err(|e| bad_input(format!("--preset: {e}")))?,
+        ..EnvSpec::default()
     };
+    let env = resolve_env(&spec)?;
     Ok(TrainJob {
         map: s.map.value.clone(),
-        scenario,
-        env,
+        scenario: env.scenario,
+        env: env.config,
         dqn: s.dqn.clone(),
     })
 }

@@ -80,6 +80,21 @@ fn pick<T: Clone>(flag: &Option<T>, default: T) -> Setting<T> {
     }
 }
 
+/// The `map` of a scenario file as a `--map` value (a path relative to the file's folder).
+fn scenario_map(file: &Path) -> Result<String, String> {
+    let spec = replan_pomdp::EnvSpec {
+        scenario: Some(file.to_path_buf()),
+        ..replan_pomdp::EnvSpec::default()
+    };
+    match spec
+        .map_ref()
+        .map_err(|e| format!("--scenario {}: {e}", file.display()))?
+    {
+        nav_agents::MapRef::Pillars(n) => Ok(n.to_string()),
+        nav_agents::MapRef::Path(p) => Ok(p),
+    }
+}
+
 /// The resolved settings (not yet validated: see [`TrainSettings::validate`]).
 #[derive(Debug, Clone)]
 pub struct TrainSettings {
@@ -164,7 +179,15 @@ impl TrainSettings {
             given("replay");
         }
         Ok(TrainSettings {
-            map: pick(&flags.map, DEFAULT_MAP.to_owned()),
+            map: match (&flags.map, &flags.scenario) {
+                // A scenario file's map is used unless --map is given (a contradiction between
+                // the two is an error when the job is built).
+                (None, Some(file)) => Setting {
+                    value: scenario_map(file)?,
+                    source: Source::File,
+                },
+                _ => pick(&flags.map, DEFAULT_MAP.to_owned()),
+            },
             global: pick(&flags.global, DEFAULT_GLOBAL.to_owned()),
             local: pick(&flags.local, DEFAULT_LOCAL.to_owned()),
             preset: pick(&flags.preset, DEFAULT_PRESET.to_owned()),

@@ -1,0 +1,418 @@
+//! An evaluation job: maps x strategies over a seed range into one results folder (`replan
+//! eval`), and the cell loop it shares with a sweep's evaluation jobs.
+//!
+//! Everything is resolved and validated before the results folder is created, so a bad input
+//! writes nothing.
+
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+use nav_world::numpy::LEGACY_SEED_LIMIT;
+use replan_pomdp::{EnvConfig, EnvSpec, ResolvedEnv, RngSource};
+use serde::Serialize;
+
+use crate::experiment::PolicySpec;
+use crate::job::{BoxedFactory, JobError, Plugins, Reporter, policy_factory};
+use crate::metrics::{Summary, SummaryOptions};
+use crate::record::{EpisodeRecord, TimingRecord};
+use crate::results_dir::ResultsDir;
+use crate::runner::{Cell, run_cell};
+use crate::settings::Settings;
+use crate::table::Table;
+
+/// Most episodes of one cell (days of simulation on one core).
+pub const MAX_EPISODES: u64 = crate::experiment::MAX_CELL_EPISODES;
+
+/// One strategy row: its label in the tables and its policy.
+#[derive(Debug, Clone, PartialEq, Eq, Serialize)]
+pub struct StrategyRow {
+    /// Label in the tables.
+    pub label: String,
+    /// The policy.
+    pub policy: PolicySpec,
+}
+
+/// What `replan eval` runs.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct EvalJob {
+    /// First episode seed.
+    pub seed: u64,
+    /// Episodes per cell (seeds `seed .. seed + episodes`). With a scenario set (one
+    /// environment whose [`EnvSpec::scenario_set`] is given) the set's seeds are run instead,
+    /// and `seed` and `episodes` must be its first seed and its size.
+    pub episodes: u64,
+    /// One environment per map, in table order.
+    pub envs: Vec<EnvSpec>,
+    /// The strategies, in row order.
+    pub strategies: Vec<StrategyRow>,
+}
+
+/// Where an evaluation writes.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct OutDir {
+    /// The results folder.
+    pub path: PathBuf,
+    /// Write into an existing non-empty folder.
+    pub force: bool,
+}
+
+/// A finished evaluation.
+#[derive(Debug, Clone)]
+pub struct EvalReport {
+    /// The results folder.
+    pub out: PathBuf,
+    /// One summary per cell, in table order.
+    pub summaries: Vec<Summary>,
+    /// Episodes run.
+    pub episodes: u64,
+    /// Control steps over all episodes.
+    pub control_steps: u64,
+    /// Wall time of the episodes, seconds.
+    pub wall_s: f64,
+}
+
+impl EvalReport {
+    /// The paper-layout table of the summaries.
+    pub fn table(&self) -> Table {
+        Table::new(&self.summaries)
+    }
+}
+
+/// Checks a seed range: at least one and at most [`MAX_EPISODES`] episodes, no overflow.
+/// `what` names the inputs in the message (e.g. `--seed/--episodes`).
+///
+/// # Errors
+/// [`JobError::Input`].
+pub fn check_seed_range(seed: u64, episodes: u64, what: &str) -> Result<(), JobError> {
+    if episodes == 0 {
+        return Err(JobError::Input(format!(
+            "{what}: expected at least 1 episode"
+        )));
+    }
+    if episodes > MAX_EPISODES {
+        return Err(JobError::Input(format!(
+            "{what}: {episodes} episodes per cell is more than {MAX_EPISODES}"
+        )));
+    }
+    if seed.checked_add(episodes).is_none() {
+        return Err(JobError::Input(format!(
+            "{what}: seeds {seed} + {episodes} episodes overflow u64 (the last seed must be at most {})",
+            u64::MAX
+        )));
+    }
+    Ok(())
+}
+
+/// One cell ready to run: its environment, its row label and its policy.
+pub struct PreparedCell<'a> {
+    /// The environment.
+    pub env: &'a ResolvedEnv,
+    /// Row label.
+    pub strategy: &'a str,
+    /// The policy.
+    pub factory: &'a BoxedFactory,
+}
+
+/// Runs `cells` over `seeds`, one after the other, episodes in seed order.
+///
+/// # Errors
+/// The first environment error.
+pub fn run_cells(
+    cells: &[PreparedCell<'_>],
+    seeds: &[u64],
+    pool: &rayon::ThreadPool,
+    reporter: &dyn Reporter,
+) -> Result<(Vec<EpisodeRecord>, Vec<TimingRecord>), JobError> {
+    let mut records = Vec::with_capacity(cells.len() * seeds.len());
+    let mut timings = Vec::with_capacity(cells.len() * seeds.len());
+    for c in cells {
+        let cell = Cell {
+            map_label: c.env.label.clone(),
+            scenario: &c.env.scenario,
+            layer: c.env.layer.clone(),
+            env: c.env.config.clone(),
+            strategy: c.strategy.to_owned(),
+        };
+        reporter.begin(
+            seeds.len() as u64,
+            &format!("map {} {}", c.env.label, c.strategy),
+        );
+        let runs = run_cell(&cell, &**c.factory, seeds, pool, &|| reporter.tick())?;
+        reporter.end();
+        for r in runs {
+            records.push(r.record);
+            timings.push(r.timing);
+        }
+    }
+    Ok((records, timings))
+}
+
+/// Writes a run into `dir`: `config.resolved.toml` from `config`, then `episodes.csv`,
+/// `summary.csv`, the tables (rows in `order`) and `timings.csv`. Returns the summaries.
+///
+/// # Errors
+/// I/O and serialisation errors naming the file.
+pub fn write_results(
+    dir: &ResultsDir,
+    config: &impl Serialize,
+    records: &[EpisodeRecord],
+    timings: &[TimingRecord],
+    order: Vec<String>,
+) -> Result<Vec<Summary>, JobError> {
+    dir.write_config(config)?;
+    let options = SummaryOptions {
+        strategy_order: order,
+        ..SummaryOptions::default()
+    };
+    let summaries = dir.write_run(records, &options)?;
+    dir.write_timings(timings)?;
+    Ok(summaries)
+}
+
+/// What `config.resolved.toml` of `replan eval` records: the settings with their sources, the
+/// job, and every environment configuration and scenario used.
+#[derive(Debug, Serialize)]
+struct ResolvedEval<'a> {
+    command: &'static str,
+    settings: &'a Settings,
+    job: &'a EvalJob,
+    env: Vec<&'a EnvConfig>,
+    scenarios: Vec<&'a nav_agents::Scenario>,
+}
+
+impl EvalJob {
+    /// Checks the seed range, the maps (at least one, no two with one table label) and the
+    /// strategies (at least one, unique labels).
+    ///
+    /// # Errors
+    /// [`JobError::Input`] naming the flag.
+    pub fn validate(&self) -> Result<(), JobError> {
+        check_seed_range(self.seed, self.episodes, "--seed/--episodes")?;
+        if self.envs.is_empty() {
+            return Err(JobError::Input("--map: expected at least one map".into()));
+        }
+        if self.strategies.is_empty() {
+            return Err(JobError::Input(
+                "--strategy: expected at least one strategy".into(),
+            ));
+        }
+        for (i, s) in self.strategies.iter().enumerate() {
+            if self.strategies[..i].iter().any(|o| o.label == s.label) {
+                return Err(JobError::Input(format!(
+                    "--strategy: {} listed twice",
+                    s.label
+                )));
+            }
+        }
+        Ok(())
+    }
+
+    /// The seeds of every cell: the scenario set's, else `seed .. seed + episodes`; NumPy
+    /// streams need seeds below 2^32.
+    fn seeds(&self, envs: &[ResolvedEnv]) -> Result<Vec<u64>, JobError> {
+        let sets: Vec<Vec<u64>> = envs.iter().filter_map(ResolvedEnv::set_seeds).collect();
+        let seeds = match sets.as_slice() {
+            [] => (self.seed..self.seed + self.episodes).collect(),
+            [set] if envs.len() == 1 => {
+                if set.first() != Some(&self.seed) || set.len() as u64 != self.episodes {
+                    return Err(JobError::Input(format!(
+                        "--scenario-set: its {} seeds from {:?} are not --seed {} --episodes {}",
+                        set.len(),
+                        set.first(),
+                        self.seed,
+                        self.episodes
+                    )));
+                }
+                set.clone()
+            }
+            _ => {
+                return Err(JobError::Input(
+                    "--scenario-set: evaluates exactly one map (the set's)".into(),
+                ));
+            }
+        };
+        let numpy = envs.iter().any(|e| e.config.rng == RngSource::NumPy);
+        if numpy && seeds.iter().any(|&s| s >= LEGACY_SEED_LIMIT) {
+            return Err(JobError::Input(
+                "--rng numpy: episode seeds must be below 2^32 (NumPy's seed range)".into(),
+            ));
+        }
+        Ok(seeds)
+    }
+
+    /// Resolves, validates, creates `out` and runs every (map, strategy) cell; writes the
+    /// results folder. `settings` (the values and where each came from) go into
+    /// `config.resolved.toml`.
+    ///
+    /// # Errors
+    /// Bad input before anything is written; environment and I/O errors while running.
+    pub fn run<P: Plugins>(
+        &self,
+        out: &OutDir,
+        settings: &Settings,
+        plugins: &P,
+        pool: &rayon::ThreadPool,
+        reporter: &dyn Reporter,
+    ) -> Result<EvalReport, JobError> {
+        self.validate()?;
+        let envs = self
+            .envs
+            .iter()
+            .map(EnvSpec::resolve)
+            .collect::<Result<Vec<_>, _>>()?;
+        for (i, e) in envs.iter().enumerate() {
+            if let Some(j) = envs[..i].iter().position(|o| o.label == e.label) {
+                return Err(JobError::Input(format!(
+                    "--map: maps {} and {} have the same table label {:?} (each map once)",
+                    j + 1,
+                    i + 1,
+                    e.label
+                )));
+            }
+        }
+        for e in &envs {
+            // Fails fast on a scenario that does not fit before anything is written.
+            drop(e.build()?);
+        }
+        let seeds = self.seeds(&envs)?;
+        // Model paths as given on the command line; there are no trained jobs in an eval.
+        let model = |p: &str| -> Result<PathBuf, JobError> { Ok(PathBuf::from(p)) };
+        let no_trained = |id: &str| Path::new(id).to_path_buf();
+        let factories = self
+            .strategies
+            .iter()
+            .map(|s| policy_factory(&s.policy, plugins, &model, &no_trained, reporter))
+            .collect::<Result<Vec<_>, _>>()?;
+        let dir = ResultsDir::create(&out.path, out.force)?;
+        let cells: Vec<PreparedCell<'_>> = envs
+            .iter()
+            .flat_map(|env| {
+                self.strategies
+                    .iter()
+                    .zip(&factories)
+                    .map(move |(s, factory)| PreparedCell {
+                        env,
+                        strategy: &s.label,
+                        factory,
+                    })
+            })
+            .collect();
+        let t0 = Instant::now();
+        let (records, timings) = run_cells(&cells, &seeds, pool, reporter)?;
+        let wall_s = t0.elapsed().as_secs_f64();
+        let resolved = ResolvedEval {
+            command: "eval",
+            settings,
+            job: self,
+            env: envs.iter().map(|e| &e.config).collect(),
+            scenarios: envs.iter().map(|e| &e.scenario).collect(),
+        };
+        let order = self.strategies.iter().map(|s| s.label.clone()).collect();
+        let summaries = write_results(&dir, &resolved, &records, &timings, order)?;
+        Ok(EvalReport {
+            out: out.path.clone(),
+            summaries,
+            episodes: records.len() as u64,
+            control_steps: timings.iter().map(|t| t.control_steps).sum(),
+            wall_s,
+        })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::job::{RulesOnly, Silent};
+    use crate::settings::Source;
+
+    fn pool() -> rayon::ThreadPool {
+        rayon::ThreadPoolBuilder::new()
+            .num_threads(2)
+            .build()
+            .unwrap()
+    }
+
+    fn row(label: &str, policy: PolicySpec) -> StrategyRow {
+        StrategyRow {
+            label: label.to_owned(),
+            policy,
+        }
+    }
+
+    fn job(seed: u64, episodes: u64, envs: usize) -> EvalJob {
+        EvalJob {
+            seed,
+            episodes,
+            envs: vec![EnvSpec::default(); envs],
+            strategies: vec![row("no-replan", PolicySpec::Rule("no-replan".into()))],
+        }
+    }
+
+    #[test]
+    fn bad_input_is_refused_before_anything_is_written() {
+        let tmp = tempfile::tempdir().unwrap();
+        let out = OutDir {
+            path: tmp.path().join("never"),
+            force: false,
+        };
+        let run = |j: &EvalJob| {
+            let e = j
+                .run(&out, &Settings::default(), &RulesOnly, &pool(), &Silent)
+                .unwrap_err();
+            assert!(e.is_input(), "{e}");
+            assert!(!out.path.exists(), "{e} wrote the folder");
+            e.to_string()
+        };
+        assert!(run(&job(u64::MAX, 2, 1)).contains("overflow"));
+        assert!(run(&job(0, MAX_EPISODES + 1, 1)).contains("more than"));
+        assert!(run(&job(0, 0, 1)).contains("at least 1"));
+        assert!(run(&job(0, 1, 2)).contains("same table label \"16\""));
+        assert!(run(&job(0, 1, 0)).contains("at least one map"));
+        let mut model = job(0, 1, 1);
+        model.strategies = vec![row("dqn", PolicySpec::Model("m.zip".into()))];
+        assert!(run(&model).contains("no model loader"));
+        let mut twice = job(0, 1, 1);
+        twice.strategies.push(twice.strategies[0].clone());
+        assert!(run(&twice).contains("listed twice"));
+    }
+
+    #[test]
+    fn a_job_runs_its_cells_and_records_its_settings() {
+        let tmp = tempfile::tempdir().unwrap();
+        let out = OutDir {
+            path: tmp.path().join("run"),
+            force: false,
+        };
+        let mut settings = Settings::default();
+        settings.record("episodes", &2, Source::Flag);
+        let mut j = job(5, 2, 1);
+        j.strategies
+            .push(row("time-based", PolicySpec::Rule("time-based".into())));
+        let report = j
+            .run(&out, &settings, &RulesOnly, &pool(), &Silent)
+            .unwrap();
+        assert_eq!(report.episodes, 4);
+        let labels: Vec<&str> = report
+            .summaries
+            .iter()
+            .map(|s| s.strategy.as_str())
+            .collect();
+        assert_eq!(labels, ["no-replan", "time-based"]);
+        let cfg = std::fs::read_to_string(out.path.join("config.resolved.toml")).unwrap();
+        assert!(
+            cfg.contains("from = \"flag\"") && cfg.contains("sixteen_pillar"),
+            "{cfg}"
+        );
+        let episodes = ResultsDir::open(&out.path)
+            .unwrap()
+            .read_episodes()
+            .unwrap();
+        let seeds: Vec<u64> = episodes.iter().map(|r| r.seed).collect();
+        assert_eq!(seeds, [5, 6, 5, 6]);
+        // The same job again into the same folder is refused without force.
+        let e = j
+            .run(&out, &settings, &RulesOnly, &pool(), &Silent)
+            .unwrap_err();
+        assert!(e.is_input() && e.to_string().contains("--force"), "{e}");
+    }
+}

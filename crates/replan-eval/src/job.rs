@@ -1,0 +1,244 @@
+//! What every job runner shares: the error kinds, the seam through which the binary plugs in
+//! learned policies and training ([`Plugins`]), the training job it receives, and progress
+//! reporting ([`Reporter`]).
+//!
+//! replan-eval does not depend on the DQN crate: a model file is turned into a policy, and a
+//! training job into a model, only through [`Plugins`].
+
+use std::path::{Path, PathBuf};
+
+use nav_agents::Scenario;
+use replan_pomdp::{EnvConfig, EnvError, EnvSpecError, ReplanPolicy, SpecError, StrategySpec};
+use serde::de::DeserializeOwned;
+use serde::{Deserialize, Serialize};
+
+use crate::error::Error;
+use crate::experiment::{ExperimentError, PolicySpec, TrainSpec};
+use crate::sweep::SweepError;
+
+/// Builds one policy per worker; owned, so it can be kept in a job.
+pub type BoxedFactory = Box<dyn Fn() -> Box<dyn ReplanPolicy> + Send + Sync>;
+
+/// Errors of running a job. [`JobError::is_input`] tells bad input (the user can fix a flag, a
+/// file or a field; exit code 2) from a failure while running (exit code 1).
+#[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
+pub enum JobError {
+    /// A flag or value is not allowed; the message names it and what was expected.
+    #[error("{0}")]
+    Input(String),
+    /// A map, scenario or preset does not resolve.
+    #[error(transparent)]
+    Spec(#[from] EnvSpecError),
+    /// The experiment file is at fault.
+    #[error(transparent)]
+    Experiment(#[from] ExperimentError),
+    /// A sweep folder is at fault (another experiment, a corrupt job folder).
+    #[error(transparent)]
+    Sweep(#[from] SweepError),
+    /// The environment cannot be built or gives no scenario for a seed.
+    #[error(transparent)]
+    Env(#[from] EnvError),
+    /// A results file could not be written or read.
+    #[error(transparent)]
+    Results(#[from] Error),
+    /// Something failed while running (the message says what).
+    #[error("{0}")]
+    Failed(String),
+}
+
+impl JobError {
+    /// True when the user's input is at fault (exit code 2), false for a failure (exit code 1).
+    pub fn is_input(&self) -> bool {
+        match self {
+            JobError::Input(_) | JobError::Spec(_) | JobError::Experiment(_) | JobError::Env(_) => {
+                true
+            }
+            JobError::Sweep(SweepError::Results(e)) | JobError::Results(e) => results_is_input(e),
+            JobError::Sweep(_) => true,
+            JobError::Failed(_) => false,
+        }
+    }
+}
+
+/// A folder the user pointed at, or a file in it that is not what it should be.
+fn results_is_input(e: &Error) -> bool {
+    matches!(
+        e,
+        Error::NotEmpty { .. }
+            | Error::NotADirectory { .. }
+            | Error::Malformed { .. }
+            | Error::Csv { .. }
+    )
+}
+
+/// A training job as the CLI or a sweep describes it: the resolved environment and the trainer's
+/// own configuration `C` (the binary's DQN settings). Serialised as `train.resolved.toml`.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct TrainJob<C> {
+    /// The `--map` value (a pillar count or a YAML path).
+    pub map: String,
+    /// The scenario.
+    pub scenario: Scenario,
+    /// The environment configuration.
+    pub env: EnvConfig,
+    /// The trainer's settings.
+    pub dqn: C,
+}
+
+/// What a finished (or stopped) training reports.
+#[derive(Debug, Clone, PartialEq)]
+pub struct TrainReport {
+    /// The run reached its transition budget.
+    pub finished: bool,
+    /// Transitions collected.
+    pub timesteps: u64,
+    /// Episodes finished.
+    pub episodes: u64,
+    /// Gradient updates.
+    pub updates: u64,
+    /// Wall time, seconds.
+    pub wall_s: f64,
+}
+
+/// Name of the model file a training job leaves in its folder.
+pub const MODEL_FILE: &str = "model.safetensors";
+
+/// What the binary plugs into the job runners: loading learned policies and training them.
+pub trait Plugins: Sync {
+    /// The trainer's configuration, built from a sweep's `train` entry.
+    type TrainConfig: Clone + Serialize + DeserializeOwned;
+
+    /// A factory of the policy stored in `model` (a model file).
+    ///
+    /// # Errors
+    /// [`JobError::Input`] naming the file when it does not load.
+    fn load_policy(&self, model: &Path) -> Result<BoxedFactory, JobError>;
+
+    /// The trainer's configuration of one training job of a sweep: `spec` (the entry, with its
+    /// further trainer fields in `spec.dqn`) and the job's `seed`. `field` names the entry in
+    /// messages.
+    ///
+    /// # Errors
+    /// [`JobError::Input`] naming `field` when a setting is not allowed.
+    fn train_config(
+        &self,
+        spec: &TrainSpec,
+        seed: u64,
+        field: &str,
+    ) -> Result<Self::TrainConfig, JobError>;
+
+    /// Trains `job` from scratch into `dir`, leaving [`MODEL_FILE`] there.
+    ///
+    /// # Errors
+    /// Bad input (the environment does not build) or a failure while training.
+    fn train(&self, job: &TrainJob<Self::TrainConfig>, dir: &Path)
+    -> Result<TrainReport, JobError>;
+}
+
+/// Rule strategies only: every model file or training is refused with a clear message.
+#[derive(Debug, Clone, Copy, Default)]
+pub struct RulesOnly;
+
+impl Plugins for RulesOnly {
+    type TrainConfig = toml::Table;
+
+    fn load_policy(&self, model: &Path) -> Result<BoxedFactory, JobError> {
+        Err(JobError::Input(format!(
+            "{}: this runner has no model loader (rule strategies only)",
+            model.display()
+        )))
+    }
+
+    fn train_config(
+        &self,
+        _spec: &TrainSpec,
+        _seed: u64,
+        field: &str,
+    ) -> Result<toml::Table, JobError> {
+        Err(JobError::Input(format!(
+            "{field}: this runner has no trainer (rule strategies only)"
+        )))
+    }
+
+    fn train(&self, _job: &TrainJob<toml::Table>, dir: &Path) -> Result<TrainReport, JobError> {
+        Err(JobError::Input(format!(
+            "{}: this runner has no trainer (rule strategies only)",
+            dir.display()
+        )))
+    }
+}
+
+/// The factory of a non-learned strategy: a rule, a `nav2-*` trigger or a `bt:FILE.xml` tree,
+/// parsed and built by [`StrategySpec`] (a tree file is read once, here). Nodes of an imported
+/// tree outside the replanning decision are listed through `reporter`.
+///
+/// # Errors
+/// [`JobError::Input`] naming the strategy: unknown, bad parameters, a tree that does not load.
+pub fn rule_factory(name: &str, reporter: &dyn Reporter) -> Result<BoxedFactory, JobError> {
+    let spec_error = |e: SpecError| match e {
+        SpecError::Unknown { .. } => JobError::Input(format!(
+            "--strategy {name}: unknown (expected all, dqn or one of {})",
+            StrategySpec::names().join(", ")
+        )),
+        SpecError::Bt(e) => JobError::Input(format!("--strategy {name}: {e}")),
+        e => JobError::Input(format!("--strategy {e}")),
+    };
+    let spec: StrategySpec = name.parse().map_err(spec_error)?;
+    let prepared = spec.prepare().map_err(spec_error)?;
+    if !prepared.ignored().is_empty() {
+        reporter.note(&format!(
+            "{name}: nodes outside the replanning decision (ignored): {}",
+            prepared.ignored().join(", ")
+        ));
+    }
+    // A prepared tree holds built nodes (Send, not Sync): workers clone it under a lock.
+    let prepared = std::sync::Mutex::new(prepared);
+    Ok(Box::new(move || {
+        prepared
+            .lock()
+            .unwrap_or_else(std::sync::PoisonError::into_inner)
+            .build()
+    }))
+}
+
+/// The factory of a policy: a rule by name, or a model file through `plugins`. `model_path`
+/// turns a model as written into the file to open; a [`PolicySpec::Trained`] model is opened in
+/// `trained_dir(id)`.
+///
+/// # Errors
+/// Unknown rules, model files that do not load.
+pub fn policy_factory<P: Plugins>(
+    policy: &PolicySpec,
+    plugins: &P,
+    model_path: &dyn Fn(&str) -> Result<PathBuf, JobError>,
+    trained_dir: &dyn Fn(&str) -> PathBuf,
+    reporter: &dyn Reporter,
+) -> Result<BoxedFactory, JobError> {
+    match policy {
+        PolicySpec::Rule(name) => rule_factory(name, reporter),
+        PolicySpec::Model(written) => plugins.load_policy(&model_path(written)?),
+        PolicySpec::Trained(id) => plugins.load_policy(&trained_dir(id).join(MODEL_FILE)),
+    }
+}
+
+/// Progress of a running job: the binary draws bars and prints lines; tests stay silent.
+pub trait Reporter: Sync {
+    /// A phase of `total` steps begins (e.g. the episodes of a cell).
+    fn begin(&self, _total: u64, _label: &str) {}
+    /// One step of the phase is done.
+    fn tick(&self) {}
+    /// The phase is over.
+    fn end(&self) {}
+    /// A line for the user (a sweep's per-job lines).
+    fn line(&self, _text: &str) {}
+    /// A warning for the user (the binary prints it on stderr).
+    fn note(&self, _text: &str) {}
+}
+
+/// A reporter that reports nothing.
+#[derive(Debug, Clone, Copy, Default)]
+pub struct Silent;
+
+impl Reporter for Silent {}

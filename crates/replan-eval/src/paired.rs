@@ -1,0 +1,204 @@
+//! The paired-difference table of two strategies: per (map, planner pair) block, the mean
+//! difference A - B of every [`Metric`] over their common seeds with a paired bootstrap interval,
+//! rendered after the results table (`replan table --paired A,B`).
+
+use std::fmt::Write as _;
+
+use crate::intervals::{BootstrapConfig, PairedDifference};
+use crate::metrics::{GroupKey, Metric, Summary, paired_metric_difference};
+use crate::table::TableFormat;
+
+/// The paired differences of one block (map, planner pair), one per [`Metric::ALL`], scaled to
+/// the shown unit.
+#[derive(Debug, Clone, PartialEq)]
+pub struct PairedRow {
+    /// The block (its `strategy` is empty).
+    pub key: GroupKey,
+    /// One difference per metric of [`Metric::ALL`].
+    pub diffs: Vec<PairedDifference>,
+}
+
+/// The paired rows of strategies `a` and `b` in every block of `summaries` where both have
+/// common seeds (blocks in the summaries' order).
+pub fn paired_rows(
+    records: &[crate::record::EpisodeRecord],
+    summaries: &[Summary],
+    a: &str,
+    b: &str,
+    cfg: &BootstrapConfig,
+) -> Vec<PairedRow> {
+    let mut blocks: Vec<GroupKey> = Vec::new();
+    for s in summaries {
+        let k = GroupKey {
+            strategy: String::new(),
+            ..s.key()
+        };
+        if !blocks.contains(&k) {
+            blocks.push(k);
+        }
+    }
+    let mut rows = Vec::new();
+    for block in blocks {
+        let key = |s: &str| GroupKey {
+            strategy: s.to_owned(),
+            ..block.clone()
+        };
+        let (ka, kb) = (key(a), key(b));
+        let diffs: Option<Vec<PairedDifference>> = Metric::ALL
+            .iter()
+            .map(|&m| {
+                let scale = m.display().scale;
+                paired_metric_difference(records, &ka, &kb, m, cfg).map(|d| PairedDifference {
+                    mean: d.mean * scale,
+                    lo: d.lo * scale,
+                    hi: d.hi * scale,
+                    ..d
+                })
+            })
+            .collect();
+        if let Some(diffs) = diffs {
+            rows.push(PairedRow { key: block, diffs });
+        }
+    }
+    rows
+}
+
+fn cell(d: &PairedDifference, decimals: usize) -> String {
+    // `+ 0.0` turns -0.0 into 0.0, so a zero difference always prints as "+0.0".
+    let (m, lo, hi) = (d.mean + 0.0, d.lo + 0.0, d.hi + 0.0);
+    format!("{m:+.decimals$} [{lo:+.decimals$}, {hi:+.decimals$}]")
+}
+
+fn cells(r: &PairedRow) -> Vec<String> {
+    r.diffs
+        .iter()
+        .zip(Metric::ALL)
+        .map(|(d, m)| cell(d, m.display().decimals))
+        .collect()
+}
+
+/// Appends the paired table of `a` - `b` to `out` in `format`.
+pub fn render_paired(out: &mut String, format: TableFormat, a: &str, b: &str, rows: &[PairedRow]) {
+    // Writing into a String cannot fail.
+    match format {
+        TableFormat::Markdown => {
+            let _ = writeln!(
+                out,
+                "\n### Paired difference {a} − {b} (same seeds; mean [95 % bootstrap interval])\n"
+            );
+            let heads: Vec<&str> = Metric::ALL.iter().map(|m| m.display().md).collect();
+            let _ = writeln!(out, "| Map | Planners | Pairs | {} |", heads.join(" | "));
+            let _ = writeln!(out, "|---|---|---:|{}", "---:|".repeat(heads.len()));
+            for r in rows {
+                let _ = writeln!(
+                    out,
+                    "| {} | {} + {} | {} | {} |",
+                    r.key.map,
+                    r.key.global,
+                    r.key.local,
+                    r.diffs[0].pairs,
+                    cells(r).join(" | ")
+                );
+            }
+        }
+        TableFormat::Latex => {
+            let _ = writeln!(
+                out,
+                "\n% Paired difference {a} - {b} over common seeds: mean [95 % bootstrap interval]"
+            );
+            let _ = writeln!(
+                out,
+                "\\begin{{tabular}}{{lllr{}}}",
+                "c".repeat(Metric::ALL.len())
+            );
+            let _ = writeln!(out, "\\toprule");
+            let heads: Vec<&str> = Metric::ALL.iter().map(|m| m.display().tex).collect();
+            let _ = writeln!(
+                out,
+                "Map & Global & Local & Pairs & {} \\\\",
+                heads.join(" & ")
+            );
+            let _ = writeln!(out, "\\midrule");
+            for r in rows {
+                let _ = writeln!(
+                    out,
+                    "{} & {} & {} & {} & {} \\\\",
+                    tex_escape(&r.key.map),
+                    tex_escape(&r.key.global),
+                    tex_escape(&r.key.local),
+                    r.diffs[0].pairs,
+                    cells(r).join(" & ")
+                );
+            }
+            let _ = writeln!(out, "\\bottomrule\n\\end{{tabular}}");
+        }
+        TableFormat::Csv => {
+            let _ = writeln!(out, "\nmap,global,local,a,b,pairs,metric,mean,lo,hi");
+            for r in rows {
+                for (d, m) in r.diffs.iter().zip(Metric::ALL) {
+                    let _ = writeln!(
+                        out,
+                        "{},{},{},{a},{b},{},{},{:.6},{:.6},{:.6}",
+                        r.key.map,
+                        r.key.global,
+                        r.key.local,
+                        d.pairs,
+                        m.name(),
+                        d.mean,
+                        d.lo,
+                        d.hi
+                    );
+                }
+            }
+        }
+    }
+}
+
+fn tex_escape(s: &str) -> String {
+    s.replace('_', r"\_")
+        .replace('%', r"\%")
+        .replace('&', r"\&")
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::metrics::summarise;
+    use crate::record::tests::raw;
+    use crate::record::{EpisodeRecord, RawEpisode};
+
+    #[test]
+    fn a_strategy_against_itself_differs_by_zero_and_rows_need_common_seeds() {
+        let mut records = Vec::new();
+        for seed in 0..4 {
+            records.push(EpisodeRecord::from_outcome(raw("a", seed)));
+            records.push(EpisodeRecord::from_outcome(RawEpisode {
+                nr: 5,
+                ..raw("b", seed)
+            }));
+        }
+        records.push(EpisodeRecord::from_outcome(RawEpisode {
+            map: "9".into(),
+            ..raw("a", 0)
+        }));
+        let summaries = summarise(&records);
+        let rows = paired_rows(&records, &summaries, "a", "b", &BootstrapConfig::default());
+        assert_eq!(rows.len(), 1, "map 9 has no b");
+        assert_eq!(rows[0].diffs.len(), Metric::ALL.len());
+        assert_eq!(rows[0].diffs[0].pairs, 4);
+        assert_eq!(rows[0].diffs[5].mean, 3.0 - 5.0);
+        let mut md = String::new();
+        render_paired(&mut md, TableFormat::Markdown, "a", "b", &rows);
+        assert!(
+            md.contains("| 16 | dijkstra + dwa | 4 | +0.0 [+0.0, +0.0] |"),
+            "{md}"
+        );
+        assert!(md.contains("-2.00 [-2.00, -2.00] |"), "{md}");
+        let mut csv = String::new();
+        render_paired(&mut csv, TableFormat::Csv, "a", "b", &rows);
+        assert!(
+            csv.contains("16,dijkstra,dwa,a,b,4,sgt_paper,0.000000"),
+            "{csv}"
+        );
+    }
+}

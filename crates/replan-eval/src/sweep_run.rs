@@ -1,0 +1,329 @@
+//! Running a sweep: an experiment's job list (or one shard of it) into its folder, skipping jobs
+//! already done, then the merged tables once every evaluation job is done. See [`crate::sweep`]
+//! for the folder layout, the done markers and the shard rule.
+
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+use replan_pomdp::ResolvedEnv;
+use serde::Serialize;
+
+use crate::eval_job::{PreparedCell, check_seed_range, run_cells, write_results};
+use crate::experiment::{EvalJobSpec, Experiment, Job, JobKind, PolicySpec};
+use crate::job::{
+    BoxedFactory, JobError, Plugins, Reporter, TrainJob, policy_factory, rule_factory,
+};
+use crate::metrics::{SummaryOptions, summarise_with};
+use crate::results_dir::{CONFIG_FILE, TABLE_MD_FILE, TABLE_TEX_FILE, write_atomic};
+use crate::settings::{Settings, Source};
+use crate::sweep::{Commit, Shard, SweepDir, merge, plan_shard};
+use crate::table::{Table, TableFormat};
+
+/// Most transitions of one training (`--train-timesteps`).
+pub const MAX_TRAIN_TIMESTEPS: u64 = crate::experiment::MAX_TIMESTEPS;
+
+/// The flags of `replan sweep` that override the experiment file (`None`: not given).
+#[derive(Debug, Clone, Default, PartialEq, Eq)]
+pub struct SweepOptions {
+    /// Output folder (default `runs/NAME`).
+    pub out: Option<PathBuf>,
+    /// Evaluation episodes per cell.
+    pub episodes: Option<u64>,
+    /// Transitions of every training.
+    pub train_timesteps: Option<u64>,
+    /// The shard to run.
+    pub shard: Shard,
+    /// The folder `${SHARED}` stands for.
+    pub shared: Option<PathBuf>,
+}
+
+/// What a sweep run did.
+#[derive(Debug, Clone)]
+pub struct SweepReport {
+    /// The sweep folder.
+    pub out: PathBuf,
+    /// The experiment's name.
+    pub name: String,
+    /// The shard run.
+    pub shard: Shard,
+    /// Jobs run now.
+    pub ran: usize,
+    /// Jobs of the shard already done.
+    pub skipped: usize,
+    /// The merged table, when every evaluation job of the sweep is done.
+    pub table: Option<Table>,
+    /// Evaluation jobs of other shards still missing.
+    pub missing: usize,
+    /// Wall time, seconds.
+    pub wall_s: f64,
+}
+
+/// The sweep's `config.resolved.toml`: the overridable settings with their sources.
+#[derive(Debug, Serialize)]
+struct ResolvedSweep<'a> {
+    command: &'static str,
+    experiment: String,
+    settings: &'a Settings,
+}
+
+/// A job with its inputs resolved.
+enum Work<C> {
+    Train(TrainJob<C>),
+    Eval(Box<EvalWork>),
+}
+
+struct EvalWork {
+    spec: EvalJobSpec,
+    job: Job,
+    env: ResolvedEnv,
+    /// `None` for a model trained in the sweep: loaded when the job runs, after its training.
+    factory: Option<BoxedFactory>,
+}
+
+/// Loads `experiment`, applies the options (flags over the file's values), and runs the
+/// shard's jobs that are not done yet into the sweep folder. Every input of the shard is
+/// resolved before anything is written.
+///
+/// # Errors
+/// Bad input (experiment, maps, models, a folder of another experiment, a corrupt job folder)
+/// before anything is written; training and environment failures while running.
+pub fn run_sweep<P: Plugins>(
+    experiment: &Path,
+    options: &SweepOptions,
+    plugins: &P,
+    pool: &rayon::ThreadPool,
+    reporter: &dyn Reporter,
+) -> Result<SweepReport, JobError> {
+    let mut exp = Experiment::load(experiment)?;
+    let mut settings = Settings::default();
+    let file = || experiment.to_path_buf();
+    let episodes = settings.pick(
+        "episodes",
+        options.episodes,
+        Some((exp.file.episodes, file())),
+        exp.file.episodes,
+    );
+    check_seed_range(exp.file.seed0, episodes, "--episodes")?;
+    exp.set_episodes(episodes);
+    if let Some(t) = options.train_timesteps {
+        if t == 0 || t > MAX_TRAIN_TIMESTEPS {
+            return Err(JobError::Input(format!(
+                "--train-timesteps {t}: expected 1 to {MAX_TRAIN_TIMESTEPS}"
+            )));
+        }
+        exp.set_train_timesteps(t);
+        settings.record("train_timesteps", &t, Source::Flag);
+    } else {
+        settings.record("train_timesteps", &"per train entry", Source::File(file()));
+    }
+    let out = settings.pick(
+        "out",
+        options.out.clone(),
+        None,
+        PathBuf::from("runs").join(&exp.file.name),
+    );
+    let probe = SweepDir::at(&out);
+    probe.check(&exp)?;
+    let jobs = exp.jobs();
+    let plan = plan_shard(&jobs, options.shard, &|j| probe.is_done(j))?;
+    let mut prepared = Vec::with_capacity(plan.run.len());
+    for &i in &plan.run {
+        prepared.push(prepare(
+            &exp,
+            &jobs[i],
+            options.shared.as_deref(),
+            plugins,
+            reporter,
+        )?);
+    }
+    let dir = SweepDir::create(&out, &exp)?;
+    write_atomic(
+        &out.join(CONFIG_FILE),
+        toml::to_string(&ResolvedSweep {
+            command: "sweep",
+            experiment: exp.path.display().to_string(),
+            settings: &settings,
+        })
+        .map_err(|e| JobError::Failed(format!("serialising {CONFIG_FILE}: {e}")))?
+        .as_bytes(),
+    )?;
+    reporter.line(&format!(
+        "sweep {} (shard {}/{}): {} jobs to run, {} already done; results in {}",
+        exp.file.name,
+        options.shard.k,
+        options.shard.n,
+        plan.run.len(),
+        plan.skipped,
+        out.display()
+    ));
+    let t_all = Instant::now();
+    for (step, (&i, work)) in plan.run.iter().zip(prepared).enumerate() {
+        let job = &jobs[i];
+        let t0 = Instant::now();
+        let partial = dir.begin(job)?;
+        let what = match work {
+            Work::Train(tj) => {
+                let report = plugins.train(&tj, partial.path())?;
+                if !report.finished {
+                    return Err(JobError::Failed(format!(
+                        "training job {} stopped before its end",
+                        job.id
+                    )));
+                }
+                format!("{} transitions", report.timesteps)
+            }
+            Work::Eval(ev) => {
+                let n = run_eval_job(&ev, &dir, partial.path(), plugins, pool, reporter)?;
+                format!("{n} episodes")
+            }
+        };
+        let note = match partial.commit()? {
+            Commit::Done => "",
+            Commit::AlreadyDone => " (another process finished it first)",
+        };
+        reporter.line(&format!(
+            "[{}/{}] {}: {what} in {:.1} s{note}",
+            step + 1,
+            plan.run.len(),
+            job.id,
+            t0.elapsed().as_secs_f64()
+        ));
+    }
+    let merged = merge(&dir, &exp)?;
+    let table = if merged.missing.is_empty() {
+        let order = SummaryOptions {
+            strategy_order: merged.strategy_order,
+            ..SummaryOptions::default()
+        };
+        let table = Table::new(&summarise_with(&merged.records, &order));
+        write_atomic(
+            &out.join(TABLE_MD_FILE),
+            table.to_string_in(TableFormat::Markdown).as_bytes(),
+        )?;
+        write_atomic(
+            &out.join(TABLE_TEX_FILE),
+            table.to_string_in(TableFormat::Latex).as_bytes(),
+        )?;
+        Some(table)
+    } else {
+        None
+    };
+    Ok(SweepReport {
+        out,
+        name: exp.file.name.clone(),
+        shard: options.shard,
+        ran: plan.run.len(),
+        skipped: plan.skipped,
+        table,
+        missing: merged.missing.len(),
+        wall_s: t_all.elapsed().as_secs_f64(),
+    })
+}
+
+fn prepare<P: Plugins>(
+    exp: &Experiment,
+    job: &Job,
+    shared: Option<&Path>,
+    plugins: &P,
+    reporter: &dyn Reporter,
+) -> Result<Work<P::TrainConfig>, JobError> {
+    match &job.kind {
+        JobKind::Train(t) => {
+            let env = t.env.relative_to(&exp.base_dir).resolve()?;
+            let field = format!(
+                "{}: {}.dqn (job {})",
+                exp.path.display(),
+                exp.train_field(&t.train),
+                job.id
+            );
+            let dqn = plugins.train_config(&t.train, t.seed, &field)?;
+            // The map as the trainer reopens it on --resume: relative to the experiment's folder.
+            let map = match &env.map.source {
+                nav_agents::MapRef::Pillars(n) => n.to_string(),
+                nav_agents::MapRef::Path(p) => p.clone(),
+            };
+            Ok(Work::Train(TrainJob {
+                map,
+                scenario: env.scenario,
+                env: env.config,
+                dqn,
+            }))
+        }
+        JobKind::Eval(e) => {
+            let env = e.env.relative_to(&exp.base_dir).resolve()?;
+            drop(env.build()?);
+            let factory = match &e.policy {
+                PolicySpec::Trained(_) => None,
+                // A tree path relative to the experiment's folder.
+                PolicySpec::Rule(name) => {
+                    Some(rule_factory(&exp.resolve_strategy(name), reporter)?)
+                }
+                policy => {
+                    let model = |written: &str| -> Result<PathBuf, JobError> {
+                        let path = exp.resolve_path(written, shared)?;
+                        if !path.is_file() {
+                            return Err(JobError::Input(format!(
+                                "{}: {}: model {} not found",
+                                exp.path.display(),
+                                exp.model_field(written),
+                                path.display()
+                            )));
+                        }
+                        Ok(path)
+                    };
+                    let no_trained = |id: &str| PathBuf::from(id);
+                    Some(policy_factory(
+                        policy,
+                        plugins,
+                        &model,
+                        &no_trained,
+                        reporter,
+                    )?)
+                }
+            };
+            Ok(Work::Eval(Box::new(EvalWork {
+                spec: e.clone(),
+                job: job.clone(),
+                env,
+                factory,
+            })))
+        }
+    }
+}
+
+fn run_eval_job<P: Plugins>(
+    w: &EvalWork,
+    dir: &SweepDir,
+    out: &Path,
+    plugins: &P,
+    pool: &rayon::ThreadPool,
+    reporter: &dyn Reporter,
+) -> Result<u64, JobError> {
+    let trained;
+    let factory = match &w.factory {
+        Some(f) => f,
+        None => {
+            // Its training job ran earlier in this shard, or in an earlier run.
+            let no_model = |p: &str| -> Result<PathBuf, JobError> { Ok(PathBuf::from(p)) };
+            let job_dir = |id: &str| dir.job_dir(id);
+            trained = policy_factory(&w.spec.policy, plugins, &no_model, &job_dir, reporter)?;
+            &trained
+        }
+    };
+    let seeds = w.spec.seeds();
+    let cell = PreparedCell {
+        env: &w.env,
+        strategy: &w.spec.strategy,
+        factory,
+    };
+    let (records, timings) = run_cells(&[cell], &seeds, pool, reporter)?;
+    let rd = crate::results_dir::ResultsDir::create(out, true)?;
+    write_results(
+        &rd,
+        &w.job,
+        &records,
+        &timings,
+        vec![w.spec.strategy.clone()],
+    )?;
+    Ok(seeds.len() as u64)
+}
