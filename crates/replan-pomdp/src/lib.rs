@@ -69,7 +69,9 @@ pub use crate::spec::{
     DEFAULT_PILLARS, EnvSpec, EnvSpecError, LoadedMap, Preset, ResolvedEnv, derived_scenario,
     map_label, map_ref_from_arg,
 };
-pub use crate::strategies::{ALL_BUILTIN, RULE_STRATEGIES, build_rule};
+pub use crate::strategies::{
+    ALL_BUILTIN, RULE_STRATEGIES, build_rule, build_rule_with, rule_params,
+};
 pub use crate::strategy_spec::{Prepared, SpecError, StrategySpec};
 pub use crate::stuck::{StuckConfig, StuckDetector};
 pub use crate::trace::{EpisodeTrace, ReplanMark};

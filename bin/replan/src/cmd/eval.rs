@@ -25,7 +25,10 @@ pub struct EvalArgs {
     #[arg(long)]
     pub map: Option<String>,
     /// Strategies: a name, a comma list, or `all` (no-replan, distance-based, stuck-based,
-    /// time-based, time-with-patience). Also: random, dqn (needs --model) [default: all].
+    /// time-based, time-with-patience). Also: random, dqn (needs --model), the Nav2 triggers
+    /// (nav2-rate, nav2-distance, nav2-speed, nav2-path-expiring, nav2-path-invalid,
+    /// nav2-consistent) and bt:FILE.xml. Parameters follow a colon: stuck-based:stuck_time=5,
+    /// nav2-rate:hz=2 [default: all].
     #[arg(long)]
     pub strategy: Option<String>,
     /// Episodes per cell, 1 to 1000000; seeds run from --seed to --seed + episodes - 1
