@@ -68,7 +68,7 @@ struct ResolvedSweep<'a> {
 
 /// A job with its inputs resolved.
 enum Work<C> {
-    Train(TrainJob<C>),
+    Train(Box<TrainJob<C>>),
     Eval(Box<EvalWork>),
 }
 
@@ -242,12 +242,12 @@ fn prepare<P: Plugins>(
                 nav_agents::MapRef::Pillars(n) => n.to_string(),
                 nav_agents::MapRef::Path(p) => p.clone(),
             };
-            Ok(Work::Train(TrainJob {
+            Ok(Work::Train(Box::new(TrainJob {
                 map,
                 scenario: env.scenario,
                 env: env.config,
                 dqn,
-            }))
+            })))
         }
         JobKind::Eval(e) => {
             let env = e.env.relative_to(&exp.base_dir).resolve()?;
