@@ -6,11 +6,10 @@
 
 use divan::Bencher;
 use nav_world::rng::{stream_rng, uniform};
-use replan_dqn::adam::Adam;
-use replan_dqn::config::IsWeights;
-use replan_dqn::init::pytorch_default_init;
-use replan_dqn::learner::{Learner, LossSettings, PriorityError};
-use replan_dqn::replay::{PerParams, PerReplay, Replay, VecTransition, codec};
+use replan_dqn::{
+    Adam, IsWeights, Learner, LossSettings, PerParams, PerReplay, PriorityError, Replay,
+    VecTransition, encode_replay, pytorch_default_init,
+};
 
 fn main() {
     divan::main();
@@ -96,9 +95,9 @@ fn checkpoint_replay_100k(b: Bencher<'_, '_>) {
     let dir = tempfile::tempdir().unwrap();
     let path = dir.path().join("replay.bin");
     b.bench_local(|| {
-        let bytes = codec::encode(&replay);
+        let bytes = encode_replay(&replay);
         assert!(bytes.len() > 100_000 * 62 * 8);
-        replan_dqn::checkpoint::write_atomic(&path, &bytes).unwrap();
+        nav_world::write_atomic(&path, &bytes).unwrap();
         bytes.len()
     });
 }

@@ -7,7 +7,7 @@
 use std::time::Instant;
 
 use nav_world::rng::{SimRng, rng_from_u64, uniform};
-use replan_dqn::checkpoint::RunMeta;
+use replan_dqn::RunMeta;
 use replan_dqn::{DqnConfig, RunControl, RunStatus, Trainer, build_pool};
 use replan_pomdp::{Env, Step};
 

@@ -70,7 +70,7 @@ impl Adam {
 /// Scales all gradients so their global L2 norm is at most `max_norm`
 /// (`torch.nn.utils.clip_grad_norm_`: coef = max_norm / (norm + 1e-6), clamped to 1).
 /// Returns the norm before clipping.
-pub fn clip_grad_norm(grads: &mut [Vec<f32>], max_norm: f64) -> f32 {
+pub(crate) fn clip_grad_norm(grads: &mut [Vec<f32>], max_norm: f64) -> f32 {
     let norms: Vec<f32> = grads
         .iter()
         .map(|g| g.iter().map(|x| x * x).sum::<f32>().sqrt())

@@ -35,7 +35,7 @@ pub const REPLAY_FILE: &str = "replay.bin";
 /// Name prefix of a resumable checkpoint's state folder (`resume-N`).
 pub const STATE_DIR_PREFIX: &str = "resume-";
 /// Format tag of checkpoint.json.
-pub const FORMAT: &str = "replan-dqn-checkpoint/1";
+pub(crate) const FORMAT: &str = "replan-dqn-checkpoint/1";
 
 /// What the run was trained on (opaque to this crate; filled by the binary).
 #[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
@@ -124,7 +124,7 @@ pub struct CheckpointMeta {
 }
 
 /// Writes `bytes` to `path` atomically ([`nav_world::write_atomic`]), creating the folder first.
-pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), DqnError> {
+pub(crate) fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), DqnError> {
     let dir = path.parent().unwrap_or(Path::new("."));
     std::fs::create_dir_all(dir).map_err(|e| DqnError::io(dir, e))?;
     nav_world::write_atomic(path, bytes).map_err(|e| DqnError::io(path, e))
@@ -163,7 +163,7 @@ fn net_tensors(m: &QMlp, prefix: &str) -> Vec<(String, Vec<usize>, Vec<u8>)> {
 }
 
 /// The bytes of model.safetensors for an online and a target network.
-pub fn model_bytes(online: &QMlp, target: &QMlp) -> Result<Vec<u8>, DqnError> {
+pub(crate) fn model_bytes(online: &QMlp, target: &QMlp) -> Result<Vec<u8>, DqnError> {
     let mut t = net_tensors(online, ONLINE_PREFIX);
     t.extend(net_tensors(target, TARGET_PREFIX));
     serialize_tensors(Path::new(MODEL_FILE), t)
@@ -175,7 +175,7 @@ pub fn write_model(path: &Path, online: &QMlp, target: &QMlp) -> Result<(), DqnE
 }
 
 /// Writes optimizer.safetensors (Adam moments, sorted-name order of the online net).
-pub fn write_optimizer(path: &Path, online: &QMlp, adam: &Adam) -> Result<(), DqnError> {
+pub(crate) fn write_optimizer(path: &Path, online: &QMlp, adam: &Adam) -> Result<(), DqnError> {
     let params = sorted_params(&dims_of(online), ONLINE_PREFIX);
     let mut t = Vec::new();
     for (k, p) in params.iter().enumerate() {
@@ -194,7 +194,7 @@ pub fn write_optimizer(path: &Path, online: &QMlp, adam: &Adam) -> Result<(), Dq
 }
 
 /// Reads a file fully.
-pub fn read_file(path: &Path) -> Result<Vec<u8>, DqnError> {
+pub(crate) fn read_file(path: &Path) -> Result<Vec<u8>, DqnError> {
     std::fs::read(path).map_err(|e| DqnError::io(path, e))
 }
 
@@ -206,23 +206,23 @@ fn st_err(path: &Path, e: impl ToString) -> DqnError {
 }
 
 /// A tensor's shape and values.
-pub type ShapedValues = (Vec<usize>, Vec<f32>);
+pub(crate) type ShapedValues = (Vec<usize>, Vec<f32>);
 
 /// A named f32 tensor source (safetensors file or a torch state dict).
-pub trait TensorSource {
+pub(crate) trait TensorSource {
     /// The tensor's shape and values, or None if absent. Err for a present tensor of another dtype.
     fn get(&self, name: &str) -> Result<Option<ShapedValues>, DqnError>;
 }
 
 /// A parsed safetensors file.
-pub struct SafetensorsSource<'a> {
+pub(crate) struct SafetensorsSource<'a> {
     path: PathBuf,
     st: SafeTensors<'a>,
 }
 
 impl<'a> SafetensorsSource<'a> {
     /// Parses `bytes` read from `path`.
-    pub fn new(path: &Path, bytes: &'a [u8]) -> Result<Self, DqnError> {
+    pub(crate) fn new(path: &Path, bytes: &'a [u8]) -> Result<Self, DqnError> {
         Ok(SafetensorsSource {
             path: path.to_path_buf(),
             st: SafeTensors::deserialize(bytes).map_err(|e| st_err(path, e))?,
@@ -254,7 +254,7 @@ impl TensorSource for SafetensorsSource<'_> {
 
 /// Builds an MLP from `prefix.{0,2,4..}.{weight,bias}`: layers are read while a weight exists;
 /// a missing bias, a broken chain, or (when given) the wrong input/output size is an error.
-pub fn mlp_from_source(
+pub(crate) fn mlp_from_source(
     src: &dyn TensorSource,
     path: &Path,
     prefix: &str,
@@ -333,7 +333,7 @@ pub fn mlp_from_source(
 
 /// The online network and, when its tensors are present, the target network of a source
 /// (safetensors or an SB3 state dict); the target must match the online shape.
-pub fn online_and_target(
+pub(crate) fn online_and_target(
     src: &dyn TensorSource,
     path: &Path,
     expect_in: Option<usize>,
@@ -354,14 +354,14 @@ pub fn online_and_target(
 }
 
 /// Reads model.safetensors: (online, target). The target is None if absent.
-pub fn read_model(path: &Path) -> Result<(QMlp, Option<QMlp>), DqnError> {
+pub(crate) fn read_model(path: &Path) -> Result<(QMlp, Option<QMlp>), DqnError> {
     let bytes = read_file(path)?;
     let src = SafetensorsSource::new(path, &bytes)?;
     online_and_target(&src, path, None, None)
 }
 
 /// Reads optimizer.safetensors into an Adam for `online`'s parameters.
-pub fn read_optimizer(path: &Path, online: &QMlp, mut adam: Adam) -> Result<Adam, DqnError> {
+pub(crate) fn read_optimizer(path: &Path, online: &QMlp, mut adam: Adam) -> Result<Adam, DqnError> {
     let bytes = read_file(path)?;
     let src = SafetensorsSource::new(path, &bytes)?;
     for (k, p) in sorted_params(&dims_of(online), ONLINE_PREFIX)
@@ -408,7 +408,7 @@ pub fn read_meta(path: &Path) -> Result<CheckpointMeta, DqnError> {
 }
 
 /// The folder holding a resumable checkpoint's model, optimizer and replay files.
-pub fn state_dir(dir: &Path, rs: &ResumeState) -> Result<PathBuf, DqnError> {
+pub(crate) fn state_dir(dir: &Path, rs: &ResumeState) -> Result<PathBuf, DqnError> {
     match &rs.dir {
         None => Ok(dir.to_path_buf()),
         Some(d) if d.starts_with(STATE_DIR_PREFIX) && !d.contains(['/', '\\']) => Ok(dir.join(d)),
@@ -437,7 +437,7 @@ pub fn remove_stale_states(dir: &Path, keep: Option<&str>) -> Result<(), DqnErro
 }
 
 /// Writes checkpoint.json.
-pub fn write_meta(path: &Path, meta: &CheckpointMeta) -> Result<(), DqnError> {
+pub(crate) fn write_meta(path: &Path, meta: &CheckpointMeta) -> Result<(), DqnError> {
     let s = serde_json::to_vec_pretty(meta).map_err(|e| DqnError::Checkpoint {
         path: path.to_path_buf(),
         detail: e.to_string(),

@@ -35,7 +35,12 @@ pub struct LossSettings {
 
 /// The MSE TD loss. `Scalar`: mean(w) * mean((q-y)^2) (the original's quirk);
 /// `PerSample`: mean(w_i (q_i-y_i)^2). `q`, `y`, `w` are `[B]`.
-pub fn td_loss(q: &Tensor, y: &Tensor, w: &Tensor, mode: IsWeights) -> Result<Tensor, DqnError> {
+pub(crate) fn td_loss(
+    q: &Tensor,
+    y: &Tensor,
+    w: &Tensor,
+    mode: IsWeights,
+) -> Result<Tensor, DqnError> {
     let sq = (q - y)?.sqr()?;
     Ok(match mode {
         IsWeights::Scalar => {

@@ -4,25 +4,39 @@
 //!
 //! Decisions use the plain-Rust [`QMlp`]; candle is used only for gradient steps.
 
-pub mod adam;
-pub mod checkpoint;
-pub mod config;
-pub mod error;
-pub mod init;
-pub mod learner;
-pub mod mlp_infer;
-pub mod params;
-pub mod pickle;
-pub mod policy;
-pub mod progress;
-pub mod qnet;
-pub mod replay;
-pub mod sb3;
-pub mod schedule;
-pub mod trainer;
+#![warn(unreachable_pub)]
 
-pub use crate::config::{DqnConfig, IsWeights, ReplayKind};
+mod adam;
+mod checkpoint;
+mod config;
+mod error;
+mod init;
+mod learner;
+mod mlp_infer;
+mod params;
+mod pickle;
+mod policy;
+mod progress;
+mod qnet;
+mod replay;
+mod sb3;
+mod schedule;
+mod trainer;
+
+pub use crate::adam::Adam;
+pub use crate::checkpoint::{
+    CheckpointMeta, Counters, EnvResume, EpisodeStat, META_FILE, MODEL_FILE, OPTIMIZER_FILE,
+    REPLAY_FILE, ResumeState, RunMeta, STATE_DIR_PREFIX, read_meta, remove_stale_states,
+    write_model,
+};
+pub use crate::config::{DqnConfig, IsWeights, MAX_BUFFER, MAX_ENVS, ReplayKind};
 pub use crate::error::DqnError;
+pub use crate::init::pytorch_default_init;
+pub use crate::learner::{Learner, LossSettings, PriorityError, StepResult};
 pub use crate::mlp_infer::{Dense, QMlp};
-pub use crate::policy::{DqnPolicy, load_qmlp};
+pub use crate::pickle::write_state_dict;
+pub use crate::policy::{DqnPolicy, ModelFormat, load_qmlp};
+pub use crate::progress::ProgressInfo;
+pub use crate::replay::codec::{decode as decode_replay, encode as encode_replay};
+pub use crate::replay::{Batch, PerParams, PerReplay, Replay, VecTransition};
 pub use crate::trainer::{RunControl, RunStatus, Trainer, build_pool, episode_seed};

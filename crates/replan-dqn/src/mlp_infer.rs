@@ -123,7 +123,7 @@ impl QMlp {
 }
 
 /// Index of the first maximum (NaN never wins).
-pub fn argmax(q: &[f32]) -> usize {
+pub(crate) fn argmax(q: &[f32]) -> usize {
     let mut best = 0;
     for (i, &v) in q.iter().enumerate().skip(1) {
         if v > q[best] {

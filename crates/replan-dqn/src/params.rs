@@ -7,9 +7,9 @@
 use crate::mlp_infer::QMlp;
 
 /// Key prefix of the online network.
-pub const ONLINE_PREFIX: &str = "q_net.q_net";
+pub(crate) const ONLINE_PREFIX: &str = "q_net.q_net";
 /// Key prefix of the target network.
-pub const TARGET_PREFIX: &str = "q_net_target.q_net";
+pub(crate) const TARGET_PREFIX: &str = "q_net_target.q_net";
 
 /// One parameter tensor of an MLP.
 #[derive(Debug, Clone, PartialEq, Eq)]
@@ -25,7 +25,7 @@ pub struct ParamRef {
 }
 
 /// Key of layer `layer`'s weight or bias.
-pub fn param_name(prefix: &str, layer: usize, bias: bool) -> String {
+pub(crate) fn param_name(prefix: &str, layer: usize, bias: bool) -> String {
     format!(
         "{prefix}.{}.{}",
         2 * layer,
@@ -34,7 +34,7 @@ pub fn param_name(prefix: &str, layer: usize, bias: bool) -> String {
 }
 
 /// The parameters of an MLP with layer sizes `dims` = [in, hidden.., out], sorted by name.
-pub fn sorted_params(dims: &[usize], prefix: &str) -> Vec<ParamRef> {
+pub(crate) fn sorted_params(dims: &[usize], prefix: &str) -> Vec<ParamRef> {
     let mut v = Vec::new();
     for layer in 0..dims.len().saturating_sub(1) {
         let (i, o) = (dims[layer], dims[layer + 1]);
@@ -52,20 +52,20 @@ pub fn sorted_params(dims: &[usize], prefix: &str) -> Vec<ParamRef> {
 }
 
 /// Layer sizes [in, hidden.., out] of a network.
-pub fn dims_of(m: &QMlp) -> Vec<usize> {
+pub(crate) fn dims_of(m: &QMlp) -> Vec<usize> {
     let mut d = vec![m.in_dim()];
     d.extend(m.layers().iter().map(|l| l.out_dim));
     d
 }
 
 /// The values of one parameter.
-pub fn param_values<'a>(m: &'a QMlp, p: &ParamRef) -> &'a [f32] {
+pub(crate) fn param_values<'a>(m: &'a QMlp, p: &ParamRef) -> &'a [f32] {
     let l = &m.layers()[p.layer];
     if p.bias { &l.bias } else { &l.weight }
 }
 
 /// Mutable values of one parameter.
-pub fn param_values_mut<'a>(m: &'a mut QMlp, p: &ParamRef) -> &'a mut [f32] {
+pub(crate) fn param_values_mut<'a>(m: &'a mut QMlp, p: &ParamRef) -> &'a mut [f32] {
     let l = &mut m.layers_mut()[p.layer];
     if p.bias { &mut l.bias } else { &mut l.weight }
 }

@@ -8,7 +8,7 @@ use std::collections::HashMap;
 
 /// A tensor reference found in the pickle.
 #[derive(Debug, Clone, PartialEq)]
-pub struct TensorRef {
+pub(crate) struct TensorRef {
     /// Storage class name, e.g. `FloatStorage`.
     pub storage_type: String,
     /// Storage key: the entry `data/<key>` of the archive.
@@ -114,7 +114,7 @@ fn rebuild_tensor(args: V) -> Result<V, String> {
 }
 
 /// Parses a state-dict pickle into (key, tensor) pairs in pickle order.
-pub fn parse_state_dict(bytes: &[u8]) -> Result<Vec<(String, TensorRef)>, String> {
+pub(crate) fn parse_state_dict(bytes: &[u8]) -> Result<Vec<(String, TensorRef)>, String> {
     let mut r = Rd { b: bytes, i: 0 };
     let mut st: Vec<V> = Vec::new();
     let mut memo: HashMap<u32, V> = HashMap::new();

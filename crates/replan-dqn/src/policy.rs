@@ -24,7 +24,7 @@ pub enum ModelFormat {
 }
 
 /// Tells the format from the first bytes.
-pub fn sniff_format(bytes: &[u8]) -> Option<ModelFormat> {
+pub(crate) fn sniff_format(bytes: &[u8]) -> Option<ModelFormat> {
     if bytes.starts_with(b"PK\x03\x04") || bytes.starts_with(b"PK\x05\x06") {
         return Some(ModelFormat::Sb3Zip);
     }

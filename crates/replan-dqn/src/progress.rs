@@ -6,7 +6,7 @@ use std::path::{Path, PathBuf};
 use crate::error::DqnError;
 
 /// Column order of progress.csv (alphabetical, as SB3's logger sorts its keys).
-pub const PROGRESS_KEYS: [&str; 9] = [
+pub(crate) const PROGRESS_KEYS: [&str; 9] = [
     "rollout/ep_len_mean",
     "rollout/ep_rew_mean",
     "rollout/exploration_rate",
@@ -43,20 +43,20 @@ fn opt(v: Option<f64>) -> String {
 }
 
 /// Appends rows to progress.csv.
-pub struct ProgressWriter {
+pub(crate) struct ProgressWriter {
     path: PathBuf,
     w: csv::Writer<File>,
 }
 
 impl ProgressWriter {
     /// Creates (truncates) `path` and writes the header (a fresh run).
-    pub fn create(path: &Path) -> Result<Self, DqnError> {
+    pub(crate) fn create(path: &Path) -> Result<Self, DqnError> {
         std::fs::write(path, b"").map_err(|e| DqnError::io(path, e))?;
         Self::open(path)
     }
 
     /// Opens `path` for appending (a resumed run); writes the header if the file is new or empty.
-    pub fn open(path: &Path) -> Result<Self, DqnError> {
+    pub(crate) fn open(path: &Path) -> Result<Self, DqnError> {
         let fresh = std::fs::metadata(path)
             .map(|m| m.len() == 0)
             .unwrap_or(true);
@@ -80,7 +80,7 @@ impl ProgressWriter {
     /// checkpoint (by a session that was killed later) are dropped first, as are a torn last
     /// line and any row that does not advance `time/total_timesteps`, so the file stays
     /// monotonic and the resumed session writes those rows again.
-    pub fn resume(path: &Path, up_to: u64) -> Result<Self, DqnError> {
+    pub(crate) fn resume(path: &Path, up_to: u64) -> Result<Self, DqnError> {
         if let Ok(text) = std::fs::read_to_string(path) {
             let kept = rows_up_to(&text, up_to);
             if kept.len() != text.len() {
@@ -91,7 +91,7 @@ impl ProgressWriter {
     }
 
     /// Writes one row and flushes.
-    pub fn write(&mut self, p: &ProgressInfo) -> Result<(), DqnError> {
+    pub(crate) fn write(&mut self, p: &ProgressInfo) -> Result<(), DqnError> {
         let row = [
             opt(p.ep_len_mean),
             opt(p.ep_rew_mean),

@@ -15,7 +15,7 @@ use crate::pickle::{TensorRef, parse_state_dict};
 
 /// The networks of an SB3 DQN zip.
 #[derive(Debug, Clone, PartialEq)]
-pub struct Sb3Model {
+pub(crate) struct Sb3Model {
     pub online: QMlp,
     /// `q_net_target`, if present.
     pub target: Option<QMlp>,
@@ -102,7 +102,7 @@ impl TensorSource for PthSource {
 
 /// Loads an SB3 DQN zip (`bytes` read from `path`). `expect_in`/`expect_out` check the
 /// observation and action counts of the online network.
-pub fn load_sb3(
+pub(crate) fn load_sb3(
     path: &Path,
     bytes: &[u8],
     expect_in: Option<usize>,

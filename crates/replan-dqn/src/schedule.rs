@@ -11,7 +11,7 @@ use crate::config::DqnConfig;
 
 /// Counter-only view of the schedule.
 #[derive(Debug, Clone, PartialEq)]
-pub struct Schedule {
+pub(crate) struct Schedule {
     pub n_envs: u64,
     pub total_timesteps: u64,
     pub learning_starts: u64,
@@ -26,7 +26,7 @@ pub struct Schedule {
 
 /// What happens at the end of one vector step.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub struct StepEvents {
+pub(crate) struct StepEvents {
     /// Hard copy online -> target now (before any training of this step).
     pub target_copy: bool,
     /// Gradient steps to run now (0 = none).
@@ -35,7 +35,7 @@ pub struct StepEvents {
 
 impl Schedule {
     /// The schedule of a config.
-    pub fn new(cfg: &DqnConfig) -> Self {
+    pub(crate) fn new(cfg: &DqnConfig) -> Self {
         let n_envs = cfg.n_envs as u64;
         Schedule {
             n_envs,
@@ -51,7 +51,7 @@ impl Schedule {
     }
 
     /// SB3's `get_linear_fn(start, end, fraction)` at `num_timesteps` transitions.
-    pub fn epsilon(&self, num_timesteps: u64) -> f64 {
+    pub(crate) fn epsilon(&self, num_timesteps: u64) -> f64 {
         let progress = num_timesteps as f64 / self.total_timesteps.max(1) as f64;
         if progress > self.exploration_fraction {
             self.eps_end
@@ -61,18 +61,18 @@ impl Schedule {
     }
 
     /// Whether actions are uniform random (warm-up) with `num_timesteps` collected so far.
-    pub fn warmup(&self, num_timesteps: u64) -> bool {
+    pub(crate) fn warmup(&self, num_timesteps: u64) -> bool {
         num_timesteps < self.learning_starts
     }
 
     /// Whether the run is finished: SB3 checks only between roll-outs, so a run ends on the
     /// first roll-out boundary with num_timesteps >= total.
-    pub fn finished(&self, vector_steps: u64, num_timesteps: u64) -> bool {
+    pub(crate) fn finished(&self, vector_steps: u64, num_timesteps: u64) -> bool {
         vector_steps.is_multiple_of(self.train_freq) && num_timesteps >= self.total_timesteps
     }
 
     /// Events after vector step number `vector_steps` (1-based) with `num_timesteps` collected.
-    pub fn after_vector_step(&self, vector_steps: u64, num_timesteps: u64) -> StepEvents {
+    pub(crate) fn after_vector_step(&self, vector_steps: u64, num_timesteps: u64) -> StepEvents {
         let target_copy = vector_steps.is_multiple_of(self.target_every);
         let rollout_end = vector_steps.is_multiple_of(self.train_freq);
         let gradient_steps =

@@ -9,8 +9,9 @@ use std::time::Instant;
 use anyhow::{Context, Result};
 use clap::Args;
 use nav_world::StaticLayer;
-use replan_dqn::checkpoint::{self, META_FILE, MODEL_FILE, OPTIMIZER_FILE, REPLAY_FILE};
-use replan_dqn::{DqnConfig, RunStatus, Trainer};
+use replan_dqn::{
+    DqnConfig, META_FILE, MODEL_FILE, OPTIMIZER_FILE, REPLAY_FILE, RunMeta, RunStatus, Trainer,
+};
 use replan_pomdp::{EnvSpec, Fidelity, Preset, ReplanEnv, map_ref_from_arg};
 
 use super::Common;
@@ -295,7 +296,7 @@ fn prepare_dir(dir: &Path) -> Result<()> {
             std::fs::remove_file(&p).with_context(|| format!("cannot remove {}", p.display()))?;
         }
     }
-    checkpoint::remove_stale_states(dir, None).map_err(anyhow::Error::new)
+    replan_dqn::remove_stale_states(dir, None).map_err(anyhow::Error::new)
 }
 
 fn read_job(dir: &Path) -> Result<(TrainJob, toml::Table)> {
@@ -327,7 +328,7 @@ fn saved_checkpoint(dir: &Path, job: &TrainJob) -> Result<Option<u64>> {
             dir.display()
         )));
     }
-    let meta = checkpoint::read_meta(&path).map_err(bad_input)?;
+    let meta = replan_dqn::read_meta(&path).map_err(bad_input)?;
     if meta.config != job.dqn
         || meta.meta.global_planner != job.env.global.to_string()
         || meta.meta.local_planner != job.env.local.to_string()
@@ -407,7 +408,7 @@ pub fn train_probed(
         }
         .context("serialising the training job")?;
         replan_eval::write_atomic(&dir.join(TRAIN_CONFIG_FILE), text.as_bytes())?;
-        let meta = checkpoint::RunMeta {
+        let meta = RunMeta {
             obs_layout: replan_pomdp::observation::LAYOUT.to_owned(),
             global_planner: job.env.global.to_string(),
             local_planner: job.env.local.to_string(),
@@ -418,7 +419,7 @@ pub fn train_probed(
     let target = job.dqn.total_timesteps;
     let bar = progress(target, &format!("train map {}", envs.label), common.quiet);
     let t0 = Instant::now();
-    let mut on_step = |p: &replan_dqn::progress::ProgressInfo| {
+    let mut on_step = |p: &replan_dqn::ProgressInfo| {
         bar.set_position(p.total_timesteps);
         if let Some(sr) = p.success_rate {
             bar.set_message(format!(

@@ -1,18 +1,17 @@
 //! Replay buffers: SB3's uniform buffer and the original's prioritized buffer, plus their
 //! binary snapshot format for resumable checkpoints.
 
-pub mod codec;
-pub mod per;
-pub mod storage;
-pub mod sum_tree;
-pub mod uniform;
+pub(crate) mod codec;
+pub(crate) mod per;
+pub(crate) mod storage;
+pub(crate) mod sum_tree;
+pub(crate) mod uniform;
 
 use nav_world::rng::SimRng;
 
 pub use per::{PerParams, PerReplay};
 pub use storage::{Batch, VecTransition};
-pub use sum_tree::SumTree;
-pub use uniform::UniformReplay;
+pub(crate) use uniform::UniformReplay;
 
 /// The trainer's buffer.
 #[derive(Debug, Clone, PartialEq)]

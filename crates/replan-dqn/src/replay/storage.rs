@@ -51,7 +51,7 @@ pub(crate) struct Storage {
 }
 
 impl Storage {
-    pub fn new(slots: usize, n_envs: usize, obs_dim: usize) -> Self {
+    pub(crate) fn new(slots: usize, n_envs: usize, obs_dim: usize) -> Self {
         let n = slots * n_envs;
         Storage {
             slots,
@@ -69,7 +69,7 @@ impl Storage {
     }
 
     /// Writes slot `pos`, then advances `pos` (wrapping). Returns the slot written.
-    pub fn add(&mut self, t: &VecTransition<'_>) -> usize {
+    pub(crate) fn add(&mut self, t: &VecTransition<'_>) -> usize {
         let (e, d) = (self.n_envs, self.obs_dim);
         assert_eq!(t.obs.len(), e * d, "obs batch size");
         assert_eq!(t.next_obs.len(), e * d, "next_obs batch size");
@@ -92,11 +92,11 @@ impl Storage {
     }
 
     /// Transitions stored.
-    pub fn len(&self) -> usize {
+    pub(crate) fn len(&self) -> usize {
         (if self.full { self.slots } else { self.pos }) * self.n_envs
     }
 
-    pub fn start_batch(&self, n: usize) -> Batch {
+    pub(crate) fn start_batch(&self, n: usize) -> Batch {
         Batch {
             n: 0,
             obs_dim: self.obs_dim,
@@ -112,7 +112,7 @@ impl Storage {
     }
 
     /// Appends transition (slot, env) to `b`.
-    pub fn push_sample(&self, b: &mut Batch, slot: usize, env: usize) {
+    pub(crate) fn push_sample(&self, b: &mut Batch, slot: usize, env: usize) {
         let k = slot * self.n_envs + env;
         let d = self.obs_dim;
         b.obs.extend_from_slice(&self.obs[k * d..(k + 1) * d]);

@@ -3,11 +3,8 @@
 use std::io::Write;
 use std::path::Path;
 
-use replan_dqn::checkpoint::write_model;
-use replan_dqn::init::pytorch_default_init;
-use replan_dqn::pickle::write_state_dict;
-use replan_dqn::policy::ModelFormat;
 use replan_dqn::{DqnError, DqnPolicy, QMlp};
+use replan_dqn::{ModelFormat, pytorch_default_init, write_model, write_state_dict};
 use replan_pomdp::{Action, PolicyContext, ReplanPolicy};
 use zip::write::SimpleFileOptions;
 

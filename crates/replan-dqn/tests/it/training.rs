@@ -4,9 +4,8 @@ use std::path::Path;
 use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, Ordering};
 
-use replan_dqn::checkpoint::{META_FILE, RunMeta, STATE_DIR_PREFIX, read_meta};
-use replan_dqn::progress::ProgressInfo;
 use replan_dqn::{DqnConfig, ReplayKind, RunControl, RunStatus, Trainer, build_pool};
+use replan_dqn::{META_FILE, ProgressInfo, RunMeta, STATE_DIR_PREFIX, read_meta};
 
 use crate::chain_env::{ChainEnv, LEN, greedy_success};
 
