@@ -7,7 +7,7 @@
 use divan::Bencher;
 use nav_world::rng::{stream_rng, uniform};
 use replan_dqn::{
-    Adam, IsWeights, Learner, LossSettings, PerParams, PerReplay, PriorityError, Replay,
+    Adam, IsWeights, Learner, LossConfig, PerConfig, PerReplay, PriorityError, Replay,
     VecTransition, encode_replay, pytorch_default_init,
 };
 
@@ -17,7 +17,7 @@ fn main() {
 
 fn filled_per() -> PerReplay {
     let (slots, envs, d) = (5000, 20, 62);
-    let mut r = PerReplay::new(slots, envs, d, PerParams::default());
+    let mut r = PerReplay::new(slots, envs, d, PerConfig::default());
     let mut rng = stream_rng(1, 1);
     for _ in 0..slots {
         let obs: Vec<f32> = (0..envs * d)
@@ -50,7 +50,7 @@ fn gradient_step_batch128(b: Bencher<'_, '_>) {
     let mut per = filled_per();
     let mut rng = stream_rng(3, 3);
     let batch = per.sample(128, &mut rng);
-    let loss = LossSettings {
+    let loss = LossConfig {
         gamma: 0.99,
         max_grad_norm: 10.0,
         is_weights: IsWeights::Scalar,

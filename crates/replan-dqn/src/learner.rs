@@ -27,7 +27,7 @@ pub enum PriorityError {
 
 /// Loss settings of a gradient step.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct LossSettings {
+pub struct LossConfig {
     pub gamma: f64,
     pub max_grad_norm: f64,
     pub is_weights: IsWeights,
@@ -101,7 +101,7 @@ impl Learner {
     pub fn step(
         &mut self,
         batch: &Batch,
-        loss: LossSettings,
+        loss: LossConfig,
         priorities: Option<PriorityError>,
     ) -> Result<StepResult, DqnError> {
         let (n, d) = (batch.n, batch.obs_dim);

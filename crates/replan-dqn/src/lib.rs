@@ -32,11 +32,11 @@ pub use crate::checkpoint::{
 pub use crate::config::{DqnConfig, IsWeights, MAX_BUFFER, MAX_ENVS, ReplayKind};
 pub use crate::error::DqnError;
 pub use crate::init::pytorch_default_init;
-pub use crate::learner::{Learner, LossSettings, PriorityError, StepResult};
+pub use crate::learner::{Learner, LossConfig, PriorityError, StepResult};
 pub use crate::mlp_infer::{Dense, QMlp};
 pub use crate::pickle::write_state_dict;
 pub use crate::policy::{DqnPolicy, ModelFormat, load_qmlp};
 pub use crate::progress::ProgressInfo;
 pub use crate::replay::codec::{decode as decode_replay, encode as encode_replay};
-pub use crate::replay::{Batch, PerParams, PerReplay, Replay, VecTransition};
+pub use crate::replay::{Batch, PerConfig, PerReplay, Replay, VecTransition};
 pub use crate::trainer::{RunControl, RunStatus, Trainer, build_pool, episode_seed};

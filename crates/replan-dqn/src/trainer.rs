@@ -38,10 +38,10 @@ use crate::checkpoint::{
 use crate::config::{DqnConfig, ReplayKind};
 use crate::error::DqnError;
 use crate::init::pytorch_default_init;
-use crate::learner::{Learner, LossSettings, PriorityError};
+use crate::learner::{Learner, LossConfig, PriorityError};
 use crate::mlp_infer::QMlp;
 use crate::progress::{ProgressInfo, ProgressWriter};
-use crate::replay::{PerParams, PerReplay, Replay, UniformReplay, VecTransition, codec};
+use crate::replay::{PerConfig, PerReplay, Replay, UniformReplay, VecTransition, codec};
 use crate::schedule::Schedule;
 
 /// Seed of episode `episode` (0-based count) of env `env_index`.
@@ -495,7 +495,7 @@ impl<E: Env> Trainer<E> {
     }
 
     fn train(&mut self, steps: u64) -> Result<(), DqnError> {
-        let loss = LossSettings {
+        let loss = LossConfig {
             gamma: self.cfg.gamma,
             max_grad_norm: self.cfg.max_grad_norm,
             is_weights: self.cfg.is_weights,
@@ -662,7 +662,7 @@ fn new_replay(cfg: &DqnConfig, obs_dim: usize) -> Replay {
             slots,
             cfg.n_envs,
             obs_dim,
-            PerParams {
+            PerConfig {
                 alpha: cfg.per_alpha,
                 beta0: cfg.per_beta0,
                 beta_increment: cfg.per_beta_increment,

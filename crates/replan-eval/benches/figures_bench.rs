@@ -7,7 +7,7 @@ use std::sync::Arc;
 use nav_agents::Scenario;
 use nav_world::{StaticLayer, pillar_map};
 use replan_eval::figures::{
-    EpisodeFigure, FigureOptions, episode_gif, episode_png, episode_svg, trace_episode,
+    EpisodeFigure, FigureConfig, episode_gif, episode_png, episode_svg, trace_episode,
 };
 use replan_pomdp::{EnvConfig, EpisodeTrace, ReplanEnv, build_rule};
 
@@ -33,7 +33,7 @@ fn svg(bencher: divan::Bencher<'_, '_>) {
         layer: &layer,
         caption: "bench",
     };
-    let opts = FigureOptions::default();
+    let opts = FigureConfig::default();
     bencher.bench_local(|| {
         let svg = episode_svg(&fig, &opts);
         assert_eq!(
@@ -52,7 +52,7 @@ fn png_800px(bencher: divan::Bencher<'_, '_>) {
         layer: &layer,
         caption: "",
     };
-    let opts = FigureOptions::default();
+    let opts = FigureConfig::default();
     bencher.bench_local(|| {
         let png = episode_png(&fig, &opts).expect("png");
         assert!(png.starts_with(b"\x89PNG"));
@@ -68,7 +68,7 @@ fn gif_250px(bencher: divan::Bencher<'_, '_>) {
         layer: &layer,
         caption: "",
     };
-    let opts = FigureOptions::default();
+    let opts = FigureConfig::default();
     bencher.bench_local(|| {
         let gif = episode_gif(&fig, &opts).expect("gif");
         assert!(gif.starts_with(b"GIF89a") && gif.len() > 10_000);

@@ -13,7 +13,7 @@ use serde::Serialize;
 
 use crate::experiment::PolicySpec;
 use crate::job::{BoxedFactory, JobError, Plugins, Reporter, policy_factory};
-use crate::metrics::{Summary, SummaryOptions};
+use crate::metrics::{Summary, SummaryConfig};
 use crate::record::{EpisodeRecord, TimingRecord};
 use crate::results_dir::ResultsDir;
 use crate::runner::{Cell, run_cell};
@@ -160,9 +160,9 @@ pub fn write_results(
     order: Vec<String>,
 ) -> Result<Vec<Summary>, JobError> {
     dir.write_config(config)?;
-    let options = SummaryOptions {
+    let options = SummaryConfig {
         strategy_order: order,
-        ..SummaryOptions::default()
+        ..SummaryConfig::default()
     };
     let summaries = dir.write_run(records, &options)?;
     dir.write_timings(timings)?;

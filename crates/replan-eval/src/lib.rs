@@ -63,7 +63,7 @@ pub use crate::job::{
 };
 pub use crate::mcnemar::{McNemar, mcnemar, mcnemar_exact_p, paired_outcomes};
 pub use crate::metrics::{
-    GroupKey, Metric, MetricDisplay, Summary, SummaryOptions, paired_metric_difference, sgt_code,
+    GroupKey, Metric, MetricDisplay, Summary, SummaryConfig, paired_metric_difference, sgt_code,
     sgt_paper, spl, summarise, summarise_with,
 };
 pub use crate::paired::{PairedRow, paired_rows, render_paired};
@@ -79,7 +79,7 @@ pub use crate::results_dir::{
 pub use crate::runner::{Cell, EpisodeRun, PolicyFactory, run_cell, run_episode};
 pub use crate::scenario_export::draw_scenario_set;
 pub use crate::settings::{Setting, Settings, Source};
-pub use crate::sweep_run::{MAX_TRAIN_TIMESTEPS, SweepOptions, SweepReport, run_sweep};
+pub use crate::sweep_run::{MAX_TRAIN_TIMESTEPS, SweepConfig, SweepReport, run_sweep};
 pub use crate::table::{Table, TableFormat};
 pub use crate::two_stage::{
     SeedAggregate, paired_seed_difference, paired_values, two_stage_bootstrap, two_stage_bootstraps,

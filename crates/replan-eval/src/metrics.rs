@@ -251,7 +251,7 @@ impl Summary {
 
 /// Options of [`summarise_with`].
 #[derive(Debug, Clone, PartialEq, Default)]
-pub struct SummaryOptions {
+pub struct SummaryConfig {
     /// Bootstrap settings for the means (default: 2000 resamples, seed 0, 95 %).
     pub bootstrap: BootstrapConfig,
     /// Strategy order within a (map, planner pair) block; strategies not listed follow in order
@@ -261,13 +261,13 @@ pub struct SummaryOptions {
 
 /// [`summarise_with`] with the default options.
 pub fn summarise(records: &[EpisodeRecord]) -> Vec<Summary> {
-    summarise_with(records, &SummaryOptions::default())
+    summarise_with(records, &SummaryConfig::default())
 }
 
 /// One [`Summary`] per (map, global, local, strategy) group present in `records`, ordered by the
 /// first appearance of the map, then of the planner pair, then of the strategy (or by
 /// `options.strategy_order`). The order and values depend only on the records and the options.
-pub fn summarise_with(records: &[EpisodeRecord], options: &SummaryOptions) -> Vec<Summary> {
+pub fn summarise_with(records: &[EpisodeRecord], options: &SummaryConfig) -> Vec<Summary> {
     let maps = first_appearance(records.iter().map(|r| r.map.as_str()));
     let pairs = first_appearance(
         records
@@ -582,7 +582,7 @@ mod tests {
                 "9/dijkstra/time-based",
             ]
         );
-        let opts = SummaryOptions {
+        let opts = SummaryConfig {
             strategy_order: vec!["time-based".into(), "no-replan".into()],
             ..Default::default()
         };

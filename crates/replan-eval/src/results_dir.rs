@@ -14,7 +14,7 @@ use std::path::{Path, PathBuf};
 use serde::ser::{self, Serialize, Serializer};
 
 use crate::error::{Error, Result};
-use crate::metrics::{Summary, SummaryOptions, summarise_with};
+use crate::metrics::{Summary, SummaryConfig, summarise_with};
 use crate::record::{EpisodeRecord, TimingRecord};
 use crate::table::{Table, TableFormat};
 
@@ -162,7 +162,7 @@ impl ResultsDir {
     pub fn write_run(
         &self,
         records: &[EpisodeRecord],
-        options: &SummaryOptions,
+        options: &SummaryConfig,
     ) -> Result<Vec<Summary>> {
         let path = self.file(EPISODES_FILE);
         let bytes = to_csv(&path, records)?;
@@ -438,8 +438,8 @@ seed,map,global,local,strategy,outcome,collided,at_s,ot_s,ol_m,al_m,sgt,sgt_pape
         let a = ResultsDir::create(dir.path().join("a"), false).unwrap();
         let b = ResultsDir::create(dir.path().join("b"), false).unwrap();
         let recs = records();
-        let sa = a.write_run(&recs, &SummaryOptions::default()).unwrap();
-        let sb = b.write_run(&recs, &SummaryOptions::default()).unwrap();
+        let sa = a.write_run(&recs, &SummaryConfig::default()).unwrap();
+        let sb = b.write_run(&recs, &SummaryConfig::default()).unwrap();
         assert_eq!(sa, sb);
         for name in [EPISODES_FILE, SUMMARY_FILE, TABLE_MD_FILE, TABLE_TEX_FILE] {
             let fa = fs::read(a.file(name)).unwrap();
@@ -452,7 +452,7 @@ seed,map,global,local,strategy,outcome,collided,at_s,ot_s,ol_m,al_m,sgt,sgt_pape
         assert_eq!(back[3].outcome, recs[3].outcome);
         assert_eq!(back[3].seed, recs[3].seed);
         assert!((back[4].spl - recs[4].spl).abs() < 1e-6);
-        let again = summarise_with(&back, &SummaryOptions::default());
+        let again = summarise_with(&back, &SummaryConfig::default());
         assert_eq!(again, sa);
         let md = Table::new(&again).to_string_in(TableFormat::Markdown);
         assert_eq!(md.as_bytes(), fs::read(a.file(TABLE_MD_FILE)).unwrap());
@@ -468,8 +468,7 @@ seed,map,global,local,strategy,outcome,collided,at_s,ot_s,ol_m,al_m,sgt,sgt_pape
     fn summary_csv_has_integer_counts_and_fixed_floats() {
         let dir = tempfile::tempdir().unwrap();
         let rd = ResultsDir::create(dir.path(), false).unwrap();
-        rd.write_run(&records(), &SummaryOptions::default())
-            .unwrap();
+        rd.write_run(&records(), &SummaryConfig::default()).unwrap();
         let text = fs::read_to_string(rd.file(SUMMARY_FILE)).unwrap();
         let mut lines = text.lines();
         let header = lines.next().unwrap();

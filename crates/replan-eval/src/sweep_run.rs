@@ -13,7 +13,7 @@ use crate::experiment::{EvalJobSpec, Experiment, Job, JobKind, PolicySpec};
 use crate::job::{
     BoxedFactory, JobError, Plugins, Reporter, TrainJob, policy_factory, rule_factory,
 };
-use crate::metrics::{SummaryOptions, summarise_with};
+use crate::metrics::{SummaryConfig, summarise_with};
 use crate::results_dir::{CONFIG_FILE, TABLE_MD_FILE, TABLE_TEX_FILE, write_atomic};
 use crate::settings::{Settings, Source};
 use crate::sweep::{Commit, Shard, SweepDir, merge, plan_shard};
@@ -24,7 +24,7 @@ pub const MAX_TRAIN_TIMESTEPS: u64 = crate::experiment::MAX_TIMESTEPS;
 
 /// The flags of `replan sweep` that override the experiment file (`None`: not given).
 #[derive(Debug, Clone, Default, PartialEq, Eq)]
-pub struct SweepOptions {
+pub struct SweepConfig {
     /// Output folder (default `runs/NAME`).
     pub out: Option<PathBuf>,
     /// Evaluation episodes per cell.
@@ -89,7 +89,7 @@ struct EvalWork {
 /// before anything is written; training and environment failures while running.
 pub fn run_sweep<P: Plugins>(
     experiment: &Path,
-    options: &SweepOptions,
+    options: &SweepConfig,
     plugins: &P,
     pool: &rayon::ThreadPool,
     reporter: &dyn Reporter,
@@ -191,9 +191,9 @@ pub fn run_sweep<P: Plugins>(
     }
     let merged = merge(&dir, &exp)?;
     let table = if merged.missing.is_empty() {
-        let order = SummaryOptions {
+        let order = SummaryConfig {
             strategy_order: merged.strategy_order,
-            ..SummaryOptions::default()
+            ..SummaryConfig::default()
         };
         let table = Table::new(&summarise_with(&merged.records, &order));
         write_atomic(

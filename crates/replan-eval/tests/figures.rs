@@ -11,7 +11,7 @@ use nav_agents::Scenario;
 use nav_world::{StaticLayer, pillar_map};
 use replan_eval::EpisodeRun;
 use replan_eval::figures::{
-    EpisodeFigure, FigureError, FigureOptions, ImageFormat, check_gif_path, episode_gif,
+    EpisodeFigure, FigureConfig, FigureError, ImageFormat, check_gif_path, episode_gif,
     episode_png, episode_svg, trace_episode,
 };
 use replan_pomdp::{EnvConfig, EpisodeTrace, ReplanEnv, build_rule};
@@ -50,7 +50,7 @@ fn svg_has_nr_plus_one_paths_and_nr_markers() {
             layer: &layer,
             caption: "test",
         };
-        let svg = episode_svg(&fig, &FigureOptions::default());
+        let svg = episode_svg(&fig, &FigureConfig::default());
         assert_eq!(
             count(&svg, "class=\"reference-path\""),
             nr + 1,
@@ -106,9 +106,9 @@ fn failed_replan_episode_really_has_a_failed_replan() {
 #[test]
 fn same_seed_same_bytes() {
     let layer = layer();
-    let opts = FigureOptions {
+    let opts = FigureConfig {
         png_size_px: 300,
-        ..FigureOptions::default()
+        ..FigureConfig::default()
     };
     let render = |seed| {
         let (_, trace) = episode(&layer, "time-based", seed);
@@ -141,9 +141,9 @@ fn png_has_the_declared_size_and_draws_the_robot() {
     };
     let png = episode_png(
         &fig,
-        &FigureOptions {
+        &FigureConfig {
             png_size_px: 400,
-            ..FigureOptions::default()
+            ..FigureConfig::default()
         },
     )
     .expect("png");
@@ -188,9 +188,9 @@ fn svg_and_png_carry_the_same_caption_legend_and_scale_bar() {
         layer: &layer,
         caption,
     };
-    let opts = FigureOptions {
+    let opts = FigureConfig {
         png_size_px: 400,
-        ..FigureOptions::default()
+        ..FigureConfig::default()
     };
     let svg = episode_svg(&fig, &opts);
     assert_eq!(count(&svg, "class=\"caption\""), 1);
@@ -221,7 +221,7 @@ fn svg_and_png_carry_the_same_caption_legend_and_scale_bar() {
     assert_eq!(count(&svg, "class=\"replan-marker\""), trace.replans.len());
     let svg_no_band = episode_svg(
         &fig,
-        &FigureOptions {
+        &FigureConfig {
             show_band: false,
             ..opts.clone()
         },
@@ -289,9 +289,9 @@ fn gif_has_one_frame_per_state_at_100_ms() {
         layer: &layer,
         caption: "",
     };
-    let opts = FigureOptions {
+    let opts = FigureConfig {
         gif_size_px: 120,
-        ..FigureOptions::default()
+        ..FigureConfig::default()
     };
     let gif = episode_gif(&fig, &opts).expect("gif");
     let dec = image::codecs::gif::GifDecoder::new(std::io::Cursor::new(&gif)).expect("gif header");

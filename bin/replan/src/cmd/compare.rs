@@ -7,7 +7,7 @@ use std::path::PathBuf;
 use anyhow::Result;
 use clap::Args;
 use replan_eval::{
-    EpisodeRecord, PaperTable, ResultsDir, SummaryOptions, render_comparison, summarise_with,
+    EpisodeRecord, PaperTable, ResultsDir, SummaryConfig, render_comparison, summarise_with,
 };
 
 use super::Common;
@@ -48,6 +48,6 @@ pub fn run(a: CompareArgs, _common: &Common) -> Result<()> {
         let d = ResultsDir::open(dir).map_err(bad_input)?;
         records.extend(d.read_episodes().map_err(bad_input)?);
     }
-    let summaries = summarise_with(&records, &SummaryOptions::default());
+    let summaries = summarise_with(&records, &SummaryConfig::default());
     print_text(&render_comparison(&summaries, table, &relabel))
 }

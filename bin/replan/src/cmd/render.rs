@@ -7,7 +7,7 @@ use std::time::Instant;
 use anyhow::{Context, Result};
 use clap::Args;
 use replan_eval::figures::{
-    EpisodeFigure, FigureOptions, ImageFormat, check_gif_path, episode_figure, episode_gif,
+    EpisodeFigure, FigureConfig, ImageFormat, check_gif_path, episode_figure, episode_gif,
     trace_episode,
 };
 use replan_eval::write_atomic;
@@ -127,9 +127,9 @@ pub fn run(a: RenderArgs, _common: &Common) -> Result<()> {
         layer: &layer,
         caption: &caption,
     };
-    let opts = FigureOptions {
+    let opts = FigureConfig {
         show_band: !a.no_band,
-        ..FigureOptions::default()
+        ..FigureConfig::default()
     };
 
     let t1 = Instant::now();

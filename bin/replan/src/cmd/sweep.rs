@@ -7,7 +7,7 @@ use std::path::PathBuf;
 use anyhow::Result;
 use clap::Args;
 use replan_eval::sweep::Shard;
-use replan_eval::{SweepOptions, TableFormat, run_sweep};
+use replan_eval::{SweepConfig, TableFormat, run_sweep};
 
 use super::Common;
 use super::threads::env_pool;
@@ -52,7 +52,7 @@ pub fn run(a: SweepArgs, common: &Common) -> Result<()> {
             .unwrap_or(Shard::ALL)
         }
     };
-    let options = SweepOptions {
+    let options = SweepConfig {
         out: a.out.clone(),
         episodes: a.episodes,
         train_timesteps: a.train_timesteps,

@@ -7,7 +7,7 @@ use anyhow::Result;
 use clap::Args;
 use replan_eval::experiment::JobKind;
 use replan_eval::sweep::{SweepDir, merge};
-use replan_eval::{SummaryOptions, Table, TableFormat, paired_rows, render_paired, summarise_with};
+use replan_eval::{SummaryConfig, Table, TableFormat, paired_rows, render_paired, summarise_with};
 
 use crate::failure::bad_input;
 use crate::output::print_text;
@@ -61,9 +61,9 @@ pub fn run(a: TableArgs) -> Result<()> {
             merged.missing[0]
         );
     }
-    let options = SummaryOptions {
+    let options = SummaryConfig {
         strategy_order: labels,
-        ..SummaryOptions::default()
+        ..SummaryConfig::default()
     };
     let summaries = summarise_with(&merged.records, &options);
     let mut text = Table::new(&summaries).to_string_in(format);

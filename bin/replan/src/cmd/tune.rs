@@ -11,7 +11,7 @@ use replan_eval::experiment::Experiment;
 use replan_eval::figures::{ParetoSeries, write_pareto};
 use replan_eval::sweep::{SweepDir, merge};
 use replan_eval::tune::{ParamRange, analyse, grid, recommend, render_markdown};
-use replan_eval::{SummaryOptions, summarise_with, write_atomic};
+use replan_eval::{SummaryConfig, summarise_with, write_atomic};
 use replan_pomdp::{StrategySpec, bt};
 
 use super::Common;
@@ -119,9 +119,9 @@ pub fn run(a: TuneArgs, common: &Common) -> Result<()> {
     if !merged.missing.is_empty() {
         return Ok(());
     }
-    let order = SummaryOptions {
+    let order = SummaryConfig {
         strategy_order: merged.strategy_order.clone(),
-        ..SummaryOptions::default()
+        ..SummaryConfig::default()
     };
     let summaries = summarise_with(&merged.records, &order);
     let rows = analyse(

@@ -6,7 +6,7 @@
 //! max_priority (f64), the tree nodes (f64), payloads, write, n_entries (u64).
 
 use super::Replay;
-use super::per::{PerParams, PerReplay};
+use super::per::{PerConfig, PerReplay};
 use super::storage::Storage;
 use super::sum_tree::SumTree;
 use super::uniform::UniformReplay;
@@ -179,7 +179,7 @@ pub fn decode(bytes: &[u8]) -> Result<Replay, String> {
             Replay::Per(PerReplay {
                 storage,
                 tree,
-                params: PerParams {
+                params: PerConfig {
                     alpha,
                     beta0,
                     beta_increment,
@@ -208,7 +208,7 @@ mod tests {
     fn round_trip_both_kinds() {
         for per in [false, true] {
             let mut r = if per {
-                Replay::Per(PerReplay::new(5, 2, 3, PerParams::default()))
+                Replay::Per(PerReplay::new(5, 2, 3, PerConfig::default()))
             } else {
                 Replay::Uniform(UniformReplay::new(5, 2, 3))
             };

@@ -9,7 +9,7 @@ pub(crate) mod uniform;
 
 use nav_world::rng::SimRng;
 
-pub use per::{PerParams, PerReplay};
+pub use per::{PerConfig, PerReplay};
 pub use storage::{Batch, VecTransition};
 pub(crate) use uniform::UniformReplay;
 

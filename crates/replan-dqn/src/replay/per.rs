@@ -14,7 +14,7 @@ use super::sum_tree::SumTree;
 
 /// PER hyper-parameters (defaults: alpha 0.6, beta0 0.4, increment 1e-5, eps 1e-6).
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct PerParams {
+pub struct PerConfig {
     pub alpha: f64,
     pub beta0: f64,
     pub beta_increment: f64,
@@ -22,9 +22,9 @@ pub struct PerParams {
     pub off_by_one: bool,
 }
 
-impl Default for PerParams {
+impl Default for PerConfig {
     fn default() -> Self {
-        PerParams {
+        PerConfig {
             alpha: 0.6,
             beta0: 0.4,
             beta_increment: 1e-5,
@@ -39,7 +39,7 @@ impl Default for PerParams {
 pub struct PerReplay {
     pub(crate) storage: Storage,
     pub(crate) tree: SumTree,
-    pub(crate) params: PerParams,
+    pub(crate) params: PerConfig,
     /// Current beta (raised on every sample call, capped at 1).
     pub(crate) beta: f64,
     /// Largest priority written so far (starts at eps).
@@ -48,7 +48,7 @@ pub struct PerReplay {
 
 impl PerReplay {
     /// `slots` = buffer_size / n_envs.
-    pub fn new(slots: usize, n_envs: usize, obs_dim: usize, params: PerParams) -> Self {
+    pub fn new(slots: usize, n_envs: usize, obs_dim: usize, params: PerConfig) -> Self {
         PerReplay {
             storage: Storage::new(slots, n_envs, obs_dim),
             tree: SumTree::new(slots, params.eps),
@@ -155,7 +155,7 @@ mod tests {
 
     #[test]
     fn off_by_one_payload_points_at_the_next_slot() {
-        let mut r = PerReplay::new(4, 2, 1, PerParams::default());
+        let mut r = PerReplay::new(4, 2, 1, PerConfig::default());
         push(&mut r, 1.0);
         push(&mut r, 2.0);
         // leaf 0 -> slot 1, leaf 1 -> slot 2 (not yet written: zeros)
@@ -169,7 +169,7 @@ mod tests {
             4,
             2,
             1,
-            PerParams {
+            PerConfig {
                 off_by_one: false,
                 ..Default::default()
             },
@@ -182,7 +182,7 @@ mod tests {
 
     #[test]
     fn sampling_the_newest_leaf_returns_an_unwritten_slot() {
-        let mut r = PerReplay::new(4, 1, 1, PerParams::default());
+        let mut r = PerReplay::new(4, 1, 1, PerConfig::default());
         push(&mut r, 5.0);
         // give leaf 0 (payload slot 1, never written) nearly all the mass
         r.update_priorities(&[3], &[100.0]);
@@ -198,7 +198,7 @@ mod tests {
 
     #[test]
     fn beta_weights_and_max_priority() {
-        let mut r = PerReplay::new(8, 2, 1, PerParams::default());
+        let mut r = PerReplay::new(8, 2, 1, PerConfig::default());
         for k in 0..8 {
             push(&mut r, k as f32);
         }

@@ -12,7 +12,7 @@ use replan_pomdp::EpisodeTrace;
 use super::glyphs::draw_text;
 use super::legend::{self, Footer, Swatch};
 use super::scene::{ObstacleTrack, Rgb, View, obstacle_tracks, palette};
-use super::{EpisodeFigure, FigureError, FigureOptions};
+use super::{EpisodeFigure, FigureConfig, FigureError};
 
 /// The raster canvas of one figure or frame.
 pub(crate) type Canvas<'a> = DrawingArea<BitMapBackend<'a>, Shift>;
@@ -303,7 +303,7 @@ fn draw_footer(
 ///
 /// # Errors
 /// [`FigureError::Draw`] or [`FigureError::Encode`] (neither happens for a valid trace).
-pub fn episode_png(fig: &EpisodeFigure<'_>, opts: &FigureOptions) -> Result<Vec<u8>, FigureError> {
+pub fn episode_png(fig: &EpisodeFigure<'_>, opts: &FigureConfig) -> Result<Vec<u8>, FigureError> {
     let geom = fig.layer.grid.geom;
     let view = View::fit(&geom, opts.png_size_px);
     let size = (view.width_px.round() as u32, view.height_px.round() as u32);

@@ -17,7 +17,7 @@ use super::legend::{self, Footer, Swatch};
 use super::scene::{
     CellRect, View, band_rects, hex, obstacle_tracks, palette, pillar_rects, rect_world,
 };
-use super::{EpisodeFigure, FigureOptions};
+use super::{EpisodeFigure, FigureConfig};
 
 /// Appends `x,y` pairs in pixels, two decimals.
 fn points_attr(out: &mut String, view: &View, pts: impl IntoIterator<Item = Vec2>) {
@@ -147,7 +147,7 @@ fn write_footer(o: &mut String, f: &Footer, s: f64) {
 }
 
 /// Renders the episode as an SVG document (see the module doc for its classes).
-pub fn episode_svg(fig: &EpisodeFigure<'_>, opts: &FigureOptions) -> String {
+pub fn episode_svg(fig: &EpisodeFigure<'_>, opts: &FigureConfig) -> String {
     let trace = fig.trace;
     let geom = fig.layer.grid.geom;
     let view = View::new(&geom, opts.svg_px_per_m);

@@ -13,7 +13,7 @@ use plotters::prelude::*;
 
 use super::episode_png::{Strokes, background, draw_err};
 use super::scene::{View, obstacle_tracks, palette, path_at};
-use super::{EpisodeFigure, FigureError, FigureOptions};
+use super::{EpisodeFigure, FigureConfig, FigureError};
 
 fn encode_err(e: impl std::fmt::Display) -> FigureError {
     FigureError::Encode {
@@ -27,7 +27,7 @@ fn encode_err(e: impl std::fmt::Display) -> FigureError {
 ///
 /// # Errors
 /// [`FigureError::Draw`] or [`FigureError::Encode`] (neither happens for a valid trace).
-pub fn episode_gif(fig: &EpisodeFigure<'_>, opts: &FigureOptions) -> Result<Vec<u8>, FigureError> {
+pub fn episode_gif(fig: &EpisodeFigure<'_>, opts: &FigureConfig) -> Result<Vec<u8>, FigureError> {
     let trace = fig.trace;
     let geom = fig.layer.grid.geom;
     let view = View::fit(&geom, opts.gif_size_px);

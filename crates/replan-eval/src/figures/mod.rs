@@ -131,7 +131,7 @@ pub struct EpisodeFigure<'a> {
 
 /// How episode figures are drawn.
 #[derive(Debug, Clone, PartialEq)]
-pub struct FigureOptions {
+pub struct FigureConfig {
     /// Draw the planners' inflation band around the pillars (default: true).
     pub show_band: bool,
     /// SVG scale in pixels per metre (default: 20, a 500 px wide figure of the 25 m floor).
@@ -144,7 +144,7 @@ pub struct FigureOptions {
     pub gif_frame_delay_ms: u32,
 }
 
-impl Default for FigureOptions {
+impl Default for FigureConfig {
     fn default() -> Self {
         Self {
             show_band: true,
@@ -162,7 +162,7 @@ impl Default for FigureOptions {
 /// As [`episode_png`] (the SVG cannot fail).
 pub fn episode_figure(
     fig: &EpisodeFigure<'_>,
-    opts: &FigureOptions,
+    opts: &FigureConfig,
     format: ImageFormat,
 ) -> Result<Vec<u8>, FigureError> {
     match format {

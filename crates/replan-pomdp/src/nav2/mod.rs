@@ -184,7 +184,7 @@ impl NodeSpec {
                 max_speed,
                 child,
             } => Box::new(speed_controller::SpeedController::new(
-                speed_controller::SpeedParams {
+                speed_controller::SpeedConfig {
                     min_rate: *min_rate,
                     max_rate: *max_rate,
                     min_speed: *min_speed,

@@ -2,7 +2,7 @@ use super::{BtNode, Child, Status, Tick, elapsed};
 
 /// Ports of Nav2's SpeedController (rates in Hz, speeds in m/s).
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub(crate) struct SpeedParams {
+pub(crate) struct SpeedConfig {
     pub min_rate: f64,
     pub max_rate: f64,
     pub min_speed: f64,
@@ -28,7 +28,7 @@ pub fn scaled_rate(
 /// The goal never changes here, so the goal-change reset never happens.
 #[derive(Debug)]
 pub(crate) struct SpeedController {
-    p: SpeedParams,
+    p: SpeedConfig,
     child: Child,
     active: bool,
     first_tick: bool,
@@ -37,7 +37,7 @@ pub(crate) struct SpeedController {
 }
 
 impl SpeedController {
-    pub(crate) fn new(p: SpeedParams, child: Child) -> Self {
+    pub(crate) fn new(p: SpeedConfig, child: Child) -> Self {
         Self {
             period: 1.0 / p.max_rate,
             p,
