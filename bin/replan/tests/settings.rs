@@ -268,3 +268,30 @@ fn a_yaml_map_without_a_scenario_gets_one_from_its_size() {
         "{cfg}"
     );
 }
+
+/// `replan scenarios` follows the same map rule as `eval` and `train`: the scenario file's map
+/// unless `--map` is given, and a contradicting `--map` is an error that writes nothing.
+#[test]
+fn scenarios_take_the_scenario_files_map() {
+    let tmp = tempfile::tempdir().unwrap();
+    let sc = write(tmp.path(), "nine.toml", NINE);
+    let set = tmp.path().join("set.toml");
+    let args = [
+        "--quiet",
+        "scenarios",
+        "--scenario",
+        s(&sc),
+        "--episodes",
+        "1",
+    ];
+    let mut a = args.to_vec();
+    a.extend(["--out", s(&set)]);
+    ok(&replan(&a));
+    let text = fs::read_to_string(&set).unwrap();
+    assert!(text.contains("map = 9"), "{text}");
+    let other = tmp.path().join("other.toml");
+    let mut a = args.to_vec();
+    a.extend(["--map", "16", "--out", s(&other)]);
+    bad(&replan(&a), &["--map 16 contradicts map = 9", "nine.toml"]);
+    assert!(!other.exists());
+}

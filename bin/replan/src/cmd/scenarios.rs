@@ -7,20 +7,20 @@ use anyhow::Result;
 use clap::Args;
 use nav_agents::{MapRef, ScenarioSet};
 use replan_eval::{draw_scenario_set, write_atomic};
-use replan_pomdp::{EnvConfig, RngSource};
+use replan_pomdp::{EnvSpec, Preset, RngSource};
 
 use super::Common;
-use super::plan::preset;
 use super::threads::env_pool;
 use crate::failure::bad_input;
-use crate::maps::{resolve_map, scenario_for};
+use crate::maps::{env_spec, resolve_env};
 use crate::output::{print_text, progress};
 
 #[derive(Debug, Args)]
 pub struct ScenariosArgs {
-    /// The map: a pillar count or a ROS map YAML path.
-    #[arg(long, default_value = "16")]
-    pub map: String,
+    /// The map: a pillar count or a ROS map YAML path [default: the --scenario file's map,
+    /// else 16].
+    #[arg(long)]
+    pub map: Option<String>,
     /// First episode seed.
     #[arg(long, default_value_t = 0)]
     pub seed: u64,
@@ -66,22 +66,28 @@ pub fn run(a: ScenariosArgs, common: &Common) -> Result<()> {
             a.out.display()
         )));
     }
-    let map = resolve_map(&a.map)?;
-    let scenario = scenario_for(&map, a.scenario.as_ref())?;
-    let env = EnvConfig {
-        global: super::global_kind(&a.global)?,
-        local: super::local_kind(&a.local)?,
-        fidelity: preset(&a.preset)?,
+    // The scenario file's map unless --map is given (a contradiction is an error).
+    let spec = EnvSpec {
         rng,
-        ..EnvConfig::default()
+        ..env_spec(
+            a.map.as_deref(),
+            a.scenario.as_ref(),
+            super::global_kind(&a.global)?,
+            super::local_kind(&a.local)?,
+            a.preset
+                .parse::<Preset>()
+                .map_err(|e| bad_input(format!("--preset: {e}")))?,
+        )
     };
+    let resolved = resolve_env(&spec)?;
+    let (map, scenario, env) = (&resolved.map, &resolved.scenario, &resolved.config);
     let seeds: Vec<u64> = (a.seed..end).collect();
     let pool = env_pool(common.threads)?;
     let bar = progress(a.episodes, "scenarios", common.quiet);
     let set = draw_scenario_set(
-        &env,
-        &scenario,
-        map.layer(),
+        env,
+        scenario,
+        resolved.layer.clone(),
         map.source.clone(),
         &seeds,
         &pool,

@@ -312,6 +312,27 @@ mod tests {
     }
 
     #[test]
+    fn the_scenario_files_map_is_used_unless_map_is_given() {
+        let dir = tempfile::tempdir().unwrap();
+        let sc = dir.path().join("nine.toml");
+        std::fs::write(
+            &sc,
+            "name = \"n\"\nmap = 9\nstart_candidates = [[1.0, 1.0, 0.0]]\ngoal_candidates = [[24.0, 24.0]]\n",
+        )
+        .unwrap();
+        let mut flags = TrainFlags {
+            scenario: Some(sc),
+            ..TrainFlags::default()
+        };
+        let s = TrainSettings::resolve(&flags).unwrap();
+        assert_eq!((s.map.value.as_str(), s.map.source), ("9", Source::File));
+        assert_eq!(s.provenance()["map"].as_str(), Some("file"));
+        flags.map = Some("16".into());
+        let s = TrainSettings::resolve(&flags).unwrap();
+        assert_eq!((s.map.value.as_str(), s.map.source), ("16", Source::Flag));
+    }
+
+    #[test]
     fn file_beats_default_and_flag_beats_file() {
         let (_d, mut flags) = flags_with_config("seed = 7\ntotal_timesteps = 5000\nn_envs = 4\n");
         let s = TrainSettings::resolve(&flags).unwrap();
