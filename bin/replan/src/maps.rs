@@ -1,34 +1,58 @@
-//! `--map` (a built-in pillar count or a ROS map YAML) and its scenario, as input errors naming
-//! the flag. The resolution itself is `nav_agents::ResolvedMap`, shared with the Python package.
+//! `--map` and `--scenario` values: thin wrappers over `replan_pomdp::EnvSpec`, which owns map
+//! loading and scenario resolution; errors name the flag and exit 2.
 
 use std::path::PathBuf;
 
 use anyhow::Result;
-use nav_agents::{MapArgError, Scenario};
+use nav_global::GlobalPlannerKind;
+use nav_local::LocalPlannerKind;
+use replan_pomdp::{EnvSpec, LoadedMap, Preset, ResolvedEnv, map_ref_from_arg};
 
 use crate::failure::bad_input;
 
-pub use nav_agents::ResolvedMap;
+/// `--map 16` or `--map path/to/map.yaml`, loaded.
+pub fn resolve_map(arg: &str) -> Result<LoadedMap> {
+    LoadedMap::load(&map_ref_from_arg(arg)).map_err(|e| bad_input(format!("--map {arg}: {e}")))
+}
 
-/// `--map 16` or `--map path/to/map.yaml`.
-pub fn resolve_map(arg: &str) -> Result<ResolvedMap> {
-    ResolvedMap::from_arg(arg).map_err(|e| match e {
-        MapArgError::Ros(e) => bad_input(e),
-        e => bad_input(format!("--map {arg}: {e}")),
+/// The environment of one `--map` value (or of the scenario file's map when `map` is `None`).
+pub fn env_spec(
+    map: Option<&str>,
+    scenario: Option<&PathBuf>,
+    global: GlobalPlannerKind,
+    local: LocalPlannerKind,
+    preset: Preset,
+) -> EnvSpec {
+    EnvSpec {
+        map: map.map(map_ref_from_arg),
+        scenario: scenario.cloned(),
+        global,
+        local,
+        preset,
+        ..EnvSpec::default()
+    }
+}
+
+/// Resolves a spec; errors name `--map` or `--scenario`.
+pub fn resolve_env(spec: &EnvSpec) -> Result<ResolvedEnv> {
+    spec.resolve().map_err(|e| {
+        let flag = match (&spec.map, &spec.scenario) {
+            (_, Some(f)) => format!("--scenario {}", f.display()),
+            (Some(nav_agents::MapRef::Pillars(n)), None) => format!("--map {n}"),
+            (Some(nav_agents::MapRef::Path(p)), None) => format!("--map {p}"),
+            (None, None) => "--map".to_owned(),
+        };
+        bad_input(format!("{flag}: {e}"))
     })
 }
 
-/// Comma-separated `--map 9,16,25`.
-pub fn resolve_maps(arg: &str) -> Result<Vec<ResolvedMap>> {
-    arg.split(',')
-        .map(str::trim)
-        .filter(|s| !s.is_empty())
-        .map(resolve_map)
-        .collect()
-}
-
-/// The scenario of a map: `--scenario FILE` when given, else the paper's scenario of that
-/// pillar count, else the paper's 16-pillar scenario with the map replaced.
-pub fn scenario_for(map: &ResolvedMap, file: Option<&PathBuf>) -> Result<Scenario> {
-    map.scenario(file.map(PathBuf::as_path)).map_err(bad_input)
+/// The scenario of a loaded map: the `--scenario` file when given (its map must be this map),
+/// else the paper's scenario of the map (see `replan_pomdp::EnvSpec`).
+pub fn scenario_for(map: &LoadedMap, file: Option<&PathBuf>) -> Result<nav_agents::Scenario> {
+    let spec = EnvSpec {
+        map: Some(map.source.clone()),
+        scenario: file.cloned(),
+        ..EnvSpec::default()
+    };
+    Ok(resolve_env(&spec)?.scenario)
 }

@@ -6,11 +6,10 @@
 
 use divan::Bencher;
 use nav_world::rng::{stream_rng, uniform};
-use replan_dqn::adam::Adam;
-use replan_dqn::config::IsWeights;
-use replan_dqn::init::pytorch_default_init;
-use replan_dqn::learner::{Learner, LossSettings, PriorityError};
-use replan_dqn::replay::{PerParams, PerReplay, Replay, VecTransition, codec};
+use replan_dqn::{
+    Adam, IsWeights, Learner, LossConfig, PerConfig, PerReplay, PriorityError, Replay,
+    VecTransition, encode_replay, pytorch_default_init,
+};
 
 fn main() {
     divan::main();
@@ -18,7 +17,7 @@ fn main() {
 
 fn filled_per() -> PerReplay {
     let (slots, envs, d) = (5000, 20, 62);
-    let mut r = PerReplay::new(slots, envs, d, PerParams::default());
+    let mut r = PerReplay::new(slots, envs, d, PerConfig::default());
     let mut rng = stream_rng(1, 1);
     for _ in 0..slots {
         let obs: Vec<f32> = (0..envs * d)
@@ -51,7 +50,7 @@ fn gradient_step_batch128(b: Bencher<'_, '_>) {
     let mut per = filled_per();
     let mut rng = stream_rng(3, 3);
     let batch = per.sample(128, &mut rng);
-    let loss = LossSettings {
+    let loss = LossConfig {
         gamma: 0.99,
         max_grad_norm: 10.0,
         is_weights: IsWeights::Scalar,
@@ -96,9 +95,9 @@ fn checkpoint_replay_100k(b: Bencher<'_, '_>) {
     let dir = tempfile::tempdir().unwrap();
     let path = dir.path().join("replay.bin");
     b.bench_local(|| {
-        let bytes = codec::encode(&replay);
+        let bytes = encode_replay(&replay);
         assert!(bytes.len() > 100_000 * 62 * 8);
-        replan_dqn::checkpoint::write_atomic(&path, &bytes).unwrap();
+        nav_world::write_atomic(&path, &bytes).unwrap();
         bytes.len()
     });
 }

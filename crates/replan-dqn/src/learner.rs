@@ -27,7 +27,7 @@ pub enum PriorityError {
 
 /// Loss settings of a gradient step.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct LossSettings {
+pub struct LossConfig {
     pub gamma: f64,
     pub max_grad_norm: f64,
     pub is_weights: IsWeights,
@@ -35,7 +35,12 @@ pub struct LossSettings {
 
 /// The MSE TD loss. `Scalar`: mean(w) * mean((q-y)^2) (the original's quirk);
 /// `PerSample`: mean(w_i (q_i-y_i)^2). `q`, `y`, `w` are `[B]`.
-pub fn td_loss(q: &Tensor, y: &Tensor, w: &Tensor, mode: IsWeights) -> Result<Tensor, DqnError> {
+pub(crate) fn td_loss(
+    q: &Tensor,
+    y: &Tensor,
+    w: &Tensor,
+    mode: IsWeights,
+) -> Result<Tensor, DqnError> {
     let sq = (q - y)?.sqr()?;
     Ok(match mode {
         IsWeights::Scalar => {
@@ -96,7 +101,7 @@ impl Learner {
     pub fn step(
         &mut self,
         batch: &Batch,
-        loss: LossSettings,
+        loss: LossConfig,
         priorities: Option<PriorityError>,
     ) -> Result<StepResult, DqnError> {
         let (n, d) = (batch.n, batch.obs_dim);

@@ -5,7 +5,7 @@
 use std::sync::Arc;
 
 use nav_world::StaticLayer;
-use replan_eval::figures::{EpisodeFigure, FigureOptions, episode_rgb};
+use replan_eval::figures::{EpisodeFigure, FigureConfig, episode_rgb};
 use replan_eval::{EpisodeRecord, RawEpisode};
 use replan_pomdp::{Action, OBS_DIM, ReplanEnv};
 
@@ -155,7 +155,7 @@ impl GymEnv {
     ///
     /// # Errors
     /// When drawing fails.
-    pub fn figure_rgb(&self, opts: &FigureOptions) -> Result<Option<RgbImage>> {
+    pub fn figure_rgb(&self, opts: &FigureConfig) -> Result<Option<RgbImage>> {
         let Some(trace) = self.env.trace().filter(|_| self.started) else {
             return Ok(None);
         };

@@ -7,7 +7,7 @@ use std::sync::{Arc, Mutex};
 
 use replan_dqn::DqnPolicy;
 use replan_eval::{
-    Cell, EpisodeRecord, PolicyFactory, Summary, SummaryOptions, Table, TableFormat,
+    Cell, EpisodeRecord, PolicyFactory, Summary, SummaryConfig, Table, TableFormat,
     records_as_written, run_cell, summarise_with,
 };
 use replan_pomdp::{RULE_STRATEGIES, ReplanPolicy, SpecError, StrategySpec, split_strategies};
@@ -159,9 +159,9 @@ pub fn evaluate(
         }
     }
     let records = records_as_written(&records)?;
-    let order = SummaryOptions {
+    let order = SummaryConfig {
         strategy_order: candidates.iter().map(|c| c.label.clone()).collect(),
-        ..SummaryOptions::default()
+        ..SummaryConfig::default()
     };
     let summaries = summarise_with(&records, &order);
     let table_markdown = Table::new(&summaries).to_string_in(TableFormat::Markdown);

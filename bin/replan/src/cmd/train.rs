@@ -8,19 +8,18 @@ use std::time::Instant;
 
 use anyhow::{Context, Result};
 use clap::Args;
-use nav_agents::Scenario;
 use nav_world::StaticLayer;
-use replan_dqn::checkpoint::{self, META_FILE, MODEL_FILE, OPTIMIZER_FILE, REPLAY_FILE};
-use replan_dqn::{DqnConfig, RunStatus, Trainer};
-use replan_pomdp::{EnvConfig, Fidelity, ReplanEnv};
-use serde::{Deserialize, Serialize};
+use replan_dqn::{
+    DqnConfig, META_FILE, MODEL_FILE, OPTIMIZER_FILE, REPLAY_FILE, RunMeta, RunStatus, Trainer,
+};
+use replan_pomdp::{EnvSpec, Fidelity, Preset, ReplanEnv, map_ref_from_arg};
 
 use super::Common;
 use super::plan::preset;
 use super::threads::env_pool;
 use super::train_settings::{Contradiction, TrainFlags, TrainSettings};
 use crate::failure::{Stopped, bad_input};
-use crate::maps::{resolve_map, scenario_for};
+use crate::maps::{resolve_env, resolve_map, scenario_for};
 use crate::output::{print_text, progress};
 use crate::signals::StopSignals;
 
@@ -104,26 +103,9 @@ impl TrainArgs {
     }
 }
 
-/// A training job, as the CLI or a sweep describes it.
-#[derive(Debug, Clone, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct TrainJob {
-    /// The `--map` value (a pillar count or a YAML path).
-    pub map: String,
-    pub scenario: Scenario,
-    pub env: EnvConfig,
-    pub dqn: DqnConfig,
-}
-
-/// What a finished (or stopped) training reports.
-#[derive(Debug, Clone)]
-pub struct TrainReport {
-    pub finished: bool,
-    pub timesteps: u64,
-    pub episodes: u64,
-    pub updates: u64,
-    pub wall_s: f64,
-}
+/// A training job, as the CLI or a sweep describes it (the library's, with the DQN settings).
+pub type TrainJob = replan_eval::TrainJob<DqnConfig>;
+pub use replan_eval::TrainReport;
 
 /// Run-time options of a training (none of them changes its result).
 #[derive(Debug, Clone, Default)]
@@ -201,18 +183,23 @@ pub fn run(a: TrainArgs, common: &Common) -> Result<()> {
 }
 
 fn job_from_settings(s: &TrainSettings) -> Result<TrainJob> {
-    let map = resolve_map(&s.map.value)?;
-    let scenario = scenario_for(&map, s.scenario.value.as_ref())?;
-    let env = EnvConfig {
+    let spec = EnvSpec {
+        map: Some(map_ref_from_arg(&s.map.value)),
+        scenario: s.scenario.value.clone(),
         global: super::global_kind(&s.global.value)?,
         local: super::local_kind(&s.local.value)?,
-        fidelity: preset(&s.preset.value)?,
-        ..EnvConfig::default()
+        preset: s
+            .preset
+            .value
+            .parse::<Preset>()
+            .map_err(|e| bad_input(format!("--preset: {e}")))?,
+        ..EnvSpec::default()
     };
+    let env = resolve_env(&spec)?;
     Ok(TrainJob {
         map: s.map.value.clone(),
-        scenario,
-        env,
+        scenario: env.scenario,
+        env: env.config,
         dqn: s.dqn.clone(),
     })
 }
@@ -309,7 +296,7 @@ fn prepare_dir(dir: &Path) -> Result<()> {
             std::fs::remove_file(&p).with_context(|| format!("cannot remove {}", p.display()))?;
         }
     }
-    checkpoint::remove_stale_states(dir, None).map_err(anyhow::Error::new)
+    replan_dqn::remove_stale_states(dir, None).map_err(anyhow::Error::new)
 }
 
 fn read_job(dir: &Path) -> Result<(TrainJob, toml::Table)> {
@@ -341,7 +328,7 @@ fn saved_checkpoint(dir: &Path, job: &TrainJob) -> Result<Option<u64>> {
             dir.display()
         )));
     }
-    let meta = checkpoint::read_meta(&path).map_err(bad_input)?;
+    let meta = replan_dqn::read_meta(&path).map_err(bad_input)?;
     if meta.config != job.dqn
         || meta.meta.global_planner != job.env.global.to_string()
         || meta.meta.local_planner != job.env.local.to_string()
@@ -421,7 +408,7 @@ pub fn train_probed(
         }
         .context("serialising the training job")?;
         replan_eval::write_atomic(&dir.join(TRAIN_CONFIG_FILE), text.as_bytes())?;
-        let meta = checkpoint::RunMeta {
+        let meta = RunMeta {
             obs_layout: replan_pomdp::observation::LAYOUT.to_owned(),
             global_planner: job.env.global.to_string(),
             local_planner: job.env.local.to_string(),
@@ -432,7 +419,7 @@ pub fn train_probed(
     let target = job.dqn.total_timesteps;
     let bar = progress(target, &format!("train map {}", envs.label), common.quiet);
     let t0 = Instant::now();
-    let mut on_step = |p: &replan_dqn::progress::ProgressInfo| {
+    let mut on_step = |p: &replan_dqn::ProgressInfo| {
         bar.set_position(p.total_timesteps);
         if let Some(sr) = p.success_rate {
             bar.set_message(format!(

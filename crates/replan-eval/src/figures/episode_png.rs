@@ -12,7 +12,7 @@ use replan_pomdp::EpisodeTrace;
 use super::glyphs::draw_text;
 use super::legend::{self, Footer, Swatch};
 use super::scene::{ObstacleTrack, Rgb, View, obstacle_tracks, palette};
-use super::{EpisodeFigure, FigureError, FigureOptions};
+use super::{EpisodeFigure, FigureConfig, FigureError};
 
 /// The raster canvas of one figure or frame.
 pub(crate) type Canvas<'a> = DrawingArea<BitMapBackend<'a>, Shift>;
@@ -303,7 +303,7 @@ fn draw_footer(
 ///
 /// # Errors
 /// [`FigureError::Draw`] or [`FigureError::Encode`] (neither happens for a valid trace).
-pub fn episode_png(fig: &EpisodeFigure<'_>, opts: &FigureOptions) -> Result<Vec<u8>, FigureError> {
+pub fn episode_png(fig: &EpisodeFigure<'_>, opts: &FigureConfig) -> Result<Vec<u8>, FigureError> {
     let (buf, size) = episode_rgb(fig, opts)?;
     encode_png(buf, size)
 }
@@ -314,7 +314,7 @@ pub fn episode_png(fig: &EpisodeFigure<'_>, opts: &FigureOptions) -> Result<Vec<
 /// [`FigureError::Draw`] (does not happen for a valid trace).
 pub fn episode_rgb(
     fig: &EpisodeFigure<'_>,
-    opts: &FigureOptions,
+    opts: &FigureConfig,
 ) -> Result<(Vec<u8>, (u32, u32)), FigureError> {
     let geom = fig.layer.grid.geom;
     let view = View::fit(&geom, opts.png_size_px);

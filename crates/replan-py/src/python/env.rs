@@ -7,7 +7,7 @@ use numpy::{PyArray1, PyArray3, PyArrayMethods};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 use replan_eval::EpisodeRecord;
-use replan_eval::figures::FigureOptions;
+use replan_eval::figures::FigureConfig;
 
 use super::args::{action_arg, env_args, map_arg, opt_seed_arg};
 use super::{poisoned, to_py};
@@ -153,7 +153,7 @@ impl PyEnv {
         }
         let fig = py.detach(|| {
             let env = self.inner.lock().map_err(poisoned)?;
-            env.figure_rgb(&FigureOptions::default()).map_err(to_py)
+            env.figure_rgb(&FigureConfig::default()).map_err(to_py)
         })?;
         let Some((buf, (w, h))) = fig else {
             return Ok(None);
