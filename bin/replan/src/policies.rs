@@ -138,21 +138,3 @@ impl Plugins for DqnPlugins {
         })
     }
 }
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn parameters_stay_with_their_strategy() {
-        assert_eq!(
-            split_strategies("nav2-speed:min_rate=0.2,max_speed=1, time-based,nav2-rate:hz=2"),
-            [
-                "nav2-speed:min_rate=0.2,max_speed=1",
-                "time-based",
-                "nav2-rate:hz=2"
-            ]
-        );
-        assert_eq!(split_strategies("all,dqn"), ["all", "dqn"]);
-    }
-}

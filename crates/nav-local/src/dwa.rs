@@ -65,7 +65,7 @@ impl Default for DwaConfig {
             vy_limits: [-0.1, 0.1],
             omega_limits: [-2.0, 2.0],
             accel: [2.5, 2.5, 4.0],
-            dt: 0.1,
+            dt: nav_world::CONTROL_DT_S,
             samples: [5, 3, 8],
             horizon_steps: 10,
             sub_goal_gain_s: 3.0,

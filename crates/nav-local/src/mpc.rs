@@ -71,7 +71,7 @@ impl Default for MpcConfig {
         Self {
             samples: 300,
             horizon_steps: 50,
-            dt: 0.1,
+            dt: nav_world::CONTROL_DT_S,
             vx_limits: [0.0, 4.0],
             vy_limits: [-0.1, 0.1],
             omega_limits: [-2.0, 2.0],

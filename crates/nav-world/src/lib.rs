@@ -32,7 +32,7 @@ pub use crate::inflation::{collision_max_d2, disk_offsets, inflate_brute, inflat
 pub use crate::lidar::{Lidar, SCAN_POINTS, downsample_scan, scan_points};
 pub use crate::math::{Pose, Twist, Vec2};
 pub use crate::pillars::{PILLAR_COUNTS, original_map_dir, pillar_map, pillar_ranges};
-pub use crate::robot::RobotState;
+pub use crate::robot::{CONTROL_DT_S, RobotState};
 pub use crate::ros_map::{MapError, MapMode, RosMap, load_ros_map, save_ros_map};
 pub use crate::stats::{MapStats, map_stats};
 pub use crate::world::{MergedMap, OBSTACLE_RADIUS_M};

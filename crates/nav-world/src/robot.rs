@@ -2,6 +2,11 @@
 
 use crate::math::{Pose, Twist, Vec2, rotate, wrap_angle};
 
+/// The control interval of the original, seconds (docs/original-behaviour.md §4.4): the one
+/// definition of the default `dt` of the simulator and the local planners' roll-outs;
+/// AT = control steps x dt.
+pub const CONTROL_DT_S: f64 = 0.1;
+
 /// The robot's pose (metres, radians) and its last body-frame velocity command.
 #[derive(Debug, Clone, Copy, PartialEq, Default, serde::Serialize, serde::Deserialize)]
 pub struct RobotState {

@@ -1,7 +1,8 @@
 //! The paper's published numbers (Tables I, II, III of Honda et al., ICRA 2024) and a comparison of
 //! our summaries against them.
 //!
-//! Transcribed by hand from `shared/paper/when-to-replan-icra2024.tex`; each row cites its line.
+//! Transcribed by hand from the paper's LaTeX source (Honda et al., ICRA 2024); each row cites
+//! its line there.
 //! Units, as concluded from the paper's text and the original code (docs/original-behaviour.md
 //! §11.3):
 //! - SR and CR are percent over 100 trials (tablenotes, line 395), i.e. counts out of 100.

@@ -52,9 +52,26 @@ pub fn run_episode(
         env.step_action(action);
     }
     let info = env.info();
+    let timing = TimingRecord {
+        seed,
+        strategy: strategy.to_owned(),
+        wall_ms: t0.elapsed().as_secs_f64() * 1e3,
+        plan_ms: env.plan_wall_time().as_secs_f64() * 1e3,
+        control_steps: info.control_steps as u64,
+    };
+    Ok(EpisodeRun {
+        record: episode_record(env, map_label, strategy),
+        timing,
+    })
+}
+
+/// The record of the episode `env` holds (finished or not: an unfinished one reads as a
+/// time-out), the one place that turns an environment's counters into an [`EpisodeRecord`].
+pub fn episode_record(env: &ReplanEnv, map_label: &str, strategy: &str) -> EpisodeRecord {
+    let info = env.info();
     let cfg = env.config();
     let raw = RawEpisode {
-        seed,
+        seed: info.seed,
         map: map_label.to_owned(),
         global: cfg.global.to_string(),
         local: cfg.local.to_string(),
@@ -68,17 +85,7 @@ pub fn run_episode(
         nr: info.replans as u64,
         failed_plans: info.failed_plans as u64,
     };
-    let timing = TimingRecord {
-        seed,
-        strategy: strategy.to_owned(),
-        wall_ms: t0.elapsed().as_secs_f64() * 1e3,
-        plan_ms: env.plan_wall_time().as_secs_f64() * 1e3,
-        control_steps: info.control_steps as u64,
-    };
-    Ok(EpisodeRun {
-        record: EpisodeRecord::with_elapsed(raw, info.at_s),
-        timing,
-    })
+    EpisodeRecord::with_elapsed(raw, info.at_s)
 }
 
 /// Runs the episodes of `seeds` on `pool`; `on_episode` is called after each (progress bars).

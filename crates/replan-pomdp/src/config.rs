@@ -140,9 +140,7 @@ impl Fidelity {
     }
 }
 
-/// The control interval of the original, seconds (docs/original-behaviour.md §4.4): the one
-/// definition of the default `dt`; AT = control steps x dt.
-pub const CONTROL_DT_S: f64 = 0.1;
+pub use nav_world::CONTROL_DT_S;
 
 /// The POMDP's constants and planner choice. Defaults are the original's.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]

@@ -6,7 +6,7 @@ use std::sync::Arc;
 
 use nav_world::StaticLayer;
 use replan_eval::figures::{EpisodeFigure, FigureConfig, episode_rgb};
-use replan_eval::{EpisodeRecord, RawEpisode};
+use replan_eval::EpisodeRecord;
 use replan_pomdp::{Action, OBS_DIM, ReplanEnv};
 
 use crate::error::{ArgError, Error, Result};
@@ -198,24 +198,8 @@ pub fn obs_bound_m(layer: &StaticLayer) -> f32 {
 
 /// The record of a finished episode, as the evaluation runner builds it.
 pub fn episode_record(env: &ReplanEnv, map_label: &str, strategy: &str) -> Option<EpisodeRecord> {
-    let info = env.info();
-    info.end?;
-    let cfg = env.config();
-    Some(EpisodeRecord::from_outcome(RawEpisode {
-        seed: info.seed,
-        map: map_label.to_owned(),
-        global: cfg.global.to_string(),
-        local: cfg.local.to_string(),
-        strategy: strategy.to_owned(),
-        reached_goal: info.reached_goal,
-        collided: info.collision,
-        control_steps: info.control_steps as u64,
-        ot_s: info.ot_s,
-        ol_m: info.ol_m,
-        al_m: info.al_m,
-        nr: info.replans as u64,
-        failed_plans: info.failed_plans as u64,
-    }))
+    env.info().end?;
+    Some(replan_eval::episode_record(env, map_label, strategy))
 }
 
 #[cfg(test)]
