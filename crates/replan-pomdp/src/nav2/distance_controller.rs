@@ -1,5 +1,6 @@
 use nav_world::{Vec2, math::norm};
 
+use super::throttle::Throttle;
 use super::{BtNode, Child, Status, Tick};
 
 /// Nav2's DistanceController: ticks its child on the first tick after idle, while the child
@@ -8,9 +9,7 @@ use super::{BtNode, Child, Status, Tick};
 #[derive(Debug)]
 pub(crate) struct DistanceController {
     distance: f64,
-    child: Child,
-    active: bool,
-    first_time: bool,
+    gate: Throttle,
     start: Vec2,
 }
 
@@ -18,9 +17,7 @@ impl DistanceController {
     pub(crate) fn new(distance: f64, child: Child) -> Self {
         Self {
             distance,
-            child,
-            active: false,
-            first_time: true,
+            gate: Throttle::new(child),
             start: Vec2::ZERO,
         }
     }
@@ -29,36 +26,23 @@ impl DistanceController {
 impl BtNode for DistanceController {
     fn tick(&mut self, t: &mut Tick<'_, '_>) -> Status {
         let here = t.ctx.pose.pos();
-        if !self.active {
-            self.active = true;
+        if self.gate.activate() {
             self.start = here;
-            self.first_time = true;
         }
-        if self.first_time
-            || self.child.status() == Status::Running
-            || norm(here - self.start) >= self.distance
-        {
-            self.first_time = false;
-            match self.child.tick(t) {
-                Status::Running => Status::Running,
-                Status::Success => {
-                    self.start = here;
-                    Status::Success
-                }
-                _ => Status::Failure,
-            }
-        } else {
-            Status::Running
+        if !self.gate.wants(norm(here - self.start) >= self.distance) {
+            return Status::Running;
         }
+        let s = self.gate.tick_child(t);
+        if s == Status::Success {
+            self.start = here;
+        }
+        s
     }
     fn halt(&mut self) {
-        self.child.halt();
-        self.active = false;
+        self.gate.halt();
     }
     fn reset(&mut self) {
-        self.child.reset();
-        self.active = false;
-        self.first_time = true;
+        self.gate.reset();
     }
 }
 

@@ -25,6 +25,7 @@ mod recovery_node;
 mod speed_controller;
 
 mod strategy;
+mod throttle;
 
 pub use is_path_valid::path_is_valid;
 pub use speed_controller::scaled_rate;

@@ -1,3 +1,4 @@
+use super::throttle::Throttle;
 use super::{BtNode, Child, Status, Tick, elapsed};
 
 /// Nav2's RateController on simulated time: ticks its child on the first tick after idle, while
@@ -6,9 +7,7 @@ use super::{BtNode, Child, Status, Tick, elapsed};
 #[derive(Debug)]
 pub(crate) struct RateController {
     period: f64,
-    child: Child,
-    active: bool,
-    first_time: bool,
+    gate: Throttle,
     start: f64,
 }
 
@@ -16,9 +15,7 @@ impl RateController {
     pub(crate) fn new(hz: f64, child: Child) -> Self {
         Self {
             period: 1.0 / hz,
-            child,
-            active: false,
-            first_time: true,
+            gate: Throttle::new(child),
             start: 0.0,
         }
     }
@@ -27,36 +24,23 @@ impl RateController {
 impl BtNode for RateController {
     fn tick(&mut self, t: &mut Tick<'_, '_>) -> Status {
         let now = t.now();
-        if !self.active {
-            self.active = true;
+        if self.gate.activate() {
             self.start = now;
-            self.first_time = true;
         }
-        if self.first_time
-            || self.child.status() == Status::Running
-            || elapsed(now, self.start, self.period)
-        {
-            self.first_time = false;
-            match self.child.tick(t) {
-                Status::Running => Status::Running,
-                Status::Success => {
-                    self.start = now;
-                    Status::Success
-                }
-                _ => Status::Failure,
-            }
-        } else {
-            Status::Running
+        if !self.gate.wants(elapsed(now, self.start, self.period)) {
+            return Status::Running;
         }
+        let s = self.gate.tick_child(t);
+        if s == Status::Success {
+            self.start = now;
+        }
+        s
     }
     fn halt(&mut self) {
-        self.child.halt();
-        self.active = false;
+        self.gate.halt();
     }
     fn reset(&mut self) {
-        self.child.reset();
-        self.active = false;
-        self.first_time = true;
+        self.gate.reset();
     }
 }
 

@@ -1,3 +1,4 @@
+use super::throttle::Throttle;
 use super::{BtNode, Child, Status, Tick, elapsed};
 
 /// Ports of Nav2's SpeedController (rates in Hz, speeds in m/s).
@@ -29,9 +30,7 @@ pub fn scaled_rate(
 #[derive(Debug)]
 pub(crate) struct SpeedController {
     p: SpeedConfig,
-    child: Child,
-    active: bool,
-    first_tick: bool,
+    gate: Throttle,
     period: f64,
     start: f64,
 }
@@ -41,9 +40,7 @@ impl SpeedController {
         Self {
             period: 1.0 / p.max_rate,
             p,
-            child,
-            active: false,
-            first_tick: true,
+            gate: Throttle::new(child),
             start: 0.0,
         }
     }
@@ -52,40 +49,29 @@ impl SpeedController {
 impl BtNode for SpeedController {
     fn tick(&mut self, t: &mut Tick<'_, '_>) -> Status {
         let now = t.now();
-        if !self.active {
-            self.active = true;
+        if self.gate.activate() {
             self.period = 1.0 / self.p.max_rate;
             self.start = now;
-            self.first_tick = true;
         }
         let expired = elapsed(now, self.start, self.period);
-        if self.first_tick || self.child.status() == Status::Running || expired {
-            self.first_tick = false;
-            if expired {
-                let v = t.ctx.velocity;
-                let speed = libm::hypot(v.vx, v.vy);
-                let p = self.p;
-                self.period =
-                    1.0 / scaled_rate(speed, p.min_rate, p.max_rate, p.min_speed, p.max_speed);
-                self.start = now;
-            }
-            match self.child.tick(t) {
-                Status::Running => Status::Running,
-                Status::Success => Status::Success,
-                _ => Status::Failure,
-            }
-        } else {
-            Status::Running
+        if !self.gate.wants(expired) {
+            return Status::Running;
         }
+        if expired {
+            let v = t.ctx.velocity;
+            let speed = libm::hypot(v.vx, v.vy);
+            let p = self.p;
+            self.period =
+                1.0 / scaled_rate(speed, p.min_rate, p.max_rate, p.min_speed, p.max_speed);
+            self.start = now;
+        }
+        self.gate.tick_child(t)
     }
     fn halt(&mut self) {
-        self.child.halt();
-        self.active = false;
+        self.gate.halt();
     }
     fn reset(&mut self) {
-        self.child.reset();
-        self.active = false;
-        self.first_tick = true;
+        self.gate.reset();
     }
 }
 
