@@ -40,16 +40,8 @@ impl ScenarioSampler {
     pub fn new(scenario: &Scenario) -> Result<Self, ScenarioError> {
         scenario.validate()?;
         Ok(Self {
-            starts: scenario
-                .start_candidates
-                .iter()
-                .map(|&[x, y, yaw]| Pose::new(x, y, yaw))
-                .collect(),
-            goals: scenario
-                .goal_candidates
-                .iter()
-                .map(|&[x, y]| Vec2::new(x, y))
-                .collect(),
+            starts: scenario.start_poses(),
+            goals: scenario.goal_points(),
             spec: scenario.obstacles.clone(),
         })
     }

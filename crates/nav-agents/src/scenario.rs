@@ -150,6 +150,22 @@ impl Scenario {
         Ok(s)
     }
 
+    /// The start candidates as poses, in file order.
+    pub fn start_poses(&self) -> Vec<nav_world::Pose> {
+        self.start_candidates
+            .iter()
+            .map(|&[x, y, yaw]| nav_world::Pose::new(x, y, yaw))
+            .collect()
+    }
+
+    /// The goal candidates as points, in file order.
+    pub fn goal_points(&self) -> Vec<nav_world::Vec2> {
+        self.goal_candidates
+            .iter()
+            .map(|&[x, y]| nav_world::Vec2::new(x, y))
+            .collect()
+    }
+
     /// Checks every value: a known pillar count or a non-empty path, at least one start and one
     /// goal, finite coordinates, `lo <= hi` for every range, `count <= 100`, a positive radius,
     /// a non-negative ratio and at least one model. Errors name the field.
