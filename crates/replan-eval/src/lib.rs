@@ -26,6 +26,8 @@
 //! assert!(md.contains("| time-based | 100.0 [20.7, 100.0] |"));
 //! ```
 
+mod branch;
+pub mod counterfactual;
 mod error;
 mod eval_job;
 pub mod experiment;
@@ -35,8 +37,10 @@ mod job;
 mod mcnemar;
 mod metrics;
 mod paired;
+pub mod oracle;
 mod paper;
 mod record;
+pub mod replan_metrics;
 mod results_dir;
 mod runner;
 mod scenario_export;
@@ -48,6 +52,9 @@ pub mod train_cache;
 pub mod tune;
 mod two_stage;
 
+pub use crate::branch::{
+    BranchEnd, BranchValue, ForkError, clone_policy, fork_branch, play_branch,
+};
 pub use crate::error::{Error, Result};
 pub use crate::eval_job::{
     EvalJob, EvalReport, MAX_EPISODES, OutDir, PreparedCell, StrategyRow, check_seed_range,
@@ -67,6 +74,7 @@ pub use crate::metrics::{
     sgt_paper, spl, summarise, summarise_with,
 };
 pub use crate::paired::{PairedRow, paired_rows, render_paired};
+pub use crate::oracle::{Actor, ActorFactory, Oracle, OracleSpec, run_oracle_cell};
 pub use crate::paper::{
     Comparison, MetricComparison, PAPER_ROWS, PaperRow, PaperTable, compare_with_paper, paper_row,
     render_comparison, variant_of,

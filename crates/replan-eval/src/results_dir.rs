@@ -102,6 +102,15 @@ impl ResultsDir {
         write_atomic(&self.file(name), bytes)
     }
 
+    /// Writes any rows to `name` as CSV (header from serde, floats at six decimals).
+    ///
+    /// # Errors
+    /// [`Error::Csv`] or [`Error::Io`].
+    pub fn write_csv<T: Serialize>(&self, name: &str, rows: &[T]) -> Result<()> {
+        let path = self.file(name);
+        write_atomic(&path, &to_csv(&path, rows)?)
+    }
+
     /// Writes `config.resolved.toml` from any serialisable configuration.
     ///
     /// # Errors

@@ -1,0 +1,405 @@
+//! The hindsight oracle: at every decision it forks the episode, plays both actions followed by a
+//! named continuation policy P, and takes the action whose branch ends better (ties go to P's
+//! own choice). It sees the future of the obstacles, so no deployable trigger can use it; it is
+//! a strong reachable reference for what a trigger could gain, not a proof of optimality: a
+//! better continuation, a longer lookahead or a sequence of actions can beat it.
+//!
+//! With an unlimited horizon and a deterministic episode, the oracle is a rollout policy in
+//! Bertsekas' sense and never ends an episode worse than P alone: at each decision the chosen
+//! branch is worth at least P's own branch, and the chosen branch is what the next decision's
+//! P-branch continues. The runner's tests check this episode by episode.
+//!
+//! Name syntax: `oracle[:continue=P][:horizon=H]`, P a strategy name (default `time-based`),
+//! H POMDP steps per branch (default: to the episode's end). `:` separates the options because
+//! `--strategy` lists are split at commas.
+
+use std::time::Instant;
+
+use rayon::prelude::*;
+use replan_pomdp::{Action, EnvError, ReplanEnv, ReplanPolicy};
+
+use crate::branch::{BranchValue, ForkError, clone_policy, episode_run, fork_branch};
+use crate::runner::{Cell, EpisodeRun, PolicyFactory};
+
+/// The oracle's continuation when none is named.
+pub const DEFAULT_CONTINUATION: &str = "time-based";
+
+/// A parsed `oracle...` strategy name.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct OracleSpec {
+    /// The continuation policy's strategy name.
+    pub continuation: String,
+    /// POMDP steps per branch, the forced first step included; `None`: to the episode's end.
+    pub horizon: Option<u32>,
+}
+
+impl OracleSpec {
+    /// `None` when `name` is not an oracle name; `Some(Err(reason))` when it is one but malformed.
+    pub fn parse(name: &str) -> Option<Result<OracleSpec, String>> {
+        let mut parts = name.split(':');
+        if parts.next() != Some("oracle") {
+            return None;
+        }
+        let mut spec = OracleSpec {
+            continuation: DEFAULT_CONTINUATION.to_owned(),
+            horizon: None,
+        };
+        for part in parts {
+            let (key, value) = part.split_once('=').unwrap_or((part, ""));
+            match key {
+                "continue" if !value.is_empty() && !value.starts_with("oracle") => {
+                    spec.continuation = value.to_owned();
+                }
+                "continue" => {
+                    return Some(Err(format!(
+                        "{name}: continue= expects a strategy name other than an oracle"
+                    )));
+                }
+                "horizon" => match value.parse::<u32>() {
+                    Ok(h) if h >= 1 => spec.horizon = Some(h),
+                    _ => {
+                        return Some(Err(format!(
+                            "{name}: horizon= expects a number of POMDP steps >= 1, got {value:?}"
+                        )));
+                    }
+                },
+                _ => {
+                    return Some(Err(format!(
+                        "{name}: unknown option {part:?}; expected continue=STRATEGY or horizon=STEPS"
+                    )));
+                }
+            }
+        }
+        Some(Ok(spec))
+    }
+
+    /// The canonical name (tables and CSV): `oracle:continue=P` plus `:horizon=H` when set.
+    pub fn name(&self) -> String {
+        match self.horizon {
+            None => format!("oracle:continue={}", self.continuation),
+            Some(h) => format!("oracle:continue={}:horizon={h}", self.continuation),
+        }
+    }
+}
+
+/// The oracle as a decision maker on an environment. The continuation P runs beside the episode
+/// (it sees every decision's context and its action is discarded), so its state at a branch is
+/// the state it would have had if it had been asked all along.
+pub struct Oracle {
+    name: String,
+    shadow: Box<dyn ReplanPolicy>,
+    horizon: Option<u32>,
+    /// With no horizon: the branch chosen last time, which is exactly P's branch now.
+    carried: Option<BranchValue>,
+    last: Option<OracleDecision>,
+}
+
+/// One decision of the oracle.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct OracleDecision {
+    pub action: Action,
+    /// The continuation's own choice (taken on ties).
+    pub continuation_action: Action,
+    /// Branch values, indexed by `Action::index` (keep, replan).
+    pub values: [BranchValue; 2],
+}
+
+impl Oracle {
+    /// An oracle continuing with `continuation`.
+    ///
+    /// # Errors
+    /// [`ForkError::NotForkable`] when the continuation cannot be copied.
+    pub fn new(
+        spec: &OracleSpec,
+        continuation: Box<dyn ReplanPolicy>,
+    ) -> Result<Oracle, ForkError> {
+        drop(clone_policy(continuation.as_ref())?);
+        Ok(Oracle {
+            name: spec.name(),
+            shadow: continuation,
+            horizon: spec.horizon,
+            carried: None,
+            last: None,
+        })
+    }
+
+    pub fn name(&self) -> &str {
+        &self.name
+    }
+
+    pub fn reset(&mut self, seed: u64) {
+        self.shadow.reset(seed);
+        self.carried = None;
+        self.last = None;
+    }
+
+    /// The action for `env`'s current state (`env` is only forked, never stepped).
+    ///
+    /// # Errors
+    /// [`ForkError::NotForkable`] (checked at construction, so not in practice).
+    pub fn decide(&mut self, env: &ReplanEnv) -> Result<Action, ForkError> {
+        let p = self.shadow.act(&env.policy_context());
+        let carried = self.carried.take();
+        let value = |a: Action| match carried {
+            Some(v) if a == p => Ok(v),
+            _ => fork_branch(env, a, self.shadow.as_ref(), self.horizon),
+        };
+        let values = [value(Action::Keep)?, value(Action::Replan)?];
+        let other = match p {
+            Action::Keep => Action::Replan,
+            Action::Replan => Action::Keep,
+        };
+        let action = choose(
+            p,
+            values[p.index()].value,
+            values[other.index()].value,
+            other,
+        );
+        if self.horizon.is_none() {
+            self.carried = Some(values[action.index()]);
+        }
+        let d = OracleDecision {
+            action,
+            continuation_action: p,
+            values,
+        };
+        self.last = Some(d);
+        Ok(action)
+    }
+
+    /// The last decision with both branch values (for datasets).
+    pub fn last_decision(&self) -> Option<&OracleDecision> {
+        self.last.as_ref()
+    }
+}
+
+/// The oracle's rule: the other action only when its branch is worth strictly more.
+fn choose(p: Action, p_value: f64, other_value: f64, other: Action) -> Action {
+    if other_value > p_value { other } else { p }
+}
+
+/// Who acts in an episode: a plain policy or the oracle.
+pub enum Actor {
+    Policy(Box<dyn ReplanPolicy>),
+    Oracle(Oracle),
+}
+
+/// Builds one actor per worker thread.
+pub type ActorFactory<'a> = dyn Fn() -> Result<Actor, ForkError> + Sync + 'a;
+
+impl Actor {
+    /// The strategy label.
+    pub fn name(&self) -> String {
+        match self {
+            Actor::Policy(p) => p.name(),
+            Actor::Oracle(o) => o.name().to_owned(),
+        }
+    }
+
+    pub fn reset(&mut self, seed: u64) {
+        match self {
+            Actor::Policy(p) => p.reset(seed),
+            Actor::Oracle(o) => o.reset(seed),
+        }
+    }
+
+    /// The action for `env`'s current state.
+    ///
+    /// # Errors
+    /// See [`Oracle::decide`].
+    pub fn decide(&mut self, env: &ReplanEnv) -> Result<Action, ForkError> {
+        match self {
+            Actor::Policy(p) => Ok(p.act(&env.policy_context())),
+            Actor::Oracle(o) => o.decide(env),
+        }
+    }
+}
+
+/// An actor factory: the oracle of `spec` continued by `policy`'s policies, or `policy` itself.
+pub fn actor_factory<'a>(
+    spec: Option<&'a OracleSpec>,
+    policy: &'a PolicyFactory<'a>,
+) -> impl Fn() -> Result<Actor, ForkError> + Sync + 'a {
+    move || match spec {
+        Some(s) => Oracle::new(s, policy()).map(Actor::Oracle),
+        None => Ok(Actor::Policy(policy())),
+    }
+}
+
+/// An actor factory for the oracle of `spec` with continuations from `continuation`.
+pub fn oracle_factory<'a>(
+    spec: &'a OracleSpec,
+    continuation: &'a PolicyFactory<'a>,
+) -> impl Fn() -> Result<Actor, ForkError> + Sync + 'a {
+    move || Oracle::new(spec, continuation()).map(Actor::Oracle)
+}
+
+/// Runs one episode of `seed` with `actor`.
+///
+/// # Errors
+/// Reset failures and [`ForkError::NotForkable`].
+pub fn run_actor_episode(
+    env: &mut ReplanEnv,
+    actor: &mut Actor,
+    seed: u64,
+    map_label: &str,
+    strategy: &str,
+) -> Result<EpisodeRun, ForkError> {
+    let t0 = Instant::now();
+    actor.reset(seed);
+    env.try_reset(seed)?;
+    while !env.is_done() {
+        let a = actor.decide(env)?;
+        env.step_action(a);
+    }
+    Ok(episode_run(env, seed, map_label, strategy, t0))
+}
+
+/// The oracle's evaluation of one cell: the same records as [`crate::run_cell`], in seed order.
+///
+/// # Errors
+/// The first error in seed order.
+pub fn run_oracle_cell(
+    cell: &Cell<'_>,
+    spec: &OracleSpec,
+    continuation: &PolicyFactory<'_>,
+    seeds: &[u64],
+    pool: &rayon::ThreadPool,
+    on_episode: &(dyn Fn() + Sync),
+) -> Result<Vec<EpisodeRun>, ForkError> {
+    let factory = oracle_factory(spec, continuation);
+    drop(factory()?);
+    let make_env = || ReplanEnv::new(cell.env.clone(), cell.scenario, cell.layer.clone());
+    drop(make_env()?);
+    let results: Vec<Result<EpisodeRun, ForkError>> = pool.install(|| {
+        seeds
+            .par_iter()
+            .map_init(
+                || (make_env(), factory()),
+                |(env, actor), &seed| {
+                    let env = env
+                        .as_mut()
+                        .map_err(|e| ForkError::Env(EnvError::Build(e.to_string())))?;
+                    let actor = actor.as_mut().map_err(|e| ForkError::NotForkable {
+                        strategy: e.to_string(),
+                    })?;
+                    let run = run_actor_episode(env, actor, seed, &cell.map_label, &cell.strategy);
+                    on_episode();
+                    run
+                },
+            )
+            .collect()
+    });
+    results.into_iter().collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn ties_go_to_the_continuation() {
+        use Action::{Keep, Replan};
+        assert_eq!(choose(Keep, 0.5, 0.5, Replan), Keep);
+        assert_eq!(choose(Replan, 0.0, 0.0, Keep), Replan);
+        assert_eq!(choose(Keep, 0.5, 0.6, Replan), Replan);
+        assert_eq!(choose(Replan, 0.7, 0.6, Keep), Replan);
+    }
+
+    #[test]
+    fn names_parse_and_round_trip() {
+        assert_eq!(OracleSpec::parse("time-based"), None);
+        assert_eq!(OracleSpec::parse("oracles"), None);
+        let s = OracleSpec::parse("oracle").unwrap().unwrap();
+        assert_eq!(s.continuation, "time-based");
+        assert_eq!(s.horizon, None);
+        assert_eq!(s.name(), "oracle:continue=time-based");
+        let s = OracleSpec::parse("oracle:continue=no-replan:horizon=50")
+            .unwrap()
+            .unwrap();
+        assert_eq!(
+            (s.continuation.as_str(), s.horizon),
+            ("no-replan", Some(50))
+        );
+        assert_eq!(s.name(), "oracle:continue=no-replan:horizon=50");
+        assert_eq!(OracleSpec::parse(&s.name()), Some(Ok(s)));
+        for bad in [
+            "oracle:horizon=0",
+            "oracle:horizon=x",
+            "oracle:continue=",
+            "oracle:continue=oracle",
+            "oracle:depth=2",
+        ] {
+            assert!(matches!(OracleSpec::parse(bad), Some(Err(_))), "{bad}");
+        }
+    }
+}
+
+/// One oracle decision as a training example: the observation the decision was made on, the
+/// oracle's label and both branch values.
+#[derive(Debug, Clone, PartialEq)]
+pub struct LabelledDecision {
+    pub seed: u64,
+    pub decision: u32,
+    pub obs: [f32; replan_pomdp::OBS_DIM],
+    pub decision_info: OracleDecision,
+}
+
+/// Plays the oracle's episodes of `seeds` and returns every decision with its observation, in
+/// seed then decision order.
+///
+/// # Errors
+/// The first error in seed order.
+pub fn oracle_dataset(
+    cell: &Cell<'_>,
+    spec: &OracleSpec,
+    continuation: &PolicyFactory<'_>,
+    seeds: &[u64],
+    pool: &rayon::ThreadPool,
+    on_episode: &(dyn Fn() + Sync),
+) -> Result<Vec<LabelledDecision>, ForkError> {
+    let make_oracle = || Oracle::new(spec, continuation());
+    drop(make_oracle()?);
+    let make_env = || ReplanEnv::new(cell.env.clone(), cell.scenario, cell.layer.clone());
+    drop(make_env()?);
+    let results: Vec<Result<Vec<LabelledDecision>, ForkError>> = pool.install(|| {
+        seeds
+            .par_iter()
+            .map_init(
+                || (make_env(), make_oracle()),
+                |(env, oracle), &seed| {
+                    let env = env
+                        .as_mut()
+                        .map_err(|e| ForkError::Env(EnvError::Build(e.to_string())))?;
+                    let oracle = oracle.as_mut().map_err(|e| ForkError::NotForkable {
+                        strategy: e.to_string(),
+                    })?;
+                    oracle.reset(seed);
+                    env.try_reset(seed)?;
+                    let mut out = Vec::new();
+                    while !env.is_done() {
+                        let obs = *env.observation();
+                        let decision = env.info().decisions;
+                        let a = oracle.decide(env)?;
+                        if let Some(d) = oracle.last_decision() {
+                            out.push(LabelledDecision {
+                                seed,
+                                decision,
+                                obs,
+                                decision_info: *d,
+                            });
+                        }
+                        env.step_action(a);
+                    }
+                    on_episode();
+                    Ok(out)
+                },
+            )
+            .collect()
+    });
+    let mut all = Vec::new();
+    for r in results {
+        all.extend(r?);
+    }
+    Ok(all)
+}
