@@ -33,6 +33,10 @@ pub enum Command {
     Eval(cmd::eval::EvalArgs),
     /// Write the accepted scenarios of a seed range as a scenario set (for eval --scenario-set).
     Scenarios(cmd::scenarios::ScenariosArgs),
+    /// Regret of every decision of a strategy: fork the episode, play both actions, compare.
+    Counterfactual(cmd::counterfactual::CounterfactualArgs),
+    /// The hindsight oracle's decisions as a labelled CSV (observation, label, branch values).
+    Dataset(cmd::dataset::DatasetArgs),
     /// Our results beside the paper's Table I, II or III.
     Compare(cmd::compare::CompareArgs),
     /// Train the DQN replanner (prioritized replay with the Q-value-difference priority).
@@ -77,6 +81,8 @@ pub fn run() -> anyhow::Result<()> {
         Command::Plot(a) => cmd::plot::run(a, &common),
         Command::Compare(a) => cmd::compare::run(a, &common),
         Command::Tune(a) => cmd::tune::run(a, &common),
+        Command::Counterfactual(a) => cmd::counterfactual::run(a, &common),
+        Command::Dataset(a) => cmd::dataset::run(a, &common),
     }
 }
 

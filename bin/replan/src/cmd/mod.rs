@@ -1,6 +1,8 @@
 //! One module per subcommand.
 
 pub mod compare;
+pub mod counterfactual;
+pub mod dataset;
 pub mod drive;
 pub mod eval;
 pub mod map;
