@@ -10,7 +10,8 @@ use anyhow::Result;
 use replan_dqn::{DqnConfig, DqnPolicy, ReplayKind};
 use replan_eval::experiment::{PolicySpec, TrainSpec};
 use replan_eval::{
-    BoxedFactory, JobError, Plugins, Reporter, StrategyRow, TrainJob, TrainReport, rule_factory,
+    BoxedFactory, JobError, OracleSpec, Plugins, Reporter, StrategyRow, TrainJob, TrainReport,
+    rule_factory,
 };
 use replan_pomdp::{RULE_STRATEGIES, ReplanPolicy, SpecError, StrategySpec, split_strategies};
 
@@ -26,6 +27,8 @@ pub fn expand_strategies(arg: &str, model: Option<&Path>) -> Result<Vec<String>>
             out.extend(RULE_STRATEGIES.iter().map(|s| s.to_string()));
         } else if s == "dqn" {
             out.push(s);
+        } else if let Some(spec) = OracleSpec::parse(&s) {
+            out.push(oracle_name(spec, model)?);
         } else {
             let spec: StrategySpec = s.parse().map_err(|e| spec_error(&s, e))?;
             out.push(spec.to_string());
@@ -55,18 +58,68 @@ fn spec_error(s: &str, e: SpecError) -> anyhow::Error {
     }
 }
 
+/// Checks an `oracle...` name (its continuation must be a strategy other than an oracle, or
+/// `dqn` with a model) and returns its canonical form.
+fn oracle_name(
+    spec: std::result::Result<OracleSpec, String>,
+    model: Option<&Path>,
+) -> Result<String> {
+    let mut spec = spec.map_err(|e| bad_input(format!("--strategy {e}")))?;
+    if spec.continuation == "dqn" {
+        if model.is_none() {
+            return Err(bad_input(format!(
+                "--strategy {}: needs --model (a model.safetensors or an SB3 zip)",
+                spec.name()
+            )));
+        }
+    } else {
+        let name = spec.name();
+        let p: StrategySpec = spec.continuation.parse().map_err(|e| match e {
+            SpecError::Unknown { .. } => bad_input(format!(
+                "--strategy {name}: continue={} is unknown (expected dqn or one of {})",
+                spec.continuation,
+                StrategySpec::names().join(", ")
+            )),
+            e => bad_input(format!("--strategy {name}: continue={e}")),
+        })?;
+        spec.continuation = p.to_string();
+    }
+    Ok(spec.name())
+}
+
+/// The row of one canonical strategy label: its policy (an oracle's continuation) and oracle.
+fn row(label: String, model: Option<&Path>) -> StrategyRow {
+    let oracle = OracleSpec::parse(&label).and_then(std::result::Result::ok);
+    let policy_name = oracle.as_ref().map_or(label.as_str(), |o| &o.continuation);
+    let policy = match (policy_name, model) {
+        ("dqn", Some(m)) => PolicySpec::Model(m.to_string_lossy().into_owned()),
+        _ => PolicySpec::Rule(policy_name.to_owned()),
+    };
+    StrategyRow {
+        label,
+        policy,
+        oracle,
+    }
+}
+
 /// The rows of `--strategy` (and `--model` for `dqn`).
 pub fn strategy_rows(arg: &str, model: Option<&Path>) -> Result<Vec<StrategyRow>> {
     Ok(expand_strategies(arg, model)?
         .into_iter()
-        .map(|label| {
-            let policy = match (label.as_str(), model) {
-                ("dqn", Some(m)) => PolicySpec::Model(m.to_string_lossy().into_owned()),
-                _ => PolicySpec::Rule(label.clone()),
-            };
-            StrategyRow { label, policy }
-        })
+        .map(|label| row(label, model))
         .collect())
+}
+
+/// Exactly one strategy row; `flag` names the option in messages.
+pub fn one_strategy_row(arg: &str, flag: &str, model: Option<&Path>) -> Result<StrategyRow> {
+    let mut rows = strategy_rows(arg, model)
+        .map_err(|e| bad_input(e.to_string().replacen("--strategy", flag, 1)))?;
+    if rows.len() != 1 || arg.trim() == "all" {
+        return Err(bad_input(format!(
+            "{flag} {arg}: expected exactly one strategy"
+        )));
+    }
+    Ok(rows.remove(0))
 }
 
 /// One policy factory for `render` (a name from [`expand_strategies`]).

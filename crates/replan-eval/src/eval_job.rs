@@ -14,7 +14,9 @@ use serde::Serialize;
 use crate::experiment::PolicySpec;
 use crate::job::{BoxedFactory, JobError, Plugins, Reporter, policy_factory};
 use crate::metrics::{Summary, SummaryConfig};
+use crate::oracle::{OracleSpec, actor_factory, run_oracle_cell};
 use crate::record::{EpisodeRecord, TimingRecord};
+use crate::replan_metrics::{REPLANNING_FILE, ReplanningMetrics, run_cell_with_metrics};
 use crate::results_dir::ResultsDir;
 use crate::runner::{Cell, run_cell};
 use crate::settings::Settings;
@@ -28,8 +30,11 @@ pub const MAX_EPISODES: u64 = crate::experiment::MAX_CELL_EPISODES;
 pub struct StrategyRow {
     /// Label in the tables.
     pub label: String,
-    /// The policy.
+    /// The policy; for an oracle row, the oracle's continuation.
     pub policy: PolicySpec,
+    /// The hindsight oracle continued by `policy` (docs/metrics.md, "The oracle").
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub oracle: Option<OracleSpec>,
 }
 
 /// What `replan eval` runs.
@@ -45,6 +50,10 @@ pub struct EvalJob {
     pub envs: Vec<EnvSpec>,
     /// The strategies, in row order.
     pub strategies: Vec<StrategyRow>,
+    /// Also measure the replanning itself into `replanning.csv` (docs/metrics.md); the paper's
+    /// table is unchanged.
+    #[serde(skip_serializing_if = "std::ops::Not::not")]
+    pub replan_metrics: bool,
 }
 
 /// Where an evaluation writes.
@@ -69,6 +78,8 @@ pub struct EvalReport {
     pub control_steps: u64,
     /// Wall time of the episodes, seconds.
     pub wall_s: f64,
+    /// The replanning metrics per episode (empty unless the job asked for them).
+    pub replanning: Vec<ReplanningMetrics>,
 }
 
 impl EvalReport {
@@ -109,22 +120,36 @@ pub struct PreparedCell<'a> {
     pub env: &'a ResolvedEnv,
     /// Row label.
     pub strategy: &'a str,
-    /// The policy.
+    /// The policy (an oracle's continuation).
     pub factory: &'a BoxedFactory,
+    /// The hindsight oracle continued by `factory`'s policies.
+    pub oracle: Option<&'a OracleSpec>,
 }
 
-/// Runs `cells` over `seeds`, one after the other, episodes in seed order.
+/// What [`run_cells`] gives: the episodes, their timings and, when asked, replanning metrics.
+#[derive(Debug, Default)]
+pub struct CellRuns {
+    /// `episodes.csv` rows, cell by cell, in seed order.
+    pub records: Vec<EpisodeRecord>,
+    /// `timings.csv` rows, in the same order.
+    pub timings: Vec<TimingRecord>,
+    /// `replanning.csv` rows, in the same order (empty unless asked).
+    pub replanning: Vec<ReplanningMetrics>,
+}
+
+/// Runs `cells` over `seeds`, one after the other, episodes in seed order; with
+/// `replan_metrics`, every episode also gives its replanning metrics.
 ///
 /// # Errors
 /// The first environment error.
 pub fn run_cells(
     cells: &[PreparedCell<'_>],
     seeds: &[u64],
+    replan_metrics: bool,
     pool: &rayon::ThreadPool,
     reporter: &dyn Reporter,
-) -> Result<(Vec<EpisodeRecord>, Vec<TimingRecord>), JobError> {
-    let mut records = Vec::with_capacity(cells.len() * seeds.len());
-    let mut timings = Vec::with_capacity(cells.len() * seeds.len());
+) -> Result<CellRuns, JobError> {
+    let mut out = CellRuns::default();
     for c in cells {
         let cell = Cell {
             map_label: c.env.label.clone(),
@@ -137,14 +162,27 @@ pub fn run_cells(
             seeds.len() as u64,
             &format!("map {} {}", c.env.label, c.strategy),
         );
-        let runs = run_cell(&cell, &**c.factory, seeds, pool, &|| reporter.tick())?;
+        let tick = || reporter.tick();
+        let runs = if replan_metrics {
+            let actor = actor_factory(c.oracle, &**c.factory);
+            let (runs, m): (Vec<_>, Vec<_>) =
+                run_cell_with_metrics(&cell, &actor, seeds, pool, &tick)?
+                    .into_iter()
+                    .unzip();
+            out.replanning.extend(m);
+            runs
+        } else if let Some(o) = c.oracle {
+            run_oracle_cell(&cell, o, &**c.factory, seeds, pool, &tick)?
+        } else {
+            run_cell(&cell, &**c.factory, seeds, pool, &tick)?
+        };
         reporter.end();
         for r in runs {
-            records.push(r.record);
-            timings.push(r.timing);
+            out.records.push(r.record);
+            out.timings.push(r.timing);
         }
     }
-    Ok((records, timings))
+    Ok(out)
 }
 
 /// Writes a run into `dir`: `config.resolved.toml` from `config`, then `episodes.csv`,
@@ -294,11 +332,13 @@ impl EvalJob {
                         env,
                         strategy: &s.label,
                         factory,
+                        oracle: s.oracle.as_ref(),
                     })
             })
             .collect();
         let t0 = Instant::now();
-        let (records, timings) = run_cells(&cells, &seeds, pool, reporter)?;
+        let runs = run_cells(&cells, &seeds, self.replan_metrics, pool, reporter)?;
+        let (records, timings) = (runs.records, runs.timings);
         let wall_s = t0.elapsed().as_secs_f64();
         let resolved = ResolvedEval {
             command: "eval",
@@ -309,12 +349,16 @@ impl EvalJob {
         };
         let order = self.strategies.iter().map(|s| s.label.clone()).collect();
         let summaries = write_results(&dir, &resolved, &records, &timings, order)?;
+        if self.replan_metrics {
+            dir.write_csv(REPLANNING_FILE, &runs.replanning)?;
+        }
         Ok(EvalReport {
             out: out.path.clone(),
             summaries,
             episodes: records.len() as u64,
             control_steps: timings.iter().map(|t| t.control_steps).sum(),
             wall_s,
+            replanning: runs.replanning,
         })
     }
 }
@@ -336,6 +380,7 @@ mod tests {
         StrategyRow {
             label: label.to_owned(),
             policy,
+            oracle: None,
         }
     }
 
@@ -345,6 +390,7 @@ mod tests {
             episodes,
             envs: vec![EnvSpec::default(); envs],
             strategies: vec![row("no-replan", PolicySpec::Rule("no-replan".into()))],
+            replan_metrics: false,
         }
     }
 

@@ -12,6 +12,7 @@ use replan_pomdp::{EnvConfig, EnvError, EnvSpecError, ReplanPolicy, SpecError, S
 use serde::de::DeserializeOwned;
 use serde::{Deserialize, Serialize};
 
+use crate::branch::ForkError;
 use crate::error::Error;
 use crate::experiment::{ExperimentError, PolicySpec, TrainSpec};
 use crate::sweep::SweepError;
@@ -57,6 +58,17 @@ impl JobError {
             JobError::Sweep(SweepError::Results(e)) | JobError::Results(e) => results_is_input(e),
             JobError::Sweep(_) => true,
             JobError::Failed(_) => false,
+        }
+    }
+}
+
+impl From<ForkError> for JobError {
+    fn from(e: ForkError) -> Self {
+        match e {
+            ForkError::Env(e) => JobError::Env(e),
+            // A strategy that cannot be copied cannot be branched: the user named it.
+            e @ ForkError::NotForkable { .. } => JobError::Input(e.to_string()),
+            e => JobError::Failed(e.to_string()),
         }
     }
 }

@@ -27,7 +27,9 @@
 //! ```
 
 mod branch;
+mod cf_job;
 pub mod counterfactual;
+mod dataset;
 mod error;
 mod eval_job;
 pub mod experiment;
@@ -36,8 +38,8 @@ mod intervals;
 mod job;
 mod mcnemar;
 mod metrics;
-mod paired;
 pub mod oracle;
+mod paired;
 mod paper;
 mod record;
 pub mod replan_metrics;
@@ -55,10 +57,14 @@ mod two_stage;
 pub use crate::branch::{
     BranchEnd, BranchValue, ForkError, clone_policy, fork_branch, play_branch,
 };
+pub use crate::cf_job::{
+    CF_SUMMARY_FILE, CounterfactualJob, CounterfactualReport, DatasetJob, DatasetReport,
+};
+pub use crate::dataset::{DatasetFormat, write_dataset};
 pub use crate::error::{Error, Result};
 pub use crate::eval_job::{
-    EvalJob, EvalReport, MAX_EPISODES, OutDir, PreparedCell, StrategyRow, check_seed_range,
-    run_cells, write_results,
+    CellRuns, EvalJob, EvalReport, MAX_EPISODES, OutDir, PreparedCell, StrategyRow,
+    check_seed_range, run_cells, write_results,
 };
 pub use crate::intervals::{
     BootstrapConfig, Interval, PairedDifference, Z_95, bootstrap_mean, bootstrap_means, mean,
@@ -73,8 +79,8 @@ pub use crate::metrics::{
     GroupKey, Metric, MetricDisplay, Summary, SummaryConfig, paired_metric_difference, sgt_code,
     sgt_paper, spl, summarise, summarise_with,
 };
-pub use crate::paired::{PairedRow, paired_rows, render_paired};
 pub use crate::oracle::{Actor, ActorFactory, Oracle, OracleSpec, run_oracle_cell};
+pub use crate::paired::{PairedRow, paired_rows, render_paired};
 pub use crate::paper::{
     Comparison, MetricComparison, PAPER_ROWS, PaperRow, PaperTable, compare_with_paper, paper_row,
     render_comparison, variant_of,

@@ -11,7 +11,8 @@
 //!
 //! Name syntax: `oracle[:continue=P][:horizon=H]`, P a strategy name (default `time-based`),
 //! H POMDP steps per branch (default: to the episode's end). `:` separates the options because
-//! `--strategy` lists are split at commas.
+//! `--strategy` lists are split at commas; P's own parameters follow it
+//! (`oracle:continue=stuck-based:stuck_time=5:horizon=50`).
 
 use std::time::Instant;
 
@@ -25,7 +26,7 @@ use crate::runner::{Cell, EpisodeRun, PolicyFactory};
 pub const DEFAULT_CONTINUATION: &str = "time-based";
 
 /// A parsed `oracle...` strategy name.
-#[derive(Debug, Clone, PartialEq, Eq)]
+#[derive(Debug, Clone, PartialEq, Eq, serde::Serialize)]
 pub struct OracleSpec {
     /// The continuation policy's strategy name.
     pub continuation: String,
@@ -44,11 +45,18 @@ impl OracleSpec {
             continuation: DEFAULT_CONTINUATION.to_owned(),
             horizon: None,
         };
-        for part in parts {
+        let mut parts = parts.peekable();
+        while let Some(part) = parts.next() {
             let (key, value) = part.split_once('=').unwrap_or((part, ""));
             match key {
                 "continue" if !value.is_empty() && !value.starts_with("oracle") => {
-                    spec.continuation = value.to_owned();
+                    // The continuation's own parameters follow it (`stuck-based:stuck_time=5`).
+                    let mut name = value.to_owned();
+                    while let Some(p) = parts.next_if(|p| !p.starts_with("horizon=")) {
+                        name.push(':');
+                        name.push_str(p);
+                    }
+                    spec.continuation = name;
                 }
                 "continue" => {
                     return Some(Err(format!(
@@ -322,6 +330,14 @@ mod tests {
             ("no-replan", Some(50))
         );
         assert_eq!(s.name(), "oracle:continue=no-replan:horizon=50");
+        assert_eq!(OracleSpec::parse(&s.name()), Some(Ok(s)));
+        let s = OracleSpec::parse("oracle:continue=stuck-based:stuck_time=5:horizon=7")
+            .unwrap()
+            .unwrap();
+        assert_eq!(
+            (s.continuation.as_str(), s.horizon),
+            ("stuck-based:stuck_time=5", Some(7))
+        );
         assert_eq!(OracleSpec::parse(&s.name()), Some(Ok(s)));
         for bad in [
             "oracle:horizon=0",

@@ -45,6 +45,11 @@ pub struct ReplanningMetrics {
     pub contact_steps: u32,
     /// Root mean square jerk of the robot's position, m/s^3.
     pub jerk_rms: f64,
+    /// Time in the global planner over the episode, milliseconds (its thread's wall time, so
+    /// CPU time on an unloaded core). Printed, not written: files hold no clock readings
+    /// (`timings.csv` has it as `plan_ms`).
+    #[serde(skip)]
+    pub replan_ms: f64,
 }
 
 /// The winding number of the closed polygon `poly` (last vertex joined to the first) around `p`.
@@ -320,6 +325,7 @@ pub fn metrics_of_trace(
         min_clearance_m: clear.iter().copied().fold(f64::INFINITY, f64::min),
         contact_steps: clear.iter().filter(|&&c| c <= 0.0).count() as u32,
         jerk_rms: jerk_rms(&positions, dt),
+        replan_ms: 0.0,
     }
 }
 
@@ -378,7 +384,7 @@ fn traced_episode(
     }
     let run = episode_run(env, seed, &cell.map_label, &cell.strategy, t0);
     let cfg = env.config();
-    let m = match env.trace() {
+    let mut m = match env.trace() {
         Some(t) => metrics_of_trace(
             t,
             boxes,
@@ -394,12 +400,14 @@ fn traced_episode(
             (seed, &cell.map_label, &cell.strategy),
         ),
     };
+    m.replan_ms = run.timing.plan_ms;
     Ok((run, m))
 }
 
 /// A Markdown table of per-(map, strategy) means, in order of first appearance: new plans and
 /// flips per episode, Frechet change, commitment time, the mean and the worst of the episodes'
-/// minimum clearances, the share of episodes with contact, RMS jerk.
+/// minimum clearances, the share of episodes with contact, RMS jerk, time in the global planner
+/// per episode.
 pub fn replanning_table(rows: &[ReplanningMetrics]) -> String {
     let mut groups: Vec<((&str, &str), Vec<&ReplanningMetrics>)> = Vec::new();
     for r in rows {
@@ -410,7 +418,7 @@ pub fn replanning_table(rows: &[ReplanningMetrics]) -> String {
         }
     }
     let mut out = String::from(
-        "| Map | Strategy | New plans | Flips | Frechet (m) | Commitment (s) | Min clearance (m) | Worst clearance (m) | Contact episodes (%) | Jerk RMS (m/s^3) |\n|---|---|---|---|---|---|---|---|---|---|\n",
+        "| Map | Strategy | New plans | Flips | Frechet (m) | Commitment (s) | Min clearance (m) | Worst clearance (m) | Contact episodes (%) | Jerk RMS (m/s^3) | Replan CPU (ms) |\n|---|---|---|---|---|---|---|---|---|---|---|\n",
     );
     for ((map, strategy), v) in groups {
         let n = v.len() as f64;
@@ -421,7 +429,7 @@ pub fn replanning_table(rows: &[ReplanningMetrics]) -> String {
             .fold(f64::INFINITY, f64::min);
         let contact = v.iter().filter(|r| r.contact_steps > 0).count() as f64 / n * 100.0;
         out.push_str(&format!(
-            "| {map} | {strategy} | {:.2} | {:.2} | {:.3} | {:.2} | {:.3} | {:.3} | {:.1} | {:.2} |\n",
+            "| {map} | {strategy} | {:.2} | {:.2} | {:.3} | {:.2} | {:.3} | {:.3} | {:.1} | {:.2} | {:.1} |\n",
             mean(&|r| f64::from(r.new_plans)),
             mean(&|r| f64::from(r.plan_flips)),
             mean(&|r| r.frechet_mean_m),
@@ -430,6 +438,7 @@ pub fn replanning_table(rows: &[ReplanningMetrics]) -> String {
             worst,
             contact,
             mean(&|r| r.jerk_rms),
+            mean(&|r| r.replan_ms),
         ));
     }
     out

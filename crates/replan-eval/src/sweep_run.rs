@@ -315,8 +315,10 @@ fn run_eval_job<P: Plugins>(
         env: &w.env,
         strategy: &w.spec.strategy,
         factory,
+        oracle: None,
     };
-    let (records, timings) = run_cells(&[cell], &seeds, pool, reporter)?;
+    let runs = run_cells(&[cell], &seeds, false, pool, reporter)?;
+    let (records, timings) = (runs.records, runs.timings);
     let rd = crate::results_dir::ResultsDir::create(out, true)?;
     write_results(
         &rd,

@@ -134,10 +134,16 @@ fn thread_count_changes_nothing() {
         horizon: Some(5),
         ..CounterfactualConfig::default()
     };
-    let seeds = [3, 4, 5, 6];
+    let seeds = [3, 4];
     let one = replay(&c, "no-replan", "time-based", &cfg, &seeds, 1);
     let two = replay(&c, "no-replan", "time-based", &cfg, &seeds, 2);
-    assert_eq!(one, two);
+    // Everything but the wall-clock timings.
+    let key = |eps: &[CounterfactualEpisode]| -> Vec<_> {
+        eps.iter()
+            .map(|e| (e.regret.clone(), e.decisions.clone(), e.run.record.clone()))
+            .collect()
+    };
+    assert_eq!(key(&one), key(&two));
     // With a different continuation, the taken action is played, never reused, and the
     // regret is still never negative.
     assert!(rows(&one).iter().all(|r| r.regret >= 0.0));

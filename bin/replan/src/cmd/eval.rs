@@ -7,6 +7,7 @@ use anyhow::Result;
 use clap::Args;
 use nav_global::GlobalPlannerKind;
 use nav_local::LocalPlannerKind;
+use replan_eval::replan_metrics::replanning_table;
 use replan_eval::{EvalJob, OutDir, Settings, Source, TableFormat};
 use replan_pomdp::{EnvSpec, Preset, map_label};
 use serde::Serialize;
@@ -28,7 +29,8 @@ pub struct EvalArgs {
     /// time-based, time-with-patience). Also: random, dqn (needs --model), the Nav2 triggers
     /// (nav2-rate, nav2-distance, nav2-speed, nav2-path-expiring, nav2-path-invalid,
     /// nav2-consistent) and bt:FILE.xml. Parameters follow a colon: stuck-based:stuck_time=5,
-    /// nav2-rate:hz=2 [default: all].
+    /// nav2-rate:hz=2. And the hindsight oracle oracle[:continue=P][:horizon=H], a reference
+    /// that sees the future, not a deployable strategy (docs/metrics.md) [default: all].
     #[arg(long)]
     pub strategy: Option<String>,
     /// Episodes per cell, 1 to 1000000; seeds run from --seed to --seed + episodes - 1
@@ -71,6 +73,11 @@ pub struct EvalArgs {
     /// seeds (so not with --map, --seed or --episodes).
     #[arg(long, conflicts_with_all = ["map", "seed", "episodes"])]
     pub scenario_set: Option<PathBuf>,
+    /// Also measure the replanning itself (plan flips, Frechet change between plans, commitment,
+    /// continuous clearance, jerk; docs/metrics.md) into replanning.csv and a second table; the
+    /// paper's table is unchanged.
+    #[arg(long)]
+    pub replan_metrics: bool,
 }
 
 #[derive(Debug, Serialize)]
@@ -175,11 +182,15 @@ fn job_from_args(a: &EvalArgs, settings: &mut Settings) -> Result<EvalJob> {
     if let Some(f) = &a.scenario_set {
         settings.record("scenario_set", f, Source::Flag);
     }
+    if a.replan_metrics {
+        settings.record("replan_metrics", &true, Source::Flag);
+    }
     Ok(EvalJob {
         envs,
         strategies,
         seed,
         episodes,
+        replan_metrics: a.replan_metrics,
     })
 }
 
@@ -232,6 +243,9 @@ pub fn run(a: EvalArgs, common: &Common) -> Result<()> {
     } else {
         let (total, wall, steps) = (report.episodes, report.wall_s, report.control_steps);
         print_text(&report.table().to_string_in(TableFormat::Markdown))?;
+        if !report.replanning.is_empty() {
+            print_text(&replanning_table(&report.replanning))?;
+        }
         print_text(&format!(
             "\n{total} episodes in {wall:.1} s ({:.1} episodes/s, {:.1} us per control step over {steps} steps); results in {}",
             total as f64 / wall,

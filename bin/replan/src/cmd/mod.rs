@@ -4,6 +4,7 @@ pub mod compare;
 pub mod counterfactual;
 pub mod dataset;
 pub mod drive;
+pub mod env_args;
 pub mod eval;
 pub mod map;
 pub mod plan;

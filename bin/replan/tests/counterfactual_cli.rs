@@ -1,0 +1,297 @@
+//! `replan counterfactual`, `replan dataset`, `replan eval --strategy oracle` and
+//! `--replan-metrics`, end to end: the files they write, that the thread count changes no byte,
+//! and one-line errors.
+
+use std::path::Path;
+use std::process::{Command, Output};
+
+fn replan(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_replan"))
+        .args(args)
+        .env_remove("RAYON_NUM_THREADS")
+        .output()
+        .expect("run replan")
+}
+
+fn stderr(o: &Output) -> String {
+    String::from_utf8_lossy(&o.stderr).into_owned()
+}
+
+fn ok(o: Output) -> Output {
+    assert!(o.status.success(), "stderr: {}", stderr(&o));
+    o
+}
+
+fn bad(o: &Output, want: &str) {
+    assert_eq!(o.status.code(), Some(2), "stderr: {}", stderr(o));
+    let e = stderr(o);
+    assert!(e.contains(want), "{e}");
+    assert_eq!(e.trim_end().lines().count(), 1, "{e}");
+}
+
+fn p(path: &Path) -> &str {
+    path.to_str().unwrap()
+}
+
+fn read(dir: &Path, file: &str) -> String {
+    std::fs::read_to_string(dir.join(file)).unwrap()
+}
+
+#[test]
+fn counterfactual_writes_decisions_and_is_thread_count_free() {
+    let dir = tempfile::tempdir().unwrap();
+    let run = |threads: &str, out: &Path| {
+        ok(replan(&[
+            "--quiet",
+            "--threads",
+            threads,
+            "counterfactual",
+            "--map",
+            "9",
+            "--strategy",
+            "time-based",
+            "--episodes",
+            "3",
+            "--horizon",
+            "8",
+            "--out",
+            p(out),
+        ]))
+    };
+    let (a, b) = (dir.path().join("a"), dir.path().join("b"));
+    let o = run("1", &a);
+    run("2", &b);
+    let text = String::from_utf8_lossy(&o.stdout);
+    assert!(
+        text.contains("time-based continued by time-based, horizon 8"),
+        "{text}"
+    );
+    for f in [
+        "counterfactual_decisions.csv",
+        "counterfactual_episodes.csv",
+        "counterfactual_summary.csv",
+        "episodes.csv",
+        "summary.csv",
+        "config.resolved.toml",
+    ] {
+        assert_eq!(read(&a, f), read(&b, f), "{f}");
+    }
+    let decisions = read(&a, "counterfactual_decisions.csv");
+    let header = decisions.lines().next().unwrap();
+    assert!(
+        header.starts_with("seed,decision,control_step,taken,continuation,keep_value"),
+        "{header}"
+    );
+    let episodes = read(&a, "counterfactual_episodes.csv");
+    assert_eq!(episodes.lines().count(), 4, "{episodes}");
+    // Every decision row has a non-negative regret (its last column).
+    for line in decisions.lines().skip(1) {
+        let regret: f64 = line.rsplit(',').next().unwrap().parse().unwrap();
+        assert!(regret >= 0.0, "{line}");
+    }
+    // The played episodes are the plain evaluation's.
+    let e = dir.path().join("e");
+    ok(replan(&[
+        "--quiet",
+        "eval",
+        "--map",
+        "9",
+        "--strategy",
+        "time-based",
+        "--episodes",
+        "3",
+        "--out",
+        p(&e),
+    ]));
+    assert_eq!(read(&a, "episodes.csv"), read(&e, "episodes.csv"));
+    let cfg = read(&a, "config.resolved.toml");
+    assert!(cfg.contains("command = \"counterfactual\""), "{cfg}");
+    assert!(cfg.contains("horizon = 8"), "{cfg}");
+}
+
+#[test]
+fn oracle_evaluates_like_a_strategy_with_replanning_metrics() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("o");
+    let o = ok(replan(&[
+        "--quiet",
+        "eval",
+        "--map",
+        "9",
+        "--strategy",
+        "no-replan,oracle:continue=no-replan:horizon=30",
+        "--episodes",
+        "4",
+        "--replan-metrics",
+        "--out",
+        p(&out),
+    ]));
+    let text = String::from_utf8_lossy(&o.stdout);
+    assert!(
+        text.contains("| oracle:continue=no-replan:horizon=30 |"),
+        "{text}"
+    );
+    assert!(text.contains("| Flips |"), "{text}");
+    let replanning = read(&out, "replanning.csv");
+    assert_eq!(replanning.lines().count(), 1 + 8, "{replanning}");
+    assert!(
+        replanning
+            .lines()
+            .next()
+            .unwrap()
+            .contains("min_clearance_m"),
+        "{replanning}"
+    );
+    // Both rows are real episodes of the same four seeds.
+    let episodes = read(&out, "episodes.csv");
+    assert_eq!(episodes.lines().count(), 1 + 8);
+    let cfg = read(&out, "config.resolved.toml");
+    assert!(cfg.contains("replan_metrics = true"), "{cfg}");
+    assert!(cfg.contains("continuation = \"no-replan\""), "{cfg}");
+}
+
+#[test]
+fn dataset_writes_npz_and_csv_with_one_row_per_decision() {
+    let dir = tempfile::tempdir().unwrap();
+    let npz = dir.path().join("d.npz");
+    let csv = dir.path().join("d.csv");
+    let args = |out: &Path| {
+        vec![
+            "--quiet".to_owned(),
+            "dataset".into(),
+            "--map".into(),
+            "9".into(),
+            "--strategy".into(),
+            "oracle:continue=time-based:horizon=10".into(),
+            "--episodes".into(),
+            "2".into(),
+            "--out".into(),
+            p(out).into(),
+        ]
+    };
+    let run = |out: &Path| {
+        let a = args(out);
+        ok(replan(&a.iter().map(String::as_str).collect::<Vec<_>>()))
+    };
+    let o = run(&csv);
+    run(&npz);
+    let text = String::from_utf8_lossy(&o.stdout);
+    let n: usize = text.split_whitespace().next().unwrap().parse().unwrap();
+    let rows = std::fs::read_to_string(&csv).unwrap();
+    assert_eq!(rows.lines().count(), n + 1);
+    let header = rows.lines().next().unwrap();
+    assert_eq!(header.split(',').count(), 2 + 62 + 4, "{header}");
+    // The npz is a zip of seven .npy arrays (stored): check names and the obs array's shape.
+    let bytes = std::fs::read(&npz).unwrap();
+    assert_eq!(&bytes[..4], b"PK\x03\x04");
+    let s = String::from_utf8_lossy(&bytes);
+    for name in [
+        "seed.npy",
+        "decision.npy",
+        "obs.npy",
+        "label.npy",
+        "continuation.npy",
+        "keep_value.npy",
+        "replan_value.npy",
+    ] {
+        assert!(s.contains(name), "{name}");
+    }
+    assert!(s.contains(&format!("'shape': ({n}, 62)")), "obs shape");
+    // Same rows, same bytes.
+    let again = dir.path().join("e.npz");
+    run(&again);
+    assert_eq!(bytes, std::fs::read(&again).unwrap());
+    // An existing file is kept without --force.
+    bad(
+        &replan(&args(&npz).iter().map(String::as_str).collect::<Vec<_>>()),
+        "exists (pass --force",
+    );
+}
+
+#[test]
+fn bad_counterfactual_inputs_are_one_line_errors() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("x");
+    let o = p(&out);
+    bad(
+        &replan(&[
+            "counterfactual",
+            "--strategy",
+            "time-based",
+            "--horizon",
+            "0",
+            "--out",
+            o,
+        ]),
+        "--horizon: expected at least 1 POMDP step",
+    );
+    bad(
+        &replan(&[
+            "counterfactual",
+            "--strategy",
+            "time-based,no-replan",
+            "--out",
+            o,
+        ]),
+        "expected exactly one strategy",
+    );
+    bad(
+        &replan(&[
+            "counterfactual",
+            "--strategy",
+            "time-based",
+            "--continue-with",
+            "oracle",
+            "--out",
+            o,
+        ]),
+        "an oracle cannot continue a branch",
+    );
+    bad(
+        &replan(&[
+            "counterfactual",
+            "--strategy",
+            "oracle:continue=bogus",
+            "--out",
+            o,
+        ]),
+        "continue=bogus is unknown",
+    );
+    bad(
+        &replan(&["eval", "--strategy", "oracle:horizon=0", "--out", o]),
+        "horizon= expects a number of POMDP steps >= 1",
+    );
+    bad(
+        &replan(&["counterfactual", "--strategy", "dqn", "--out", o]),
+        "needs --model",
+    );
+    bad(
+        &replan(&[
+            "dataset",
+            "--strategy",
+            "time-based",
+            "--out",
+            p(&dir.path().join("d.npz")),
+        ]),
+        "expected one oracle name",
+    );
+    bad(
+        &replan(&["dataset", "--out", p(&dir.path().join("d.parquet"))]),
+        "expected a .csv or .npz file",
+    );
+    bad(
+        &replan(&[
+            "counterfactual",
+            "--strategy",
+            "time-based",
+            "--seed",
+            "18446744073709551615",
+            "--episodes",
+            "2",
+            "--out",
+            o,
+        ]),
+        "overflow",
+    );
+    assert!(!out.exists(), "nothing is written on bad input");
+}

@@ -1,0 +1,215 @@
+//! Writing the oracle's labelled decisions: CSV (one row per decision) or NumPy's `.npz` (a zip
+//! of `.npy` arrays, format 1.0, read by `numpy.load`), for imitation learning.
+
+use std::fmt::Write as _;
+use std::io::Write as _;
+use std::path::Path;
+
+use replan_pomdp::OBS_DIM;
+
+use crate::error::Error;
+use crate::job::JobError;
+use crate::oracle::LabelledDecision;
+use crate::results_dir::write_atomic;
+
+/// The file format of a dataset, told by the extension of its path.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum DatasetFormat {
+    /// `seed,decision,obs_0..obs_61,label,continuation,keep_value,replan_value`.
+    Csv,
+    /// Arrays `seed` (u64), `decision` (u32), `obs` (f32, N x 62), `label` and `continuation`
+    /// (u8: 0 keep, 1 replan), `keep_value` and `replan_value` (f64).
+    Npz,
+}
+
+impl DatasetFormat {
+    /// The format of `path`.
+    ///
+    /// # Errors
+    /// [`JobError::Input`] for any extension but `.csv` and `.npz`.
+    pub fn of(path: &Path) -> Result<DatasetFormat, JobError> {
+        match path.extension().and_then(|e| e.to_str()) {
+            Some("csv") => Ok(DatasetFormat::Csv),
+            Some("npz") => Ok(DatasetFormat::Npz),
+            _ => Err(JobError::Input(format!(
+                "--out {}: expected a .csv or .npz file",
+                path.display()
+            ))),
+        }
+    }
+}
+
+/// Writes `rows` to `path` atomically in `format`.
+///
+/// # Errors
+/// I/O errors naming the file.
+pub fn write_dataset(
+    path: &Path,
+    format: DatasetFormat,
+    rows: &[LabelledDecision],
+) -> Result<(), JobError> {
+    let bytes = match format {
+        DatasetFormat::Csv => csv_bytes(rows),
+        DatasetFormat::Npz => npz_bytes(rows).map_err(|e| Error::Io {
+            action: "write",
+            path: path.to_path_buf(),
+            source: e,
+        })?,
+    };
+    write_atomic(path, &bytes)?;
+    Ok(())
+}
+
+fn csv_bytes(rows: &[LabelledDecision]) -> Vec<u8> {
+    let mut text = String::from("seed,decision");
+    for k in 0..OBS_DIM {
+        let _ = write!(text, ",obs_{k}");
+    }
+    text.push_str(",label,continuation,keep_value,replan_value\n");
+    for r in rows {
+        let _ = write!(text, "{},{}", r.seed, r.decision);
+        for x in &r.obs {
+            // Shortest round-trip form: the f32 reads back exactly.
+            let _ = write!(text, ",{x}");
+        }
+        let d = &r.decision_info;
+        let _ = writeln!(
+            text,
+            ",{},{},{:.6},{:.6}",
+            d.action.index(),
+            d.continuation_action.index(),
+            d.values[0].value,
+            d.values[1].value
+        );
+    }
+    text.into_bytes()
+}
+
+/// One `.npy` file (format 1.0): magic, header length, the header dict padded with spaces to a
+/// multiple of 64 bytes and ending in a newline, then the little-endian data.
+pub(crate) fn npy(descr: &str, shape: &[usize], data: &[u8]) -> Vec<u8> {
+    let dims: Vec<String> = shape.iter().map(usize::to_string).collect();
+    let shape = match dims.as_slice() {
+        [one] => format!("({one},)"),
+        _ => format!("({})", dims.join(", ")),
+    };
+    let mut header = format!("{{'descr': '{descr}', 'fortran_order': False, 'shape': {shape}, }}");
+    // 6 magic + 2 version + 2 length bytes precede the header.
+    let unpadded = 10 + header.len() + 1;
+    header.push_str(&" ".repeat(unpadded.next_multiple_of(64) - unpadded));
+    header.push('\n');
+    let mut out = Vec::with_capacity(10 + header.len() + data.len());
+    out.extend_from_slice(b"\x93NUMPY\x01\x00");
+    // The header is far below 64 KiB.
+    out.extend_from_slice(&(header.len() as u16).to_le_bytes());
+    out.extend_from_slice(header.as_bytes());
+    out.extend_from_slice(data);
+    out
+}
+
+fn npz_bytes(rows: &[LabelledDecision]) -> std::io::Result<Vec<u8>> {
+    let n = rows.len();
+    let le = |f: &dyn Fn(&LabelledDecision, &mut Vec<u8>)| {
+        let mut v = Vec::new();
+        for r in rows {
+            f(r, &mut v);
+        }
+        v
+    };
+    let arrays: [(&str, &str, Vec<usize>, Vec<u8>); 7] = [
+        (
+            "seed",
+            "<u8",
+            vec![n],
+            le(&|r, v| v.extend(r.seed.to_le_bytes())),
+        ),
+        (
+            "decision",
+            "<u4",
+            vec![n],
+            le(&|r, v| v.extend(r.decision.to_le_bytes())),
+        ),
+        (
+            "obs",
+            "<f4",
+            vec![n, OBS_DIM],
+            le(&|r, v| r.obs.iter().for_each(|x| v.extend(x.to_le_bytes()))),
+        ),
+        (
+            "label",
+            "|u1",
+            vec![n],
+            le(&|r, v| v.push(r.decision_info.action.index() as u8)),
+        ),
+        (
+            "continuation",
+            "|u1",
+            vec![n],
+            le(&|r, v| v.push(r.decision_info.continuation_action.index() as u8)),
+        ),
+        (
+            "keep_value",
+            "<f8",
+            vec![n],
+            le(&|r, v| v.extend(r.decision_info.values[0].value.to_le_bytes())),
+        ),
+        (
+            "replan_value",
+            "<f8",
+            vec![n],
+            le(&|r, v| v.extend(r.decision_info.values[1].value.to_le_bytes())),
+        ),
+    ];
+    let mut zip = zip::ZipWriter::new(std::io::Cursor::new(Vec::new()));
+    // Stored, with a fixed timestamp: the same rows give the same bytes.
+    let options = zip::write::SimpleFileOptions::default()
+        .compression_method(zip::CompressionMethod::Stored)
+        .last_modified_time(zip::DateTime::default());
+    for (name, descr, shape, data) in &arrays {
+        zip.start_file(format!("{name}.npy"), options)
+            .map_err(std::io::Error::other)?;
+        zip.write_all(&npy(descr, shape, data))?;
+    }
+    Ok(zip.finish().map_err(std::io::Error::other)?.into_inner())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn npy_header_is_numpy_format_one() {
+        let bytes = npy("<f4", &[2, 3], &[0u8; 24]);
+        assert_eq!(&bytes[..8], b"\x93NUMPY\x01\x00");
+        let len = u16::from_le_bytes([bytes[8], bytes[9]]) as usize;
+        assert_eq!((10 + len) % 64, 0, "data starts on a 64-byte boundary");
+        let header = std::str::from_utf8(&bytes[10..10 + len]).unwrap();
+        assert!(header.starts_with("{'descr': '<f4', 'fortran_order': False, 'shape': (2, 3), }"));
+        assert!(header.ends_with('\n'));
+        assert_eq!(bytes.len(), 10 + len + 24);
+        let one = npy("|u1", &[5], &[0u8; 5]);
+        let len = u16::from_le_bytes([one[8], one[9]]) as usize;
+        assert!(
+            std::str::from_utf8(&one[10..10 + len])
+                .unwrap()
+                .contains("'shape': (5,)")
+        );
+    }
+
+    #[test]
+    fn formats_are_told_by_extension() {
+        assert_eq!(
+            DatasetFormat::of(Path::new("d.csv")).unwrap(),
+            DatasetFormat::Csv
+        );
+        assert_eq!(
+            DatasetFormat::of(Path::new("a/d.npz")).unwrap(),
+            DatasetFormat::Npz
+        );
+        let e = DatasetFormat::of(Path::new("d.parquet")).unwrap_err();
+        assert!(
+            e.to_string().contains("expected a .csv or .npz file"),
+            "{e}"
+        );
+    }
+}
