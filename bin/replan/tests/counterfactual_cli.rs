@@ -148,6 +148,22 @@ fn oracle_evaluates_like_a_strategy_with_replanning_metrics() {
     let cfg = read(&out, "config.resolved.toml");
     assert!(cfg.contains("replan_metrics = true"), "{cfg}");
     assert!(cfg.contains("continuation = \"no-replan\""), "{cfg}");
+    // `replan table` reads the eval folder: the same table, the paired rows and the metrics
+    // (without the planner times, which are not in the files).
+    let t = ok(replan(&[
+        "table",
+        p(&out),
+        "--paired",
+        "no-replan,oracle:continue=no-replan:horizon=30",
+        "--replan-metrics",
+    ]));
+    let table = String::from_utf8_lossy(&t.stdout);
+    assert!(table.contains(text.lines().next().unwrap()), "{table}");
+    assert!(table.contains("| Flips |") && table.contains("| - |"), "{table}");
+    bad(
+        &replan(&["table", p(&out), "--paired", "no-replan,time-based"]),
+        "no strategy \"time-based\" in this folder",
+    );
 }
 
 #[test]

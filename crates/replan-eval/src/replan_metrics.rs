@@ -24,7 +24,7 @@ use crate::runner::{Cell as EvalCell, EpisodeRun};
 pub const REPLANNING_FILE: &str = "replanning.csv";
 
 /// The replanning metrics of one episode: a row of `replanning.csv`.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, serde::Deserialize)]
 pub struct ReplanningMetrics {
     pub seed: u64,
     pub map: String,
@@ -49,7 +49,7 @@ pub struct ReplanningMetrics {
     /// CPU time on an unloaded core). Printed, not written: files hold no clock readings
     /// (`timings.csv` has it as `plan_ms`).
     #[serde(skip)]
-    pub replan_ms: f64,
+    pub replan_ms: Option<f64>,
 }
 
 /// The winding number of the closed polygon `poly` (last vertex joined to the first) around `p`.
@@ -325,7 +325,7 @@ pub fn metrics_of_trace(
         min_clearance_m: clear.iter().copied().fold(f64::INFINITY, f64::min),
         contact_steps: clear.iter().filter(|&&c| c <= 0.0).count() as u32,
         jerk_rms: jerk_rms(&positions, dt),
-        replan_ms: 0.0,
+        replan_ms: None,
     }
 }
 
@@ -400,8 +400,27 @@ fn traced_episode(
             (seed, &cell.map_label, &cell.strategy),
         ),
     };
-    m.replan_ms = run.timing.plan_ms;
+    m.replan_ms = Some(run.timing.plan_ms);
     Ok((run, m))
+}
+
+/// Reads `replanning.csv` back (the planner times are not in it).
+///
+/// # Errors
+/// I/O and CSV errors naming the file.
+pub fn read_replanning_csv(path: &std::path::Path) -> crate::Result<Vec<ReplanningMetrics>> {
+    let bytes = std::fs::read(path).map_err(|source| crate::Error::Io {
+        action: "read",
+        path: path.to_path_buf(),
+        source,
+    })?;
+    csv::Reader::from_reader(bytes.as_slice())
+        .deserialize()
+        .collect::<std::result::Result<Vec<_>, _>>()
+        .map_err(|source| crate::Error::Csv {
+            path: path.to_path_buf(),
+            source,
+        })
 }
 
 /// A Markdown table of per-(map, strategy) means, in order of first appearance: new plans and
@@ -429,7 +448,7 @@ pub fn replanning_table(rows: &[ReplanningMetrics]) -> String {
             .fold(f64::INFINITY, f64::min);
         let contact = v.iter().filter(|r| r.contact_steps > 0).count() as f64 / n * 100.0;
         out.push_str(&format!(
-            "| {map} | {strategy} | {:.2} | {:.2} | {:.3} | {:.2} | {:.3} | {:.3} | {:.1} | {:.2} | {:.1} |\n",
+            "| {map} | {strategy} | {:.2} | {:.2} | {:.3} | {:.2} | {:.3} | {:.3} | {:.1} | {:.2} | {} |\n",
             mean(&|r| f64::from(r.new_plans)),
             mean(&|r| f64::from(r.plan_flips)),
             mean(&|r| r.frechet_mean_m),
@@ -438,7 +457,10 @@ pub fn replanning_table(rows: &[ReplanningMetrics]) -> String {
             worst,
             contact,
             mean(&|r| r.jerk_rms),
-            mean(&|r| r.replan_ms),
+            match v.iter().map(|r| r.replan_ms).sum::<Option<f64>>() {
+                Some(ms) => format!("{:.1}", ms / n),
+                None => "-".to_owned(),
+            },
         ));
     }
     out
