@@ -25,7 +25,7 @@ def paired(a, b):
     rows = {}
     for line in out.split("### Paired difference", 1)[1].splitlines():
         cells = [c.strip() for c in line.strip().strip("|").split("|")]
-        if len(cells) == 9 and cells[0].isdigit():
+        if len(cells) >= 9 and cells[0].isdigit():
             rows[cells[0]] = [cells[3], cells[4], cells[5], cells[8]]
     return rows
 

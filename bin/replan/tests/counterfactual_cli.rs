@@ -159,7 +159,10 @@ fn oracle_evaluates_like_a_strategy_with_replanning_metrics() {
     ]));
     let table = String::from_utf8_lossy(&t.stdout);
     assert!(table.contains(text.lines().next().unwrap()), "{table}");
-    assert!(table.contains("| Flips |") && table.contains("| - |"), "{table}");
+    assert!(
+        table.contains("| Flips |") && table.contains("| - |"),
+        "{table}"
+    );
     bad(
         &replan(&["table", p(&out), "--paired", "no-replan,time-based"]),
         "no strategy \"time-based\" in this folder",

@@ -1,11 +1,14 @@
 //! The paired-difference table of two strategies: per (map, planner pair) block, the mean
 //! difference A - B of every [`Metric`] over their common seeds with a paired bootstrap interval,
-//! rendered after the results table (`replan table --paired A,B`).
+//! rendered after the results table (`replan table --paired A,B`), with exact McNemar p-values for
+//! SR and CR on the same pairs.
 
 use std::fmt::Write as _;
 
 use crate::intervals::{BootstrapConfig, PairedDifference};
+use crate::mcnemar::{McNemar, mcnemar, paired_outcomes};
 use crate::metrics::{GroupKey, Metric, Summary, paired_metric_difference};
+use crate::record::EpisodeRecord;
 use crate::table::TableFormat;
 
 /// The paired differences of one block (map, planner pair), one per [`Metric::ALL`], scaled to
@@ -16,12 +19,28 @@ pub struct PairedRow {
     pub key: GroupKey,
     /// One difference per metric of [`Metric::ALL`].
     pub diffs: Vec<PairedDifference>,
+    /// Exact McNemar test of success (A, B) on the same pairs.
+    pub sr_test: McNemar,
+    /// Exact McNemar test of the collision flag (A, B) on the same pairs.
+    pub cr_test: McNemar,
+}
+
+/// The McNemar test of `metric` (a 0/1 per-episode value) of `a` against `b` on common seeds.
+fn test_of(records: &[EpisodeRecord], a: &GroupKey, b: &GroupKey, metric: Metric) -> McNemar {
+    let of = |k: &GroupKey| -> Vec<(u64, bool)> {
+        records
+            .iter()
+            .filter(|r| GroupKey::of(r) == *k)
+            .map(|r| (r.seed, metric.value(r) > 0.5))
+            .collect()
+    };
+    mcnemar(&paired_outcomes(&of(a), &of(b)))
 }
 
 /// The paired rows of strategies `a` and `b` in every block of `summaries` where both have
 /// common seeds (blocks in the summaries' order).
 pub fn paired_rows(
-    records: &[crate::record::EpisodeRecord],
+    records: &[EpisodeRecord],
     summaries: &[Summary],
     a: &str,
     b: &str,
@@ -57,7 +76,12 @@ pub fn paired_rows(
             })
             .collect();
         if let Some(diffs) = diffs {
-            rows.push(PairedRow { key: block, diffs });
+            rows.push(PairedRow {
+                sr_test: test_of(records, &ka, &kb, Metric::Success),
+                cr_test: test_of(records, &ka, &kb, Metric::Collision),
+                key: block,
+                diffs,
+            });
         }
     }
     rows
@@ -69,12 +93,25 @@ fn cell(d: &PairedDifference, decimals: usize) -> String {
     format!("{m:+.decimals$} [{lo:+.decimals$}, {hi:+.decimals$}]")
 }
 
+/// A p-value with three significant digits, small ones in exponent form.
+fn p_cell(t: &McNemar) -> String {
+    if t.p_value >= 0.001 {
+        format!("{:.3}", t.p_value)
+    } else {
+        format!("{:.1e}", t.p_value)
+    }
+}
+
 fn cells(r: &PairedRow) -> Vec<String> {
-    r.diffs
+    let mut v: Vec<String> = r
+        .diffs
         .iter()
         .zip(Metric::ALL)
         .map(|(d, m)| cell(d, m.display().decimals))
-        .collect()
+        .collect();
+    v.push(p_cell(&r.sr_test));
+    v.push(p_cell(&r.cr_test));
+    v
 }
 
 /// Appends the paired table of `a` - `b` to `out` in `format`.
@@ -84,9 +121,10 @@ pub fn render_paired(out: &mut String, format: TableFormat, a: &str, b: &str, ro
         TableFormat::Markdown => {
             let _ = writeln!(
                 out,
-                "\n### Paired difference {a} − {b} (same seeds; mean [95 % bootstrap interval])\n"
+                "\n### Paired difference {a} − {b} (same seeds; mean [95 % bootstrap interval]; exact McNemar p for SR and CR)\n"
             );
-            let heads: Vec<&str> = Metric::ALL.iter().map(|m| m.display().md).collect();
+            let mut heads: Vec<&str> = Metric::ALL.iter().map(|m| m.display().md).collect();
+            heads.extend(["SR p", "CR p"]);
             let _ = writeln!(out, "| Map | Planners | Pairs | {} |", heads.join(" | "));
             let _ = writeln!(out, "|---|---|---:|{}", "---:|".repeat(heads.len()));
             for r in rows {
@@ -104,15 +142,16 @@ pub fn render_paired(out: &mut String, format: TableFormat, a: &str, b: &str, ro
         TableFormat::Latex => {
             let _ = writeln!(
                 out,
-                "\n% Paired difference {a} - {b} over common seeds: mean [95 % bootstrap interval]"
+                "\n% Paired difference {a} - {b} over common seeds: mean [95 % bootstrap interval]; exact McNemar p for SR and CR"
             );
             let _ = writeln!(
                 out,
                 "\\begin{{tabular}}{{lllr{}}}",
-                "c".repeat(Metric::ALL.len())
+                "c".repeat(Metric::ALL.len() + 2)
             );
             let _ = writeln!(out, "\\toprule");
-            let heads: Vec<&str> = Metric::ALL.iter().map(|m| m.display().tex).collect();
+            let mut heads: Vec<&str> = Metric::ALL.iter().map(|m| m.display().tex).collect();
+            heads.extend(["SR $p$", "CR $p$"]);
             let _ = writeln!(
                 out,
                 "Map & Global & Local & Pairs & {} \\\\",
@@ -147,6 +186,25 @@ pub fn render_paired(out: &mut String, format: TableFormat, a: &str, b: &str, ro
                         d.mean,
                         d.lo,
                         d.hi
+                    );
+                }
+            }
+            let _ = writeln!(
+                out,
+                "\nmap,global,local,a,b,pairs,test,a_only,b_only,p_value"
+            );
+            for r in rows {
+                for (name, t) in [("sr_mcnemar", &r.sr_test), ("cr_mcnemar", &r.cr_test)] {
+                    let _ = writeln!(
+                        out,
+                        "{},{},{},{a},{b},{},{name},{},{},{:.6e}",
+                        r.key.map,
+                        r.key.global,
+                        r.key.local,
+                        t.pairs,
+                        t.a_only,
+                        t.b_only,
+                        t.p_value
                     );
                 }
             }
@@ -193,12 +251,45 @@ mod tests {
             md.contains("| 16 | dijkstra + dwa | 4 | +0.0 [+0.0, +0.0] |"),
             "{md}"
         );
-        assert!(md.contains("-2.00 [-2.00, -2.00] |"), "{md}");
+        assert!(
+            md.contains("-2.00 [-2.00, -2.00] | 1.000 | 1.000 |"),
+            "{md}"
+        );
+        assert_eq!((rows[0].sr_test.pairs, rows[0].sr_test.p_value), (4, 1.0));
         let mut csv = String::new();
         render_paired(&mut csv, TableFormat::Csv, "a", "b", &rows);
         assert!(
             csv.contains("16,dijkstra,dwa,a,b,4,sgt_paper,0.000000"),
             "{csv}"
         );
+        assert!(
+            csv.contains("16,dijkstra,dwa,a,b,4,sr_mcnemar,0,0,1.000000e0"),
+            "{csv}"
+        );
+    }
+
+    #[test]
+    fn mcnemar_counts_the_discordant_seeds() {
+        // Seeds 0..10: a succeeds on all; b fails (times out) on seeds 0..6 and also collides
+        // on 0 and 1, so SR: a_only = 6, b_only = 0, p = 2 / 2^6; CR: b_only = 2, p = 0.5.
+        let mut records = Vec::new();
+        for seed in 0..10 {
+            records.push(EpisodeRecord::from_outcome(raw("a", seed)));
+            records.push(EpisodeRecord::from_outcome(RawEpisode {
+                reached_goal: seed >= 6,
+                collided: seed < 2,
+                ..raw("b", seed)
+            }));
+        }
+        let summaries = summarise(&records);
+        let rows = paired_rows(&records, &summaries, "a", "b", &BootstrapConfig::default());
+        let (sr, cr) = (rows[0].sr_test, rows[0].cr_test);
+        assert_eq!((sr.pairs, sr.a_only, sr.b_only), (10, 6, 0));
+        assert!((sr.p_value - 2.0 / 64.0).abs() < 1e-15);
+        assert_eq!((cr.a_only, cr.b_only), (0, 2));
+        assert!((cr.p_value - 0.5).abs() < 1e-15);
+        let mut md = String::new();
+        render_paired(&mut md, TableFormat::Markdown, "a", "b", &rows);
+        assert!(md.contains("| 0.031 | 0.500 |"), "{md}");
     }
 }
