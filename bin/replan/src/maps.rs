@@ -45,14 +45,3 @@ pub fn resolve_env(spec: &EnvSpec) -> Result<ResolvedEnv> {
         bad_input(format!("{flag}: {e}"))
     })
 }
-
-/// The scenario of a loaded map: the `--scenario` file when given (its map must be this map),
-/// else the paper's scenario of the map (see `replan_pomdp::EnvSpec`).
-pub fn scenario_for(map: &LoadedMap, file: Option<&PathBuf>) -> Result<nav_agents::Scenario> {
-    let spec = EnvSpec {
-        map: Some(map.source.clone()),
-        scenario: file.cloned(),
-        ..EnvSpec::default()
-    };
-    Ok(resolve_env(&spec)?.scenario)
-}

@@ -5,17 +5,24 @@
 
 use std::path::Path;
 use std::sync::Arc;
+use std::time::Instant;
 
 use anyhow::Result;
-use replan_dqn::{DqnConfig, DqnPolicy, ReplayKind};
+use replan_dqn::{
+    DqnConfig, DqnError, DqnPolicy, META_FILE, MODEL_FILE, OPTIMIZER_FILE, REPLAY_FILE, ReplayKind,
+    RunMeta, RunStatus, Trainer,
+};
 use replan_eval::experiment::{PolicySpec, TrainSpec};
 use replan_eval::{
-    BoxedFactory, JobError, Plugins, Reporter, StrategyRow, TrainJob, TrainReport, rule_factory,
+    BoxedFactory, ConfigFault, JobError, Plugins, Reporter, SavedCheckpoint, StrategyRow, TrainJob,
+    TrainReport, TrainRun, TrainerFlag, rule_factory,
 };
 use replan_pomdp::{RULE_STRATEGIES, ReplanPolicy, SpecError, StrategySpec, split_strategies};
 
 use crate::cmd::Common;
-use crate::failure::{InputError, bad_input};
+use crate::cmd::threads::env_pool;
+use crate::failure::bad_input;
+use crate::output::progress;
 
 /// `all`, a name, or a comma list, as canonical strategy strings (the table labels), in order,
 /// each once.
@@ -89,6 +96,50 @@ pub fn policy_factory(
     r.map_err(crate::failure::job_error)
 }
 
+/// The DQN settings `replan train` has flags for (`None`: not given).
+pub struct DqnFlags<'a> {
+    pub seed: Option<u64>,
+    pub timesteps: Option<u64>,
+    pub envs: Option<usize>,
+    pub buffer: Option<usize>,
+    pub replay: Option<&'a str>,
+}
+
+/// The DqnConfig fields the given flags set (`--timesteps` sets `total_timesteps` ...), for
+/// `replan_eval::TrainSettings`.
+pub fn dqn_flags(f: DqnFlags<'_>) -> Result<Vec<TrainerFlag>> {
+    let mut out = Vec::new();
+    let mut int = |field: &str, flag: &str, v: Option<u64>| -> Result<()> {
+        if let Some(v) = v {
+            let value =
+                i64::try_from(v).map_err(|_| bad_input(format!("{flag} {v}: too large")))?;
+            out.push(TrainerFlag {
+                field: field.to_owned(),
+                flag: flag.to_owned(),
+                value: toml::Value::Integer(value),
+            });
+        }
+        Ok(())
+    };
+    int("seed", "--seed", f.seed)?;
+    int("total_timesteps", "--timesteps", f.timesteps)?;
+    int("n_envs", "--envs", f.envs.map(|v| v as u64))?;
+    int("buffer_size", "--buffer", f.buffer.map(|v| v as u64))?;
+    if let Some(name) = f.replay {
+        let kind = ReplayKind::from_cli_name(name).ok_or_else(|| {
+            bad_input(format!(
+                "--replay {name}: expected per-q, per-td or uniform"
+            ))
+        })?;
+        out.push(TrainerFlag {
+            field: "replay".to_owned(),
+            flag: "--replay".to_owned(),
+            value: toml::Value::String(kind.cli_name().to_owned()),
+        });
+    }
+    Ok(out)
+}
+
 /// DQN models (ours or SB3 zips) and DQN training, for replan-eval's job runners.
 pub struct DqnPlugins {
     /// Threads and progress bars of trainings.
@@ -127,14 +178,128 @@ impl Plugins for DqnPlugins {
         Ok(dqn)
     }
 
-    fn train(&self, job: &TrainJob<DqnConfig>, dir: &Path) -> Result<TrainReport, JobError> {
-        crate::cmd::train::train(job, dir, false, &self.common, None).map_err(|e| {
-            let msg = format!("{e:#}");
-            if e.chain().any(|c| c.is::<InputError>()) {
-                JobError::Input(msg)
-            } else {
-                JobError::Failed(msg)
-            }
+    fn check_train_config(&self, c: &DqnConfig) -> Result<(), ConfigFault> {
+        c.validate().map_err(|e| match e {
+            DqnError::Config { field, detail } => ConfigFault {
+                field: Some(field.to_owned()),
+                detail,
+            },
+            e => ConfigFault {
+                field: None,
+                detail: e.to_string(),
+            },
         })
     }
+
+    fn train(&self, run: &TrainRun<'_, DqnConfig>) -> Result<TrainReport, JobError> {
+        train_dqn(run, &self.common)
+    }
+
+    fn saved_checkpoint(
+        &self,
+        job: &TrainJob<DqnConfig>,
+        dir: &Path,
+    ) -> Result<Option<SavedCheckpoint>, JobError> {
+        let path = dir.join(META_FILE);
+        if !path.exists() {
+            return Ok(None);
+        }
+        let meta = replan_dqn::read_meta(&path).map_err(|e| JobError::Input(e.to_string()))?;
+        Ok(Some(SavedCheckpoint {
+            same_run: meta.config == job.dqn
+                && meta.meta.global_planner == job.env.global.to_string()
+                && meta.meta.local_planner == job.env.local.to_string(),
+            finished: meta.finished,
+            timesteps: meta.counters.num_timesteps,
+            file: path,
+        }))
+    }
+
+    /// The checkpoint first, then the other files of a run and stale resume states.
+    fn clear_run(&self, dir: &Path) -> Result<(), JobError> {
+        for f in [
+            META_FILE,
+            OPTIMIZER_FILE,
+            REPLAY_FILE,
+            MODEL_FILE,
+            PROGRESS_FILE,
+        ] {
+            let p = dir.join(f);
+            if p.exists() {
+                std::fs::remove_file(&p)
+                    .map_err(|e| JobError::Failed(format!("cannot remove {}: {e}", p.display())))?;
+            }
+        }
+        replan_dqn::remove_stale_states(dir, None)
+            .map_err(|e| JobError::Failed(format!("{:#}", anyhow::Error::new(e))))
+    }
+}
+
+/// The trainer's progress file in a run's folder.
+const PROGRESS_FILE: &str = "progress.csv";
+
+/// A DQN training (or its resume) with a progress bar; environments on their own pool.
+fn train_dqn(run: &TrainRun<'_, DqnConfig>, common: &Common) -> Result<TrainReport, JobError> {
+    // Errors are shown as the binary shows them: the whole chain on one line.
+    let failed = |e: anyhow::Error| JobError::Failed(format!("{e:#}"));
+    let factory = {
+        let env = run.env.clone();
+        move |_k: usize| {
+            env.build()
+                .unwrap_or_else(|e| unreachable!("validated by the probe: {e}"))
+        }
+    };
+    let dqn = &run.job.dqn;
+    let pool = env_pool(common.threads.or(Some(dqn.n_envs.min(num_cores())))).map_err(failed)?;
+    let mut trainer = if run.resume {
+        Trainer::resume(run.dir, factory, &pool).map_err(|e| JobError::Input(e.to_string()))?
+    } else {
+        let meta = RunMeta {
+            obs_layout: replan_pomdp::observation::LAYOUT.to_owned(),
+            global_planner: run.job.env.global.to_string(),
+            local_planner: run.job.env.local.to_string(),
+            map: run.env.label.clone(),
+        };
+        Trainer::new(dqn.clone(), factory, &pool, meta, Some(run.dir))
+            .map_err(|e| failed(e.into()))?
+    };
+    let bar = progress(
+        dqn.total_timesteps,
+        &format!("train map {}", run.env.label),
+        common.quiet,
+    );
+    let t0 = Instant::now();
+    let mut on_step = |p: &replan_dqn::ProgressInfo| {
+        bar.set_position(p.total_timesteps);
+        if let Some(sr) = p.success_rate {
+            bar.set_message(format!(
+                "success {:.0} %  eps {:.2}",
+                sr * 100.0,
+                p.exploration_rate
+            ));
+        }
+    };
+    let status = trainer
+        .run(
+            &pool,
+            replan_dqn::RunControl {
+                stop: run.stop.clone(),
+                on_step: Some(&mut on_step),
+                checkpoint_every: run.checkpoint_every,
+            },
+        )
+        .map_err(|e| failed(e.into()))?;
+    bar.finish_and_clear();
+    let c = trainer.counters();
+    Ok(TrainReport {
+        finished: matches!(status, RunStatus::Finished),
+        timesteps: c.num_timesteps,
+        episodes: c.episodes,
+        updates: c.n_updates,
+        wall_s: t0.elapsed().as_secs_f64(),
+    })
+}
+
+fn num_cores() -> usize {
+    std::thread::available_parallelism().map_or(1, |n| n.get())
 }

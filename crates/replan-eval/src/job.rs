@@ -7,8 +7,16 @@
 
 use std::path::{Path, PathBuf};
 
-use nav_agents::Scenario;
-use replan_pomdp::{EnvConfig, EnvError, EnvSpecError, ReplanPolicy, SpecError, StrategySpec};
+use std::sync::Arc;
+use std::sync::atomic::AtomicBool;
+
+use nav_agents::MapRef;
+use nav_global::GlobalPlannerKind;
+use nav_local::LocalPlannerKind;
+use replan_pomdp::{
+    EnvError, EnvSpec, EnvSpecError, Preset, ReplanPolicy, ResolvedEnv, RngSource, SpecError,
+    StrategySpec, map_ref_from_arg,
+};
 use serde::de::DeserializeOwned;
 use serde::{Deserialize, Serialize};
 
@@ -72,19 +80,89 @@ fn results_is_input(e: &Error) -> bool {
     )
 }
 
-/// A training job as the CLI or a sweep describes it: the resolved environment and the trainer's
-/// own configuration `C` (the binary's DQN settings). Serialised as `train.resolved.toml`.
-#[derive(Debug, Clone, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
+/// A training job as the CLI or a sweep describes it: the environment, as the same [`EnvSpec`]
+/// an evaluation job carries (resolved by [`EnvSpec::resolve`] when the job runs, again on
+/// `--resume`), and the trainer's own configuration `C` (the binary's DQN settings).
+///
+/// Serialised as `train.resolved.toml` ([`crate::TRAIN_CONFIG_FILE`]): `map` (a `--map` value),
+/// `scenario` (a file, if any), `[env]` (planners, preset, random source, scenario set) and
+/// `[dqn]`; keys are the spec's fields, so the `[provenance]` table can name them by path.
+#[derive(Debug, Clone, PartialEq)]
 pub struct TrainJob<C> {
-    /// The `--map` value (a pillar count or a YAML path).
-    pub map: String,
-    /// The scenario.
-    pub scenario: Scenario,
-    /// The environment configuration.
-    pub env: EnvConfig,
+    /// The environment.
+    pub env: EnvSpec,
     /// The trainer's settings.
     pub dqn: C,
+}
+
+/// The file layout of a [`TrainJob`].
+#[derive(Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct TrainJobFile<C> {
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    map: Option<String>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    scenario: Option<PathBuf>,
+    env: TrainEnvFile,
+    dqn: C,
+}
+
+#[derive(Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct TrainEnvFile {
+    global: GlobalPlannerKind,
+    local: LocalPlannerKind,
+    #[serde(default)]
+    preset: Preset,
+    #[serde(default)]
+    rng: RngSource,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    scenario_set: Option<PathBuf>,
+}
+
+/// A map as a `--map` value (`16`, or the YAML path).
+pub(crate) fn map_arg(m: &MapRef) -> String {
+    match m {
+        MapRef::Pillars(n) => n.to_string(),
+        MapRef::Path(p) => p.clone(),
+    }
+}
+
+impl<C: Serialize> Serialize for TrainJob<C> {
+    fn serialize<S: serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        let e = &self.env;
+        TrainJobFile {
+            map: e.map.as_ref().map(map_arg),
+            scenario: e.scenario.clone(),
+            env: TrainEnvFile {
+                global: e.global,
+                local: e.local,
+                preset: e.preset,
+                rng: e.rng,
+                scenario_set: e.scenario_set.clone(),
+            },
+            dqn: &self.dqn,
+        }
+        .serialize(s)
+    }
+}
+
+impl<'de, C: DeserializeOwned> Deserialize<'de> for TrainJob<C> {
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        let f = TrainJobFile::<C>::deserialize(d)?;
+        Ok(TrainJob {
+            env: EnvSpec {
+                map: f.map.as_deref().map(map_ref_from_arg),
+                scenario: f.scenario,
+                global: f.env.global,
+                local: f.env.local,
+                preset: f.env.preset,
+                rng: f.env.rng,
+                scenario_set: f.env.scenario_set,
+            },
+            dqn: f.dqn,
+        })
+    }
 }
 
 /// What a finished (or stopped) training reports.
@@ -105,10 +183,50 @@ pub struct TrainReport {
 /// Name of the model file a training job leaves in its folder.
 pub const MODEL_FILE: &str = "model.safetensors";
 
+/// One training to run: the job, its environment resolved and checked once, and the run-time
+/// options (none of which changes the result).
+pub struct TrainRun<'a, C> {
+    /// The job.
+    pub job: &'a TrainJob<C>,
+    /// Its environment, resolved from `job.env` (one environment was built and reset).
+    pub env: &'a ResolvedEnv,
+    /// The run's folder.
+    pub dir: &'a Path,
+    /// Continue the run saved in `dir` instead of starting one.
+    pub resume: bool,
+    /// Set by a signal: checkpoint and stop at the next step.
+    pub stop: Option<Arc<AtomicBool>>,
+    /// Transitions between periodic resumable checkpoints (`None` or 0: only when stopped).
+    pub checkpoint_every: Option<u64>,
+}
+
+/// A trainer setting that is not allowed: the field at fault (if one is) and what is expected.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct ConfigFault {
+    /// The configuration field, as named in its TOML.
+    pub field: Option<String>,
+    /// What is wrong, e.g. `must be between 1 and 1024`.
+    pub detail: String,
+}
+
+/// The resumable checkpoint found in a training folder.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct SavedCheckpoint {
+    /// The checkpoint file.
+    pub file: PathBuf,
+    /// It was written by this job (same trainer settings and planners).
+    pub same_run: bool,
+    /// The run reached its budget.
+    pub finished: bool,
+    /// Transitions collected when it was written.
+    pub timesteps: u64,
+}
+
 /// What the binary plugs into the job runners: loading learned policies and training them.
 pub trait Plugins: Sync {
-    /// The trainer's configuration, built from a sweep's `train` entry.
-    type TrainConfig: Clone + Serialize + DeserializeOwned;
+    /// The trainer's configuration: built from a sweep's `train` entry, or by
+    /// [`crate::run_training`] from its defaults, a `--config` file and flags.
+    type TrainConfig: Clone + Default + Serialize + DeserializeOwned;
 
     /// A factory of the policy stored in `model` (a model file).
     ///
@@ -129,12 +247,39 @@ pub trait Plugins: Sync {
         field: &str,
     ) -> Result<Self::TrainConfig, JobError>;
 
-    /// Trains `job` from scratch into `dir`, leaving [`MODEL_FILE`] there.
+    /// Range checks of a trainer configuration.
     ///
     /// # Errors
-    /// Bad input (the environment does not build) or a failure while training.
-    fn train(&self, job: &TrainJob<Self::TrainConfig>, dir: &Path)
-    -> Result<TrainReport, JobError>;
+    /// The first setting that is not allowed.
+    fn check_train_config(&self, _config: &Self::TrainConfig) -> Result<(), ConfigFault> {
+        Ok(())
+    }
+
+    /// Trains `run.job` into `run.dir` (or resumes it there), leaving [`MODEL_FILE`].
+    ///
+    /// # Errors
+    /// Bad input (a saved state that does not load) or a failure while training.
+    fn train(&self, run: &TrainRun<'_, Self::TrainConfig>) -> Result<TrainReport, JobError>;
+
+    /// The checkpoint in `dir` a resume of `job` would continue (`None`: there is none).
+    ///
+    /// # Errors
+    /// [`JobError::Input`] when the checkpoint does not read.
+    fn saved_checkpoint(
+        &self,
+        _job: &TrainJob<Self::TrainConfig>,
+        _dir: &Path,
+    ) -> Result<Option<SavedCheckpoint>, JobError> {
+        Ok(None)
+    }
+
+    /// Removes an old run's files (its checkpoint first) from `dir` before a new run starts.
+    ///
+    /// # Errors
+    /// A file that cannot be removed.
+    fn clear_run(&self, _dir: &Path) -> Result<(), JobError> {
+        Ok(())
+    }
 }
 
 /// Rule strategies only: every model file or training is refused with a clear message.
@@ -162,10 +307,10 @@ impl Plugins for RulesOnly {
         )))
     }
 
-    fn train(&self, _job: &TrainJob<toml::Table>, dir: &Path) -> Result<TrainReport, JobError> {
+    fn train(&self, run: &TrainRun<'_, toml::Table>) -> Result<TrainReport, JobError> {
         Err(JobError::Input(format!(
             "{}: this runner has no trainer (rule strategies only)",
-            dir.display()
+            run.dir.display()
         )))
     }
 }

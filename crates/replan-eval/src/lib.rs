@@ -10,7 +10,8 @@
 //! The job runners live here too: [`EvalJob::run`] (maps x strategies into one results folder)
 //! and [`run_sweep`] (an experiment, sharded and resumable). What this crate must not know, DQN
 //! models and training, comes in through the [`Plugins`] trait; [`RulesOnly`] runs rule
-//! strategies without it. Settings precedence (default < file < flag) is [`Settings::pick`].
+//! strategies without it. Settings precedence (default < file < flag) is [`Settings::pick`];
+//! a training (`replan train`: new run, `--force`, `--resume`) is [`run_training`].
 //!
 //! ```
 //! use replan_eval::{summarise, EpisodeRecord, RawEpisode, Table, TableFormat};
@@ -45,6 +46,8 @@ pub mod sweep;
 mod sweep_run;
 mod table;
 pub mod train_cache;
+mod train_run;
+mod train_settings;
 pub mod tune;
 mod two_stage;
 
@@ -58,8 +61,8 @@ pub use crate::intervals::{
     paired_difference, wilson,
 };
 pub use crate::job::{
-    BoxedFactory, JobError, MODEL_FILE, Plugins, Reporter, RulesOnly, Silent, TrainJob,
-    TrainReport, policy_factory, rule_factory,
+    BoxedFactory, ConfigFault, JobError, MODEL_FILE, Plugins, Reporter, RulesOnly, SavedCheckpoint,
+    Silent, TrainJob, TrainReport, TrainRun, policy_factory, rule_factory,
 };
 pub use crate::mcnemar::{McNemar, mcnemar, mcnemar_exact_p, paired_outcomes};
 pub use crate::metrics::{
@@ -81,6 +84,13 @@ pub use crate::scenario_export::draw_scenario_set;
 pub use crate::settings::{Setting, Settings, Source};
 pub use crate::sweep_run::{MAX_TRAIN_TIMESTEPS, SweepConfig, SweepReport, run_sweep};
 pub use crate::table::{Table, TableFormat};
+pub use crate::train_run::{
+    TRAIN_CONFIG_FILE, TrainOutcome, TrainRequest, TrainStart, run_training, train_job,
+};
+pub use crate::train_settings::{
+    Contradiction, DEFAULT_GLOBAL, DEFAULT_LOCAL, DEFAULT_MAP, DEFAULT_PRESET, Picked, TrainFlags,
+    TrainSettings, TrainerFlag,
+};
 pub use crate::two_stage::{
     SeedAggregate, paired_seed_difference, paired_values, two_stage_bootstrap, two_stage_bootstraps,
 };

@@ -19,6 +19,17 @@ pub enum Source {
     Flag,
 }
 
+impl Source {
+    /// `default`, `file` or `flag` (without the file's path).
+    pub fn kind(&self) -> &'static str {
+        match self {
+            Source::Default => "default",
+            Source::File(_) => "file",
+            Source::Flag => "flag",
+        }
+    }
+}
+
 impl fmt::Display for Source {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         match self {

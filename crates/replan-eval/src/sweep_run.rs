@@ -5,7 +5,7 @@
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
-use replan_pomdp::ResolvedEnv;
+use replan_pomdp::{EnvSpec, ResolvedEnv};
 use serde::Serialize;
 
 use crate::eval_job::{PreparedCell, check_seed_range, run_cells, write_results};
@@ -163,7 +163,7 @@ pub fn run_sweep<P: Plugins>(
         let partial = dir.begin(job)?;
         let what = match work {
             Work::Train(tj) => {
-                let report = plugins.train(&tj, partial.path())?;
+                let report = crate::train_run::train_job(plugins, &tj, partial.path())?;
                 if !report.finished {
                     return Err(JobError::Failed(format!(
                         "training job {} stopped before its end",
@@ -237,17 +237,12 @@ fn prepare<P: Plugins>(
                 job.id
             );
             let dqn = plugins.train_config(&t.train, t.seed, &field)?;
-            // The map as the trainer reopens it on --resume: relative to the experiment's folder.
-            let map = match &env.map.source {
-                nav_agents::MapRef::Pillars(n) => n.to_string(),
-                nav_agents::MapRef::Path(p) => p.clone(),
+            // The map as the trainer reopens it: relative to the experiment's folder.
+            let spec = EnvSpec {
+                map: Some(env.map.source.clone()),
+                ..t.env.relative_to(&exp.base_dir)
             };
-            Ok(Work::Train(Box::new(TrainJob {
-                map,
-                scenario: env.scenario,
-                env: env.config,
-                dqn,
-            })))
+            Ok(Work::Train(Box::new(TrainJob { env: spec, dqn })))
         }
         JobKind::Eval(e) => {
             let env = e.env.relative_to(&exp.base_dir).resolve()?;

@@ -12,7 +12,6 @@ pub mod sweep;
 pub mod table;
 pub mod threads;
 pub mod train;
-pub mod train_settings;
 pub mod tune;
 
 /// Options shared by every subcommand.

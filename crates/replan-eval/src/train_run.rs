@@ -1,0 +1,412 @@
+//! Running a training job (`replan train`, and the training jobs of a sweep): a new run into an
+//! empty (or `--force`d) folder, or `--resume` of a stopped or killed one. The trainer itself
+//! comes in through [`Plugins`]; this module owns the folder rules, the job file
+//! (`train.resolved.toml`) and the checks that run before anything is written.
+
+use std::path::{Path, PathBuf};
+use std::sync::Arc;
+use std::sync::atomic::AtomicBool;
+
+use nav_agents::MapRef;
+use nav_global::GlobalPlannerKind;
+use nav_local::LocalPlannerKind;
+use replan_pomdp::{EnvSpec, Preset, ResolvedEnv, map_ref_from_arg};
+
+use crate::job::{JobError, MODEL_FILE, Plugins, TrainJob, TrainReport, TrainRun, map_arg};
+use crate::results_dir::write_atomic;
+use crate::train_settings::{Contradiction, TrainFlags, TrainSettings};
+
+/// Written next to the model: everything needed to rebuild the environments on `--resume`,
+/// and (from `replan train`) a `[provenance]` table: default, file or flag for every value.
+pub const TRAIN_CONFIG_FILE: &str = "train.resolved.toml";
+/// Key of the provenance table in train.resolved.toml.
+const PROVENANCE: &str = "provenance";
+
+/// Where a training starts.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub enum TrainStart {
+    /// A new run into `out`; `force`: an existing folder's old run is cleared first.
+    New {
+        /// The output folder.
+        out: PathBuf,
+        /// Write into a non-empty folder.
+        force: bool,
+    },
+    /// Continue the run saved in this folder; flags given must agree with it.
+    Resume(PathBuf),
+}
+
+/// A training as `replan train` asks for it.
+#[derive(Debug, Clone)]
+pub struct TrainRequest {
+    /// What the user typed.
+    pub flags: TrainFlags,
+    /// New run or resume.
+    pub start: TrainStart,
+    /// Set by a signal: checkpoint and stop at the next step.
+    pub stop: Option<Arc<AtomicBool>>,
+    /// Transitions between periodic resumable checkpoints (0: only when stopped).
+    pub checkpoint_every: Option<u64>,
+}
+
+/// What [`run_training`] did.
+#[derive(Debug, Clone, PartialEq)]
+pub enum TrainOutcome {
+    /// The saved run had already reached its budget: nothing was done.
+    AlreadyFinished {
+        /// Its transitions.
+        timesteps: u64,
+        /// Its model file.
+        model: PathBuf,
+    },
+    /// The run trained until its budget or a stop request.
+    Trained {
+        /// What it reports.
+        report: TrainReport,
+        /// Its model file.
+        model: PathBuf,
+    },
+}
+
+/// Runs `replan train`: resolves the settings (default < `--config` < flags), checks everything
+/// that can be checked before a file is written (settings, environment, output folder, a
+/// resume's flags against the saved run and its checkpoint), then trains through `plugins`.
+///
+/// # Errors
+/// [`JobError::Input`] naming the flag, file or key at fault (nothing written); a failure
+/// while training.
+pub fn run_training<P: Plugins>(plugins: &P, req: &TrainRequest) -> Result<TrainOutcome, JobError> {
+    let settings = TrainSettings::<P::TrainConfig>::resolve(&req.flags).map_err(JobError::Input)?;
+    let (job, env, dir, provenance) = match &req.start {
+        TrainStart::Resume(dir) => {
+            let job = read_job::<P::TrainConfig>(dir)?;
+            check_resume(dir, &req.flags, &settings, &job)?;
+            let env = resolve(&job.env)?;
+            (job, env, dir.clone(), None)
+        }
+        TrainStart::New { out, force } => {
+            settings
+                .validate(|c| plugins.check_train_config(c))
+                .map_err(JobError::Input)?;
+            let (job, env) = job_from_settings(&settings)?;
+            check_out_dir(out, *force)?;
+            (job, env, out.clone(), Some(settings.provenance()))
+        }
+    };
+    probe(&env)?;
+    let model = dir.join(MODEL_FILE);
+    match &provenance {
+        None => {
+            if let Some(timesteps) = saved_checkpoint(plugins, &dir, &job)? {
+                return Ok(TrainOutcome::AlreadyFinished { timesteps, model });
+            }
+        }
+        Some(p) => {
+            prepare_dir(plugins, &dir)?;
+            write_job(&dir, &job, Some(p))?;
+        }
+    }
+    let report = plugins.train(&TrainRun {
+        job: &job,
+        env: &env,
+        dir: &dir,
+        resume: provenance.is_none(),
+        stop: req.stop.clone(),
+        checkpoint_every: req.checkpoint_every,
+    })?;
+    Ok(TrainOutcome::Trained { report, model })
+}
+
+/// Trains `job` from scratch into `dir` (a sweep's job folder, already empty): no periodic
+/// checkpoints, `train.resolved.toml` without provenance.
+///
+/// # Errors
+/// The environment does not build; a failure while training.
+pub fn train_job<P: Plugins>(
+    plugins: &P,
+    job: &TrainJob<P::TrainConfig>,
+    dir: &Path,
+) -> Result<TrainReport, JobError> {
+    let env = resolve(&job.env)?;
+    probe(&env)?;
+    write_job(dir, job, None)?;
+    plugins.train(&TrainRun {
+        job,
+        env: &env,
+        dir,
+        resume: false,
+        stop: None,
+        checkpoint_every: None,
+    })
+}
+
+/// The flag a resolution error is about: `--scenario FILE` when one is given, else `--map`.
+fn flag_of(spec: &EnvSpec) -> String {
+    match (&spec.map, &spec.scenario) {
+        (_, Some(f)) => format!("--scenario {}", f.display()),
+        (Some(m), None) => format!("--map {}", map_arg(m)),
+        (None, None) => "--map".to_owned(),
+    }
+}
+
+/// Resolves a spec; errors name `--map` or `--scenario`.
+fn resolve(spec: &EnvSpec) -> Result<ResolvedEnv, JobError> {
+    spec.resolve()
+        .map_err(|e| JobError::Input(format!("{}: {e}", flag_of(spec))))
+}
+
+/// Builds and resets one environment so that errors surface before anything is written.
+fn probe(env: &ResolvedEnv) -> Result<(), JobError> {
+    let input = |e: replan_pomdp::EnvError| JobError::Input(e.to_string());
+    env.build().map_err(input)?.try_reset(0).map_err(input)?;
+    Ok(())
+}
+
+fn global_kind(name: &str) -> Result<GlobalPlannerKind, JobError> {
+    name.parse()
+        .map_err(|e| JobError::Input(format!("--global: {e}")))
+}
+
+fn local_kind(name: &str) -> Result<LocalPlannerKind, JobError> {
+    name.parse()
+        .map_err(|e| JobError::Input(format!("--local: {e}")))
+}
+
+/// A map or scenario path made absolute, so that `--resume` finds it from any folder.
+fn absolute(p: &Path) -> PathBuf {
+    std::path::absolute(p).unwrap_or_else(|_| p.to_path_buf())
+}
+
+fn absolute_map(m: MapRef) -> MapRef {
+    match m {
+        MapRef::Path(p) => MapRef::Path(absolute(Path::new(&p)).to_string_lossy().into_owned()),
+        pillars => pillars,
+    }
+}
+
+/// The job of the resolved settings, with its environment resolved (errors name the flag).
+fn job_from_settings<C: Clone>(
+    s: &TrainSettings<C>,
+) -> Result<(TrainJob<C>, ResolvedEnv), JobError> {
+    let spec = EnvSpec {
+        map: Some(map_ref_from_arg(&s.map.value)),
+        scenario: s.scenario.value.clone(),
+        global: global_kind(&s.global.value)?,
+        local: local_kind(&s.local.value)?,
+        preset: s
+            .preset
+            .value
+            .parse::<Preset>()
+            .map_err(|e| JobError::Input(format!("--preset: {e}")))?,
+        ..EnvSpec::default()
+    };
+    let env = resolve(&spec)?;
+    let spec = EnvSpec {
+        map: spec.map.map(absolute_map),
+        scenario: spec.scenario.as_deref().map(absolute),
+        ..spec
+    };
+    let job = TrainJob {
+        env: spec,
+        dqn: s.trainer.clone(),
+    };
+    Ok((job, env))
+}
+
+/// The first flag or config key given with `--resume` that differs from the saved run.
+fn check_resume<C: serde::Serialize + serde::de::DeserializeOwned + Default>(
+    dir: &Path,
+    f: &TrainFlags,
+    s: &TrainSettings<C>,
+    saved: &TrainJob<C>,
+) -> Result<(), JobError> {
+    let c = |given: String, was: String| Some(Contradiction { given, saved: was });
+    let env = &saved.env;
+    let saved_map = env.map.as_ref().map(map_arg).unwrap_or_default();
+    let mut found = None;
+    if let Some(m) = &f.map
+        && Some(absolute_map(map_ref_from_arg(m))) != env.map
+    {
+        found = c(format!("--map {m}"), format!("map = {saved_map}"));
+    }
+    if found.is_none()
+        && let Some(g) = &f.global
+        && global_kind(g)? != env.global
+    {
+        found = c(format!("--global {g}"), format!("global = {}", env.global));
+    }
+    if found.is_none()
+        && let Some(l) = &f.local
+        && local_kind(l)? != env.local
+    {
+        found = c(format!("--local {l}"), format!("local = {}", env.local));
+    }
+    if found.is_none()
+        && let Some(p) = &f.preset
+    {
+        let preset = p
+            .parse::<Preset>()
+            .map_err(|_| JobError::Input(format!("--preset {p}: expected original or fixed")))?;
+        if preset != env.preset {
+            found = c(format!("--preset {p}"), format!("preset = {}", env.preset));
+        }
+    }
+    if found.is_none()
+        && let Some(p) = &f.scenario
+    {
+        // The scenarios are compared, not the files' names.
+        let map = f
+            .map
+            .as_deref()
+            .map(|m| absolute_map(map_ref_from_arg(m)))
+            .or(env.map.clone());
+        let given = EnvSpec {
+            map: map.clone(),
+            scenario: Some(absolute(p)),
+            ..EnvSpec::default()
+        };
+        let was = EnvSpec {
+            map,
+            scenario: env.scenario.clone(),
+            ..EnvSpec::default()
+        };
+        if resolve(&given)?.scenario != resolve(&was)?.scenario {
+            found = c(
+                format!("--scenario {}", p.display()),
+                format!("its scenario in {}", dir.join(TRAIN_CONFIG_FILE).display()),
+            );
+        }
+    }
+    if found.is_none() {
+        found = s.trainer_contradiction(&saved.dqn);
+    }
+    match found {
+        Some(c) => Err(JobError::Input(format!("--resume {}: {c}", dir.display()))),
+        None => Ok(()),
+    }
+}
+
+/// Refuses a non-empty `--out` without `--force` (nothing is written yet).
+fn check_out_dir(dir: &Path, force: bool) -> Result<(), JobError> {
+    let non_empty = dir.exists()
+        && std::fs::read_dir(dir)
+            .map(|mut d| d.next().is_some())
+            .unwrap_or(true);
+    if non_empty && !force {
+        return Err(JobError::Input(format!(
+            "--out {}: exists and is not empty (pass --force to write into it)",
+            dir.display()
+        )));
+    }
+    Ok(())
+}
+
+/// Creates `dir` and clears an old run's files from it, the trainer's (its checkpoint first)
+/// before the job file: otherwise a later `--resume` could continue the old run under this
+/// run's train.resolved.toml.
+fn prepare_dir<P: Plugins>(plugins: &P, dir: &Path) -> Result<(), JobError> {
+    std::fs::create_dir_all(dir)
+        .map_err(|e| JobError::Failed(format!("cannot create {}: {e}", dir.display())))?;
+    plugins.clear_run(dir)?;
+    let p = dir.join(TRAIN_CONFIG_FILE);
+    if p.exists() {
+        std::fs::remove_file(&p)
+            .map_err(|e| JobError::Failed(format!("cannot remove {}: {e}", p.display())))?;
+    }
+    Ok(())
+}
+
+/// Writes train.resolved.toml (atomically), with the `[provenance]` table when given.
+fn write_job<C: serde::Serialize>(
+    dir: &Path,
+    job: &TrainJob<C>,
+    provenance: Option<&toml::Table>,
+) -> Result<(), JobError> {
+    let failed =
+        |e: toml::ser::Error| JobError::Failed(format!("serialising the training job: {e}"));
+    let mut t = toml::Table::try_from(job).map_err(failed)?;
+    if let Some(p) = provenance {
+        t.insert(PROVENANCE.to_owned(), toml::Value::Table(p.clone()));
+    }
+    let text = toml::to_string(&t).map_err(failed)?;
+    write_atomic(&dir.join(TRAIN_CONFIG_FILE), text.as_bytes())?;
+    Ok(())
+}
+
+/// The job saved in `dir` (its `[provenance]` table is only a record, not read back).
+fn read_job<C: serde::de::DeserializeOwned>(dir: &Path) -> Result<TrainJob<C>, JobError> {
+    let path = dir.join(TRAIN_CONFIG_FILE);
+    let text = std::fs::read_to_string(&path).map_err(|e| {
+        JobError::Input(format!(
+            "--resume {}: cannot read {}: {e}",
+            dir.display(),
+            path.display()
+        ))
+    })?;
+    let bad = |e: toml::de::Error| JobError::Input(format!("{}: {}", path.display(), e.message()));
+    let mut table: toml::Table = text.parse().map_err(bad)?;
+    table.remove(PROVENANCE);
+    toml::Value::Table(table).try_into().map_err(bad)
+}
+
+/// The checkpoint `--resume` will continue: Some(transitions) if the run already finished.
+fn saved_checkpoint<P: Plugins>(
+    plugins: &P,
+    dir: &Path,
+    job: &TrainJob<P::TrainConfig>,
+) -> Result<Option<u64>, JobError> {
+    let Some(saved) = plugins.saved_checkpoint(job, dir)? else {
+        return Err(JobError::Input(format!(
+            "--resume {}: no checkpoint yet (the run ended before its first one); start it again with --out {} --force",
+            dir.display(),
+            dir.display()
+        )));
+    };
+    if !saved.same_run {
+        return Err(JobError::Input(format!(
+            "{}: belongs to another run than {} (its settings differ); start again with --out {} --force",
+            saved.file.display(),
+            TRAIN_CONFIG_FILE,
+            dir.display()
+        )));
+    }
+    Ok(saved.finished.then_some(saved.timesteps))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_job_file_round_trips_and_keeps_its_layout() {
+        let job = TrainJob {
+            env: EnvSpec {
+                map: Some(MapRef::Pillars(4)),
+                preset: Preset::Fixed,
+                ..EnvSpec::default()
+            },
+            dqn: toml::Table::from_iter([("seed".to_owned(), toml::Value::Integer(3))]),
+        };
+        let dir = tempfile::tempdir().unwrap();
+        let prov =
+            toml::Table::from_iter([("map".to_owned(), toml::Value::String("flag".to_owned()))]);
+        write_job(dir.path(), &job, Some(&prov)).unwrap();
+        let text = std::fs::read_to_string(dir.path().join(TRAIN_CONFIG_FILE)).unwrap();
+        let t: toml::Table = text.parse().unwrap();
+        assert_eq!(t["map"].as_str(), Some("4"), "{text}");
+        assert_eq!(t["env"]["global"].as_str(), Some("dijkstra"), "{text}");
+        assert_eq!(t["env"]["preset"].as_str(), Some("fixed"), "{text}");
+        assert_eq!(t["provenance"]["map"].as_str(), Some("flag"), "{text}");
+        assert_eq!(read_job::<toml::Table>(dir.path()).unwrap(), job);
+    }
+
+    #[test]
+    fn a_non_empty_out_needs_force() {
+        let dir = tempfile::tempdir().unwrap();
+        assert!(check_out_dir(&dir.path().join("new"), false).is_ok());
+        std::fs::write(dir.path().join("x"), "").unwrap();
+        let e = check_out_dir(dir.path(), false).unwrap_err().to_string();
+        assert!(e.contains("exists and is not empty"), "{e}");
+        assert!(check_out_dir(dir.path(), true).is_ok());
+    }
+}

@@ -1,0 +1,448 @@
+//! Settings of a training: built-in defaults, then the `--config` file, then the flags the user
+//! actually gave, each value tagged with where it came from (the `[provenance]` table of
+//! `train.resolved.toml`).
+//!
+//! Generic over the trainer's configuration `C`: its precedence is applied on TOML tables (the
+//! table of `C::default()` < the file's keys < the flags given), so this module knows no field
+//! of it; the binary says which flag sets which field ([`TrainerFlag`]).
+
+use std::collections::BTreeMap;
+use std::fmt;
+use std::path::{Path, PathBuf};
+
+use serde::Serialize;
+use serde::de::DeserializeOwned;
+
+use crate::job::ConfigFault;
+use crate::settings::Source;
+
+/// A trainer setting given by a flag: `--timesteps 5000` sets `total_timesteps = 5000`.
+#[derive(Debug, Clone, PartialEq)]
+pub struct TrainerFlag {
+    /// The configuration field it sets.
+    pub field: String,
+    /// The flag as typed (`--timesteps`).
+    pub flag: String,
+    /// The value, as the field holds it in TOML.
+    pub value: toml::Value,
+}
+
+/// What the user typed; `None` = not given.
+#[derive(Debug, Clone, Default)]
+pub struct TrainFlags {
+    /// `--map`.
+    pub map: Option<String>,
+    /// `--global`.
+    pub global: Option<String>,
+    /// `--local`.
+    pub local: Option<String>,
+    /// `--preset`.
+    pub preset: Option<String>,
+    /// `--scenario`.
+    pub scenario: Option<PathBuf>,
+    /// The trainer's settings given by flags.
+    pub trainer: Vec<TrainerFlag>,
+    /// `--config`: a TOML of the trainer's configuration.
+    pub config: Option<PathBuf>,
+}
+
+/// Built-in default of `--map`.
+pub const DEFAULT_MAP: &str = "16";
+/// Built-in default of `--global`.
+pub const DEFAULT_GLOBAL: &str = "dijkstra";
+/// Built-in default of `--local`.
+pub const DEFAULT_LOCAL: &str = "dwa";
+/// Built-in default of `--preset`.
+pub const DEFAULT_PRESET: &str = "original";
+
+/// A value and its source.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Picked<T> {
+    /// The value used.
+    pub value: T,
+    /// Where it came from.
+    pub source: Source,
+}
+
+fn pick<T: Clone>(flag: &Option<T>, default: T) -> Picked<T> {
+    match flag {
+        Some(v) => Picked {
+            value: v.clone(),
+            source: Source::Flag,
+        },
+        None => Picked {
+            value: default,
+            source: Source::Default,
+        },
+    }
+}
+
+/// The `map` of a scenario file as a `--map` value (a path relative to the file's folder).
+fn scenario_map(file: &Path) -> Result<String, String> {
+    let spec = replan_pomdp::EnvSpec {
+        scenario: Some(file.to_path_buf()),
+        ..replan_pomdp::EnvSpec::default()
+    };
+    let map = spec
+        .map_ref()
+        .map_err(|e| format!("--scenario {}: {e}", file.display()))?;
+    Ok(crate::job::map_arg(&map))
+}
+
+/// The resolved settings (not yet validated: see [`TrainSettings::validate`]).
+#[derive(Debug, Clone)]
+pub struct TrainSettings<C> {
+    /// The map, as a `--map` value.
+    pub map: Picked<String>,
+    /// The global planner's name.
+    pub global: Picked<String>,
+    /// The local planner's name.
+    pub local: Picked<String>,
+    /// The preset's name.
+    pub preset: Picked<String>,
+    /// `None` = the map's built-in scenario.
+    pub scenario: Picked<Option<PathBuf>>,
+    /// The trainer's configuration.
+    pub trainer: C,
+    /// Source of every trainer field, by field name.
+    pub trainer_sources: BTreeMap<String, Source>,
+    /// The trainer flags given, to name them in messages.
+    flags: Vec<TrainerFlag>,
+}
+
+/// One value the user asked for that differs from a saved run.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Contradiction {
+    /// `--seed 3` or `c.toml: learning_rate = 0.001`.
+    pub given: String,
+    /// `seed = 0`.
+    pub saved: String,
+}
+
+impl fmt::Display for Contradiction {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(
+            f,
+            "{} contradicts the saved run ({})",
+            self.given, self.saved
+        )
+    }
+}
+
+fn table_of<C: Serialize>(cfg: &C) -> Result<toml::Table, String> {
+    toml::Table::try_from(cfg).map_err(|e| format!("serialising the trainer settings: {e}"))
+}
+
+fn show(v: &toml::Value) -> String {
+    match v {
+        toml::Value::String(s) => s.clone(),
+        other => other.to_string(),
+    }
+}
+
+impl<C: Serialize + DeserializeOwned + Default> TrainSettings<C> {
+    /// Defaults, then the config file's keys, then the given flags.
+    ///
+    /// # Errors
+    /// One line naming the file, key or flag at fault.
+    pub fn resolve(flags: &TrainFlags) -> Result<Self, String> {
+        let (from_file, file_keys) = match &flags.config {
+            Some(p) => read_config::<C>(p)?,
+            None => (C::default(), Vec::new()),
+        };
+        let mut sources: BTreeMap<String, Source> = table_of(&C::default())?
+            .keys()
+            .map(|k| (k.clone(), Source::Default))
+            .collect();
+        for k in file_keys {
+            let path = flags.config.clone().unwrap_or_default();
+            sources.insert(k, Source::File(path));
+        }
+        let mut table = table_of(&from_file)?;
+        let mut trainer = from_file;
+        for f in &flags.trainer {
+            table.insert(f.field.clone(), f.value.clone());
+            trainer =
+                toml::Value::Table(table.clone())
+                    .try_into()
+                    .map_err(|e: toml::de::Error| {
+                        format!("{} {}: {}", f.flag, show(&f.value), e.message().trim())
+                    })?;
+            sources.insert(f.field.clone(), Source::Flag);
+        }
+        let map = match (&flags.map, &flags.scenario) {
+            // A scenario file's map is used unless --map is given (a contradiction between
+            // the two is an error when the job is built).
+            (None, Some(file)) => Picked {
+                value: scenario_map(file)?,
+                source: Source::File(file.clone()),
+            },
+            _ => pick(&flags.map, DEFAULT_MAP.to_owned()),
+        };
+        Ok(TrainSettings {
+            map,
+            global: pick(&flags.global, DEFAULT_GLOBAL.to_owned()),
+            local: pick(&flags.local, DEFAULT_LOCAL.to_owned()),
+            preset: pick(&flags.preset, DEFAULT_PRESET.to_owned()),
+            scenario: pick(&flags.scenario.clone().map(Some), None),
+            trainer,
+            trainer_sources: sources,
+            flags: flags.trainer.clone(),
+        })
+    }
+
+    fn source_of(&self, field: &str) -> &Source {
+        self.trainer_sources.get(field).unwrap_or(&Source::Default)
+    }
+
+    /// Names where a trainer field's value came from: `--envs 5000` or `c.toml: n_envs = 5000`.
+    fn origin(&self, field: &str) -> String {
+        let value = table_of(&self.trainer)
+            .ok()
+            .and_then(|t| t.get(field).map(show))
+            .unwrap_or_default();
+        match self.source_of(field) {
+            Source::Flag => {
+                let flag = self
+                    .flags
+                    .iter()
+                    .find(|f| f.field == field)
+                    .map_or(field, |f| f.flag.as_str());
+                format!("{flag} {value}")
+            }
+            Source::File(p) => format!("{}: {field} = {value}", p.display()),
+            Source::Default => format!("{field} = {value} (default)"),
+        }
+    }
+
+    /// Range checks of the trainer settings (`check`, the trainer's own), naming the flag or
+    /// file key at fault.
+    ///
+    /// # Errors
+    /// One line: `--timesteps 0: must be ...` or `c.toml: n_envs = 0: must be ...`.
+    pub fn validate(&self, check: impl Fn(&C) -> Result<(), ConfigFault>) -> Result<(), String> {
+        match check(&self.trainer) {
+            Ok(()) => Ok(()),
+            Err(ConfigFault {
+                field: Some(field),
+                detail,
+            }) => Err(format!("{}: {detail}", self.origin(&field))),
+            Err(ConfigFault {
+                field: None,
+                detail,
+            }) => Err(detail),
+        }
+    }
+
+    /// `[provenance]` of train.resolved.toml: the source of every recorded value, keyed by its
+    /// path in the file (`map`, `env.global`, `dqn.seed`, ...).
+    pub fn provenance(&self) -> toml::Table {
+        let mut t = toml::Table::new();
+        let mut put = |k: &str, s: &Source| {
+            t.insert(k.to_owned(), toml::Value::String(s.kind().to_owned()));
+        };
+        put("map", &self.map.source);
+        put("scenario", &self.scenario.source);
+        put("env.global", &self.global.source);
+        put("env.local", &self.local.source);
+        put("env.preset", &self.preset.source);
+        for (k, s) in &self.trainer_sources {
+            put(&format!("dqn.{k}"), s);
+        }
+        t
+    }
+
+    /// The first trainer value given by a flag or the config file that differs from `saved`.
+    pub fn trainer_contradiction(&self, saved: &C) -> Option<Contradiction> {
+        let (mine, theirs) = (table_of(&self.trainer).ok()?, table_of(saved).ok()?);
+        // flags first: they are what the user typed last
+        let given = |want: &'static str| {
+            self.trainer_sources
+                .iter()
+                .filter(move |(_, s)| s.kind() == want)
+                .map(|(k, _)| k)
+        };
+        given("flag").chain(given("file")).find_map(|k| {
+            let (a, b) = (mine.get(k)?, theirs.get(k)?);
+            (a != b).then(|| Contradiction {
+                given: self.origin(k),
+                saved: format!("{k} = {}", show(b)),
+            })
+        })
+    }
+}
+
+/// Parses a trainer configuration TOML; also returns the keys it sets.
+fn read_config<C: DeserializeOwned>(p: &Path) -> Result<(C, Vec<String>), String> {
+    let text = std::fs::read_to_string(p).map_err(|e| format!("--config {}: {e}", p.display()))?;
+    let cfg = toml::from_str::<C>(&text)
+        .map_err(|e| format!("{}: {}", p.display(), e.message().trim()))?;
+    let keys = text
+        .parse::<toml::Table>()
+        .map_err(|e| format!("{}: {}", p.display(), e.message().trim()))?
+        .keys()
+        .cloned()
+        .collect();
+    Ok((cfg, keys))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use serde::Deserialize;
+
+    /// A trainer configuration shaped like the DQN's (defaults for missing keys, no others).
+    #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+    #[serde(deny_unknown_fields, default)]
+    struct Cfg {
+        seed: u64,
+        total_timesteps: u64,
+        n_envs: usize,
+        buffer_size: usize,
+        learning_rate: f64,
+    }
+
+    impl Default for Cfg {
+        fn default() -> Self {
+            Cfg {
+                seed: 0,
+                total_timesteps: 100_000,
+                n_envs: 20,
+                buffer_size: 100_000,
+                learning_rate: 1e-4,
+            }
+        }
+    }
+
+    fn check(c: &Cfg) -> Result<(), ConfigFault> {
+        let bad = |field: &str, detail: &str| {
+            Err(ConfigFault {
+                field: Some(field.to_owned()),
+                detail: detail.to_owned(),
+            })
+        };
+        if c.total_timesteps == 0 {
+            return bad("total_timesteps", "must be at least 1");
+        }
+        if !(1..=1024).contains(&c.n_envs) {
+            return bad("n_envs", "must be between 1 and 1024");
+        }
+        Ok(())
+    }
+
+    fn flag(field: &str, flag: &str, v: i64) -> TrainerFlag {
+        TrainerFlag {
+            field: field.into(),
+            flag: flag.into(),
+            value: toml::Value::Integer(v),
+        }
+    }
+
+    fn flags_with_config(text: &str) -> (tempfile::TempDir, TrainFlags) {
+        let dir = tempfile::tempdir().unwrap();
+        let p = dir.path().join("c.toml");
+        std::fs::write(&p, text).unwrap();
+        let flags = TrainFlags {
+            config: Some(p),
+            ..TrainFlags::default()
+        };
+        (dir, flags)
+    }
+
+    type S = TrainSettings<Cfg>;
+
+    #[test]
+    fn the_scenario_files_map_is_used_unless_map_is_given() {
+        let dir = tempfile::tempdir().unwrap();
+        let sc = dir.path().join("nine.toml");
+        std::fs::write(
+            &sc,
+            "name = \"n\"\nmap = 9\nstart_candidates = [[1.0, 1.0, 0.0]]\ngoal_candidates = [[24.0, 24.0]]\n",
+        )
+        .unwrap();
+        let mut flags = TrainFlags {
+            scenario: Some(sc.clone()),
+            ..TrainFlags::default()
+        };
+        let s = S::resolve(&flags).unwrap();
+        assert_eq!(
+            (s.map.value.as_str(), &s.map.source),
+            ("9", &Source::File(sc))
+        );
+        assert_eq!(s.provenance()["map"].as_str(), Some("file"));
+        flags.map = Some("16".into());
+        let s = S::resolve(&flags).unwrap();
+        assert_eq!((s.map.value.as_str(), &s.map.source), ("16", &Source::Flag));
+    }
+
+    #[test]
+    fn file_beats_default_and_flag_beats_file() {
+        let (_d, mut flags) = flags_with_config("seed = 7\ntotal_timesteps = 5000\nn_envs = 4\n");
+        let s = S::resolve(&flags).unwrap();
+        let t = &s.trainer;
+        assert_eq!((t.seed, t.total_timesteps, t.n_envs), (7, 5000, 4));
+        assert_eq!(t.buffer_size, 100_000); // default
+        let p = s.provenance();
+        assert_eq!(p["dqn.seed"].as_str(), Some("file"));
+        assert_eq!(p["dqn.buffer_size"].as_str(), Some("default"));
+        assert_eq!(p["map"].as_str(), Some("default"));
+        flags.trainer.push(flag("seed", "--seed", 3));
+        flags.map = Some("9".into());
+        let s = S::resolve(&flags).unwrap();
+        assert_eq!((s.trainer.seed, s.trainer.total_timesteps), (3, 5000));
+        let p = s.provenance();
+        assert_eq!(p["dqn.seed"].as_str(), Some("flag"));
+        assert_eq!(p["dqn.total_timesteps"].as_str(), Some("file"));
+        assert_eq!(p["map"].as_str(), Some("flag"));
+        assert_eq!(s.map.value, "9");
+    }
+
+    #[test]
+    fn errors_name_the_flag_or_the_file_key() {
+        let flags = TrainFlags {
+            trainer: vec![flag("total_timesteps", "--timesteps", 0)],
+            ..TrainFlags::default()
+        };
+        let e = S::resolve(&flags).unwrap().validate(check).unwrap_err();
+        assert!(e.starts_with("--timesteps 0: must be"), "{e}");
+        let (_d, flags) = flags_with_config("n_envs = 100000\n");
+        let e = S::resolve(&flags).unwrap().validate(check).unwrap_err();
+        assert!(
+            e.contains("c.toml: n_envs = 100000: must be between"),
+            "{e}"
+        );
+        let (_d, flags) = flags_with_config("lerning_rate = 1.0\n");
+        let e = S::resolve(&flags).unwrap_err();
+        assert!(e.contains("c.toml") && e.contains("lerning_rate"), "{e}");
+        // a flag value the field cannot hold names the flag
+        let flags = TrainFlags {
+            trainer: vec![flag("n_envs", "--envs", -1)],
+            ..TrainFlags::default()
+        };
+        let e = S::resolve(&flags).unwrap_err();
+        assert!(e.starts_with("--envs -1: "), "{e}");
+    }
+
+    #[test]
+    fn contradictions_name_both_values() {
+        let saved = Cfg {
+            seed: 1,
+            learning_rate: 1e-3,
+            ..Cfg::default()
+        };
+        let (_d, mut flags) = flags_with_config("learning_rate = 0.001\n");
+        assert_eq!(
+            S::resolve(&flags).unwrap().trainer_contradiction(&saved),
+            None
+        );
+        flags.trainer.push(flag("seed", "--seed", 2));
+        let c = S::resolve(&flags)
+            .unwrap()
+            .trainer_contradiction(&saved)
+            .unwrap();
+        assert_eq!(
+            c.to_string(),
+            "--seed 2 contradicts the saved run (seed = 1)"
+        );
+    }
+}
