@@ -15,7 +15,6 @@
 
 mod builtin;
 mod error;
-mod map_arg;
 mod map_ref;
 mod numpy_sampler;
 mod obstacle;
@@ -28,7 +27,6 @@ mod social_force;
 
 pub use crate::builtin::BUILTIN_SCENARIOS;
 pub use crate::error::ScenarioError;
-pub use crate::map_arg::{MapArgError, ResolvedMap};
 pub use crate::map_ref::MapRef;
 pub use crate::numpy_sampler::NumpySampler;
 pub use crate::obstacle::{MotionConfig, MotionModel, Obstacle, step_all, step_all_with};

@@ -1,23 +1,23 @@
-//! The environment arguments (map, planners, preset, scenario, rng) resolved into an
-//! environment configuration with the library parsers `replan eval` uses
-//! (`nav_agents::ResolvedMap`, the planner kinds' and `RngSource`'s `FromStr`,
-//! `Fidelity::preset`); only the argument names in the errors are the bindings' own.
+//! The environment arguments (map, planners, preset, scenario, rng) resolved once by
+//! `replan_pomdp::EnvSpec::resolve`, the resolver `replan eval` and `replan train` use (so the
+//! same map rules hold: a scenario file's map unless a map is given, a YAML map's derived
+//! scenario); only the argument names in the errors are the bindings' own.
 
 use std::path::PathBuf;
 use std::sync::Arc;
 
-use nav_agents::{MapArgError, ResolvedMap, Scenario};
+use nav_agents::Scenario;
 use nav_world::StaticLayer;
 use nav_world::numpy::LEGACY_SEED_LIMIT;
-use replan_pomdp::{EnvConfig, Fidelity, RngSource};
+use replan_pomdp::{EnvConfig, EnvSpec, EnvSpecError, Preset, RngSource, map_ref_from_arg};
 
 use crate::error::ArgError;
 
 /// The environment arguments as the user gave them (CLI spellings).
 #[derive(Debug, Clone, PartialEq)]
 pub struct EnvArgs {
-    /// A pillar count (`16`) or a ROS map YAML path.
-    pub map: String,
+    /// A pillar count (`16`) or a ROS map YAML path; default: the scenario file's map, else 16.
+    pub map: Option<String>,
     /// `dijkstra`, `prm` or `rrt-star`.
     pub global_planner: String,
     /// `dwa` or `mpc`.
@@ -33,7 +33,7 @@ pub struct EnvArgs {
 impl Default for EnvArgs {
     fn default() -> Self {
         Self {
-            map: "16".into(),
+            map: None,
             global_planner: "dijkstra".into(),
             local_planner: "dwa".into(),
             preset: "original".into(),
@@ -89,32 +89,46 @@ impl EnvArgs {
             .local_planner
             .parse()
             .map_err(|e| ArgError::new("local_planner", e))?;
-        let fidelity = Fidelity::preset(&self.preset).ok_or_else(|| {
+        let preset: Preset = self.preset.parse().map_err(|_| {
             ArgError::new(
                 "preset",
                 format!("{}: expected original or fixed", self.preset),
             )
         })?;
         let rng: RngSource = self.rng.parse().map_err(|e| ArgError::new("rng", e))?;
-        let map = ResolvedMap::from_arg(&self.map).map_err(|e| match e {
-            MapArgError::Ros(e) => ArgError::new("map", e),
-            e => ArgError::new("map", format!("{}: {e}", self.map)),
-        })?;
-        let scenario = map
-            .scenario(self.scenario.as_deref())
-            .map_err(|e| ArgError::new("scenario", e))?;
+        let spec = EnvSpec {
+            map: self.map.as_deref().map(map_ref_from_arg),
+            scenario: self.scenario.clone(),
+            global,
+            local,
+            preset,
+            rng,
+            scenario_set: None,
+        };
+        let env = spec.resolve().map_err(|e| self.arg_error(e))?;
         Ok(ResolvedEnv {
-            layer: map.layer(),
-            map_label: map.label,
-            scenario,
-            config: EnvConfig {
-                global,
-                local,
-                fidelity,
-                rng,
-                ..EnvConfig::default()
-            },
+            layer: env.layer,
+            map_label: env.label,
+            scenario: env.scenario,
+            config: env.config,
         })
+    }
+
+    /// The keyword a resolution error is about: the scenario file's own errors and its points
+    /// are `scenario`, the rest (the map does not load, is too small, or is not the file's) `map`.
+    fn arg_error(&self, e: EnvSpecError) -> ArgError {
+        match e {
+            EnvSpecError::Scenario(_) | EnvSpecError::OutsideMap { .. }
+                if self.scenario.is_some() =>
+            {
+                ArgError::new("scenario", e)
+            }
+            EnvSpecError::UnknownPillars(_) => {
+                let map = self.map.as_deref().unwrap_or("16");
+                ArgError::new("map", format!("{map}: {e}"))
+            }
+            e => ArgError::new("map", e),
+        }
     }
 }
 
@@ -149,8 +163,8 @@ mod tests {
     #[test]
     fn every_bad_argument_is_named() {
         let cases = [
-            (args(|a| a.map = "17".into()), "map"),
-            (args(|a| a.map = "no/such.yaml".into()), "map"),
+            (args(|a| a.map = Some("17".into())), "map"),
+            (args(|a| a.map = Some("no/such.yaml".into())), "map"),
             (
                 args(|a| a.global_planner = "astar".into()),
                 "global_planner",

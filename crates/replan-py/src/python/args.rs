@@ -123,7 +123,7 @@ pub fn action_arg(arg: &'static str, obj: &Bound<'_, PyAny>) -> Result<i64, ArgE
 
 /// The environment keywords shared by `Env`, `VecEnv` and `evaluate`.
 pub fn env_args(
-    map: String,
+    map: Option<String>,
     global_planner: &str,
     local_planner: &str,
     preset: &str,

@@ -79,14 +79,7 @@ impl PyEnv {
             }
         };
         let map = map.map(map_arg).transpose().map_err(to_py)?;
-        let args = env_args(
-            map.unwrap_or_else(|| "16".into()),
-            global_planner,
-            local_planner,
-            preset,
-            rng,
-            scenario,
-        );
+        let args = env_args(map, global_planner, local_planner, preset, rng, scenario);
         let spec = args.resolve().map_err(to_py)?;
         let env = GymEnv::new(&spec, render).map_err(to_py)?;
         Ok(Self {
@@ -209,7 +202,7 @@ pub fn keep_only_loop(
 ) -> PyResult<(u64, f64)> {
     let map = map.map(map_arg).transpose().map_err(to_py)?;
     let args = crate::spec::EnvArgs {
-        map: map.unwrap_or_else(|| "16".into()),
+        map,
         ..crate::spec::EnvArgs::default()
     };
     let spec = args.resolve().map_err(to_py)?;

@@ -143,8 +143,8 @@ pub fn evaluate(
     let policy = policy.filter(|p| !p.is_none());
     let threads = opt_count_arg("threads", threads).map_err(to_py)?;
     let maps = match map {
-        Some(m) if !m.is_none() => maps_arg(m).map_err(to_py)?,
-        _ => vec!["16".into()],
+        Some(m) if !m.is_none() => maps_arg(m).map_err(to_py)?.into_iter().map(Some).collect(),
+        _ => vec![None],
     };
     let envs = maps
         .into_iter()

@@ -53,16 +53,9 @@ impl PyVecEnv {
         let num_envs = count_arg("num_envs", num_envs).map_err(to_py)?;
         let threads = opt_count_arg("threads", threads).map_err(to_py)?;
         let map = map.map(map_arg).transpose().map_err(to_py)?;
-        let spec = env_args(
-            map.unwrap_or_else(|| "16".into()),
-            global_planner,
-            local_planner,
-            preset,
-            rng,
-            scenario,
-        )
-        .resolve()
-        .map_err(to_py)?;
+        let spec = env_args(map, global_planner, local_planner, preset, rng, scenario)
+            .resolve()
+            .map_err(to_py)?;
         let core = VecCore::new(&spec, num_envs, threads).map_err(to_py)?;
         Ok(Self {
             num_envs,
