@@ -295,3 +295,45 @@ fn scenarios_take_the_scenario_files_map() {
     bad(&replan(&a), &["--map 16 contradicts map = 9", "nine.toml"]);
     assert!(!other.exists());
 }
+
+/// `replan tune` records every setting and its source in `config.resolved.toml`, as `eval` and
+/// `sweep` do: a flag given is `flag`, a value not given `default`.
+#[test]
+fn tune_records_each_setting_and_its_source() {
+    let tmp = tempfile::tempdir().unwrap();
+    let out = tmp.path().join("tune");
+    ok(&replan(&[
+        "--quiet",
+        "tune",
+        "--strategy",
+        "nav2-path-expiring",
+        "--param",
+        "seconds=5",
+        "--episodes",
+        "1",
+        "--seed",
+        "3",
+        "--out",
+        s(&out),
+    ]));
+    let text = fs::read_to_string(out.join("config.resolved.toml")).unwrap();
+    let cfg: toml::Table = text.parse().unwrap();
+    assert_eq!(cfg["command"].as_str(), Some("tune"), "{text}");
+    let set = &cfg["settings"];
+    for (name, value, from) in [
+        ("episodes", toml::Value::Integer(1), "flag"),
+        ("seed", toml::Value::Integer(3), "flag"),
+        ("map", toml::Value::String("16".into()), "default"),
+        ("global", toml::Value::String("dijkstra".into()), "default"),
+        ("preset", toml::Value::String("original".into()), "default"),
+        (
+            "strategy",
+            toml::Value::String("nav2-path-expiring".into()),
+            "flag",
+        ),
+    ] {
+        assert_eq!(set[name]["value"], value, "{name} in {text}");
+        assert_eq!(set[name]["from"].as_str(), Some(from), "{name} in {text}");
+    }
+    assert!(out.join("tune.md").exists());
+}

@@ -5,14 +5,15 @@
 
 use std::path::{Path, PathBuf};
 
-use anyhow::Result;
+use anyhow::{Context, Result};
 use clap::Args;
 use replan_eval::experiment::Experiment;
 use replan_eval::figures::{ParetoSeries, write_pareto};
 use replan_eval::sweep::{SweepDir, merge};
 use replan_eval::tune::{ParamRange, analyse, grid, recommend, render_markdown};
-use replan_eval::{SummaryConfig, summarise_with, write_atomic};
+use replan_eval::{CONFIG_FILE, Settings, Source, SummaryConfig, summarise_with, write_atomic};
 use replan_pomdp::{StrategySpec, bt};
+use serde::Serialize;
 
 use super::Common;
 use super::sweep::SweepArgs;
@@ -36,22 +37,24 @@ pub struct TuneArgs {
     /// repeat for a grid over several parameters.
     #[arg(long = "param", required = true)]
     pub params: Vec<String>,
-    /// Maps: pillar counts and/or ROS map YAML paths, comma-separated.
-    #[arg(long, default_value = "16")]
-    pub map: String,
-    /// Evaluation episodes per (map, value).
-    #[arg(long, default_value_t = 100)]
-    pub episodes: u64,
-    /// First episode seed.
-    #[arg(long, default_value_t = 0)]
-    pub seed: u64,
-    #[arg(long = "global", default_value = "dijkstra")]
-    pub global: String,
-    #[arg(long = "local", default_value = "dwa")]
-    pub local: String,
-    /// Fidelity preset: original (default) or fixed.
-    #[arg(long, default_value = "original")]
-    pub preset: String,
+    /// Maps: pillar counts and/or ROS map YAML paths, comma-separated [default: 16].
+    #[arg(long)]
+    pub map: Option<String>,
+    /// Evaluation episodes per (map, value) [default: 100].
+    #[arg(long)]
+    pub episodes: Option<u64>,
+    /// First episode seed [default: 0].
+    #[arg(long)]
+    pub seed: Option<u64>,
+    /// Global planner [default: dijkstra].
+    #[arg(long = "global")]
+    pub global: Option<String>,
+    /// Local planner [default: dwa].
+    #[arg(long = "local")]
+    pub local: Option<String>,
+    /// Fidelity preset: original or fixed [default: original].
+    #[arg(long)]
+    pub preset: Option<String>,
     /// Output folder (a sweep folder; rerun to resume).
     #[arg(long)]
     pub out: PathBuf,
@@ -60,7 +63,48 @@ pub struct TuneArgs {
     pub shard: Option<String>,
 }
 
+/// The tuning's settings, each through `Settings::pick` (default < flag; tune has no config
+/// file of its own), so `config.resolved.toml` records every value and its source.
+struct Tune {
+    map: String,
+    episodes: u64,
+    seed: u64,
+    global: String,
+    local: String,
+    preset: String,
+    settings: Settings,
+}
+
+impl Tune {
+    fn resolve(a: &TuneArgs) -> Tune {
+        let mut s = Settings::default();
+        s.record("strategy", &a.strategy, Source::Flag);
+        s.record("param", &a.params, Source::Flag);
+        s.record("out", &a.out, Source::Flag);
+        s.pick("shard", a.shard.clone(), None, "1/1".to_owned());
+        Tune {
+            map: s.pick("map", a.map.clone(), None, "16".to_owned()),
+            episodes: s.pick("episodes", a.episodes, None, 100),
+            seed: s.pick("seed", a.seed, None, 0),
+            global: s.pick("global", a.global.clone(), None, "dijkstra".to_owned()),
+            local: s.pick("local", a.local.clone(), None, "dwa".to_owned()),
+            preset: s.pick("preset", a.preset.clone(), None, "original".to_owned()),
+            settings: s,
+        }
+    }
+}
+
+/// What `config.resolved.toml` of `replan tune` records (it replaces the record of the sweep
+/// it runs, whose settings all come from the generated experiment).
+#[derive(Serialize)]
+struct ResolvedTune<'a> {
+    command: &'static str,
+    experiment: String,
+    settings: &'a Settings,
+}
+
 pub fn run(a: TuneArgs, common: &Common) -> Result<()> {
+    let t = Tune::resolve(&a);
     let base: StrategySpec = a
         .strategy
         .parse()
@@ -83,7 +127,7 @@ pub fn run(a: TuneArgs, common: &Common) -> Result<()> {
         .map(|p| ParamRange::parse(p).map_err(|e| bad_input(format!("--param {e}"))))
         .collect::<Result<Vec<_>>>()?;
     let points = grid(&base, &ranges).map_err(|e| bad_input(format!("--param: {e}")))?;
-    if a.episodes == 0 {
+    if t.episodes == 0 {
         return Err(bad_input("--episodes: expected at least 1"));
     }
     let default = default_spec.to_string();
@@ -94,8 +138,8 @@ pub fn run(a: TuneArgs, common: &Common) -> Result<()> {
             strategies.push(l.clone());
         }
     }
-    let maps = map_items(&a.map)?;
-    let text = experiment_text(&a, base.name(), &maps, &strategies);
+    let maps = map_items(&t.map)?;
+    let text = experiment_text(&t, base.name(), &maps, &strategies);
     let file = a.out.join(TUNE_FILE);
     // Validate (and refuse a folder of another tuning) before writing anything.
     let exp = Experiment::parse(&text, &file, &a.out).map_err(bad_input)?;
@@ -114,6 +158,13 @@ pub fn run(a: TuneArgs, common: &Common) -> Result<()> {
         },
         common,
     )?;
+    let record = ResolvedTune {
+        command: "tune",
+        experiment: file.display().to_string(),
+        settings: &t.settings,
+    };
+    let record = toml::to_string(&record).context("serialising the tune settings")?;
+    write_atomic(&a.out.join(CONFIG_FILE), record.as_bytes())?;
     let dir = SweepDir::at(&a.out);
     let merged = merge(&dir, &exp).map_err(bad_input)?;
     if !merged.missing.is_empty() {
@@ -134,10 +185,10 @@ pub fn run(a: TuneArgs, common: &Common) -> Result<()> {
     let mut report = format!(
         "## {} tuned on maps {} ({} episodes each, seeds {}..{})\n\n{}",
         base.name(),
-        a.map,
-        a.episodes,
-        a.seed,
-        a.seed + a.episodes - 1,
+        t.map,
+        t.episodes,
+        t.seed,
+        t.seed + t.episodes - 1,
         render_markdown(&rows, &default, TIME_BASED)
     );
     let mut series: Vec<ParetoSeries> = Vec::new();
@@ -207,7 +258,7 @@ fn toml_string(s: &str) -> String {
     toml::Value::String(s.to_owned()).to_string()
 }
 
-fn experiment_text(a: &TuneArgs, name: &str, maps: &[String], strategies: &[String]) -> String {
+fn experiment_text(a: &Tune, name: &str, maps: &[String], strategies: &[String]) -> String {
     let strategies: Vec<String> = strategies.iter().map(|s| toml_string(s)).collect();
     format!(
         "# written by `replan tune`; rerun the same command to resume\nname = {}\nmaps = [{}]\nplanners = [[{}, {}]]\nstrategies = [{}]\nepisodes = {}\nseed0 = {}\npreset = {}\n",
