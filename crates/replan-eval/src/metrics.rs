@@ -65,6 +65,18 @@ pub enum Metric {
     Nr,
 }
 
+/// How a metric is shown as a column of the results tables: headers, CSV key, which direction is
+/// best (bold), decimals, and its point value and 95 % bounds in a [`Summary`].
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct MetricColumn {
+    pub(crate) md: &'static str,
+    pub(crate) tex: &'static str,
+    pub(crate) key: &'static str,
+    pub(crate) higher_is_better: bool,
+    pub(crate) decimals: usize,
+    pub(crate) get: fn(&Summary) -> [f64; 3],
+}
+
 /// How a metric is shown in a paired-difference table.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct MetricDisplay {
@@ -104,6 +116,63 @@ impl Metric {
             Metric::SgtPaper => d("ΔSGT α=4,β=8", r"$\Delta$SGT$_{\alpha=4,\beta=8}$", 1.0, 3),
             Metric::Spl => d("ΔSPL", r"$\Delta$SPL", 1.0, 3),
             Metric::Nr => d("ΔNR per episode", r"$\Delta$NR/episode", 1.0, 2),
+        }
+    }
+
+    /// Its column in the results tables (Markdown, LaTeX, CSV: `table.rs`).
+    pub(crate) fn column(self) -> MetricColumn {
+        match self {
+            Metric::Success => MetricColumn {
+                md: "SR [%] ↑",
+                tex: r"SR [\%]$\uparrow$",
+                key: "sr",
+                higher_is_better: true,
+                decimals: 1,
+                get: |s: &Summary| [s.sr, s.sr_lo, s.sr_hi],
+            },
+            Metric::Collision => MetricColumn {
+                md: "CR [%] ↓",
+                tex: r"CR [\%]$\downarrow$",
+                key: "cr",
+                higher_is_better: false,
+                decimals: 1,
+                get: |s: &Summary| [s.cr, s.cr_lo, s.cr_hi],
+            },
+            Metric::Sgt => MetricColumn {
+                md: "SGT ↑",
+                tex: r"SGT$\uparrow$",
+                key: "sgt",
+                higher_is_better: true,
+                decimals: 3,
+                get: |s: &Summary| [s.sgt, s.sgt_lo, s.sgt_hi],
+            },
+            Metric::SgtPaper => MetricColumn {
+                md: "SGT α=4,β=8 ↑",
+                tex: r"SGT$_{\alpha=4,\beta=8}\uparrow$",
+                key: "sgt_paper",
+                higher_is_better: true,
+                decimals: 3,
+                get: |s: &Summary| [s.sgt_paper, s.sgt_paper_lo, s.sgt_paper_hi],
+            },
+            Metric::Spl => MetricColumn {
+                md: "SPL ↑",
+                tex: r"SPL$\uparrow$",
+                key: "spl",
+                higher_is_better: true,
+                decimals: 3,
+                get: |s: &Summary| [s.spl, s.spl_lo, s.spl_hi],
+            },
+            Metric::Nr => MetricColumn {
+                md: "NR ↓",
+                tex: r"NR$\downarrow$",
+                key: "nr",
+                higher_is_better: false,
+                decimals: 0,
+                get: |s: &Summary| {
+                    let ci = s.nr_total_interval();
+                    [s.nr_total as f64, ci.lo, ci.hi]
+                },
+            },
         }
     }
 
@@ -166,7 +235,8 @@ impl GroupKey {
 
 /// Aggregates of one (map, global, local, strategy) group. Serialised with these snake_case keys
 /// (the `eval --json` entries, and the columns of `summary.csv`); counts are integers.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+/// `Default` (all zero) only so that hand-made summaries in tests name just what they use.
+#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
 pub struct Summary {
     /// Map name.
     pub map: String,

@@ -643,7 +643,8 @@ mod tests {
             nr_per_episode_lo: 27.5,
             nr_per_episode_hi: 30.5,
             mean_control_steps: 310.0,
-            failed_plans_total: 1,
+            // the rest (failed plans, any later metric) unused here
+            ..Summary::default()
         }
     }
 

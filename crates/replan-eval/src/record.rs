@@ -164,6 +164,34 @@ pub(crate) mod tests {
         }
     }
 
+    /// The `episodes.csv` columns are this struct's fields, in order (pinned here, next to them:
+    /// a new per-episode metric adds its column to this line).
+    #[test]
+    fn episodes_csv_format_is_fixed() {
+        let recs: Vec<EpisodeRecord> = (0..2u64)
+            .map(|seed| {
+                EpisodeRecord::from_outcome(RawEpisode {
+                    reached_goal: seed % 3 != 0,
+                    collided: false,
+                    control_steps: 150 + 37 * seed,
+                    al_m: 31.0 + seed as f64 / 3.0,
+                    nr: 0,
+                    ..raw("no-replan", seed)
+                })
+            })
+            .collect();
+        let dir = tempfile::tempdir().unwrap();
+        let rd = crate::ResultsDir::create(dir.path().join("run"), false).unwrap();
+        rd.write_episodes(&recs).unwrap();
+        let text = std::fs::read_to_string(rd.file(crate::EPISODES_FILE)).unwrap();
+        let expected = "\
+seed,map,global,local,strategy,outcome,collided,at_s,ot_s,ol_m,al_m,sgt,sgt_paper,spl,nr,control_steps,failed_plans
+0,16,dijkstra,dwa,no-replan,timeout,false,15.000000,15.000000,30.000000,31.000000,1.000000,0.000000,0.000000,0,150,0
+1,16,dijkstra,dwa,no-replan,success,false,18.700000,15.000000,30.000000,31.333333,0.802139,0.250000,0.957447,0,187,0
+";
+        assert_eq!(text, expected);
+    }
+
     #[test]
     fn outcome_precedence_goal_then_collision_then_timeout() {
         assert_eq!(Outcome::from_flags(true, true), Outcome::Success);

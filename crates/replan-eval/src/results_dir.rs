@@ -428,21 +428,6 @@ mod tests {
     }
 
     #[test]
-    fn episodes_csv_format_is_fixed() {
-        let dir = tempfile::tempdir().unwrap();
-        let rd = ResultsDir::create(dir.path().join("run"), false).unwrap();
-        let recs = records();
-        rd.write_episodes(&recs[..2]).unwrap();
-        let text = fs::read_to_string(rd.file(EPISODES_FILE)).unwrap();
-        let expected = "\
-seed,map,global,local,strategy,outcome,collided,at_s,ot_s,ol_m,al_m,sgt,sgt_paper,spl,nr,control_steps,failed_plans
-0,16,dijkstra,dwa,no-replan,timeout,false,15.000000,15.000000,30.000000,31.000000,1.000000,0.000000,0.000000,0,150,0
-1,16,dijkstra,dwa,no-replan,success,false,18.700000,15.000000,30.000000,31.333333,0.802139,0.250000,0.957447,0,187,0
-";
-        assert_eq!(text, expected);
-    }
-
-    #[test]
     fn round_trip_and_byte_identical() {
         let dir = tempfile::tempdir().unwrap();
         let a = ResultsDir::create(dir.path().join("a"), false).unwrap();
