@@ -1,13 +1,14 @@
-//! Benches (divan): one gradient step (batch 128, 62-128-128-2, single-threaded candle is
-//! the intended setting: run with RAYON_NUM_THREADS=1), one QMlp decision, one PER sample of
-//! 128, and the replay part of a periodic checkpoint (a full 100k-transition buffer encoded and
+//! Benches (divan): one gradient step (batch 128, 62-128-128-2) with the host kernel and with
+//! the candle reference (single-threaded candle is its intended setting: run with
+//! RAYON_NUM_THREADS=1; `examples/learner_ab.rs` alternates the two step by step), one QMlp
+//! decision, one PER sample of 128, and the replay part of a periodic checkpoint (a full 100k-transition buffer encoded and
 //! written atomically). Each bench asserts its output so a broken build cannot report a fast
 //! time.
 
 use divan::Bencher;
 use nav_world::rng::{stream_rng, uniform};
 use replan_dqn::{
-    Adam, IsWeights, Learner, LossConfig, PerConfig, PerReplay, PriorityError, Replay,
+    Adam, IsWeights, Learner, LearnerKind, LossConfig, PerConfig, PerReplay, PriorityError, Replay,
     VecTransition, encode_replay, pytorch_default_init,
 };
 
@@ -42,11 +43,10 @@ fn filled_per() -> PerReplay {
     r
 }
 
-#[divan::bench(sample_count = 200)]
-fn gradient_step_batch128(b: Bencher<'_, '_>) {
+fn gradient_step(b: Bencher<'_, '_>, kind: LearnerKind) {
     let m = pytorch_default_init(&[62, 128, 128, 2], 0);
     let adam = Adam::new(1e-4, 0.9, 0.999, 1e-8, &Learner::param_sizes(&m));
-    let mut learner = Learner::new(m.clone(), m, adam).unwrap();
+    let mut learner = Learner::with_kind(m.clone(), m, adam, kind).unwrap();
     let mut per = filled_per();
     let mut rng = stream_rng(3, 3);
     let batch = per.sample(128, &mut rng);
@@ -62,6 +62,18 @@ fn gradient_step_batch128(b: Bencher<'_, '_>) {
         assert!(r.loss.is_finite() && r.priority_errors.len() == 128);
         r
     });
+}
+
+/// The default learner (host kernel).
+#[divan::bench(sample_count = 200)]
+fn gradient_step_batch128(b: Bencher<'_, '_>) {
+    gradient_step(b, LearnerKind::Host);
+}
+
+/// The candle reference (`learner = "candle"`), same bits.
+#[divan::bench(sample_count = 200)]
+fn gradient_step_batch128_candle(b: Bencher<'_, '_>) {
+    gradient_step(b, LearnerKind::Candle);
 }
 
 #[divan::bench(sample_count = 1000)]

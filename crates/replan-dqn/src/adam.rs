@@ -41,6 +41,9 @@ impl Adam {
     }
 
     /// Updates parameter number `k` (sorted-name order) with its gradient, at step `t`.
+    /// Inlined so that it vectorises inside the host learner's SIMD context (element-wise, so
+    /// the values do not depend on the vector width).
+    #[inline(always)]
     pub fn update(&mut self, k: usize, p: &mut [f32], g: &[f32]) {
         let t = self.t.max(1) as i32;
         let bc1 = 1.0 - self.beta1.powi(t);
@@ -50,11 +53,12 @@ impl Adam {
         let (b1, b2, eps) = (self.beta1 as f32, self.beta2 as f32, self.eps as f32);
         let (c1, c2) = ((1.0 - self.beta1) as f32, (1.0 - self.beta2) as f32);
         let (m, v) = (&mut self.m[k], &mut self.v[k]);
-        for i in 0..p.len() {
-            m[i] = m[i] * b1 + g[i] * c1;
-            v[i] = v[i] * b2 + g[i] * g[i] * c2;
-            let denom = v[i].sqrt() / bc2_sqrt + eps;
-            p[i] -= step_size * (m[i] / denom);
+        assert!(m.len() == p.len() && v.len() == p.len() && g.len() == p.len());
+        for (((p, &g), m), v) in p.iter_mut().zip(g).zip(m.iter_mut()).zip(v.iter_mut()) {
+            *m = *m * b1 + g * c1;
+            *v = *v * b2 + g * g * c2;
+            let denom = v.sqrt() / bc2_sqrt + eps;
+            *p -= step_size * (*m / denom);
         }
     }
 

@@ -54,6 +54,27 @@ pub enum IsWeights {
     PerSample,
 }
 
+/// Which kernel runs the gradient steps (`learner = "host"` or `"candle"`). Both perform the
+/// same float operations in the same order and give the same bits (docs/fidelity.md,
+/// "Reproduced without an option"); `host` is about twice as fast.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum LearnerKind {
+    /// Our SIMD f32 kernel (`mlp_grad.rs`), no allocation per step (default).
+    #[default]
+    Host,
+    /// candle's autograd (`learner_candle.rs`), the reference.
+    Candle,
+}
+
+impl LearnerKind {
+    /// Whether this is the default (then the field is left out of serialised configs, which
+    /// keeps config files and training-cache keys of earlier runs unchanged).
+    pub fn is_default(&self) -> bool {
+        *self == LearnerKind::default()
+    }
+}
+
 /// DQN training configuration. Defaults reproduce `config/train/default.yaml` of the original
 /// (docs/original-behaviour.md §10.1); the units are env transitions (POMDP steps summed over all
 /// envs) unless noted.
@@ -122,6 +143,9 @@ pub struct DqnConfig {
     pub stats_window: usize,
     /// Env-pool threads when the trainer builds its own pool; 0 = available parallelism (default 0).
     pub threads: usize,
+    /// Gradient-step kernel (default host; same results as candle bit for bit).
+    #[serde(skip_serializing_if = "LearnerKind::is_default")]
+    pub learner: LearnerKind,
 }
 
 impl Default for DqnConfig {
@@ -156,6 +180,7 @@ impl Default for DqnConfig {
             log_interval: 1000,
             stats_window: 100,
             threads: 0,
+            learner: LearnerKind::Host,
         }
     }
 }

@@ -57,6 +57,9 @@ pub enum DqnError {
     /// candle failed (shape bug or allocation failure; not user input).
     #[error("candle: {0}")]
     Candle(String),
+    /// A gradient step got a batch or networks of inconsistent shapes (a bug, not user input).
+    #[error("learner: {0}")]
+    Shape(String),
     /// Writing progress.csv failed.
     #[error("{}: csv: {detail}", path.display())]
     Csv { path: PathBuf, detail: String },

@@ -1,8 +1,9 @@
-//! replan-dqn: the When2Replan DQN on candle, with the original's prioritized replay (Q-value
-//! difference priority, quirks included and switchable), a deterministic resumable trainer,
-//! checkpoints, and a `ReplanPolicy` that loads our safetensors or Stable-Baselines3 zips.
+//! replan-dqn: the When2Replan DQN with the original's prioritized replay (Q-value difference
+//! priority, quirks included and switchable), a deterministic resumable trainer, checkpoints,
+//! and a `ReplanPolicy` that loads our safetensors or Stable-Baselines3 zips.
 //!
-//! Decisions use the plain-Rust [`QMlp`]; candle is used only for gradient steps.
+//! Decisions use the plain-Rust [`QMlp`]; gradient steps run on a host SIMD kernel that repeats
+//! candle's float operations bit for bit, or on candle itself ([`LearnerKind`]).
 
 #![warn(unreachable_pub)]
 
@@ -10,8 +11,11 @@ mod adam;
 mod checkpoint;
 mod config;
 mod error;
+mod gemm;
 mod init;
 mod learner;
+mod learner_candle;
+mod mlp_grad;
 mod mlp_infer;
 mod params;
 mod pickle;
@@ -29,7 +33,7 @@ pub use crate::checkpoint::{
     REPLAY_FILE, ResumeState, RunMeta, STATE_DIR_PREFIX, read_meta, remove_stale_states,
     write_model,
 };
-pub use crate::config::{DqnConfig, IsWeights, MAX_BUFFER, MAX_ENVS, ReplayKind};
+pub use crate::config::{DqnConfig, IsWeights, LearnerKind, MAX_BUFFER, MAX_ENVS, ReplayKind};
 pub use crate::error::DqnError;
 pub use crate::init::pytorch_default_init;
 pub use crate::learner::{Learner, LossConfig, PriorityError, StepResult};

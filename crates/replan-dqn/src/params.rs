@@ -13,7 +13,7 @@ pub(crate) const TARGET_PREFIX: &str = "q_net_target.q_net";
 
 /// One parameter tensor of an MLP.
 #[derive(Debug, Clone, PartialEq, Eq)]
-pub struct ParamRef {
+pub(crate) struct ParamRef {
     /// Full key, e.g. `q_net.q_net.0.weight`.
     pub name: String,
     /// Layer index (0 = input layer).

@@ -1,18 +1,16 @@
 //! The candle Q-network (online or target): Linear, ReLU, ..., Linear on CPU f32.
 //!
-//! The variables live in a `VarMap` under SB3's state-dict keys. Values are always set from a
+//! The variables are named by SB3's state-dict keys. Values are always set from a
 //! host `QMlp` (our seeded init, a checkpoint or an Adam step), never drawn by candle.
 
-use candle_core::{DType, Device, Tensor, Var};
-use candle_nn::VarMap;
+use candle_core::{Device, Tensor, Var};
 
 use crate::error::DqnError;
 use crate::mlp_infer::QMlp;
 use crate::params::{ParamRef, dims_of, param_values, sorted_params};
 
 /// A Q-network held in candle variables.
-pub struct QNet {
-    varmap: VarMap,
+pub(crate) struct QNet {
     /// (parameter, variable), sorted by name.
     vars: Vec<(ParamRef, Var)>,
     /// [in, hidden.., out]
@@ -21,35 +19,23 @@ pub struct QNet {
 
 impl QNet {
     /// Creates the variables under `prefix` with the values of `mlp`.
-    pub fn new(mlp: &QMlp, prefix: &str, device: &Device) -> Result<Self, DqnError> {
+    pub(crate) fn new(mlp: &QMlp, prefix: &str, device: &Device) -> Result<Self, DqnError> {
         let dims = dims_of(mlp);
-        let varmap = VarMap::new();
         let mut vars = Vec::new();
         for p in sorted_params(&dims, prefix) {
             let t = Tensor::from_slice(param_values(mlp, &p), p.shape.as_slice(), device)?;
-            let var = Var::from_tensor(&t)?;
-            varmap
-                .data()
-                .lock()
-                .map_err(|_| DqnError::Candle("VarMap lock poisoned".into()))?
-                .insert(p.name.clone(), var.clone());
-            vars.push((p, var));
+            vars.push((p, Var::from_tensor(&t)?));
         }
-        Ok(QNet { varmap, vars, dims })
-    }
-
-    /// The candle variable store (keys = SB3 state-dict names).
-    pub fn varmap(&self) -> &VarMap {
-        &self.varmap
+        Ok(QNet { vars, dims })
     }
 
     /// Parameters and variables, sorted by name.
-    pub fn vars(&self) -> &[(ParamRef, Var)] {
+    pub(crate) fn vars(&self) -> &[(ParamRef, Var)] {
         &self.vars
     }
 
     /// Overwrites every variable with the values of `mlp` (same architecture).
-    pub fn set_from(&self, mlp: &QMlp) -> Result<(), DqnError> {
+    pub(crate) fn set_from(&self, mlp: &QMlp) -> Result<(), DqnError> {
         let device = self.vars[0].1.device().clone();
         for (p, var) in &self.vars {
             let t = Tensor::from_slice(param_values(mlp, p), p.shape.as_slice(), &device)?;
@@ -59,7 +45,7 @@ impl QNet {
     }
 
     /// Forward of a batch `x` `[B, in]` -> `[B, out]`.
-    pub fn forward(&self, x: &Tensor) -> Result<Tensor, DqnError> {
+    pub(crate) fn forward(&self, x: &Tensor) -> Result<Tensor, DqnError> {
         let n_layers = self.dims.len() - 1;
         let mut h = x.clone();
         for layer in 0..n_layers {
@@ -83,10 +69,14 @@ impl QNet {
     }
 
     /// Q-values of a batch of observations (row-major `[n, in]`) as host rows.
-    pub fn q_values(&self, obs: &[f32], n: usize) -> Result<Vec<Vec<f32>>, DqnError> {
+    #[cfg(test)]
+    fn q_values(&self, obs: &[f32], n: usize) -> Result<Vec<Vec<f32>>, DqnError> {
         let device = self.vars[0].1.device().clone();
         let x = Tensor::from_slice(obs, (n, self.dims[0]), &device)?;
-        Ok(self.forward(&x)?.to_dtype(DType::F32)?.to_vec2::<f32>()?)
+        Ok(self
+            .forward(&x)?
+            .to_dtype(candle_core::DType::F32)?
+            .to_vec2::<f32>()?)
     }
 }
 
@@ -109,15 +99,7 @@ mod tests {
                 assert!((q[i][a] - r[a]).abs() < 1e-5, "{} vs {}", q[i][a], r[a]);
             }
         }
-        let mut names: Vec<_> = net
-            .varmap()
-            .data()
-            .lock()
-            .unwrap()
-            .keys()
-            .cloned()
-            .collect();
-        names.sort();
+        let names: Vec<_> = net.vars().iter().map(|(p, _)| p.name.clone()).collect();
         assert_eq!(names[0], "q_net.q_net.0.bias");
         assert_eq!(names.len(), 6);
     }

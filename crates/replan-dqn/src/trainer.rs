@@ -222,7 +222,7 @@ impl<E: Env> Trainer<E> {
             cfg.adam_eps,
             &Learner::param_sizes(&online),
         );
-        let learner = Learner::new(online.clone(), online, adam)?;
+        let learner = Learner::with_kind(online.clone(), online, adam, cfg.learner)?;
         let replay = new_replay(&cfg, obs_dim);
         let schedule = Schedule::new(&cfg);
         let epsilon = schedule.epsilon(0);
@@ -345,7 +345,7 @@ impl<E: Env> Trainer<E> {
             slots,
             obs_dim: meta.obs_dim,
             num_actions: meta.num_actions,
-            learner: Learner::new(online, target, adam)?,
+            learner: Learner::with_kind(online, target, adam, cfg.learner)?,
             replay,
             explore_rng,
             replay_rng,

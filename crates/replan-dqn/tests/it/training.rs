@@ -4,7 +4,7 @@ use std::path::Path;
 use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, Ordering};
 
-use replan_dqn::{DqnConfig, ReplayKind, RunControl, RunStatus, Trainer, build_pool};
+use replan_dqn::{DqnConfig, LearnerKind, ReplayKind, RunControl, RunStatus, Trainer, build_pool};
 use replan_dqn::{META_FILE, ProgressInfo, RunMeta, STATE_DIR_PREFIX, read_meta};
 
 use crate::chain_env::{ChainEnv, LEN, greedy_success};
@@ -88,6 +88,49 @@ fn same_seed_same_weight_bytes_for_any_pool_size() {
             .unwrap();
         assert_ne!(a, c, "{replay:?}");
     }
+}
+
+/// 5000 transitions with the paper's network width and batch (8-128-128-2, batch 128; the
+/// chain env's 8 inputs) and PER q-error: the default learner (host kernel) gives the same
+/// model bytes on 1 and 2 env threads and for two runs of the same seed, and the candle learner
+/// gives the very same bytes (the host kernel repeats candle's float operations).
+#[test]
+fn host_and_candle_learners_train_the_same_model_bytes() {
+    let cfg = DqnConfig {
+        batch_size: 128,
+        net_arch: vec![128, 128],
+        gradient_steps: 4,
+        ..small_cfg(5000)
+    };
+    assert_eq!(cfg.learner, LearnerKind::Host);
+    let host1 = train(cfg.clone(), 1);
+    let a = host1.model_bytes().unwrap();
+    assert!(host1.counters().n_updates > 2000, "{:?}", host1.counters());
+    assert_eq!(
+        a,
+        train(cfg.clone(), 2).model_bytes().unwrap(),
+        "1 vs 2 threads"
+    );
+    assert_eq!(
+        a,
+        train(cfg.clone(), 2).model_bytes().unwrap(),
+        "same seed twice"
+    );
+    let candle = train(
+        DqnConfig {
+            learner: LearnerKind::Candle,
+            ..cfg.clone()
+        },
+        2,
+    );
+    assert_eq!(a, candle.model_bytes().unwrap(), "host vs candle learner");
+    assert_eq!(host1.counters(), candle.counters());
+    assert_ne!(
+        a,
+        train(DqnConfig { seed: 8, ..cfg }, 2)
+            .model_bytes()
+            .unwrap()
+    );
 }
 
 #[test]
