@@ -1,7 +1,9 @@
 //! Old vs new gradient step, interleaved: one candle step, one host step, repeated, on the
 //! bench's batch (128, 62-128-128-2, PER q-error priorities), so that the load of a shared
 //! machine hits both alike. Prints each kernel's median and quartiles and the ratio of the
-//! medians, and checks that both learners stay bit-identical throughout.
+//! medians, and checks that both learners stay bit-identical throughout. On Linux it also
+//! measures on-CPU time (`/proc/thread-self/schedstat`, time this thread actually ran, so
+//! waiting for a core shared with other jobs is left out) over alternating blocks of 25 steps.
 //! `RAYON_NUM_THREADS=1 cargo run --release -p replan-dqn --example learner_ab -- [steps]`
 
 use std::time::Instant;
@@ -40,6 +42,12 @@ fn quartiles(mut v: Vec<f64>) -> [f64; 3] {
     [at(0.25), at(0.5), at(0.75)]
 }
 
+/// Nanoseconds this thread has run on a CPU (Linux), if readable.
+fn on_cpu_ns() -> Option<u64> {
+    let s = std::fs::read_to_string("/proc/thread-self/schedstat").ok()?;
+    s.split_whitespace().next()?.parse().ok()
+}
+
 fn main() {
     let steps: usize = std::env::args()
         .nth(1)
@@ -76,10 +84,35 @@ fn main() {
         }
     }
     assert!(host.online_host == cand.online_host, "parameters differ");
+    let block = 25;
+    let (mut cc, mut ch) = (Vec::new(), Vec::new());
+    if on_cpu_ns().is_some() {
+        for r in 0..(steps / block).max(4) {
+            for (learner, out) in [(&mut cand, &mut cc), (&mut host, &mut ch)] {
+                let t0 = on_cpu_ns().unwrap_or(0);
+                for i in 0..block {
+                    learner
+                        .step(&bs[(r * block + i) % bs.len()], loss, prio)
+                        .unwrap();
+                }
+                let t1 = on_cpu_ns().unwrap_or(0);
+                out.push((t1 - t0) as f64 / 1e3 / block as f64);
+            }
+        }
+    }
     let (qc, qh) = (quartiles(tc), quartiles(th));
     println!("{steps} interleaved steps (after 20 warm-up), microseconds [q25 median q75]");
     println!("candle: {:.0} {:.0} {:.0}", qc[0], qc[1], qc[2]);
     println!("host:   {:.0} {:.0} {:.0}", qh[0], qh[1], qh[2]);
     println!("ratio of medians candle / host: {:.2}", qc[1] / qh[1]);
     println!("bit-identical: loss, priorities and parameters at every step");
+    if !cc.is_empty() {
+        let (qc, qh) = (quartiles(cc), quartiles(ch));
+        println!(
+            "on-CPU time per step, {block}-step blocks alternating, microseconds [q25 median q75]"
+        );
+        println!("candle: {:.0} {:.0} {:.0}", qc[0], qc[1], qc[2]);
+        println!("host:   {:.0} {:.0} {:.0}", qh[0], qh[1], qh[2]);
+        println!("ratio of medians candle / host: {:.2}", qc[1] / qh[1]);
+    }
 }

@@ -64,6 +64,42 @@ fn round_up(x: usize) -> usize {
     x.div_ceil(COL_MULTIPLE) * COL_MULTIPLE
 }
 
+/// `dst[c * ldd + r] = src[r * lds + c]` for r < rows, c < cols, in 16 x 16 blocks (a plain
+/// column walk has a 512-byte stride at batch 128, which the L1 cache's sets cannot hold).
+fn transpose(src: &[f32], lds: usize, dst: &mut [f32], ldd: usize, rows: usize, cols: usize) {
+    const B: usize = 16;
+    for r0 in (0..rows).step_by(B) {
+        for c0 in (0..cols).step_by(B) {
+            for r in r0..(r0 + B).min(rows) {
+                let row = &src[r * lds + c0..r * lds + (c0 + B).min(cols)];
+                for (k, &v) in row.iter().enumerate() {
+                    dst[(c0 + k) * ldd + r] = v;
+                }
+            }
+        }
+    }
+}
+
+/// `out[o] = sum_i x[o * ld + i]` for i < n, left to right from 0 (candle's sum over the batch
+/// dimension), 16 rows at a time so that 16 independent sums are in flight.
+fn row_sums(x: &[f32], ld: usize, n: usize, out: &mut [f32]) {
+    let mut o0 = 0;
+    while o0 + 16 <= out.len() {
+        let rows: [&[f32]; 16] = core::array::from_fn(|j| &x[(o0 + j) * ld..(o0 + j) * ld + n]);
+        let mut acc = [0f32; 16];
+        for i in 0..n {
+            for j in 0..16 {
+                acc[j] += rows[j][i];
+            }
+        }
+        out[o0..o0 + 16].copy_from_slice(&acc);
+        o0 += 16;
+    }
+    for (o, v) in out.iter_mut().enumerate().skip(o0) {
+        *v = x[o * ld..o * ld + n].iter().fold(0.0, |a, &b| a + b);
+    }
+}
+
 impl GradKernel {
     /// Whether this kernel reproduces candle for these layer sizes and batch size: it models
     /// gemm's packed, gevv and horizontal kernels, not its gemv (a dimension of 1) nor its depth
@@ -130,11 +166,7 @@ impl GradKernel {
     #[inline(always)]
     fn forward<S: Simd>(&mut self, simd: S, m: &QMlp, obs: &[f32]) {
         let (n, bp, d0) = (self.n, self.bp, self.dims[0]);
-        for (i, row) in obs.chunks_exact(d0).take(n).enumerate() {
-            for (k, &v) in row.iter().enumerate() {
-                self.xt[k * bp + i] = v;
-            }
-        }
+        transpose(obs, d0, &mut self.xt, bp, n, d0);
         let layers = m.layers();
         for (l, layer) in layers.iter().enumerate() {
             let input: &[f32] = if l == 0 { &self.xt } else { &self.act[l - 1] };
@@ -256,12 +288,7 @@ impl GradKernel {
         }
         for l in 1..layers {
             let (d, p) = (self.dims[l], self.pad[l]);
-            let (src, dst) = (&self.act[l - 1], &mut self.rows[l]);
-            for j in 0..d {
-                for (i, &v) in src[j * bp..j * bp + n].iter().enumerate() {
-                    dst[i * p + j] = v;
-                }
-            }
+            transpose(&self.act[l - 1], bp, &mut self.rows[l], p, d, n);
         }
 
         for l in (0..layers).rev() {
@@ -269,18 +296,8 @@ impl GradKernel {
             let (out_d, in_d, p) = (layer.out_dim, layer.in_dim, self.pad[l]);
             let (wk, bk) = self.slot[l];
             let delta = &self.delta[l];
-            // bias: candle's sum over dim 0, left to right from 0 (16 outputs at a time)
-            let gb = &mut self.grads[bk];
-            for o0 in (0..out_d).step_by(16) {
-                let w = 16.min(out_d - o0);
-                let mut acc = [0f32; 16];
-                for i in 0..n {
-                    for j in 0..w {
-                        acc[j] += delta[(o0 + j) * bp + i];
-                    }
-                }
-                gb[o0..o0 + w].copy_from_slice(&acc[..w]);
-            }
+            // bias: candle's sum over dim 0
+            row_sums(delta, bp, n, &mut self.grads[bk]);
             // weight: dW[o, k] = sum_i delta[o, i] x[i, k]
             product(
                 simd,
