@@ -19,7 +19,7 @@ use crate::policies::{DqnPlugins, one_strategy_row};
 pub struct DatasetArgs {
     #[command(flatten)]
     pub env: EnvArgs,
-    /// An oracle strategy: oracle[:continue=P][:horizon=H] [default: oracle, continued by
+    /// An oracle strategy: `oracle[:continue=P][:horizon=H]` [default: oracle, continued by
     /// time-based].
     #[arg(long, default_value = "oracle")]
     pub strategy: String,

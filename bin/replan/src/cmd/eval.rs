@@ -29,7 +29,7 @@ pub struct EvalArgs {
     /// time-based, time-with-patience). Also: random, dqn (needs --model), the Nav2 triggers
     /// (nav2-rate, nav2-distance, nav2-speed, nav2-path-expiring, nav2-path-invalid,
     /// nav2-consistent) and bt:FILE.xml. Parameters follow a colon: stuck-based:stuck_time=5,
-    /// nav2-rate:hz=2. And the hindsight oracle oracle[:continue=P][:horizon=H], a reference
+    /// nav2-rate:hz=2. And the hindsight oracle `oracle[:continue=P][:horizon=H]`, a reference
     /// that sees the future, not a deployable strategy (docs/metrics.md) [default: all].
     #[arg(long)]
     pub strategy: Option<String>,
