@@ -13,8 +13,10 @@ use serde::Serialize;
 
 use replan_pomdp::reward::reward;
 
+use rayon::prelude::*;
+
 use crate::record::{EpisodeRecord, RawEpisode, TimingRecord};
-use crate::runner::EpisodeRun;
+use crate::runner::{Cell, EpisodeRun};
 
 /// Why forking or a counterfactual run failed.
 #[derive(Debug, thiserror::Error)]
@@ -192,4 +194,40 @@ pub(crate) fn action_name(a: Action) -> &'static str {
         Action::Keep => "keep",
         Action::Replan => "replan",
     }
+}
+
+/// Runs `episode` for every seed on `pool`: each worker has its own environment of `cell` and its
+/// own state from `worker` (both built once here first, so a bad input fails before any
+/// episode); results in seed order whatever the thread count, or the first error in seed order.
+pub(crate) fn par_episodes<W, T: Send>(
+    cell: &Cell<'_>,
+    seeds: &[u64],
+    pool: &rayon::ThreadPool,
+    worker: &(dyn Fn() -> Result<W, ForkError> + Sync),
+    episode: &(dyn Fn(&mut ReplanEnv, &mut W, u64) -> Result<T, ForkError> + Sync),
+    on_episode: &(dyn Fn() + Sync),
+) -> Result<Vec<T>, ForkError> {
+    let make_env = || ReplanEnv::new(cell.env.clone(), cell.scenario, cell.layer.clone());
+    drop(make_env()?);
+    drop(worker()?);
+    let results: Vec<Result<T, ForkError>> = pool.install(|| {
+        seeds
+            .par_iter()
+            .map_init(
+                || (make_env(), worker()),
+                |(env, w), &seed| {
+                    let env = env
+                        .as_mut()
+                        .map_err(|e| ForkError::Env(EnvError::Build(e.to_string())))?;
+                    let w = w.as_mut().map_err(|e| ForkError::NotForkable {
+                        strategy: e.to_string(),
+                    })?;
+                    let r = episode(env, w, seed);
+                    on_episode();
+                    r
+                },
+            )
+            .collect()
+    });
+    results.into_iter().collect()
 }

@@ -10,11 +10,12 @@
 
 use std::time::Instant;
 
-use rayon::prelude::*;
-use replan_pomdp::{Action, EnvError, ReplanEnv, ReplanPolicy};
+use replan_pomdp::{Action, ReplanEnv, ReplanPolicy};
 use serde::Serialize;
 
-use crate::branch::{BranchEnd, BranchValue, ForkError, action_name, episode_run, fork_branch};
+use crate::branch::{
+    BranchEnd, BranchValue, ForkError, action_name, episode_run, fork_branch, par_episodes,
+};
 use crate::oracle::{Actor, ActorFactory};
 use crate::record::Outcome;
 use crate::runner::{Cell, EpisodeRun, PolicyFactory};
@@ -279,35 +280,21 @@ pub fn run_counterfactual(
     pool: &rayon::ThreadPool,
     on_episode: &(dyn Fn() + Sync),
 ) -> Result<Vec<CounterfactualEpisode>, ForkError> {
-    let make_env = || ReplanEnv::new(cell.env.clone(), cell.scenario, cell.layer.clone());
-    drop(make_env()?);
-    drop(actor()?);
     let labels = CounterfactualLabels {
         map: &cell.map_label,
         strategy: &cell.strategy,
         continue_with,
     };
-    let results: Vec<Result<CounterfactualEpisode, ForkError>> = pool.install(|| {
-        seeds
-            .par_iter()
-            .map_init(
-                || (make_env(), actor(), continuation()),
-                |(env, actor, cont), &seed| {
-                    let env = env
-                        .as_mut()
-                        .map_err(|e| ForkError::Env(EnvError::Build(e.to_string())))?;
-                    let actor = actor.as_mut().map_err(|e| ForkError::NotForkable {
-                        strategy: e.to_string(),
-                    })?;
-                    let ep =
-                        run_counterfactual_episode(env, actor, cont.as_mut(), cfg, seed, labels);
-                    on_episode();
-                    ep
-                },
-            )
-            .collect()
-    });
-    results.into_iter().collect()
+    par_episodes(
+        cell,
+        seeds,
+        pool,
+        &|| Ok((actor()?, continuation())),
+        &|env, (actor, cont), seed| {
+            run_counterfactual_episode(env, actor, cont.as_mut(), cfg, seed, labels)
+        },
+        on_episode,
+    )
 }
 
 /// Aggregates over episodes: decisions, the share where the other action was better, the mean

@@ -16,10 +16,9 @@
 
 use std::time::Instant;
 
-use rayon::prelude::*;
-use replan_pomdp::{Action, EnvError, ReplanEnv, ReplanPolicy};
+use replan_pomdp::{Action, ReplanEnv, ReplanPolicy};
 
-use crate::branch::{BranchValue, ForkError, clone_policy, episode_run, fork_branch};
+use crate::branch::{BranchValue, ForkError, clone_policy, episode_run, fork_branch, par_episodes};
 use crate::runner::{Cell, EpisodeRun, PolicyFactory};
 
 /// The oracle's continuation when none is named.
@@ -276,29 +275,14 @@ pub fn run_oracle_cell(
     on_episode: &(dyn Fn() + Sync),
 ) -> Result<Vec<EpisodeRun>, ForkError> {
     let factory = oracle_factory(spec, continuation);
-    drop(factory()?);
-    let make_env = || ReplanEnv::new(cell.env.clone(), cell.scenario, cell.layer.clone());
-    drop(make_env()?);
-    let results: Vec<Result<EpisodeRun, ForkError>> = pool.install(|| {
-        seeds
-            .par_iter()
-            .map_init(
-                || (make_env(), factory()),
-                |(env, actor), &seed| {
-                    let env = env
-                        .as_mut()
-                        .map_err(|e| ForkError::Env(EnvError::Build(e.to_string())))?;
-                    let actor = actor.as_mut().map_err(|e| ForkError::NotForkable {
-                        strategy: e.to_string(),
-                    })?;
-                    let run = run_actor_episode(env, actor, seed, &cell.map_label, &cell.strategy);
-                    on_episode();
-                    run
-                },
-            )
-            .collect()
-    });
-    results.into_iter().collect()
+    par_episodes(
+        cell,
+        seeds,
+        pool,
+        &factory,
+        &|env, actor, seed| run_actor_episode(env, actor, seed, &cell.map_label, &cell.strategy),
+        on_episode,
+    )
 }
 
 #[cfg(test)]
@@ -375,47 +359,32 @@ pub fn oracle_dataset(
     on_episode: &(dyn Fn() + Sync),
 ) -> Result<Vec<LabelledDecision>, ForkError> {
     let make_oracle = || Oracle::new(spec, continuation());
-    drop(make_oracle()?);
-    let make_env = || ReplanEnv::new(cell.env.clone(), cell.scenario, cell.layer.clone());
-    drop(make_env()?);
-    let results: Vec<Result<Vec<LabelledDecision>, ForkError>> = pool.install(|| {
-        seeds
-            .par_iter()
-            .map_init(
-                || (make_env(), make_oracle()),
-                |(env, oracle), &seed| {
-                    let env = env
-                        .as_mut()
-                        .map_err(|e| ForkError::Env(EnvError::Build(e.to_string())))?;
-                    let oracle = oracle.as_mut().map_err(|e| ForkError::NotForkable {
-                        strategy: e.to_string(),
-                    })?;
-                    oracle.reset(seed);
-                    env.try_reset(seed)?;
-                    let mut out = Vec::new();
-                    while !env.is_done() {
-                        let obs = *env.observation();
-                        let decision = env.info().decisions;
-                        let a = oracle.decide(env)?;
-                        if let Some(d) = oracle.last_decision() {
-                            out.push(LabelledDecision {
-                                seed,
-                                decision,
-                                obs,
-                                decision_info: *d,
-                            });
-                        }
-                        env.step_action(a);
-                    }
-                    on_episode();
-                    Ok(out)
-                },
-            )
-            .collect()
-    });
-    let mut all = Vec::new();
-    for r in results {
-        all.extend(r?);
-    }
-    Ok(all)
+    let episodes = par_episodes(
+        cell,
+        seeds,
+        pool,
+        &make_oracle,
+        &|env, oracle, seed| {
+            oracle.reset(seed);
+            env.try_reset(seed)?;
+            let mut out = Vec::new();
+            while !env.is_done() {
+                let obs = *env.observation();
+                let decision = env.info().decisions;
+                let a = oracle.decide(env)?;
+                if let Some(d) = oracle.last_decision() {
+                    out.push(LabelledDecision {
+                        seed,
+                        decision,
+                        obs,
+                        decision_info: *d,
+                    });
+                }
+                env.step_action(a);
+            }
+            Ok(out)
+        },
+        on_episode,
+    )?;
+    Ok(episodes.into_iter().flatten().collect())
 }

@@ -12,11 +12,10 @@ use nav_world::{Cell, OccupancyGrid, Vec2};
 use parry2d_f64::math::Pose;
 use parry2d_f64::query;
 use parry2d_f64::shape::{Ball, Cuboid, Shape};
-use rayon::prelude::*;
-use replan_pomdp::{EnvError, EpisodeTrace, ReplanEnv};
+use replan_pomdp::{EpisodeTrace, ReplanEnv};
 use serde::Serialize;
 
-use crate::branch::{ForkError, episode_run};
+use crate::branch::{ForkError, episode_run, par_episodes};
 use crate::oracle::{Actor, ActorFactory};
 use crate::runner::{Cell as EvalCell, EpisodeRun};
 
@@ -341,30 +340,15 @@ pub fn run_cell_with_metrics(
     pool: &rayon::ThreadPool,
     on_episode: &(dyn Fn() + Sync),
 ) -> Result<Vec<(EpisodeRun, ReplanningMetrics)>, ForkError> {
-    let make_env = || ReplanEnv::new(cell.env.clone(), cell.scenario, cell.layer.clone());
-    drop(make_env()?);
-    drop(actor()?);
     let boxes = obstacle_boxes(&cell.layer.grid);
-    let results: Vec<Result<(EpisodeRun, ReplanningMetrics), ForkError>> = pool.install(|| {
-        seeds
-            .par_iter()
-            .map_init(
-                || (make_env(), actor()),
-                |(env, actor), &seed| {
-                    let env = env
-                        .as_mut()
-                        .map_err(|e| ForkError::Env(EnvError::Build(e.to_string())))?;
-                    let actor = actor.as_mut().map_err(|e| ForkError::NotForkable {
-                        strategy: e.to_string(),
-                    })?;
-                    let r = traced_episode(env, actor, seed, cell, &boxes);
-                    on_episode();
-                    r
-                },
-            )
-            .collect()
-    });
-    results.into_iter().collect()
+    par_episodes(
+        cell,
+        seeds,
+        pool,
+        actor,
+        &|env, actor, seed| traced_episode(env, actor, seed, cell, &boxes),
+        on_episode,
+    )
 }
 
 fn traced_episode(
