@@ -13,8 +13,8 @@ use crate::counterfactual::{
     summarise_regret,
 };
 use crate::dataset::{DatasetFormat, write_dataset};
-use crate::eval_job::{OutDir, StrategyRow, check_seed_range};
-use crate::job::{BoxedFactory, JobError, Plugins, Reporter, policy_factory};
+use crate::eval_job::{OutDir, StrategyRow, check_seed_range, row_factory};
+use crate::job::{JobError, Plugins, Reporter};
 use crate::metrics::{Summary, SummaryConfig};
 use crate::oracle::{LabelledDecision, actor_factory, oracle_dataset};
 use crate::record::TimingRecord;
@@ -77,17 +77,6 @@ fn resolve(spec: &EnvSpec) -> Result<ResolvedEnv, JobError> {
     Ok(env)
 }
 
-/// The factory of a row's policy (an oracle's continuation); model paths as given.
-fn factory_of<P: Plugins>(
-    row: &StrategyRow,
-    plugins: &P,
-    reporter: &dyn Reporter,
-) -> Result<BoxedFactory, JobError> {
-    let model = |p: &str| -> Result<PathBuf, JobError> { Ok(PathBuf::from(p)) };
-    let no_trained = |id: &str| Path::new(id).to_path_buf();
-    policy_factory(&row.policy, plugins, &model, &no_trained, reporter)
-}
-
 fn cell<'a>(env: &'a ResolvedEnv, strategy: &str) -> Cell<'a> {
     Cell {
         map_label: env.label.clone(),
@@ -136,8 +125,8 @@ impl CounterfactualJob {
     ) -> Result<CounterfactualReport, JobError> {
         self.validate()?;
         let env = resolve(&self.env)?;
-        let continuation = factory_of(&self.continue_with, plugins, reporter)?;
-        let acting = factory_of(&self.strategy, plugins, reporter)?;
+        let continuation = row_factory(&self.continue_with, plugins, reporter)?;
+        let acting = row_factory(&self.strategy, plugins, reporter)?;
         let actor = actor_factory(self.strategy.oracle.as_ref(), &*acting);
         // A strategy or continuation that cannot be copied fails here, before the folder exists.
         drop(actor()?);
@@ -270,7 +259,7 @@ impl DatasetJob {
             JobError::Input(format!("--strategy {}: not an oracle", self.oracle.label))
         })?;
         let env = resolve(&self.env)?;
-        let continuation = factory_of(&self.oracle, plugins, reporter)?;
+        let continuation = row_factory(&self.oracle, plugins, reporter)?;
         let cell = cell(&env, &self.oracle.label);
         let seeds: Vec<u64> = (self.seed..self.seed + self.episodes).collect();
         reporter.begin(

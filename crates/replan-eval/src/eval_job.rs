@@ -89,6 +89,18 @@ impl EvalReport {
     }
 }
 
+/// The factory of a row's policy (an oracle row's continuation), model paths as given on the
+/// command line (a job run from the command line has no trained jobs).
+pub(crate) fn row_factory<P: Plugins>(
+    row: &StrategyRow,
+    plugins: &P,
+    reporter: &dyn Reporter,
+) -> Result<BoxedFactory, JobError> {
+    let model = |p: &str| -> Result<PathBuf, JobError> { Ok(PathBuf::from(p)) };
+    let no_trained = |id: &str| Path::new(id).to_path_buf();
+    policy_factory(&row.policy, plugins, &model, &no_trained, reporter)
+}
+
 /// Checks a seed range: at least one and at most [`MAX_EPISODES`] episodes, no overflow.
 /// `what` names the inputs in the message (e.g. `--seed/--episodes`).
 ///
@@ -313,13 +325,10 @@ impl EvalJob {
             drop(e.build()?);
         }
         let seeds = self.seeds(&envs)?;
-        // Model paths as given on the command line; there are no trained jobs in an eval.
-        let model = |p: &str| -> Result<PathBuf, JobError> { Ok(PathBuf::from(p)) };
-        let no_trained = |id: &str| Path::new(id).to_path_buf();
         let factories = self
             .strategies
             .iter()
-            .map(|s| policy_factory(&s.policy, plugins, &model, &no_trained, reporter))
+            .map(|s| row_factory(s, plugins, reporter))
             .collect::<Result<Vec<_>, _>>()?;
         let dir = ResultsDir::create(&out.path, out.force)?;
         let cells: Vec<PreparedCell<'_>> = envs
