@@ -73,6 +73,14 @@ impl replan_eval::Reporter for Bars {
         });
     }
 
+    fn advance(&self, n: u64) {
+        self.with(|b| {
+            if let Some(b) = b {
+                b.inc(n);
+            }
+        });
+    }
+
     fn end(&self) {
         self.with(|b| {
             if let Some(b) = b.take() {
@@ -83,7 +91,17 @@ impl replan_eval::Reporter for Bars {
 
     fn line(&self, text: &str) {
         // Stdout closed (e.g. a pipe to head) only loses the line.
-        let _ = print_text(text);
+        let mut printed = false;
+        // Above a visible bar, not through it.
+        self.with(|b| {
+            if let Some(b) = b.as_ref().filter(|b| !b.is_hidden()) {
+                b.suspend(|| drop(print_text(text)));
+                printed = true;
+            }
+        });
+        if !printed {
+            let _ = print_text(text);
+        }
     }
 
     #[allow(clippy::print_stderr)] // warnings go to stderr, quiet or not

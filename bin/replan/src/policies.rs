@@ -267,6 +267,21 @@ impl Plugins for DqnPlugins {
         }))
     }
 
+    /// `threads` and `learner` cannot change a model (the learner kernels are bit-identical,
+    /// `replan-dqn` tests), so they do not split the cache.
+    fn cache_config(&self, c: &DqnConfig) -> Result<serde_json::Value, serde_json::Error> {
+        let mut v = serde_json::to_value(c)?;
+        if let serde_json::Value::Object(fields) = &mut v {
+            fields.remove("threads");
+            fields.remove("learner");
+        }
+        Ok(v)
+    }
+
+    fn run_files(&self) -> Vec<&'static str> {
+        vec![MODEL_FILE, META_FILE, PROGRESS_FILE]
+    }
+
     /// The checkpoint first, then the other files of a run and stale resume states.
     fn clear_run(&self, dir: &Path) -> Result<(), JobError> {
         for f in [
@@ -302,7 +317,8 @@ fn train_dqn(run: &TrainRun<'_, DqnConfig>, common: &Common) -> Result<TrainRepo
         }
     };
     let dqn = &run.job.dqn;
-    let pool = env_pool(common.threads.or(Some(dqn.n_envs.min(num_cores())))).map_err(failed)?;
+    let threads = run.threads.or(common.threads);
+    let pool = env_pool(threads.or(Some(dqn.n_envs.min(num_cores())))).map_err(failed)?;
     let mut trainer = if run.resume {
         Trainer::resume(run.dir, factory, &pool).map_err(|e| JobError::Input(e.to_string()))?
     } else {
@@ -315,14 +331,20 @@ fn train_dqn(run: &TrainRun<'_, DqnConfig>, common: &Common) -> Result<TrainRepo
         Trainer::new(dqn.clone(), factory, &pool, meta, Some(run.dir))
             .map_err(|e| failed(e.into()))?
     };
+    // A sweep draws one bar for all its jobs and gets the transitions instead.
     let bar = progress(
         dqn.total_timesteps,
         &format!("train map {}", run.env.label),
-        common.quiet,
+        common.quiet || run.progress.is_some(),
     );
     let t0 = Instant::now();
+    let mut reported = trainer.counters().num_timesteps;
     let mut on_step = |p: &replan_dqn::ProgressInfo| {
         bar.set_position(p.total_timesteps);
+        if let Some(sweep) = run.progress {
+            sweep.advance(p.total_timesteps.saturating_sub(reported));
+            reported = p.total_timesteps;
+        }
         if let Some(sr) = p.success_rate {
             bar.set_message(format!(
                 "success {:.0} %  eps {:.2}",

@@ -6,6 +6,7 @@ use std::process::{Command, Output};
 
 fn replan(args: &[&str], dir: &Path) -> Output {
     Command::new(env!("CARGO_BIN_EXE_replan"))
+        .env("REPLAN_CACHE", "off")
         .args(args)
         .current_dir(dir)
         .output()

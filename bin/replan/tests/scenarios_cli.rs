@@ -7,6 +7,7 @@ use nav_agents::{MotionModel, ScenarioSet};
 
 fn replan(args: &[&str]) -> Output {
     Command::new(env!("CARGO_BIN_EXE_replan"))
+        .env("REPLAN_CACHE", "off")
         .args(args)
         .env_remove("RAYON_NUM_THREADS")
         .output()

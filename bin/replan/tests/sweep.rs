@@ -6,6 +6,7 @@ use std::process::{Command, Output};
 
 fn replan_env(args: &[&str], env: &[(&str, &str)]) -> Output {
     let mut c = Command::new(env!("CARGO_BIN_EXE_replan"));
+    c.env("REPLAN_CACHE", "off");
     c.args(args)
         .env_remove("RAYON_NUM_THREADS")
         .env_remove("REPLAN_SHARED")
@@ -296,6 +297,7 @@ fn bad_inputs_exit_2_with_one_line_naming_file_and_field() {
         "name = \"m\"\nmaps = [9, 25]\nstrategies = [{ model = \"${SHARED}/${MAP}pillar.zip\" }]\n",
     );
     let o = Command::new(env!("CARGO_BIN_EXE_replan"))
+        .env("REPLAN_CACHE", "off")
         .args(["--quiet", "sweep", "--experiment", s(&p), "--out", s(&out)])
         .args(["--shared", "rel/shared"])
         .current_dir({
@@ -353,4 +355,163 @@ fn bad_inputs_exit_2_with_one_line_naming_file_and_field() {
     );
     bad(replan(&["table", s(tmp.path())]), &["not a sweep folder"]);
     assert!(!out.exists(), "no output folder for rejected experiments");
+}
+
+/// Two trainings (tiny) and two rules: enough jobs to run side by side, with dependencies.
+const TRAINED: &str = r#"
+name = "par"
+maps = [16]
+strategies = ["no-replan", "time-based", { train = { seeds = [0, 1], timesteps = 100000, envs = 2, buffer = 400, dqn = { learning_starts = 60, batch_size = 16 } } }]
+episodes = 4
+"#;
+
+/// Every file of a sweep folder that holds results (not wall-clock timings), with its bytes.
+fn result_files(dir: &Path) -> Vec<(String, Vec<u8>)> {
+    let mut out = Vec::new();
+    let jobs = dir.join("jobs");
+    let mut names: Vec<_> = fs::read_dir(&jobs)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().into_string().unwrap())
+        .collect();
+    names.sort();
+    for job in names {
+        for f in [
+            "episodes.csv",
+            "summary.csv",
+            "model.safetensors",
+            "progress.csv",
+        ] {
+            let p = jobs.join(&job).join(f);
+            if p.is_file() {
+                out.push((format!("{job}/{f}"), fs::read(p).unwrap()));
+            }
+        }
+    }
+    for f in ["table.md", "table.tex"] {
+        out.push((f.to_owned(), fs::read(dir.join(f)).unwrap()));
+    }
+    out
+}
+
+#[test]
+fn parallel_jobs_give_the_serial_results_byte_for_byte() {
+    let tmp = tempfile::tempdir().unwrap();
+    let exp = write(tmp.path(), "par.toml", TRAINED);
+    let run = |name: &str, threads: &str, jobs: &str| {
+        let out = tmp.path().join(name);
+        let log = ok(replan(&[
+            "--quiet",
+            "--threads",
+            threads,
+            "sweep",
+            "--experiment",
+            s(&exp),
+            "--out",
+            s(&out),
+            "--train-timesteps",
+            "120",
+            "--jobs",
+            jobs,
+        ]));
+        assert!(log.contains("6 jobs to run"), "{log}");
+        out
+    };
+    let serial = result_files(&run("serial", "1", "1"));
+    assert!(serial.iter().any(|(n, _)| n.ends_with("model.safetensors")));
+    assert_eq!(
+        serial
+            .iter()
+            .filter(|(n, _)| n.ends_with("episodes.csv"))
+            .count(),
+        4
+    );
+    for (name, threads, jobs) in [("two", "2", "2"), ("four", "2", "4"), ("wide", "3", "3")] {
+        let other = result_files(&run(name, threads, jobs));
+        assert_eq!(other.len(), serial.len(), "{name}");
+        for ((n, a), (m, b)) in serial.iter().zip(&other) {
+            assert_eq!(n, m);
+            assert!(a == b, "{n} differs with --threads {threads} --jobs {jobs}");
+        }
+    }
+    bad(
+        replan(&["sweep", "--experiment", s(&exp), "--jobs", "0"]),
+        &["--jobs 0", "at least 1"],
+    );
+}
+
+#[test]
+fn the_training_cache_reuses_a_model_across_folders_and_experiments() {
+    let tmp = tempfile::tempdir().unwrap();
+    let cache = tmp.path().join("cache");
+    let env = [("REPLAN_CACHE", s(&cache))];
+    let exp = write(tmp.path(), "par.toml", TRAINED);
+    // The same trainings in an experiment of another name and row set.
+    let other = write(
+        tmp.path(),
+        "other.toml",
+        &TRAINED
+            .replace("name = \"par\"", "name = \"other\"")
+            .replace("\"no-replan\", ", ""),
+    );
+    let sweep = |exp: &Path, name: &str, extra: &[&str]| {
+        let out = tmp.path().join(name);
+        let mut args = vec!["--quiet", "sweep", "--experiment", s(exp), "--out", s(&out)];
+        if !extra.contains(&"--train-timesteps") {
+            args.extend(["--train-timesteps", "120"]);
+        }
+        args.extend(extra);
+        let log = ok(replan_env(&args, &env));
+        (out, log)
+    };
+    let model = |out: &Path, seed: u32| {
+        fs::read(out.join(format!(
+            "jobs/train-16-dijkstra-dwa-dqn-s{seed}/model.safetensors"
+        )))
+        .unwrap()
+    };
+    let (first, log) = sweep(&exp, "first", &[]);
+    assert!(!log.contains("training cache"), "{log}");
+    let (second, log) = sweep(&other, "second", &[]);
+    assert_eq!(log.matches("(from the training cache)").count(), 2, "{log}");
+    for seed in [0, 1] {
+        assert!(model(&first, seed) == model(&second, seed));
+    }
+    let rows = |out: &Path| {
+        fs::read_to_string(out.join("jobs/eval-16-dijkstra-dwa-dqn-t1/episodes.csv")).unwrap()
+    };
+    assert_eq!(rows(&first), rows(&second));
+    // --no-cache trains; another budget is another training.
+    let (_, log) = sweep(&exp, "forced", &["--no-cache"]);
+    assert!(!log.contains("training cache"), "{log}");
+    let (_, log) = sweep(&exp, "longer", &["--train-timesteps", "140"]);
+    assert!(!log.contains("training cache"), "{log}");
+
+    // replan train: a second run of one configuration copies the first.
+    let train = |out: &str| {
+        let dir = tmp.path().join(out);
+        let args = [
+            "--quiet",
+            "train",
+            "--timesteps",
+            "120",
+            "--envs",
+            "2",
+            "--buffer",
+            "400",
+            "--out",
+            s(&dir),
+        ];
+        (ok(replan_env(&args, &env)), dir)
+    };
+    let (log, a) = train("t1");
+    assert!(log.contains("training finished"), "{log}");
+    let (log, b) = train("t2");
+    assert!(log.contains("the same training is in the cache"), "{log}");
+    assert!(
+        fs::read(a.join("model.safetensors")).unwrap()
+            == fs::read(b.join("model.safetensors")).unwrap()
+    );
+    // The copy is a finished run: resuming it has nothing to do.
+    let o = replan_env(&["--quiet", "train", "--resume", s(&b)], &env);
+    assert!(ok(o).contains("training already finished"));
 }

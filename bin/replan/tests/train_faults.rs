@@ -12,6 +12,7 @@ target_update_interval = 40\nlog_interval = 20\nnet_arch = [16, 16]\n";
 
 fn replan() -> Command {
     let mut c = Command::new(env!("CARGO_BIN_EXE_replan"));
+    c.env("REPLAN_CACHE", "off");
     c.env_remove("RAYON_NUM_THREADS");
     c
 }

@@ -31,7 +31,9 @@
 //! `DqnConfig` fields passed to the trainer as is (e.g. `dqn = { learning_starts = 1000 }`).
 //! Its default label is `dqn` for `per-q` and `dqn-<replay>` otherwise; with several training
 //! seeds each seed is its own row, labelled `<label>-t<seed>`. A `model` entry's default label is
-//! `dqn`. Labels must be unique.
+//! `dqn`. Labels must be unique. A `model` or `train` entry may set its own `episodes` (e.g. 500
+//! per trained model beside 1000 per rule); its seeds start at `seed0` as well, so they pair with
+//! the rules' first episodes. `--episodes` overrides every cell, these too.
 
 use std::fmt;
 use std::path::{Path, PathBuf};
@@ -233,6 +235,11 @@ pub struct DqnEntry {
     /// Train a model per (map, planner pair, training seed), then evaluate it.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub train: Option<TrainSpec>,
+    /// Evaluation episodes of this entry's rows (default: the experiment's `episodes`). Seeds
+    /// start at `seed0` too, so fewer episodes are a prefix of the other rows' seeds and pair
+    /// with them.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub episodes: Option<u64>,
 }
 
 impl DqnEntry {
@@ -609,6 +616,26 @@ impl Experiment {
                     }
                     _ => {}
                 }
+                if let Some(n) = d.episodes
+                    && (n == 0 || n > MAX_CELL_EPISODES)
+                {
+                    return Err(self.invalid(
+                        format!("{field}.episodes"),
+                        format!("{n}: expected 1 to {MAX_CELL_EPISODES}"),
+                    ));
+                }
+                if let Some(n) = d.episodes
+                    && self
+                        .file
+                        .seed0
+                        .checked_add(n)
+                        .is_none_or(|end| self.file.rng == RngSource::NumPy && end > 1 << 32)
+                {
+                    return Err(self.invalid(
+                        format!("{field}.episodes"),
+                        "seed0 + episodes is beyond the episode seed range",
+                    ));
+                }
                 if let Some(l) = &d.label
                     && !is_folder_safe(l)
                 {
@@ -762,16 +789,18 @@ impl Experiment {
                     rng: f.rng,
                     ..env.clone()
                 };
-                let eval_job = |strategy: String, policy: PolicySpec| Job {
+                let eval_n = |strategy: String, policy: PolicySpec, episodes: u64| Job {
                     id: cell("eval", &id_tag(&strategy)),
                     kind: JobKind::Eval(EvalJobSpec {
                         env: eval_env.clone(),
                         strategy,
                         policy,
                         seed0: f.seed0,
-                        episodes: f.episodes,
+                        episodes,
                     }),
                 };
+                let eval_job =
+                    |strategy: String, policy: PolicySpec| eval_n(strategy, policy, f.episodes);
                 for s in &f.strategies {
                     match s {
                         StrategySpec::Rule(n) if n == "all" => {
@@ -789,9 +818,10 @@ impl Experiment {
                             ));
                         }
                         StrategySpec::Dqn(d) => {
+                            let episodes = d.episodes.unwrap_or(f.episodes);
                             if let Some(m) = &d.model {
                                 let m = m.replace(MAP_VAR, &map.label());
-                                eval.push(eval_job(d.base_label(), PolicySpec::Model(m)));
+                                eval.push(eval_n(d.base_label(), PolicySpec::Model(m), episodes));
                             }
                             if let Some(t) = &d.train {
                                 let base = d.base_label();
@@ -810,7 +840,7 @@ impl Experiment {
                                             train: t.clone(),
                                         }),
                                     });
-                                    eval.push(eval_job(label, PolicySpec::Trained(id)));
+                                    eval.push(eval_n(label, PolicySpec::Trained(id), episodes));
                                 }
                             }
                         }
@@ -885,6 +915,11 @@ impl Experiment {
     /// Overrides the episodes per cell (`--episodes N`).
     pub fn set_episodes(&mut self, episodes: u64) {
         self.file.episodes = episodes;
+        for s in &mut self.file.strategies {
+            if let StrategySpec::Dqn(d) = s {
+                d.episodes = None;
+            }
+        }
     }
 
     /// Overrides the transitions of every training entry (smoke tests, `--train-timesteps N`).
@@ -1013,6 +1048,47 @@ episodes = 6
             JobKind::Eval(s) => assert_eq!(s.seeds(), (0..6).collect::<Vec<u64>>()),
             JobKind::Train(_) => panic!("eval expected"),
         }
+    }
+
+    #[test]
+    fn an_entry_may_evaluate_fewer_episodes_and_the_flag_overrides_it() {
+        let mut e = parse(
+            r#"
+name = "n"
+maps = [16]
+strategies = ["time-based", { train = { seeds = [0, 1] }, episodes = 3 }, { model = "m.zip", label = "m", episodes = 4 }]
+episodes = 6
+seed0 = 2
+"#,
+        )
+        .unwrap();
+        let seeds = |e: &Experiment| -> Vec<(String, Vec<u64>)> {
+            e.jobs()
+                .into_iter()
+                .filter_map(|j| match j.kind {
+                    JobKind::Eval(s) => Some((s.strategy.clone(), s.seeds())),
+                    JobKind::Train(_) => None,
+                })
+                .collect()
+        };
+        assert_eq!(
+            seeds(&e),
+            [
+                ("time-based".to_owned(), (2..8).collect::<Vec<u64>>()),
+                ("dqn-t0".to_owned(), vec![2, 3, 4]),
+                ("dqn-t1".to_owned(), vec![2, 3, 4]),
+                ("m".to_owned(), vec![2, 3, 4, 5]),
+            ]
+        );
+        e.set_episodes(2);
+        assert!(seeds(&e).iter().all(|(_, s)| s == &[2, 3]));
+        let err = parse("name = \"n\"\nmaps = [16]\nstrategies = [{ train = {}, episodes = 0 }]")
+            .unwrap_err()
+            .to_string();
+        assert!(
+            err.contains("strategies[0].episodes") && err.contains("expected 1 to"),
+            "{err}"
+        );
     }
 
     #[test]

@@ -178,7 +178,7 @@ impl<'de, C: DeserializeOwned> Deserialize<'de> for TrainJob<C> {
 }
 
 /// What a finished (or stopped) training reports.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct TrainReport {
     /// The run reached its transition budget.
     pub finished: bool,
@@ -210,6 +210,12 @@ pub struct TrainRun<'a, C> {
     pub stop: Option<Arc<AtomicBool>>,
     /// Transitions between periodic resumable checkpoints (`None` or 0: only when stopped).
     pub checkpoint_every: Option<u64>,
+    /// Environment threads (`None`: the trainer's own choice); a parallel sweep gives each job
+    /// its share of the cores.
+    pub threads: Option<usize>,
+    /// Where progress goes: `None` for the trainer's own bar, else transitions are reported as
+    /// [`Reporter::advance`] (a sweep's single bar).
+    pub progress: Option<&'a dyn Reporter>,
 }
 
 /// A trainer setting that is not allowed: the field at fault (if one is) and what is expected.
@@ -238,7 +244,7 @@ pub struct SavedCheckpoint {
 pub trait Plugins: Sync {
     /// The trainer's configuration: built from a sweep's `train` entry, or by
     /// [`crate::run_training`] from its defaults, a `--config` file and flags.
-    type TrainConfig: Clone + Default + Serialize + DeserializeOwned;
+    type TrainConfig: Clone + Default + Serialize + DeserializeOwned + Send + Sync;
 
     /// A factory of the policy stored in `model` (a model file).
     ///
@@ -291,6 +297,25 @@ pub trait Plugins: Sync {
     /// A file that cannot be removed.
     fn clear_run(&self, _dir: &Path) -> Result<(), JobError> {
         Ok(())
+    }
+
+    /// The trainer configuration as the training cache keys it: every field that can change
+    /// the trained model (the training seed too); fields that cannot (thread counts, a kernel
+    /// proven bit-identical) may be left out so that they do not split the cache.
+    ///
+    /// # Errors
+    /// A configuration that does not serialise.
+    fn cache_config(
+        &self,
+        config: &Self::TrainConfig,
+    ) -> Result<serde_json::Value, serde_json::Error> {
+        serde_json::to_value(config)
+    }
+
+    /// The files of a finished run that the training cache keeps and copies back (besides
+    /// `train.resolved.toml`, which the runner writes itself).
+    fn run_files(&self) -> Vec<&'static str> {
+        vec![MODEL_FILE]
     }
 }
 
@@ -386,6 +411,12 @@ pub trait Reporter: Sync {
     fn begin(&self, _total: u64, _label: &str) {}
     /// One step of the phase is done.
     fn tick(&self) {}
+    /// `n` steps of the phase are done.
+    fn advance(&self, n: u64) {
+        for _ in 0..n {
+            self.tick();
+        }
+    }
     /// The phase is over.
     fn end(&self) {}
     /// A line for the user (a sweep's per-job lines).

@@ -18,6 +18,8 @@ use crate::results_dir::{CONFIG_FILE, TABLE_MD_FILE, TABLE_TEX_FILE, write_atomi
 use crate::settings::{Settings, Source};
 use crate::sweep::{Commit, Shard, SweepDir, merge, plan_shard};
 use crate::table::{Table, TableFormat};
+use crate::train_cache::TrainCache;
+use crate::train_run::{JobRun, Trained, train_job};
 
 /// Most transitions of one training (`--train-timesteps`).
 pub const MAX_TRAIN_TIMESTEPS: u64 = crate::experiment::MAX_TIMESTEPS;
@@ -35,6 +37,10 @@ pub struct SweepConfig {
     pub shard: Shard,
     /// The folder `${SHARED}` stands for.
     pub shared: Option<PathBuf>,
+    /// Jobs run side by side (`None`: one per thread of the pool, at most one per job).
+    pub jobs: Option<usize>,
+    /// The training cache (`None`: every training job trains).
+    pub cache: Option<TrainCache>,
 }
 
 /// What a sweep run did.
@@ -68,7 +74,8 @@ struct ResolvedSweep<'a> {
 
 /// A job with its inputs resolved.
 enum Work<C> {
-    Train(Box<TrainJob<C>>),
+    /// The job and its transitions.
+    Train(Box<TrainJob<C>>, u64),
     Eval(Box<EvalWork>),
 }
 
@@ -157,38 +164,21 @@ pub fn run_sweep<P: Plugins>(
         out.display()
     ));
     let t_all = Instant::now();
-    for (step, (&i, work)) in plan.run.iter().zip(prepared).enumerate() {
-        let job = &jobs[i];
-        let t0 = Instant::now();
-        let partial = dir.begin(job)?;
-        let what = match work {
-            Work::Train(tj) => {
-                let report = crate::train_run::train_job(plugins, &tj, partial.path())?;
-                if !report.finished {
-                    return Err(JobError::Failed(format!(
-                        "training job {} stopped before its end",
-                        job.id
-                    )));
-                }
-                format!("{} transitions", report.timesteps)
-            }
-            Work::Eval(ev) => {
-                let n = run_eval_job(&ev, &dir, partial.path(), plugins, pool, reporter)?;
-                format!("{n} episodes")
-            }
-        };
-        let note = match partial.commit()? {
-            Commit::Done => "",
-            Commit::AlreadyDone => " (another process finished it first)",
-        };
-        reporter.line(&format!(
-            "[{}/{}] {}: {what} in {:.1} s{note}",
-            step + 1,
-            plan.run.len(),
-            job.id,
-            t0.elapsed().as_secs_f64()
-        ));
-    }
+    let works: Vec<(usize, Work<P::TrainConfig>)> =
+        plan.run.iter().copied().zip(prepared).collect();
+    let units: u64 = works.iter().map(|(_, w)| w.units()).sum();
+    reporter.begin(units, &format!("sweep {}", exp.file.name));
+    let ctx = RunCtx {
+        jobs: &jobs,
+        dir: &dir,
+        plugins,
+        reporter,
+        cache: options.cache.as_ref(),
+        total: plan.run.len(),
+    };
+    let ran = run_parallel(&ctx, works, options.jobs, pool);
+    reporter.end();
+    ran?;
     let merged = merge(&dir, &exp)?;
     let table = if merged.missing.is_empty() {
         let order = SummaryConfig {
@@ -220,6 +210,216 @@ pub fn run_sweep<P: Plugins>(
     })
 }
 
+/// An evaluation episode in progress units: about the CPU time of 35 training transitions
+/// (Dijkstra + DWA, 16 pillars: ~50 ms against ~1.4 ms), so one bar's ETA weighs both kinds.
+const EPISODE_UNITS: u64 = 35;
+
+impl<C> Work<C> {
+    fn units(&self) -> u64 {
+        match self {
+            Work::Train(_, timesteps) => *timesteps,
+            Work::Eval(e) => e.spec.episodes * EPISODE_UNITS,
+        }
+    }
+
+    /// The training job this job needs done first.
+    fn needs(&self) -> Option<&str> {
+        match self {
+            Work::Eval(e) => match &e.spec.policy {
+                PolicySpec::Trained(id) => Some(id),
+                _ => None,
+            },
+            Work::Train(..) => None,
+        }
+    }
+}
+
+/// One job's progress into the sweep's single bar: its phases are not shown on their own.
+struct JobTicks<'a>(&'a dyn Reporter);
+
+impl Reporter for JobTicks<'_> {
+    fn tick(&self) {
+        self.0.advance(EPISODE_UNITS);
+    }
+    fn advance(&self, n: u64) {
+        self.0.advance(n);
+    }
+    fn line(&self, text: &str) {
+        self.0.line(text);
+    }
+    fn note(&self, text: &str) {
+        self.0.note(text);
+    }
+}
+
+struct RunCtx<'a, P: Plugins> {
+    jobs: &'a [Job],
+    dir: &'a SweepDir,
+    plugins: &'a P,
+    reporter: &'a dyn Reporter,
+    cache: Option<&'a TrainCache>,
+    total: usize,
+}
+
+/// The jobs still to start, the training jobs not yet finished, the jobs done so far and the
+/// first failure (by job order).
+struct Queue<C> {
+    waiting: Vec<Option<(usize, Work<C>)>>,
+    training: Vec<String>,
+    done: usize,
+    failed: Option<(usize, JobError)>,
+}
+
+/// Runs `works` on `workers` threads (default: the pool's), each job on its share of the
+/// pool's threads. A job starts once the training it evaluates is done; jobs are taken in job
+/// order, so one worker runs them exactly as a serial sweep does. Every job writes only its own
+/// folder and depends only on its inputs, so the results do not depend on the schedule. After a
+/// failure no new job starts; the error returned is that of the first failed job in job order.
+fn run_parallel<P: Plugins>(
+    ctx: &RunCtx<'_, P>,
+    works: Vec<(usize, Work<P::TrainConfig>)>,
+    workers: Option<usize>,
+    pool: &rayon::ThreadPool,
+) -> Result<(), JobError> {
+    let threads = pool.current_num_threads().max(1);
+    let workers = workers.unwrap_or(threads).clamp(1, works.len().max(1));
+    let training = works
+        .iter()
+        .filter(|(_, w)| matches!(w, Work::Train(..)))
+        .map(|(i, _)| ctx.jobs[*i].id.clone())
+        .collect();
+    let queue = std::sync::Mutex::new(Queue {
+        waiting: works.into_iter().map(Some).collect(),
+        training,
+        done: 0,
+        failed: None,
+    });
+    let wake = std::sync::Condvar::new();
+    if workers == 1 {
+        worker(ctx, &queue, &wake, pool, None);
+    } else {
+        let share = (threads / workers).max(1);
+        let pools = (0..workers)
+            .map(|_| rayon::ThreadPoolBuilder::new().num_threads(share).build())
+            .collect::<Result<Vec<_>, _>>()
+            .map_err(|e| JobError::Failed(format!("cannot start the job threads: {e}")))?;
+        std::thread::scope(|s| {
+            for p in &pools {
+                let (queue, wake) = (&queue, &wake);
+                s.spawn(move || worker(ctx, queue, wake, p, Some(share)));
+            }
+        });
+    }
+    let q = queue
+        .into_inner()
+        .map_err(|_| JobError::Failed("a sweep job panicked".to_owned()))?;
+    match q.failed {
+        Some((_, e)) => Err(e),
+        None => Ok(()),
+    }
+}
+
+/// Takes the next startable job until none is left (or one failed).
+fn worker<P: Plugins>(
+    ctx: &RunCtx<'_, P>,
+    queue: &std::sync::Mutex<Queue<P::TrainConfig>>,
+    wake: &std::sync::Condvar,
+    pool: &rayon::ThreadPool,
+    threads: Option<usize>,
+) {
+    loop {
+        let next = {
+            let Ok(mut q) = queue.lock() else { return };
+            loop {
+                if q.failed.is_some() || q.waiting.iter().all(Option::is_none) {
+                    wake.notify_all();
+                    return;
+                }
+                let ready = q.waiting.iter().position(|slot| {
+                    slot.as_ref().is_some_and(|(_, w)| {
+                        w.needs().is_none_or(|t| !q.training.iter().any(|x| x == t))
+                    })
+                });
+                match ready {
+                    Some(k) => break q.waiting[k].take(),
+                    None => match wake.wait(q) {
+                        Ok(g) => q = g,
+                        Err(_) => return,
+                    },
+                }
+            }
+        };
+        let Some((i, work)) = next else { return };
+        let t0 = Instant::now();
+        let result = run_one(ctx, &ctx.jobs[i], work, pool, threads);
+        let Ok(mut q) = queue.lock() else { return };
+        match result {
+            Ok(what) => {
+                let id = &ctx.jobs[i].id;
+                q.training.retain(|t| t != id);
+                q.done += 1;
+                ctx.reporter.line(&format!(
+                    "[{}/{}] {id}: {what} in {:.1} s",
+                    q.done,
+                    ctx.total,
+                    t0.elapsed().as_secs_f64()
+                ));
+            }
+            Err(e) => {
+                if q.failed.as_ref().is_none_or(|(k, _)| i < *k) {
+                    q.failed = Some((i, e));
+                }
+            }
+        }
+        wake.notify_all();
+    }
+}
+
+/// Runs one job into its folder and commits it; returns what it did, for the job's line.
+fn run_one<P: Plugins>(
+    ctx: &RunCtx<'_, P>,
+    job: &Job,
+    work: Work<P::TrainConfig>,
+    pool: &rayon::ThreadPool,
+    threads: Option<usize>,
+) -> Result<String, JobError> {
+    let partial = ctx.dir.begin(job)?;
+    let ticks = JobTicks(ctx.reporter);
+    let what = match work {
+        Work::Train(tj, _) => {
+            let how = JobRun {
+                cache: ctx.cache,
+                threads,
+                progress: Some(&ticks),
+                reporter: ctx.reporter,
+            };
+            let trained = train_job(ctx.plugins, &tj, partial.path(), how)?;
+            let report = trained.report();
+            if !report.finished {
+                return Err(JobError::Failed(format!(
+                    "training job {} stopped before its end",
+                    job.id
+                )));
+            }
+            match trained {
+                Trained::Ran(r) => format!("{} transitions", r.timesteps),
+                Trained::Reused { report, .. } => {
+                    format!("{} transitions (from the training cache)", report.timesteps)
+                }
+            }
+        }
+        Work::Eval(ev) => {
+            let n = run_eval_job(&ev, ctx.dir, partial.path(), ctx.plugins, pool, &ticks)?;
+            format!("{n} episodes")
+        }
+    };
+    let note = match partial.commit()? {
+        Commit::Done => "",
+        Commit::AlreadyDone => " (another process finished it first)",
+    };
+    Ok(format!("{what}{note}"))
+}
+
 fn prepare<P: Plugins>(
     exp: &Experiment,
     job: &Job,
@@ -242,7 +442,10 @@ fn prepare<P: Plugins>(
                 map: Some(env.map.source.clone()),
                 ..t.env.relative_to(&exp.base_dir)
             };
-            Ok(Work::Train(Box::new(TrainJob { env: spec, dqn })))
+            Ok(Work::Train(
+                Box::new(TrainJob { env: spec, dqn }),
+                t.train.timesteps,
+            ))
         }
         JobKind::Eval(e) => {
             let env = e.env.relative_to(&exp.base_dir).resolve()?;

@@ -6,7 +6,7 @@
 //! `ROOT/train/KEY/`; an entry is written in a private temporary folder next to it and renamed into
 //! place in one step, so a reader sees either no entry or a complete one, and of two concurrent
 //! writers of one key the first rename wins while the second discards its copy (both wrote the same
-//! training, so either copy is the answer). Root: `REPLAN_CACHE` if set, else
+//! training, so either copy is the answer). Root: `REPLAN_CACHE` if set (`off`: no cache), else
 //! `$XDG_CACHE_HOME/replan`, else `$HOME/.cache/replan`.
 
 use std::fs;
@@ -17,7 +17,11 @@ use serde::Serialize;
 use serde_json::Value;
 use sha2::{Digest, Sha256};
 
+use nav_agents::MapRef;
+use replan_pomdp::ResolvedEnv;
+
 use crate::error::{Error, Result};
+use crate::job::TrainReport;
 
 /// Version of the simulator and learner behaviour. Bump it whenever a change can alter a trained
 /// model for an unchanged configuration (simulation, scenario sampling, learner arithmetic), so
@@ -26,25 +30,51 @@ pub const BEHAVIOUR_VERSION: u32 = 1;
 
 /// File inside each entry holding the canonical key text (for people and for checks).
 pub const KEY_FILE: &str = "cache-key.json";
+/// File inside each entry holding the run's [`TrainReport`].
+pub const REPORT_FILE: &str = "train-report.json";
 
 /// Everything that decides a trained model. The typed configurations of the crates that own them
-/// (the DQN configuration, the scenario) are passed as their serde serialisation.
+/// are passed as their serde serialisation.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct TrainingKey {
-    /// Map: a built-in pillar count or the map's content digest (not its path).
+    /// Map: its label and the SHA-256 of its occupancy grid (geometry and cells), never its path,
+    /// so a copied map file finds the entry and an edited one does not.
     pub map: String,
-    /// Global planner name and its options.
-    pub global: Value,
-    /// Local planner name and its options.
-    pub local: Value,
-    /// Preset (`original` or `fixed`) and any fidelity options.
-    pub preset: Value,
-    /// Scenario configuration.
+    /// The environment configuration: planners, the preset's fidelity options, the constants.
+    pub env: Value,
+    /// The scenario, its `map` field replaced by [`TrainingKey::map`].
     pub scenario: Value,
-    /// The resolved DQN configuration.
-    pub dqn: Value,
-    /// Training seed.
-    pub seed: u64,
+    /// The trainer's configuration (training seed included) as [`crate::Plugins::cache_config`]
+    /// shows it: fields that cannot change the model (thread counts) left out.
+    pub trainer: Value,
+}
+
+impl TrainingKey {
+    /// The key of training with `trainer` on `env`.
+    ///
+    /// # Errors
+    /// A configuration that does not serialise.
+    pub fn of(env: &ResolvedEnv, trainer: Value) -> std::result::Result<Self, serde_json::Error> {
+        let grid = &env.map.grid;
+        let mut h = Sha256::new();
+        h.update(format!("{:?}", grid.geom).as_bytes());
+        h.update(&grid.cells);
+        let digest: String = h.finalize().iter().map(|b| format!("{b:02x}")).collect();
+        let map = match &env.map.source {
+            MapRef::Pillars(n) => format!("pillars:{n}:{digest}"),
+            MapRef::Path(_) => format!("{}:{digest}", env.map.label),
+        };
+        let mut scenario = serde_json::to_value(&env.scenario)?;
+        if let Value::Object(fields) = &mut scenario {
+            fields.insert("map".to_owned(), Value::String(map.clone()));
+        }
+        Ok(TrainingKey {
+            env: serde_json::to_value(&env.config)?,
+            map,
+            scenario,
+            trainer,
+        })
+    }
 }
 
 /// A cache key: 64 lowercase hex digits.
@@ -120,7 +150,7 @@ pub fn cache_key(key: &impl Serialize) -> std::result::Result<CacheKey, serde_js
 fn root_from(var: impl Fn(&str) -> Option<std::ffi::OsString>) -> Option<PathBuf> {
     let var = |name: &str| var(name).filter(|v| !v.is_empty());
     if let Some(dir) = var("REPLAN_CACHE") {
-        return Some(PathBuf::from(dir));
+        return (dir != "off").then(|| PathBuf::from(dir));
     }
     if let Some(dir) = var("XDG_CACHE_HOME") {
         return Some(PathBuf::from(dir).join("replan"));
@@ -149,7 +179,8 @@ impl TrainCache {
     }
 
     /// The default root from the environment: `REPLAN_CACHE`, `XDG_CACHE_HOME/replan`, or
-    /// `HOME/.cache/replan` (empty variables count as unset); `None` when none is set.
+    /// `HOME/.cache/replan` (empty variables count as unset); `None` when none is set or
+    /// `REPLAN_CACHE` is `off`.
     pub fn default_root() -> Option<PathBuf> {
         root_from(|name| std::env::var_os(name))
     }
@@ -219,6 +250,58 @@ impl TrainCache {
     }
 }
 
+impl TrainCache {
+    /// Stores the finished run in `run_dir`: its `files` and `report`.
+    ///
+    /// # Errors
+    /// A file that cannot be copied or written.
+    pub fn store_run(
+        &self,
+        key: &CacheKey,
+        key_text: &str,
+        run_dir: &Path,
+        files: &[&str],
+        report: &TrainReport,
+    ) -> Result<PathBuf> {
+        self.store(key, key_text, |tmp| {
+            for f in files {
+                copy(&run_dir.join(f), &tmp.join(f))?;
+            }
+            let text = serde_json::to_string_pretty(report).map_err(|e| Error::Io {
+                action: "serialise",
+                path: tmp.join(REPORT_FILE),
+                source: std::io::Error::other(e),
+            })?;
+            let rf = tmp.join(REPORT_FILE);
+            fs::write(&rf, text).map_err(|e| io("write", &rf, e))
+        })
+    }
+
+    /// Copies the `files` of the entry `entry` into `run_dir` and returns its report.
+    ///
+    /// # Errors
+    /// An entry missing a file or with an unreadable report (it names the entry to delete).
+    pub fn restore(&self, entry: &Path, run_dir: &Path, files: &[&str]) -> Result<TrainReport> {
+        let rf = entry.join(REPORT_FILE);
+        let text = fs::read_to_string(&rf).map_err(|e| io("read cached", &rf, e))?;
+        let report: TrainReport = serde_json::from_str(&text).map_err(|e| Error::Io {
+            action: "parse cached",
+            path: rf.clone(),
+            source: std::io::Error::other(e),
+        })?;
+        for f in files {
+            copy(&entry.join(f), &run_dir.join(f))?;
+        }
+        Ok(report)
+    }
+}
+
+fn copy(from: &Path, to: &Path) -> Result<()> {
+    fs::copy(from, to)
+        .map(drop)
+        .map_err(|e| io("copy", from, e))
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -226,13 +309,10 @@ mod tests {
 
     fn base() -> TrainingKey {
         TrainingKey {
-            map: "16".into(),
-            global: json!({"name": "dijkstra", "sticky_flags": true}),
-            local: json!({"name": "dwa"}),
-            preset: json!("original"),
+            map: "pillars:16:00".into(),
+            env: json!({"global": "dijkstra", "local": "dwa", "fidelity": {"sticky_flags": true}}),
             scenario: json!({"obstacles": 10, "kinds": ["static", "social-force"]}),
-            dqn: json!({"learning_rate": 1e-4, "total_timesteps": 100000, "net_arch": [128, 128]}),
-            seed: 0,
+            trainer: json!({"learning_rate": 1e-4, "total_timesteps": 100000, "net_arch": [128, 128], "seed": 0}),
         }
     }
 
@@ -243,19 +323,15 @@ mod tests {
         assert_eq!(k0, cache_key(&base()).unwrap());
         let variants: Vec<TrainingKey> = vec![
             TrainingKey {
-                map: "9".into(),
+                map: "pillars:9:00".into(),
                 ..base()
             },
             TrainingKey {
-                global: json!({"name": "dijkstra", "sticky_flags": false}),
+                env: json!({"global": "dijkstra", "local": "dwa", "fidelity": {"sticky_flags": false}}),
                 ..base()
             },
             TrainingKey {
-                local: json!({"name": "mpc"}),
-                ..base()
-            },
-            TrainingKey {
-                preset: json!("fixed"),
+                env: json!({"global": "dijkstra", "local": "mpc", "fidelity": {"sticky_flags": true}}),
                 ..base()
             },
             TrainingKey {
@@ -267,14 +343,17 @@ mod tests {
                 ..base()
             },
             TrainingKey {
-                dqn: json!({"learning_rate": 2e-4, "total_timesteps": 100000, "net_arch": [128, 128]}),
+                trainer: json!({"learning_rate": 2e-4, "total_timesteps": 100000, "net_arch": [128, 128], "seed": 0}),
                 ..base()
             },
             TrainingKey {
-                dqn: json!({"learning_rate": 1e-4, "total_timesteps": 100000, "net_arch": [128, 64]}),
+                trainer: json!({"learning_rate": 1e-4, "total_timesteps": 100000, "net_arch": [128, 64], "seed": 0}),
                 ..base()
             },
-            TrainingKey { seed: 1, ..base() },
+            TrainingKey {
+                trainer: json!({"learning_rate": 1e-4, "total_timesteps": 100000, "net_arch": [128, 128], "seed": 1}),
+                ..base()
+            },
         ];
         let mut keys = vec![k0];
         for v in &variants {
@@ -286,7 +365,7 @@ mod tests {
         assert_eq!(unique.len(), keys.len(), "a field change kept the key");
         // object key order does not matter, values do
         let reordered = TrainingKey {
-            dqn: json!({"net_arch": [128, 128], "total_timesteps": 100000, "learning_rate": 1e-4}),
+            trainer: json!({"seed": 0, "net_arch": [128, 128], "total_timesteps": 100000, "learning_rate": 1e-4}),
             ..base()
         };
         assert_eq!(cache_key(&reordered).unwrap(), keys[0]);
@@ -297,6 +376,71 @@ mod tests {
         );
     }
 
+    fn resolved_key(spec: replan_pomdp::EnvSpec, seed: u64) -> CacheKey {
+        let env = spec.resolve().unwrap();
+        cache_key(&TrainingKey::of(&env, json!({ "seed": seed })).unwrap()).unwrap()
+    }
+
+    #[test]
+    fn every_resolved_setting_enters_the_key() {
+        use nav_global::GlobalPlannerKind;
+        use nav_local::LocalPlannerKind;
+        use replan_pomdp::{EnvSpec, Preset};
+        let spec = |pillars: u32| EnvSpec {
+            map: Some(MapRef::Pillars(pillars)),
+            ..EnvSpec::default()
+        };
+        let k0 = resolved_key(spec(16), 0);
+        assert_eq!(k0, resolved_key(spec(16), 0), "one configuration, one key");
+        let others = [
+            resolved_key(spec(9), 0),
+            resolved_key(spec(16), 1),
+            resolved_key(
+                EnvSpec {
+                    global: GlobalPlannerKind::Prm,
+                    ..spec(16)
+                },
+                0,
+            ),
+            resolved_key(
+                EnvSpec {
+                    local: LocalPlannerKind::Mpc,
+                    ..spec(16)
+                },
+                0,
+            ),
+            resolved_key(
+                EnvSpec {
+                    preset: Preset::Fixed,
+                    ..spec(16)
+                },
+                0,
+            ),
+        ];
+        let mut all: Vec<&CacheKey> = others.iter().chain([&k0]).collect();
+        all.sort();
+        all.dedup();
+        assert_eq!(all.len(), others.len() + 1, "a setting change kept the key");
+    }
+
+    #[test]
+    fn the_golden_table_is_pinned_beside_the_behaviour_version() {
+        // experiments/golden/table.md changes exactly when the simulator's behaviour does: then
+        // cached models are stale too. Bump BEHAVIOUR_VERSION and update both lines here.
+        let golden = include_bytes!("../../../experiments/golden/table.md");
+        let hex: String = Sha256::digest(golden)
+            .iter()
+            .map(|b| format!("{b:02x}"))
+            .collect();
+        assert_eq!(
+            (BEHAVIOUR_VERSION, hex.as_str()),
+            (
+                1,
+                "890f98ef2f8bb7e02bd8f0177474b485c4f78e0a92ad863df2664cd40facf687"
+            )
+        );
+    }
+
     #[test]
     fn pinned_key_of_a_fixed_configuration() {
         // A change of this digest means every cached model is invalidated: do it on purpose only
@@ -304,10 +448,10 @@ mod tests {
         let text = canonical_text(&base()).unwrap();
         assert_eq!(
             text,
-            "{\"behaviour_version\":1,\"training\":{\"dqn\":{\"learning_rate\":0.0001,\"net_arch\":[128,128],\
-             \"total_timesteps\":100000},\"global\":{\"name\":\"dijkstra\",\"sticky_flags\":true},\"local\":\
-             {\"name\":\"dwa\"},\"map\":\"16\",\"preset\":\"original\",\"scenario\":{\"kinds\":[\"static\",\
-             \"social-force\"],\"obstacles\":10},\"seed\":0}}"
+            "{\"behaviour_version\":1,\"training\":{\"env\":{\"fidelity\":{\"sticky_flags\":true},\
+             \"global\":\"dijkstra\",\"local\":\"dwa\"},\"map\":\"pillars:16:00\",\"scenario\":{\"kinds\":\
+             [\"static\",\"social-force\"],\"obstacles\":10},\"trainer\":{\"learning_rate\":0.0001,\
+             \"net_arch\":[128,128],\"seed\":0,\"total_timesteps\":100000}}}"
         );
         let digest = Sha256::digest(text.as_bytes());
         let hex: String = digest.iter().map(|b| format!("{b:02x}")).collect();
@@ -422,5 +566,7 @@ mod tests {
             Some(PathBuf::from("/h/.cache/replan"))
         );
         assert_eq!(root_from(env(&[])), None);
+        let off: &'static [(&str, &str)] = &[("REPLAN_CACHE", "off"), ("HOME", "/h")];
+        assert_eq!(root_from(env(off)), None);
     }
 }

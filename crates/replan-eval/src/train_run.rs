@@ -12,8 +12,11 @@ use nav_global::GlobalPlannerKind;
 use nav_local::LocalPlannerKind;
 use replan_pomdp::{EnvSpec, Preset, ResolvedEnv, map_ref_from_arg};
 
-use crate::job::{JobError, MODEL_FILE, Plugins, TrainJob, TrainReport, TrainRun, map_arg};
+use crate::job::{
+    JobError, MODEL_FILE, Plugins, Reporter, TrainJob, TrainReport, TrainRun, map_arg,
+};
 use crate::results_dir::write_atomic;
+use crate::train_cache::{CacheKey, TrainCache, TrainingKey, cache_key, canonical_text};
 use crate::train_settings::{Contradiction, TrainFlags, TrainSettings};
 
 /// Written next to the model: everything needed to rebuild the environments on `--resume`,
@@ -47,6 +50,8 @@ pub struct TrainRequest {
     pub stop: Option<Arc<AtomicBool>>,
     /// Transitions between periodic resumable checkpoints (0: only when stopped).
     pub checkpoint_every: Option<u64>,
+    /// The training cache to reuse and fill (`None`: `--no-cache`, or no cache folder).
+    pub cache: Option<TrainCache>,
 }
 
 /// What [`run_training`] did.
@@ -66,6 +71,90 @@ pub enum TrainOutcome {
         /// Its model file.
         model: PathBuf,
     },
+    /// The same training was in the cache: its files were copied, nothing was trained.
+    Reused {
+        /// The cached run's report.
+        report: TrainReport,
+        /// Its model file (the copy).
+        model: PathBuf,
+        /// The cache entry it came from.
+        entry: PathBuf,
+    },
+}
+
+/// What a training job did: trained, or copied from the cache.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Trained {
+    /// Trained now (and stored in the cache when it finished and a cache is in use).
+    Ran(TrainReport),
+    /// Copied from this cache entry.
+    Reused {
+        /// The cached run's report.
+        report: TrainReport,
+        /// The entry.
+        entry: PathBuf,
+    },
+}
+
+impl Trained {
+    /// The run's report, trained or cached.
+    pub fn report(&self) -> &TrainReport {
+        match self {
+            Trained::Ran(r) | Trained::Reused { report: r, .. } => r,
+        }
+    }
+}
+
+/// A training's cache key and its canonical text.
+fn key_of<P: Plugins>(
+    plugins: &P,
+    env: &ResolvedEnv,
+    config: &P::TrainConfig,
+) -> Result<(CacheKey, String), JobError> {
+    let fail = |e: serde_json::Error| JobError::Failed(format!("training cache key: {e}"));
+    let key = TrainingKey::of(env, plugins.cache_config(config).map_err(fail)?).map_err(fail)?;
+    Ok((
+        cache_key(&key).map_err(fail)?,
+        canonical_text(&key).map_err(fail)?,
+    ))
+}
+
+/// Copies the cached run of `key` into `dir`, if the cache has one.
+fn reuse<P: Plugins>(
+    plugins: &P,
+    cache: &TrainCache,
+    key: &CacheKey,
+    dir: &Path,
+) -> Result<Option<(TrainReport, PathBuf)>, JobError> {
+    let Some(entry) = cache.lookup(key) else {
+        return Ok(None);
+    };
+    let report = cache
+        .restore(&entry, dir, &plugins.run_files())
+        .map_err(|e| {
+            JobError::Failed(format!(
+                "{e}; delete the cache entry {} or pass --no-cache",
+                entry.display()
+            ))
+        })?;
+    Ok(Some((report, entry)))
+}
+
+/// Stores a finished run; a cache that cannot be written only costs a warning.
+fn remember<P: Plugins>(
+    plugins: &P,
+    cache: &TrainCache,
+    (key, text): &(CacheKey, String),
+    dir: &Path,
+    report: &TrainReport,
+    reporter: &dyn Reporter,
+) {
+    if !report.finished {
+        return;
+    }
+    if let Err(e) = cache.store_run(key, text, dir, &plugins.run_files(), report) {
+        reporter.note(&format!("replan: warning: training cache not written: {e}"));
+    }
 }
 
 /// Runs `replan train`: resolves the settings (default < `--config` < flags), checks everything
@@ -75,7 +164,11 @@ pub enum TrainOutcome {
 /// # Errors
 /// [`JobError::Input`] naming the flag, file or key at fault (nothing written); a failure
 /// while training.
-pub fn run_training<P: Plugins>(plugins: &P, req: &TrainRequest) -> Result<TrainOutcome, JobError> {
+pub fn run_training<P: Plugins>(
+    plugins: &P,
+    req: &TrainRequest,
+    reporter: &dyn Reporter,
+) -> Result<TrainOutcome, JobError> {
     let settings = TrainSettings::<P::TrainConfig>::resolve(&req.flags).map_err(JobError::Input)?;
     let (job, env, dir, provenance) = match &req.start {
         TrainStart::Resume(dir) => {
@@ -95,6 +188,11 @@ pub fn run_training<P: Plugins>(plugins: &P, req: &TrainRequest) -> Result<Train
     };
     probe(&env)?;
     let model = dir.join(MODEL_FILE);
+    // Only a new run is looked up: a resume continues its own folder.
+    let cached = match (&provenance, &req.cache) {
+        (Some(_), Some(c)) => Some((c, key_of(plugins, &env, &job.dqn)?)),
+        _ => None,
+    };
     match &provenance {
         None => {
             if let Some(timesteps) = saved_checkpoint(plugins, &dir, &job)? {
@@ -104,6 +202,15 @@ pub fn run_training<P: Plugins>(plugins: &P, req: &TrainRequest) -> Result<Train
         Some(p) => {
             prepare_dir(plugins, &dir)?;
             write_job(&dir, &job, Some(p))?;
+            if let Some((cache, (key, _))) = &cached
+                && let Some((report, entry)) = reuse(plugins, cache, key, &dir)?
+            {
+                return Ok(TrainOutcome::Reused {
+                    report,
+                    model,
+                    entry,
+                });
+            }
         }
     }
     let report = plugins.train(&TrainRun {
@@ -113,31 +220,69 @@ pub fn run_training<P: Plugins>(plugins: &P, req: &TrainRequest) -> Result<Train
         resume: provenance.is_none(),
         stop: req.stop.clone(),
         checkpoint_every: req.checkpoint_every,
+        threads: None,
+        progress: None,
     })?;
+    if let Some((cache, key)) = &cached {
+        remember(plugins, cache, key, &dir, &report, reporter);
+    }
     Ok(TrainOutcome::Trained { report, model })
 }
 
-/// Trains `job` from scratch into `dir` (a sweep's job folder, already empty): no periodic
-/// checkpoints, `train.resolved.toml` without provenance.
+/// How a sweep runs one training job.
+#[derive(Clone, Copy)]
+pub struct JobRun<'a> {
+    /// The training cache (`None`: always train).
+    pub cache: Option<&'a TrainCache>,
+    /// Environment threads of the job (`None`: the trainer's choice).
+    pub threads: Option<usize>,
+    /// Progress as transitions, `None` for the trainer's own bar.
+    pub progress: Option<&'a dyn Reporter>,
+    /// Warnings.
+    pub reporter: &'a dyn Reporter,
+}
+
+/// Trains `job` from scratch into `dir` (a sweep's job folder, already empty), or copies the
+/// cached run of the same training: no periodic checkpoints, `train.resolved.toml` without
+/// provenance.
 ///
 /// # Errors
-/// The environment does not build; a failure while training.
+/// The environment does not build; a failure while training; a broken cache entry.
 pub fn train_job<P: Plugins>(
     plugins: &P,
     job: &TrainJob<P::TrainConfig>,
     dir: &Path,
-) -> Result<TrainReport, JobError> {
+    how: JobRun<'_>,
+) -> Result<Trained, JobError> {
     let env = resolve(&job.env)?;
     probe(&env)?;
     write_job(dir, job, None)?;
-    plugins.train(&TrainRun {
+    let cached = match how.cache {
+        Some(c) => Some((c, key_of(plugins, &env, &job.dqn)?)),
+        None => None,
+    };
+    if let Some((cache, (key, _))) = &cached
+        && let Some((report, entry)) = reuse(plugins, cache, key, dir)?
+    {
+        if let Some(p) = how.progress {
+            p.advance(report.timesteps);
+        }
+        return Ok(Trained::Reused { report, entry });
+    }
+    let report = plugins.train(&TrainRun {
         job,
         env: &env,
         dir,
         resume: false,
         stop: None,
         checkpoint_every: None,
-    })
+        threads: how.threads,
+        progress: how.progress,
+    })?;
+    if let Some((cache, key)) = &cached {
+        remember(plugins, cache, key, dir, &report, how.reporter);
+    }
+    Ok(Trained::Ran(report))
 }
 
 /// The flag a resolution error is about: `--scenario FILE` when one is given, else `--map`.

@@ -36,6 +36,14 @@ pub struct SweepArgs {
     /// Transitions of every training, overriding the experiment (for smoke tests).
     #[arg(long)]
     pub train_timesteps: Option<u64>,
+    /// Jobs run side by side (default: one per thread of `--threads`); each gets its share of
+    /// the threads. The results are the same bytes for any number.
+    #[arg(long)]
+    pub jobs: Option<usize>,
+    /// Train every training job even if the same training is in the training cache
+    /// (`REPLAN_CACHE`, else `~/.cache/replan`), and do not store them.
+    #[arg(long)]
+    pub no_cache: bool,
 }
 
 pub fn run(a: SweepArgs, common: &Common) -> Result<()> {
@@ -63,6 +71,11 @@ pub fn run(a: SweepArgs, common: &Common) -> Result<()> {
             .clone()
             .or_else(|| std::env::var_os("REPLAN_SHARED").map(PathBuf::from))
             .map(|p| std::path::absolute(&p).unwrap_or(p)),
+        jobs: match a.jobs {
+            Some(0) => return Err(bad_input("--jobs 0: expected at least 1")),
+            j => j,
+        },
+        cache: super::train::train_cache(a.no_cache),
     };
     let pool = env_pool(common.threads)?;
     let plugins = DqnPlugins { common: *common };

@@ -7,11 +7,12 @@ use std::path::PathBuf;
 
 use anyhow::Result;
 use clap::Args;
+use replan_eval::train_cache::TrainCache;
 use replan_eval::{TrainFlags, TrainOutcome, TrainRequest, TrainStart};
 
 use super::Common;
 use crate::failure::{Stopped, bad_input, job_error};
-use crate::output::print_text;
+use crate::output::{Bars, print_text};
 use crate::policies::{DqnFlags, DqnPlugins, dqn_flags};
 use crate::signals::StopSignals;
 
@@ -70,6 +71,10 @@ pub struct TrainArgs {
     /// Write a resumable checkpoint every this many transitions (0: only when stopped).
     #[arg(long, default_value_t = DEFAULT_CHECKPOINT_EVERY)]
     pub checkpoint_every: u64,
+    /// Train even if the same training is in the training cache (`REPLAN_CACHE`, else
+    /// `~/.cache/replan`), and do not store this one.
+    #[arg(long)]
+    pub no_cache: bool,
 }
 
 impl TrainArgs {
@@ -92,6 +97,14 @@ impl TrainArgs {
     }
 }
 
+/// The training cache unless `--no-cache` (none either when no cache folder can be named).
+pub fn train_cache(no_cache: bool) -> Option<TrainCache> {
+    if no_cache {
+        return None;
+    }
+    TrainCache::default_root().map(TrainCache::at)
+}
+
 pub fn run(a: TrainArgs, common: &Common) -> Result<()> {
     // first, so that a signal at any later point is seen as a stop request
     let signals = StopSignals::install()?;
@@ -111,9 +124,12 @@ pub fn run(a: TrainArgs, common: &Common) -> Result<()> {
         start,
         stop: Some(signals.flag()),
         checkpoint_every: Some(a.checkpoint_every),
+        cache: train_cache(a.no_cache),
     };
     let plugins = DqnPlugins { common: *common };
-    let (report, model) = match replan_eval::run_training(&plugins, &req).map_err(job_error)? {
+    let reporter = Bars::new(common.quiet);
+    let outcome = replan_eval::run_training(&plugins, &req, &reporter).map_err(job_error)?;
+    let (report, model) = match outcome {
         TrainOutcome::AlreadyFinished { timesteps, model } => {
             return print_text(&format!(
                 "training already finished: {timesteps} transitions; model in {}",
@@ -121,6 +137,19 @@ pub fn run(a: TrainArgs, common: &Common) -> Result<()> {
             ));
         }
         TrainOutcome::Trained { report, model } => (report, model),
+        TrainOutcome::Reused {
+            report,
+            model,
+            entry,
+        } => {
+            return print_text(&format!(
+                "the same training is in the cache ({}): {} transitions, trained in {:.1} s; model copied to {} (--no-cache to train again)",
+                entry.display(),
+                report.timesteps,
+                report.wall_s,
+                model.display()
+            ));
+        }
     };
     let status = if report.finished {
         "finished"

@@ -155,6 +155,8 @@ pub fn run(a: TuneArgs, common: &Common) -> Result<()> {
             shard: a.shard.clone(),
             shared: None,
             train_timesteps: None,
+            jobs: None,
+            no_cache: false,
         },
         common,
     )?;
