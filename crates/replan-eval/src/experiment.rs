@@ -30,8 +30,9 @@
 //! default 100 000), `envs` (parallel environments, default 20) and `dqn`, a table of further
 //! `DqnConfig` fields passed to the trainer as is (e.g. `dqn = { learning_starts = 1000 }`).
 //! Its default label is `dqn` for `per-q` and `dqn-<replay>` otherwise; with several training
-//! seeds each seed is its own row, labelled `<label>-t<seed>`. A `model` entry's default label is
-//! `dqn`. Labels must be unique.
+//! seeds each seed is its own row, labelled `<label>-t<seed>`, and `replan table` aggregates them
+//! into one row `<label>` ([`Experiment::seed_groups`]). A `model` entry's default label is
+//! `dqn`. Labels must be unique, a seed group's `<label>` included.
 
 use std::fmt;
 use std::path::{Path, PathBuf};
@@ -44,6 +45,8 @@ use nav_global::GlobalPlannerKind;
 use nav_local::LocalPlannerKind;
 use nav_world::PILLAR_COUNTS;
 use replan_pomdp::{EnvSpec, Preset, RULE_STRATEGIES, RngSource, map_label};
+
+use crate::seed_table::SeedGroup;
 
 /// Errors of experiment files. Every message names the file and the field at fault.
 #[derive(Debug, thiserror::Error)]
@@ -562,6 +565,24 @@ impl Experiment {
                 ));
             }
         }
+        // A seed group's base label is its aggregated row in `replan table`.
+        let groups = self.seed_groups();
+        for (i, g) in groups.iter().enumerate() {
+            if labels.contains(&g.base) || groups[..i].iter().any(|o| o.base == g.base) {
+                return Err(self.invalid(
+                    "strategies",
+                    format!(
+                        "label {:?} appears twice (the row over the training seeds of {} and another entry; give one entry a `label`)",
+                        g.base,
+                        g.members
+                            .iter()
+                            .map(|(_, l)| l.as_str())
+                            .collect::<Vec<_>>()
+                            .join(", ")
+                    ),
+                ));
+            }
+        }
         self.planner_kinds = kinds;
         self.preset = preset;
         Ok(())
@@ -738,6 +759,31 @@ impl Experiment {
             }
         }
         out
+    }
+
+    /// The train entries with more than one seed, in table order: each one's base label and its
+    /// `(training seed, row label)` list (`replan table` aggregates them into one row).
+    pub fn seed_groups(&self) -> Vec<SeedGroup> {
+        self.file
+            .strategies
+            .iter()
+            .filter_map(|s| match s {
+                StrategySpec::Dqn(d) => d.train.as_ref().map(|t| (d, t)),
+                _ => None,
+            })
+            .filter(|(_, t)| t.seeds.len() > 1)
+            .map(|(d, t)| {
+                let base = d.base_label();
+                SeedGroup {
+                    members: t
+                        .seeds
+                        .iter()
+                        .map(|&s| (s, format!("{base}-t{s}")))
+                        .collect(),
+                    base,
+                }
+            })
+            .collect()
     }
 
     /// The deterministic job list: every training job (map, planner pair, entry, seed order),
@@ -1049,6 +1095,14 @@ seed0 = 10
             &labels[5..],
             ["dqn-per-td-t3", "dqn-per-td-t4", "dqn", "sb3"]
         );
+        // only the entry with several seeds is a group
+        assert_eq!(
+            e.seed_groups(),
+            [SeedGroup {
+                base: "dqn-per-td".into(),
+                members: vec![(3, "dqn-per-td-t3".into()), (4, "dqn-per-td-t4".into())],
+            }]
+        );
         let ev = jobs
             .iter()
             .find(|j| j.id == "eval-9-dijkstra-dwa-dqn-per-td-t4")
@@ -1217,6 +1271,14 @@ strategies = ["stuck-based", { model = "m.safetensors", label = "mine" }, { trai
             (
                 "maps = [16]\nstrategies = [{ model = \"a\" }, { train = {} }]",
                 "exp.toml: strategies: label \"dqn\" appears twice",
+            ),
+            (
+                "maps = [16]\nstrategies = [{ model = \"a\" }, { train = { seeds = [0, 1] } }]",
+                "exp.toml: strategies: label \"dqn\" appears twice (the row over the training seeds of dqn-t0, dqn-t1",
+            ),
+            (
+                "maps = [16]\nstrategies = [{ train = { seeds = [0, 1] } }, { train = { seeds = [2, 3] } }]",
+                "exp.toml: strategies: label \"dqn\" appears twice (the row over the training seeds of dqn-t2, dqn-t3",
             ),
             (
                 "maps = [16]\nplanners = [[\"astar\", \"dwa\"]]\nstrategies = [\"no-replan\"]",

@@ -47,6 +47,8 @@ pub mod replan_metrics;
 mod results_dir;
 mod runner;
 mod scenario_export;
+mod seed_paired;
+mod seed_table;
 mod settings;
 pub mod sweep;
 mod sweep_run;
@@ -77,7 +79,7 @@ pub use crate::job::{
     BoxedFactory, ConfigFault, JobError, MODEL_FILE, Plugins, Reporter, RulesOnly, SavedCheckpoint,
     Silent, TrainJob, TrainReport, TrainRun, policy_factory, rule_factory,
 };
-pub use crate::mcnemar::{McNemar, mcnemar, mcnemar_exact_p, paired_outcomes};
+pub use crate::mcnemar::{McNemar, SignTest, mcnemar, mcnemar_exact_p, paired_outcomes, sign_test};
 pub use crate::metrics::{
     GroupKey, Metric, MetricDisplay, Summary, SummaryConfig, paired_metric_difference, sgt_code,
     sgt_paper, spl, summarise, summarise_with,
@@ -95,6 +97,8 @@ pub use crate::results_dir::{
 };
 pub use crate::runner::{Cell, EpisodeRun, PolicyFactory, episode_record, run_cell, run_episode};
 pub use crate::scenario_export::draw_scenario_set;
+pub use crate::seed_paired::{PairSide, SeedPairError, paired_seed_rows};
+pub use crate::seed_table::{MetricSpread, SeedGroup, SeedRows, SeedSpread, aggregate_seeds};
 pub use crate::settings::{Setting, Settings, Source};
 pub use crate::sweep_run::{MAX_TRAIN_TIMESTEPS, SweepConfig, SweepReport, run_sweep};
 pub use crate::table::{Table, TableFormat};

@@ -5,7 +5,9 @@
 //! way with probability 1/2, so the two-sided exact p-value is
 //! `min(1, 2 P(X <= min(b, c)))` with `X ~ Binomial(b + c, 1/2)` (and 1 without discordant pairs).
 //! With training seeds, the pairs of all seeds are pooled; the test then treats them as
-//! independent, which the two-stage interval (crate::two_stage) does not assume.
+//! independent, which the two-stage interval (crate::two_stage) does not assume. The sign test
+//! over training seeds ([`sign_test`]) is the same binomial test on the seeds instead of the
+//! pairs, so it counts the seed variance.
 
 use std::collections::BTreeMap;
 
@@ -57,6 +59,32 @@ pub fn mcnemar(pairs: &[(bool, bool)]) -> McNemar {
     }
 }
 
+/// Exact two-sided sign test over training seeds: how many seeds' mean difference A - B is
+/// positive or negative (ties dropped), tested with the same binomial as McNemar's.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct SignTest {
+    /// Training seeds compared (ties included).
+    pub seeds: usize,
+    /// Seeds where A's value is higher.
+    pub a_higher: u64,
+    /// Seeds where B's value is higher.
+    pub b_higher: u64,
+    /// Two-sided exact p-value over the seeds without a tie.
+    pub p_value: f64,
+}
+
+/// Sign test of per-seed differences A - B.
+pub fn sign_test(diffs: &[f64]) -> SignTest {
+    let a_higher = diffs.iter().filter(|&&d| d > 0.0).count() as u64;
+    let b_higher = diffs.iter().filter(|&&d| d < 0.0).count() as u64;
+    SignTest {
+        seeds: diffs.len(),
+        a_higher,
+        b_higher,
+        p_value: mcnemar_exact_p(a_higher, b_higher),
+    }
+}
+
 /// Pairs of outcomes on the episode seeds common to `a` and `b` (each a list of
 /// `(episode seed, outcome)`; a repeated seed keeps its first value), in ascending seed order.
 pub fn paired_outcomes(a: &[(u64, bool)], b: &[(u64, bool)]) -> Vec<(bool, bool)> {
@@ -104,6 +132,15 @@ mod tests {
         assert!((p - 0.0774).abs() < 0.002, "{p}");
         let sym = mcnemar_exact_p(1040, 960);
         assert!((p - sym).abs() < 1e-15);
+    }
+
+    #[test]
+    fn sign_test_drops_ties() {
+        let t = sign_test(&[0.25, 0.5, 0.0, 0.1, -0.0]);
+        assert_eq!((t.seeds, t.a_higher, t.b_higher), (5, 3, 0));
+        assert!((t.p_value - 0.25).abs() < 1e-15);
+        let t = sign_test(&[-0.1, 0.2]);
+        assert_eq!((t.a_higher, t.b_higher, t.p_value), (1, 1, 1.0));
     }
 
     #[test]

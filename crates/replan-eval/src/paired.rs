@@ -2,11 +2,22 @@
 //! difference A - B of every [`Metric`] over their common seeds with a paired bootstrap interval,
 //! rendered after the results table (`replan table --paired A,B`), with exact McNemar p-values for
 //! SR and CR on the same pairs.
+//!
+//! With training seeds (`crate::seed_paired`: A or B, or both, trained with several seeds), the
+//! episodes are paired within each training seed and the difference is the mean over seeds of the
+//! per-seed mean differences with the two-stage bootstrap interval (seeds, then pairs). SR and CR
+//! then carry two tests that answer different questions. The exact McNemar test pooled over the
+//! pairs of all seeds conditions on the trained models: it counts only episode variance, so it
+//! asks "do these particular models differ?". The exact sign test over training seeds (seeds
+//! where A's per-seed difference is positive against negative, ties dropped; the same binomial
+//! test) and the two-stage interval also count the variance between training runs, so they ask
+//! "does the training recipe differ?"; with few seeds the sign test cannot be small (three seeds:
+//! p >= 0.25).
 
 use std::fmt::Write as _;
 
 use crate::intervals::{BootstrapConfig, PairedDifference};
-use crate::mcnemar::{McNemar, mcnemar, paired_outcomes};
+use crate::mcnemar::{McNemar, SignTest, mcnemar, paired_outcomes};
 use crate::metrics::{GroupKey, Metric, Summary, paired_metric_difference};
 use crate::record::EpisodeRecord;
 use crate::table::TableFormat;
@@ -23,6 +34,12 @@ pub struct PairedRow {
     pub sr_test: McNemar,
     /// Exact McNemar test of the collision flag (A, B) on the same pairs.
     pub cr_test: McNemar,
+    /// Training seeds paired, when a side has several (`None`: no training seeds).
+    pub seeds: Option<usize>,
+    /// With training seeds: sign test over seeds of the per-seed SR differences.
+    pub sr_sign: Option<SignTest>,
+    /// With training seeds: sign test over seeds of the per-seed CR differences.
+    pub cr_sign: Option<SignTest>,
 }
 
 /// The McNemar test of `metric` (a 0/1 per-episode value) of `a` against `b` on common seeds.
@@ -81,6 +98,9 @@ pub fn paired_rows(
                 cr_test: test_of(records, &ka, &kb, Metric::Collision),
                 key: block,
                 diffs,
+                seeds: None,
+                sr_sign: None,
+                cr_sign: None,
             });
         }
     }
@@ -111,22 +131,65 @@ fn cells(r: &PairedRow) -> Vec<String> {
         .collect();
     v.push(p_cell(&r.sr_test));
     v.push(p_cell(&r.cr_test));
+    for t in [r.sr_sign, r.cr_sign].into_iter().flatten() {
+        v.push(sign_cell(&t));
+    }
     v
 }
 
-/// Appends the paired table of `a` - `b` to `out` in `format`.
+/// `A>B/A<B (p)` of a sign test over training seeds.
+fn sign_cell(t: &SignTest) -> String {
+    let p = McNemar {
+        pairs: t.seeds,
+        a_only: t.a_higher,
+        b_only: t.b_higher,
+        p_value: t.p_value,
+    };
+    format!("{}/{} ({})", t.a_higher, t.b_higher, p_cell(&p))
+}
+
+/// The leading count cells: `Pairs`, or `Seeds` and `Pairs` with training seeds.
+fn counts(r: &PairedRow) -> String {
+    match r.seeds {
+        Some(n) => format!("{n} | {}", r.diffs[0].pairs),
+        None => r.diffs[0].pairs.to_string(),
+    }
+}
+
+/// Appends the paired table of `a` - `b` to `out` in `format`. Rows with training seeds add the
+/// columns `Seeds` and, for SR and CR, the sign test over seeds.
 pub fn render_paired(out: &mut String, format: TableFormat, a: &str, b: &str, rows: &[PairedRow]) {
+    let seeded = rows.iter().any(|r| r.seeds.is_some());
     // Writing into a String cannot fail.
     match format {
         TableFormat::Markdown => {
-            let _ = writeln!(
-                out,
-                "\n### Paired difference {a} − {b} (same seeds; mean [95 % bootstrap interval]; exact McNemar p for SR and CR)\n"
-            );
+            if seeded {
+                let _ = writeln!(
+                    out,
+                    "\n### Paired difference {a} − {b} over training seeds (pairs within each training seed on the same episode seeds; mean of the per-seed means [95 % two-stage bootstrap interval]; for SR and CR exact McNemar p pooled over all pairs and a sign test over seeds)\n"
+                );
+            } else {
+                let _ = writeln!(
+                    out,
+                    "\n### Paired difference {a} − {b} (same seeds; mean [95 % bootstrap interval]; exact McNemar p for SR and CR)\n"
+                );
+            }
             let mut heads: Vec<&str> = Metric::ALL.iter().map(|m| m.display().md).collect();
             heads.extend(["SR p", "CR p"]);
-            let _ = writeln!(out, "| Map | Planners | Pairs | {} |", heads.join(" | "));
-            let _ = writeln!(out, "|---|---|---:|{}", "---:|".repeat(heads.len()));
+            if seeded {
+                heads.extend(["SR seeds A>B/A<B (p)", "CR seeds A>B/A<B (p)"]);
+            }
+            let (count_head, count_align) = if seeded {
+                ("Seeds | Pairs", "---:|---:|")
+            } else {
+                ("Pairs", "---:|")
+            };
+            let _ = writeln!(
+                out,
+                "| Map | Planners | {count_head} | {} |",
+                heads.join(" | ")
+            );
+            let _ = writeln!(out, "|---|---|{count_align}{}", "---:|".repeat(heads.len()));
             for r in rows {
                 let _ = writeln!(
                     out,
@@ -134,27 +197,40 @@ pub fn render_paired(out: &mut String, format: TableFormat, a: &str, b: &str, ro
                     r.key.map,
                     r.key.global,
                     r.key.local,
-                    r.diffs[0].pairs,
+                    counts(r),
                     cells(r).join(" | ")
                 );
             }
         }
         TableFormat::Latex => {
+            if seeded {
+                let _ = writeln!(
+                    out,
+                    "\n% Paired difference {a} - {b} over training seeds (pairs within each seed): mean of the per-seed means [95 % two-stage bootstrap interval]; SR and CR: exact McNemar p pooled over all pairs, sign test over seeds"
+                );
+            } else {
+                let _ = writeln!(
+                    out,
+                    "\n% Paired difference {a} - {b} over common seeds: mean [95 % bootstrap interval]; exact McNemar p for SR and CR"
+                );
+            }
+            let extra = if seeded { 2 } else { 0 };
             let _ = writeln!(
                 out,
-                "\n% Paired difference {a} - {b} over common seeds: mean [95 % bootstrap interval]; exact McNemar p for SR and CR"
-            );
-            let _ = writeln!(
-                out,
-                "\\begin{{tabular}}{{lllr{}}}",
-                "c".repeat(Metric::ALL.len() + 2)
+                "\\begin{{tabular}}{{lllr{}{}}}",
+                if seeded { "r" } else { "" },
+                "c".repeat(Metric::ALL.len() + 2 + extra)
             );
             let _ = writeln!(out, "\\toprule");
             let mut heads: Vec<&str> = Metric::ALL.iter().map(|m| m.display().tex).collect();
             heads.extend(["SR $p$", "CR $p$"]);
+            if seeded {
+                heads.extend(["SR seeds $A>B$/$A<B$ ($p$)", "CR seeds $A>B$/$A<B$ ($p$)"]);
+            }
             let _ = writeln!(
                 out,
-                "Map & Global & Local & Pairs & {} \\\\",
+                "Map & Global & Local & {} & {} \\\\",
+                if seeded { "Seeds & Pairs" } else { "Pairs" },
                 heads.join(" & ")
             );
             let _ = writeln!(out, "\\midrule");
@@ -165,7 +241,7 @@ pub fn render_paired(out: &mut String, format: TableFormat, a: &str, b: &str, ro
                     tex_escape(&r.key.map),
                     tex_escape(&r.key.global),
                     tex_escape(&r.key.local),
-                    r.diffs[0].pairs,
+                    counts(r).replace(" | ", " & "),
                     cells(r).join(" & ")
                 );
             }
@@ -206,6 +282,22 @@ pub fn render_paired(out: &mut String, format: TableFormat, a: &str, b: &str, ro
                         t.b_only,
                         t.p_value
                     );
+                }
+                // the sign tests over seeds: pairs = seeds, a_only / b_only = seeds A > B / A < B
+                for (name, t) in [("sr_sign_seeds", r.sr_sign), ("cr_sign_seeds", r.cr_sign)] {
+                    if let Some(t) = t {
+                        let _ = writeln!(
+                            out,
+                            "{},{},{},{a},{b},{},{name},{},{},{:.6e}",
+                            r.key.map,
+                            r.key.global,
+                            r.key.local,
+                            t.seeds,
+                            t.a_higher,
+                            t.b_higher,
+                            t.p_value
+                        );
+                    }
                 }
             }
         }

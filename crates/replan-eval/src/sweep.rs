@@ -31,6 +31,7 @@ use crate::error::Error;
 use crate::experiment::{Experiment, ExperimentError, Job, JobKind};
 use crate::record::EpisodeRecord;
 use crate::results_dir::{EPISODES_FILE, read_episodes_csv, write_atomic};
+use crate::seed_table::SeedGroup;
 
 /// The resolved experiment inside a sweep folder.
 pub const EXPERIMENT_COPY_FILE: &str = "experiment.toml";
@@ -402,6 +403,8 @@ pub struct Merged {
     pub missing: Vec<String>,
     /// The experiment's row order.
     pub strategy_order: Vec<String>,
+    /// The experiment's train entries with several seeds ([`Experiment::seed_groups`]).
+    pub seed_groups: Vec<SeedGroup>,
 }
 
 /// Reads every finished evaluation job of `experiment` in `dir`, from any number of shards
@@ -414,6 +417,7 @@ pub fn merge(dir: &SweepDir, experiment: &Experiment) -> SweepResult<Merged> {
         records: Vec::new(),
         missing: Vec::new(),
         strategy_order: experiment.labels(),
+        seed_groups: experiment.seed_groups(),
     };
     for job in experiment.jobs() {
         if !matches!(job.kind, JobKind::Eval(_)) {
@@ -598,6 +602,7 @@ episodes = 4
             ]
         );
         assert_eq!(m.strategy_order, ["no-replan", "time-based"]);
+        assert!(m.seed_groups.is_empty());
         // A second process finishing the same job later discards its copy.
         let late = dir.begin(&jobs[0]).unwrap();
         let late_path = late.path().to_path_buf();

@@ -15,6 +15,7 @@ use crate::job::{
 };
 use crate::metrics::{SummaryConfig, summarise_with};
 use crate::results_dir::{CONFIG_FILE, TABLE_MD_FILE, TABLE_TEX_FILE, write_atomic};
+use crate::seed_table::aggregate_seeds;
 use crate::settings::{Settings, Source};
 use crate::sweep::{Commit, Shard, SweepDir, merge, plan_shard};
 use crate::table::{Table, TableFormat};
@@ -195,7 +196,15 @@ pub fn run_sweep<P: Plugins>(
             strategy_order: merged.strategy_order,
             ..SummaryConfig::default()
         };
-        let table = Table::new(&summarise_with(&merged.records, &order));
+        // the table `replan table` prints by default: training seeds aggregated
+        let summaries = summarise_with(&merged.records, &order);
+        let rows = aggregate_seeds(
+            &merged.records,
+            &summaries,
+            &merged.seed_groups,
+            &order.bootstrap,
+        );
+        let table = Table::with_spreads(&rows.summaries, &rows.spreads);
         write_atomic(
             &out.join(TABLE_MD_FILE),
             table.to_string_in(TableFormat::Markdown).as_bytes(),

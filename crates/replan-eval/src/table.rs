@@ -6,11 +6,22 @@
 //! point value of each column within a block (higher SR, SGT, SPL; lower CR, NR), compared at
 //! the printed precision, is bold; ties are all bold; a block of one row has no bold.
 //! Renderers write into `fmt::Write` (or `io::Write` through [`Table::write_io`]) and never print.
+//!
+//! Training seeds (`crate::seed_table`): a table built by [`Table::with_spreads`] may hold rows
+//! aggregated over training seeds. Such a row shows the mean over seeds of the per-seed means with
+//! a two-stage bootstrap interval (seeds, then episodes within each; also for SR and CR, instead of
+//! Wilson's) and, for NR, the per-seed total: the per-episode mean times the episodes per seed,
+//! i.e. the mean over seeds of the per-seed totals, its interval scaled the same way. Then the
+//! table gains a `Seeds` column (empty for other rows), a spread table under each block with
+//! aggregated rows (per metric `SD (min-max)` of the per-seed means in the column's unit), a
+//! sentence in the note, and in CSV the columns `seeds`, `<key>_seed_sd`, `<key>_seed_min`,
+//! `<key>_seed_max`. A table without such rows renders exactly as before.
 
 use std::fmt;
 use std::io;
 
 use crate::metrics::{Metric, MetricColumn, Summary};
+use crate::seed_table::{JsonRow, SeedSpread, json_row, spread_cell};
 
 /// Output format of a [`Table`].
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -41,6 +52,8 @@ struct Block {
     global: String,
     local: String,
     rows: Vec<Summary>,
+    /// Parallel to `rows`: the seed spread of a row aggregated over training seeds.
+    spreads: Vec<Option<SeedSpread>>,
 }
 
 impl Block {
@@ -86,22 +99,67 @@ fn rounded(v: f64, decimals: usize) -> f64 {
 impl Table {
     /// Groups the summaries into blocks by (map, global, local), keeping their order.
     pub fn new(summaries: &[Summary]) -> Table {
+        Table::with_spreads(summaries, &[])
+    }
+
+    /// [`Table::new`] with the seed spread of rows aggregated over training seeds (`spreads`
+    /// parallel to `summaries`; a missing entry is `None`), e.g. from
+    /// [`crate::aggregate_seeds`].
+    pub fn with_spreads(summaries: &[Summary], spreads: &[Option<SeedSpread>]) -> Table {
         let mut blocks: Vec<Block> = Vec::new();
-        for s in summaries {
+        for (i, s) in summaries.iter().enumerate() {
+            let spread = spreads.get(i).cloned().flatten();
             let found = blocks
                 .iter_mut()
                 .find(|b| b.map == s.map && b.global == s.global && b.local == s.local);
             match found {
-                Some(b) => b.rows.push(s.clone()),
+                Some(b) => {
+                    b.rows.push(s.clone());
+                    b.spreads.push(spread);
+                }
                 None => blocks.push(Block {
                     map: s.map.clone(),
                     global: s.global.clone(),
                     local: s.local.clone(),
                     rows: vec![s.clone()],
+                    spreads: vec![spread],
                 }),
             }
         }
         Table { blocks }
+    }
+
+    /// Whether any row is aggregated over training seeds (adds the seed columns).
+    fn has_seeds(&self) -> bool {
+        self.blocks
+            .iter()
+            .any(|b| b.spreads.iter().any(Option::is_some))
+    }
+
+    /// The note under (Markdown) or above (LaTeX caption) the table.
+    fn note(&self) -> String {
+        if self.has_seeds() {
+            format!("{NOTE} {SEED_NOTE}")
+        } else {
+            NOTE.to_owned()
+        }
+    }
+
+    /// The rows as a JSON array: one object per row with every [`Summary`] field, `seeds` and
+    /// per metric key `<key>_seed_sd`, `<key>_seed_min`, `<key>_seed_max` (null without seeds).
+    /// Values are unrounded; the seed spread is in the table's unit (percent, NR total).
+    pub fn to_json(&self) -> String {
+        let keys: Vec<&str> = columns().iter().map(|c| c.key).collect();
+        let rows: Vec<JsonRow<'_>> = self
+            .blocks
+            .iter()
+            .flat_map(|b| b.rows.iter().zip(&b.spreads))
+            .map(|(s, p)| json_row(s, p.as_ref(), &keys))
+            .collect();
+        // plain data (strings, finite or non-finite numbers, null) always serialises
+        let mut text = serde_json::to_string_pretty(&rows).unwrap_or_default();
+        text.push('\n');
+        text
     }
 
     /// Writes the table in `format`.
@@ -130,6 +188,7 @@ impl Table {
     }
 
     fn markdown(&self, out: &mut dyn fmt::Write) -> fmt::Result {
+        let seeds = self.has_seeds();
         for (i, b) in self.blocks.iter().enumerate() {
             if i > 0 {
                 writeln!(out)?;
@@ -142,17 +201,20 @@ impl Table {
                 md_escape(&b.local),
                 b.episodes_label()
             )?;
-            write!(out, "| Strategy |")?;
+            write!(out, "| Strategy |{}", if seeds { " Seeds |" } else { "" })?;
             for c in &columns() {
                 write!(out, " {} |", c.md)?;
             }
-            write!(out, "\n|:--|")?;
+            write!(out, "\n|:--|{}", if seeds { "--:|" } else { "" })?;
             for _ in &columns() {
                 write!(out, "--:|")?;
             }
             writeln!(out)?;
-            for (s, best) in b.rows.iter().zip(b.best()) {
+            for ((s, best), spread) in b.rows.iter().zip(b.best()).zip(&b.spreads) {
                 write!(out, "| {} |", md_escape(&s.strategy))?;
+                if seeds {
+                    write!(out, " {} |", seeds_cell(spread.as_ref()))?;
+                }
                 for (c, col) in columns().iter().enumerate() {
                     let [v, lo, hi] = (col.get)(s);
                     let d = col.decimals;
@@ -164,25 +226,23 @@ impl Table {
                 }
                 writeln!(out)?;
             }
+            b.markdown_spread(out)?;
         }
-        writeln!(out, "\n{NOTE}")
+        writeln!(out, "\n{}", self.note())
     }
 
     fn latex(&self, out: &mut dyn fmt::Write) -> fmt::Result {
-        let ncols = Metric::ALL.len() + 1;
+        let seeds = self.has_seeds();
+        let ncols = Metric::ALL.len() + 1 + usize::from(seeds);
         writeln!(
             out,
             "% Generated by replan-eval; needs \\usepackage{{booktabs}}."
         )?;
         writeln!(out, "\\begin{{table}}[t]\n\\centering")?;
-        writeln!(out, "\\caption{{{}}}", tex_escape(NOTE))?;
-        writeln!(
-            out,
-            "\\begin{{tabular}}{{l{}}}",
-            "r".repeat(Metric::ALL.len())
-        )?;
+        writeln!(out, "\\caption{{{}}}", tex_escape(&self.note()))?;
+        writeln!(out, "\\begin{{tabular}}{{l{}}}", "r".repeat(ncols - 1))?;
         writeln!(out, "\\toprule")?;
-        write!(out, "Strategy")?;
+        write!(out, "Strategy{}", if seeds { " & Seeds" } else { "" })?;
         for c in &columns() {
             write!(out, " & {}", c.tex)?;
         }
@@ -197,8 +257,11 @@ impl Table {
                 tex_escape(&b.local),
                 b.episodes_label()
             )?;
-            for (s, best) in b.rows.iter().zip(b.best()) {
+            for ((s, best), spread) in b.rows.iter().zip(b.best()).zip(&b.spreads) {
                 write!(out, "{}", tex_escape(&s.strategy))?;
+                if seeds {
+                    write!(out, " & {}", seeds_cell(spread.as_ref()))?;
+                }
                 for (c, col) in columns().iter().enumerate() {
                     let [v, lo, hi] = (col.get)(s);
                     let d = col.decimals;
@@ -210,18 +273,27 @@ impl Table {
                 }
                 writeln!(out, " \\\\")?;
             }
+            b.latex_spread(out, ncols)?;
         }
         writeln!(out, "\\bottomrule\n\\end{{tabular}}\n\\end{{table}}")
     }
 
     fn csv(&self, out: &mut dyn fmt::Write) -> fmt::Result {
+        let seeds = self.has_seeds();
         write!(out, "map,global,local,strategy,episodes")?;
         for c in &columns() {
             write!(out, ",{k},{k}_lo,{k}_hi", k = c.key)?;
         }
-        writeln!(out, ",best")?;
+        write!(out, ",best")?;
+        if seeds {
+            write!(out, ",seeds")?;
+            for c in &columns() {
+                write!(out, ",{k}_seed_sd,{k}_seed_min,{k}_seed_max", k = c.key)?;
+            }
+        }
+        writeln!(out)?;
         for b in &self.blocks {
-            for (s, best) in b.rows.iter().zip(b.best()) {
+            for ((s, best), spread) in b.rows.iter().zip(b.best()).zip(&b.spreads) {
                 write!(
                     out,
                     "{},{},{},{},{}",
@@ -242,8 +314,86 @@ impl Table {
                     .filter(|(_, b)| *b)
                     .map(|(c, _)| c.key)
                     .collect();
-                writeln!(out, ",{}", names.join(" "))?;
+                write!(out, ",{}", names.join(" "))?;
+                if seeds {
+                    csv_spread(out, spread.as_ref())?;
+                }
+                writeln!(out)?;
             }
+        }
+        Ok(())
+    }
+}
+
+/// The `Seeds` cell: the number of training seeds, empty for a row without.
+fn seeds_cell(spread: Option<&SeedSpread>) -> String {
+    spread.map_or_else(String::new, |p| p.seeds.to_string())
+}
+
+/// The CSV seed columns of one row (empty fields for a row without seeds).
+fn csv_spread(out: &mut dyn fmt::Write, spread: Option<&SeedSpread>) -> fmt::Result {
+    write!(out, ",{}", seeds_cell(spread))?;
+    for (k, col) in columns().iter().enumerate() {
+        let d = col.decimals;
+        match spread.and_then(|p| p.metrics.get(k)) {
+            Some(m) => {
+                let sd = m.sd.map_or_else(String::new, |sd| format!("{sd:.d$}"));
+                write!(out, ",{sd},{:.d$},{:.d$}", m.min, m.max)?;
+            }
+            None => write!(out, ",,,")?,
+        }
+    }
+    Ok(())
+}
+
+impl Block {
+    /// The aggregated rows with their spread.
+    fn spread_rows(&self) -> impl Iterator<Item = (&Summary, &SeedSpread)> {
+        self.rows
+            .iter()
+            .zip(&self.spreads)
+            .filter_map(|(s, p)| p.as_ref().map(|p| (s, p)))
+    }
+
+    fn markdown_spread(&self, out: &mut dyn fmt::Write) -> fmt::Result {
+        if self.spread_rows().next().is_none() {
+            return Ok(());
+        }
+        writeln!(
+            out,
+            "\nSpread over training seeds: SD (min-max) of the per-seed values.\n"
+        )?;
+        write!(out, "| Strategy | Seeds |")?;
+        for c in &columns() {
+            // no best-direction arrows: a spread has none
+            write!(out, " {} |", c.md.trim_end_matches(['↑', '↓']).trim_end())?;
+        }
+        writeln!(out, "\n|:--|--:|{}", "--:|".repeat(Metric::ALL.len()))?;
+        for (s, p) in self.spread_rows() {
+            write!(out, "| {} | {} |", md_escape(&s.strategy), p.seeds)?;
+            for (m, col) in p.metrics.iter().zip(columns()) {
+                write!(out, " {} |", spread_cell(m, col.decimals, "-"))?;
+            }
+            writeln!(out)?;
+        }
+        Ok(())
+    }
+
+    fn latex_spread(&self, out: &mut dyn fmt::Write, ncols: usize) -> fmt::Result {
+        if self.spread_rows().next().is_none() {
+            return Ok(());
+        }
+        writeln!(out, "\\addlinespace")?;
+        writeln!(
+            out,
+            "\\multicolumn{{{ncols}}}{{l}}{{\\emph{{Spread over training seeds: SD (min--max) of the per-seed values}}}} \\\\"
+        )?;
+        for (s, p) in self.spread_rows() {
+            write!(out, "{} & {}", tex_escape(&s.strategy), p.seeds)?;
+            for (m, col) in p.metrics.iter().zip(columns()) {
+                write!(out, " & {}", spread_cell(m, col.decimals, "--"))?;
+            }
+            writeln!(out, " \\\\")?;
         }
         Ok(())
     }
@@ -253,6 +403,10 @@ const NOTE: &str = "Point estimate [95 % interval]. SR, CR: percent, Wilson inte
 SGT (the code's: OT/clip(AT, OT, 4 OT), time-outs included), SGT alpha=4,beta=8 (the paper's \
 formula, successes only), SPL: means with percentile bootstrap intervals. NR: replans summed over \
 the episodes, bootstrap interval. Best per column in bold.";
+
+const SEED_NOTE: &str = "Rows with Seeds: mean over training seeds of the per-seed means, \
+two-stage bootstrap interval (seeds, then episodes within each); NR: the per-seed total (mean \
+over seeds); spread over seeds under the block.";
 
 fn md_escape(s: &str) -> String {
     s.replace('|', "\\|")

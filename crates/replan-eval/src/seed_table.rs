@@ -1,0 +1,537 @@
+//! Training seeds as a table dimension: the per-seed rows of one training entry (`dqn-t0`,
+//! `dqn-t1`, ...) become one row per (map, planner pair) with the mean over training seeds of the
+//! per-seed means, a two-stage bootstrap interval ([`two_stage_bootstraps`]: seeds, then episodes
+//! within each) and the seed spread (SD and min-max of the per-seed means).
+//!
+//! An aggregated row is a plain [`Summary`] (strategy = the base label) so every renderer keeps
+//! working; its spread travels beside it ([`SeedRows`]), never inside `Summary`, which is
+//! `summary.csv`'s flat record. The row describes a typical training seed: `episodes` is the
+//! episodes per seed (equal in a sweep; the rounded mean otherwise) and every count (successes,
+//! collisions, time-outs, failed plans) the rounded mean over seeds of the per-seed counts. NR is
+//! shown as a total, so for an aggregated row it is the per-episode mean of the per-seed means
+//! times the episodes per seed (= the mean over seeds of the per-seed totals), its interval and
+//! spread scaled the same way.
+
+use serde::{Deserialize, Serialize};
+
+use crate::intervals::BootstrapConfig;
+use crate::metrics::{Metric, Summary};
+use crate::record::{EpisodeRecord, Outcome};
+use crate::two_stage::{SeedAggregate, two_stage_bootstraps};
+
+/// The rows of one training entry with several seeds.
+#[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]
+pub struct SeedGroup {
+    /// The entry's label without the per-seed suffix (the aggregated row's strategy).
+    pub base: String,
+    /// `(training seed, row label)` in the entry's seed order.
+    pub members: Vec<(u64, String)>,
+}
+
+impl SeedGroup {
+    /// The training seeds, in the entry's order.
+    pub fn seeds(&self) -> Vec<u64> {
+        self.members.iter().map(|(s, _)| *s).collect()
+    }
+
+    /// The row label of training seed `seed`.
+    pub fn label_of(&self, seed: u64) -> Option<&str> {
+        self.members
+            .iter()
+            .find(|(s, _)| *s == seed)
+            .map(|(_, l)| l.as_str())
+    }
+
+    fn has(&self, label: &str) -> bool {
+        self.members.iter().any(|(_, l)| l == label)
+    }
+}
+
+/// The spread over training seeds of one metric's per-seed means, in the table's unit of its
+/// column (percent for SR and CR, a total for NR).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct MetricSpread {
+    /// Sample standard deviation (n - 1); `None` for one seed.
+    pub sd: Option<f64>,
+    /// Smallest per-seed mean.
+    pub min: f64,
+    /// Largest per-seed mean.
+    pub max: f64,
+}
+
+/// The seed spread of one aggregated row.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct SeedSpread {
+    /// Training seeds with episodes in this block.
+    pub seeds: usize,
+    /// One per [`Metric::ALL`], in that order.
+    pub metrics: Vec<MetricSpread>,
+}
+
+/// Table rows with the seed spread of the aggregated ones (`None` for every other row).
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct SeedRows {
+    /// The rows in display order.
+    pub summaries: Vec<Summary>,
+    /// Parallel to `summaries`.
+    pub spreads: Vec<Option<SeedSpread>>,
+}
+
+/// Replaces the per-seed rows of every group in `summaries` (in display order, from
+/// `summarise_with`) by one aggregated row per block, at the position of the group's first
+/// per-seed row; other rows pass through unchanged. The intervals use `cfg`, the bootstrap of the
+/// summaries. A base label must not also be a row label (`Experiment` rejects such files).
+pub fn aggregate_seeds(
+    records: &[EpisodeRecord],
+    summaries: &[Summary],
+    groups: &[SeedGroup],
+    cfg: &BootstrapConfig,
+) -> SeedRows {
+    let mut out = SeedRows::default();
+    // (block, group index) already emitted
+    let mut done: Vec<(&str, &str, &str, usize)> = Vec::new();
+    for s in summaries {
+        let Some(g) = groups.iter().position(|g| g.has(&s.strategy)) else {
+            out.summaries.push(s.clone());
+            out.spreads.push(None);
+            continue;
+        };
+        let block = (s.map.as_str(), s.global.as_str(), s.local.as_str(), g);
+        if done.contains(&block) {
+            continue;
+        }
+        done.push(block);
+        if let Some((row, spread)) = aggregate_row(records, s, &groups[g], cfg) {
+            out.summaries.push(row);
+            out.spreads.push(Some(spread));
+        }
+    }
+    out
+}
+
+/// The aggregated row of `group` in the block of `first` (one of its per-seed rows).
+fn aggregate_row(
+    records: &[EpisodeRecord],
+    first: &Summary,
+    group: &SeedGroup,
+    cfg: &BootstrapConfig,
+) -> Option<(Summary, SeedSpread)> {
+    let per_seed: Vec<Vec<&EpisodeRecord>> = group
+        .members
+        .iter()
+        .map(|(_, label)| {
+            records
+                .iter()
+                .filter(|r| {
+                    r.map == first.map
+                        && r.global == first.global
+                        && r.local == first.local
+                        && r.strategy == *label
+                })
+                .collect::<Vec<_>>()
+        })
+        .filter(|v| !v.is_empty())
+        .collect();
+    if per_seed.is_empty() {
+        return None;
+    }
+    // [seed][metric][episode]
+    let values: Vec<Vec<Vec<f64>>> = per_seed
+        .iter()
+        .map(|rs| {
+            Metric::ALL
+                .iter()
+                .map(|m| rs.iter().map(|r| m.value(r)).collect())
+                .collect()
+        })
+        .collect();
+    let slices: Vec<Vec<&[f64]>> = values
+        .iter()
+        .map(|cols| cols.iter().map(Vec::as_slice).collect())
+        .collect();
+    let aggs: Option<Vec<SeedAggregate>> = two_stage_bootstraps(&slices, cfg).into_iter().collect();
+    let aggs = aggs?;
+    let seeds = per_seed.len() as f64;
+    let mean_count = |f: &dyn Fn(&[&EpisodeRecord]) -> f64| -> u64 {
+        (per_seed.iter().map(|rs| f(rs)).sum::<f64>() / seeds).round() as u64
+    };
+    let count = |p: fn(&EpisodeRecord) -> bool| {
+        mean_count(&|rs: &[&EpisodeRecord]| rs.iter().filter(|r| p(r)).count() as f64)
+    };
+    let episodes = mean_count(&|rs: &[&EpisodeRecord]| rs.len() as f64);
+    let scales: Vec<f64> = Metric::ALL
+        .iter()
+        .map(|&m| shown_scale(m, episodes))
+        .collect();
+    // [point, lo, hi] of metric k in the table's unit
+    let shown = |k: usize| {
+        let a = &aggs[k];
+        [a.mean, a.interval.lo, a.interval.hi].map(|v| v * scales[k])
+    };
+    let nr = &aggs[5];
+    let [sr, sr_lo, sr_hi] = shown(0);
+    let [cr, cr_lo, cr_hi] = shown(1);
+    let mean_steps = per_seed
+        .iter()
+        .map(|rs| rs.iter().map(|r| r.control_steps as f64).sum::<f64>() / rs.len() as f64)
+        .sum::<f64>()
+        / seeds;
+    let row = Summary {
+        map: first.map.clone(),
+        global: first.global.clone(),
+        local: first.local.clone(),
+        strategy: group.base.clone(),
+        episodes,
+        successes: count(|r| r.outcome == Outcome::Success),
+        collisions: count(|r| r.collided),
+        timeouts: count(|r| r.outcome == Outcome::Timeout),
+        sr,
+        sr_lo,
+        sr_hi,
+        cr,
+        cr_lo,
+        cr_hi,
+        sgt: aggs[2].mean,
+        sgt_lo: aggs[2].interval.lo,
+        sgt_hi: aggs[2].interval.hi,
+        sgt_paper: aggs[3].mean,
+        sgt_paper_lo: aggs[3].interval.lo,
+        sgt_paper_hi: aggs[3].interval.hi,
+        spl: aggs[4].mean,
+        spl_lo: aggs[4].interval.lo,
+        spl_hi: aggs[4].interval.hi,
+        nr_total: (nr.mean * episodes as f64).round() as u64,
+        nr_per_episode: nr.mean,
+        nr_per_episode_lo: nr.interval.lo,
+        nr_per_episode_hi: nr.interval.hi,
+        mean_control_steps: mean_steps,
+        failed_plans_total: mean_count(&|rs: &[&EpisodeRecord]| {
+            rs.iter().map(|r| r.failed_plans as f64).sum()
+        }),
+    };
+    let spread = SeedSpread {
+        seeds: per_seed.len(),
+        metrics: aggs
+            .iter()
+            .zip(&scales)
+            .map(|(a, k)| MetricSpread {
+                sd: a.seed_sd.map(|sd| sd * k),
+                min: a.seed_min * k,
+                max: a.seed_max * k,
+            })
+            .collect(),
+    };
+    Some((row, spread))
+}
+
+/// Factor from a per-episode mean to the results table's unit of `metric`.
+fn shown_scale(metric: Metric, episodes: u64) -> f64 {
+    match metric {
+        Metric::Nr => episodes as f64,
+        m => m.display().scale,
+    }
+}
+
+/// `SD (min-max)` at `decimals`, with `dash` between the bounds (`-` in Markdown, `--` in LaTeX).
+pub(crate) fn spread_cell(m: &MetricSpread, decimals: usize, dash: &str) -> String {
+    let d = decimals;
+    let sd =
+        m.sd.map_or_else(|| "n/a".to_owned(), |sd| format!("{sd:.d$}"));
+    format!("{sd} ({:.d$}{dash}{:.d$})", m.min, m.max)
+}
+
+/// The JSON object of one row: every [`Summary`] field in its order, then `seeds` and per metric
+/// key `<key>_seed_sd`, `<key>_seed_min`, `<key>_seed_max` (null for a row without seeds).
+pub(crate) fn json_row<'a>(
+    s: &'a Summary,
+    spread: Option<&SeedSpread>,
+    keys: &[&str],
+) -> JsonRow<'a> {
+    let mut fields: Vec<(String, Option<f64>)> = Vec::with_capacity(3 * keys.len());
+    for (k, key) in keys.iter().enumerate() {
+        let m = spread.and_then(|p| p.metrics.get(k));
+        fields.push((format!("{key}_seed_sd"), m.and_then(|m| m.sd)));
+        fields.push((format!("{key}_seed_min"), m.map(|m| m.min)));
+        fields.push((format!("{key}_seed_max"), m.map(|m| m.max)));
+    }
+    JsonRow {
+        summary: s,
+        seeds: spread.map(|p| p.seeds),
+        spread: InOrder(fields),
+    }
+}
+
+/// One row of `replan table --format json`; `flatten` keeps the keys in this order (a
+/// `serde_json::Map` would sort them).
+#[derive(Serialize)]
+pub(crate) struct JsonRow<'a> {
+    #[serde(flatten)]
+    summary: &'a Summary,
+    seeds: Option<usize>,
+    #[serde(flatten)]
+    spread: InOrder,
+}
+
+struct InOrder(Vec<(String, Option<f64>)>);
+
+impl Serialize for InOrder {
+    fn serialize<S: serde::Serializer>(&self, ser: S) -> Result<S::Ok, S::Error> {
+        ser.collect_map(self.0.iter().map(|(k, v)| (k, v)))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::intervals::wilson;
+    use crate::metrics::SummaryConfig;
+    use crate::metrics::summarise_with;
+    use crate::record::RawEpisode;
+    use crate::record::tests::raw;
+    use crate::table::{Table, TableFormat};
+
+    /// Three training seeds of `dqn` (4 episodes each, success counts 3, 1, 4 and replans
+    /// 2, 4, 6 per episode) beside a rule with 4 episodes.
+    fn three_seeds() -> (Vec<EpisodeRecord>, SeedGroup) {
+        let mut records: Vec<EpisodeRecord> = (0..4)
+            .map(|e| EpisodeRecord::from_outcome(raw("time-based", e)))
+            .collect();
+        let successes = [3u64, 1, 4];
+        for (t, &k) in successes.iter().enumerate() {
+            for e in 0..4u64 {
+                records.push(EpisodeRecord::from_outcome(RawEpisode {
+                    reached_goal: e < k,
+                    collided: t == 1 && e == 3,
+                    nr: 2 * (t as u64 + 1),
+                    control_steps: 100 * (t as u64 + 1),
+                    ..raw(&format!("dqn-t{t}"), e)
+                }));
+            }
+        }
+        let group = SeedGroup {
+            base: "dqn".into(),
+            members: (0..3).map(|t| (t, format!("dqn-t{t}"))).collect(),
+        };
+        (records, group)
+    }
+
+    fn rows(records: &[EpisodeRecord], group: &SeedGroup) -> (Vec<Summary>, SeedRows) {
+        let summaries = summarise_with(records, &SummaryConfig::default());
+        let cfg = BootstrapConfig::default();
+        let agg = aggregate_seeds(records, &summaries, std::slice::from_ref(group), &cfg);
+        (summaries, agg)
+    }
+
+    #[test]
+    fn aggregated_row_equals_the_hand_computation() {
+        let (records, group) = three_seeds();
+        let (summaries, agg) = rows(&records, &group);
+        assert_eq!(summaries.len(), 4);
+        let labels: Vec<&str> = agg.summaries.iter().map(|s| s.strategy.as_str()).collect();
+        assert_eq!(labels, ["time-based", "dqn"]);
+        assert_eq!(agg.spreads[0], None);
+        assert_eq!(agg.summaries[0], summaries[0]);
+        let (row, spread) = (&agg.summaries[1], agg.spreads[1].as_ref().unwrap());
+        assert_eq!(spread.seeds, 3);
+        // SR: per-seed 75, 25, 100 percent
+        assert!((row.sr - 200.0 / 3.0).abs() < 1e-12, "{}", row.sr);
+        let sd = ((75.0f64 - 200.0 / 3.0).powi(2)
+            + (25.0f64 - 200.0 / 3.0).powi(2)
+            + (100.0f64 - 200.0 / 3.0).powi(2))
+            / 2.0;
+        let sr = spread.metrics[0];
+        assert!((sr.sd.unwrap() - sd.sqrt()).abs() < 1e-9, "{sr:?}");
+        assert_eq!((sr.min, sr.max), (25.0, 100.0));
+        // CR: 0, 25, 0 percent
+        assert!((row.cr - 25.0 / 3.0).abs() < 1e-12);
+        assert_eq!((spread.metrics[1].min, spread.metrics[1].max), (0.0, 25.0));
+        // NR: 2, 4, 6 per episode, 4 episodes per seed: totals 8, 16, 24, mean 16, SD 8
+        assert_eq!((row.episodes, row.nr_total), (4, 16));
+        assert_eq!(row.nr_per_episode, 4.0);
+        let nr = spread.metrics[5];
+        assert_eq!((nr.min, nr.max), (8.0, 24.0));
+        assert!((nr.sd.unwrap() - 8.0).abs() < 1e-12);
+        // counts: rounded means of 3, 1, 4 successes and 0, 1, 0 collisions
+        assert_eq!((row.successes, row.collisions), (3, 0));
+        assert_eq!(row.mean_control_steps, 200.0);
+        // the intervals are one direct call of the two-stage bootstrap over the same values
+        let per_seed: Vec<Vec<Vec<f64>>> = (0..3)
+            .map(|t| {
+                let label = format!("dqn-t{t}");
+                Metric::ALL
+                    .iter()
+                    .map(|m| {
+                        records
+                            .iter()
+                            .filter(|r| r.strategy == label)
+                            .map(|r| m.value(r))
+                            .collect()
+                    })
+                    .collect()
+            })
+            .collect();
+        let slices: Vec<Vec<&[f64]>> = per_seed
+            .iter()
+            .map(|c| c.iter().map(Vec::as_slice).collect())
+            .collect();
+        let direct = two_stage_bootstraps(&slices, &BootstrapConfig::default());
+        let d = |k: usize| direct[k].unwrap();
+        assert_eq!(
+            (row.sr_lo, row.sr_hi),
+            (100.0 * d(0).interval.lo, 100.0 * d(0).interval.hi)
+        );
+        assert_eq!(
+            (row.cr_lo, row.cr_hi),
+            (100.0 * d(1).interval.lo, 100.0 * d(1).interval.hi)
+        );
+        assert_eq!(
+            (row.sgt, row.sgt_lo, row.sgt_hi),
+            (d(2).mean, d(2).interval.lo, d(2).interval.hi)
+        );
+        assert_eq!(
+            (row.spl_lo, row.spl_hi),
+            (d(4).interval.lo, d(4).interval.hi)
+        );
+        assert_eq!(row.nr_total_interval(), d(5).interval.scaled(4.0));
+        // not the Wilson interval of the pooled episodes
+        let pooled = wilson(8, 12).scaled(100.0);
+        assert_ne!((row.sr_lo, row.sr_hi), (pooled.lo, pooled.hi));
+    }
+
+    #[test]
+    fn missing_seeds_and_other_blocks() {
+        let (mut records, group) = three_seeds();
+        // map 9 has only seed 2 of the group (its other jobs not done)
+        records.extend((0..4).map(|e| {
+            EpisodeRecord::from_outcome(RawEpisode {
+                map: "9".into(),
+                ..raw("dqn-t2", e)
+            })
+        }));
+        let (_, agg) = rows(&records, &group);
+        let got: Vec<(String, String, Option<usize>)> = agg
+            .summaries
+            .iter()
+            .zip(&agg.spreads)
+            .map(|(s, p)| {
+                (
+                    s.map.clone(),
+                    s.strategy.clone(),
+                    p.as_ref().map(|p| p.seeds),
+                )
+            })
+            .collect();
+        assert_eq!(
+            got,
+            [
+                ("16".into(), "time-based".into(), None),
+                ("16".into(), "dqn".into(), Some(3)),
+                ("9".into(), "dqn".into(), Some(1)),
+            ]
+        );
+        assert_eq!(agg.spreads[2].as_ref().unwrap().metrics[0].sd, None);
+        // without groups nothing changes
+        let summaries = summarise_with(&records, &SummaryConfig::default());
+        let plain = aggregate_seeds(&records, &summaries, &[], &BootstrapConfig::default());
+        assert_eq!(plain.summaries, summaries);
+        assert!(plain.spreads.iter().all(Option::is_none));
+    }
+
+    #[test]
+    fn rendered_with_seed_columns_and_spread() {
+        let (records, group) = three_seeds();
+        let (summaries, agg) = rows(&records, &group);
+        let t = Table::with_spreads(&agg.summaries, &agg.spreads);
+        let md = t.to_string_in(TableFormat::Markdown);
+        assert!(md.contains("| Strategy | Seeds | SR [%] ↑ |"), "{md}");
+        assert!(md.contains("\n|:--|--:|--:|"), "{md}");
+        assert!(md.contains("| time-based |  | **100.0** ["), "{md}");
+        assert!(md.contains("| dqn | 3 | 66.7 ["), "{md}");
+        // SD of 75, 25, 100 % is 38.2; NR totals 8, 16, 24
+        assert!(
+            md.contains("Spread over training seeds")
+                && md.contains("| Strategy | Seeds | SR [%] | CR [%] |")
+                && md.contains("| dqn | 3 | 38.2 (25.0-100.0) |")
+                && md.contains("| 8 (8-24) |"),
+            "{md}"
+        );
+        assert!(
+            md.trim_end()
+                .ends_with("spread over seeds under the block."),
+            "{md}"
+        );
+        let tex = t.to_string_in(TableFormat::Latex);
+        assert!(
+            tex.contains("Strategy & Seeds & SR")
+                && tex.contains("\\begin{tabular}{lrrrrrrr}")
+                && tex.contains("\\multicolumn{8}{l}")
+                && tex.contains("dqn & 3 & 38.2 (25.0--100.0) &")
+                && tex.contains("time-based &  & "),
+            "{tex}"
+        );
+        let csv = t.to_string_in(TableFormat::Csv);
+        let lines: Vec<&str> = csv.lines().collect();
+        assert!(
+            lines[0].ends_with(",best,seeds,sr_seed_sd,sr_seed_min,sr_seed_max,cr_seed_sd,cr_seed_min,cr_seed_max,sgt_seed_sd,sgt_seed_min,sgt_seed_max,sgt_paper_seed_sd,sgt_paper_seed_min,sgt_paper_seed_max,spl_seed_sd,spl_seed_min,spl_seed_max,nr_seed_sd,nr_seed_min,nr_seed_max"),
+            "{}",
+            lines[0]
+        );
+        assert!(lines[1].ends_with(&",".repeat(19)), "{}", lines[1]);
+        assert!(lines[2].contains(",3,38.2,25.0,100.0,"), "{}", lines[2]);
+        let width = lines[0].split(',').count();
+        assert!(lines.iter().all(|l| l.split(',').count() == width));
+        // the per-seed rows render exactly as a table without seeds always did
+        let plain = Table::with_spreads(&summaries, &vec![None; summaries.len()]);
+        for f in [TableFormat::Markdown, TableFormat::Latex, TableFormat::Csv] {
+            assert_eq!(
+                plain.to_string_in(f),
+                Table::new(&summaries).to_string_in(f)
+            );
+        }
+        assert!(
+            !Table::new(&summaries)
+                .to_string_in(TableFormat::Markdown)
+                .contains("Seeds")
+        );
+    }
+
+    #[test]
+    fn json_rows_carry_every_summary_field_and_the_seeds() {
+        let (records, group) = three_seeds();
+        let (_, agg) = rows(&records, &group);
+        let json = Table::with_spreads(&agg.summaries, &agg.spreads).to_json();
+        let v: serde_json::Value = serde_json::from_str(&json).unwrap();
+        let rows = v.as_array().unwrap();
+        assert_eq!(rows.len(), 2);
+        let fields = serde_json::to_value(Summary::default()).unwrap();
+        for r in rows {
+            for key in fields.as_object().unwrap().keys() {
+                assert!(r.get(key).is_some(), "missing {key}");
+            }
+        }
+        assert_eq!(rows[0]["strategy"], "time-based");
+        assert!(rows[0]["seeds"].is_null() && rows[0]["sr_seed_sd"].is_null());
+        assert_eq!(rows[1]["strategy"], "dqn");
+        assert_eq!(rows[1]["seeds"], 3);
+        assert_eq!(rows[1]["sr_seed_min"], 25.0);
+        assert_eq!(rows[1]["nr_seed_max"], 24.0);
+        assert_eq!(rows[1]["nr_total"], 16);
+        assert!((rows[1]["sr"].as_f64().unwrap() - 200.0 / 3.0).abs() < 1e-12);
+        // a table without seeds: every seed field null
+        let plain = Table::new(&agg.summaries[..1]).to_json();
+        let v: serde_json::Value = serde_json::from_str(&plain).unwrap();
+        assert!(v[0]["seeds"].is_null() && v[0]["nr_seed_max"].is_null());
+    }
+
+    #[test]
+    fn spread_cells() {
+        let m = MetricSpread {
+            sd: Some(4.26),
+            min: 72.0,
+            max: 80.04,
+        };
+        assert_eq!(spread_cell(&m, 1, "-"), "4.3 (72.0-80.0)");
+        let one = MetricSpread { sd: None, ..m };
+        assert_eq!(spread_cell(&one, 0, "--"), "n/a (72--80)");
+    }
+}
