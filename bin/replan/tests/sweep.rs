@@ -257,6 +257,122 @@ episodes = 3
 }
 
 #[test]
+fn training_seeds_are_one_row_unless_per_seed() {
+    let tmp = tempfile::tempdir().unwrap();
+    let train = "timesteps = 100000, envs = 2, buffer = 400, dqn = { learning_starts = 60, batch_size = 16 }";
+    let exp = write(
+        tmp.path(),
+        "s.toml",
+        &format!(
+            r#"
+name = "s"
+maps = [16]
+strategies = ["time-based", {{ train = {{ seeds = [0, 1], {train} }} }},
+              {{ label = "other", train = {{ seeds = [0, 2], {train} }} }}]
+episodes = 3
+"#
+        ),
+    );
+    let out = tmp.path().join("run");
+    ok(replan(&[
+        "--quiet",
+        "sweep",
+        "--experiment",
+        s(&exp),
+        "--out",
+        s(&out),
+        "--train-timesteps",
+        "120",
+    ]));
+    let md = ok(replan(&["table", s(&out)]));
+    assert!(
+        md.contains("| Strategy | Seeds |")
+            && md.contains("| time-based |  |")
+            && md.contains("| dqn | 2 |")
+            && md.contains("| other | 2 |")
+            && md.contains("Spread over training seeds")
+            && !md.contains("dqn-t0"),
+        "{md}"
+    );
+    assert_eq!(fs::read_to_string(out.join("table.md")).unwrap(), md);
+    let per_seed = ok(replan(&["table", s(&out), "--per-seed"]));
+    assert!(
+        per_seed.contains("| dqn-t0 |")
+            && per_seed.contains("| dqn-t1 |")
+            && per_seed.contains("| other-t2 |")
+            && !per_seed.contains("Seeds"),
+        "{per_seed}"
+    );
+    // paired within each training seed against a rule; per-seed labels need --per-seed
+    let paired = ok(replan(&["table", s(&out), "--paired", "dqn,time-based"]));
+    assert!(
+        paired.contains("### Paired difference dqn − time-based over training seeds")
+            && paired.contains("| 16 | dijkstra + dwa | 2 | 6 |"),
+        "{paired}"
+    );
+    bad(
+        replan(&["table", s(&out), "--paired", "dqn-t0,time-based"]),
+        &[
+            "--paired",
+            "\"dqn-t0\" is one training seed of \"dqn\"",
+            "--per-seed",
+        ],
+    );
+    let one = ok(replan(&[
+        "table",
+        s(&out),
+        "--per-seed",
+        "--paired",
+        "dqn-t0,time-based",
+    ]));
+    assert!(
+        one.contains("### Paired difference dqn-t0 − time-based (same seeds;")
+            && one.contains("| 16 | dijkstra + dwa | 3 |"),
+        "{one}"
+    );
+    bad(
+        replan(&["table", s(&out), "--paired", "dqn,other"]),
+        &[
+            "--paired dqn,other",
+            "dqn has training seeds [0, 1] but other has [0, 2]",
+        ],
+    );
+    // JSON: one object per row with the seed fields
+    let json: serde_json::Value =
+        serde_json::from_str(&ok(replan(&["table", s(&out), "--format", "json"]))).unwrap();
+    let rows = json.as_array().unwrap();
+    let names: Vec<&str> = rows
+        .iter()
+        .map(|r| r["strategy"].as_str().unwrap())
+        .collect();
+    assert_eq!(names, ["time-based", "dqn", "other"]);
+    assert!(rows[0]["seeds"].is_null() && rows[0]["sr_seed_sd"].is_null());
+    assert_eq!(rows[1]["seeds"], 2);
+    assert!(rows[1]["sgt"].is_f64() && rows[1]["sgt_seed_min"].is_f64());
+    assert_eq!(rows[1]["episodes"], 3);
+    let csv = ok(replan(&["table", s(&out), "--format", "csv"]));
+    assert!(
+        csv.lines().next().unwrap().ends_with(",nr_seed_max"),
+        "{csv}"
+    );
+    bad(
+        replan(&[
+            "table",
+            s(&out),
+            "--format",
+            "json",
+            "--paired",
+            "dqn,time-based",
+        ]),
+        &["--format json", "--paired"],
+    );
+    bad(
+        replan(&["table", s(&out), "--format", "xml"]),
+        &["--format xml", "md, tex, csv or json"],
+    );
+}
+
+#[test]
 fn bad_inputs_exit_2_with_one_line_naming_file_and_field() {
     let tmp = tempfile::tempdir().unwrap();
     let out = tmp.path().join("out");
