@@ -30,7 +30,8 @@ pairs_table1="dqn,no-replan dqn,distance-based dqn,stuck-based dqn,time-based dq
 pairs_table2="dqn,stuck-based dqn,time-based"
 pairs_table3="dqn-per-q,dqn-per-td dqn-per-q,dqn-no-per dqn-per-td,dqn-no-per dqn-per-q,time-based"
 
-for t in table1 table2 table3; do
+# Table III right after Table I: it reuses its 16-pillar models and finishes the DQN questions first.
+for t in table1 table3 table2; do
   t0=$(date +%s)
   echo "== $t"
   "$replan" --quiet sweep --experiment "experiments/findings/$t.toml" --out "$out/$t" "${extra[@]}" >"$out/$t.log"
