@@ -54,15 +54,8 @@ fn test_of(records: &[EpisodeRecord], a: &GroupKey, b: &GroupKey, metric: Metric
     mcnemar(&paired_outcomes(&of(a), &of(b)))
 }
 
-/// The paired rows of strategies `a` and `b` in every block of `summaries` where both have
-/// common seeds (blocks in the summaries' order).
-pub fn paired_rows(
-    records: &[EpisodeRecord],
-    summaries: &[Summary],
-    a: &str,
-    b: &str,
-    cfg: &BootstrapConfig,
-) -> Vec<PairedRow> {
+/// The (map, planner pair) blocks of `summaries` in their order (keys with an empty strategy).
+pub(crate) fn blocks_of(summaries: &[Summary]) -> Vec<GroupKey> {
     let mut blocks: Vec<GroupKey> = Vec::new();
     for s in summaries {
         let k = GroupKey {
@@ -73,6 +66,19 @@ pub fn paired_rows(
             blocks.push(k);
         }
     }
+    blocks
+}
+
+/// The paired rows of strategies `a` and `b` in every block of `summaries` where both have
+/// common seeds (blocks in the summaries' order).
+pub fn paired_rows(
+    records: &[EpisodeRecord],
+    summaries: &[Summary],
+    a: &str,
+    b: &str,
+    cfg: &BootstrapConfig,
+) -> Vec<PairedRow> {
+    let blocks = blocks_of(summaries);
     let mut rows = Vec::new();
     for block in blocks {
         let key = |s: &str| GroupKey {

@@ -89,16 +89,7 @@ pub fn paired_seed_rows(
             ga.seeds()
         }
     };
-    let mut blocks: Vec<GroupKey> = Vec::new();
-    for s in summaries {
-        let k = GroupKey {
-            strategy: String::new(),
-            ..s.key()
-        };
-        if !blocks.contains(&k) {
-            blocks.push(k);
-        }
-    }
+    let blocks = crate::paired::blocks_of(summaries);
     Ok(blocks
         .into_iter()
         .filter_map(|block| block_row(records, block, a, b, &seeds, cfg))

@@ -280,8 +280,8 @@ struct Queue<C> {
 }
 
 /// Runs `works` on `workers` threads (default: the pool's), each job on its share of the
-/// pool's threads. A job starts once the training it evaluates is done; jobs are taken in job
-/// order, so one worker runs them exactly as a serial sweep does. Every job writes only its own
+/// pool's threads. A job starts once the training it evaluates is done; the evaluation of a
+/// finished model goes first, then jobs are taken in job order. Every job writes only its own
 /// folder and depends only on its inputs, so the results do not depend on the schedule. After a
 /// failure no new job starts; the error returned is that of the first failed job in job order.
 fn run_parallel<P: Plugins>(
@@ -344,11 +344,18 @@ fn worker<P: Plugins>(
                     wake.notify_all();
                     return;
                 }
-                let ready = q.waiting.iter().position(|slot| {
-                    slot.as_ref().is_some_and(|(_, w)| {
-                        w.needs().is_none_or(|t| !q.training.iter().any(|x| x == t))
+                // A finished model's evaluation first, so that its cell is complete early.
+                let startable = |slot: &Option<(usize, Work<P::TrainConfig>)>, trained: bool| {
+                    slot.as_ref().is_some_and(|(_, w)| match w.needs() {
+                        Some(t) => !q.training.iter().any(|x| x == t),
+                        None => !trained,
                     })
-                });
+                };
+                let ready = q
+                    .waiting
+                    .iter()
+                    .position(|s| startable(s, true))
+                    .or_else(|| q.waiting.iter().position(|s| startable(s, false)));
                 match ready {
                     Some(k) => break q.waiting[k].take(),
                     None => match wake.wait(q) {
