@@ -280,8 +280,8 @@ struct Queue<C> {
 }
 
 /// Runs `works` on `workers` threads (default: the pool's), each job on its share of the
-/// pool's threads. A job starts once the training it evaluates is done; the evaluation of a
-/// finished model goes first, then jobs are taken in job order. Every job writes only its own
+/// pool's threads. A job starts once the training it evaluates is done; startable evaluations go
+/// before trainings, each kind in job order. Every job writes only its own
 /// folder and depends only on its inputs, so the results do not depend on the schedule. After a
 /// failure no new job starts; the error returned is that of the first failed job in job order.
 fn run_parallel<P: Plugins>(
@@ -344,11 +344,14 @@ fn worker<P: Plugins>(
                     wake.notify_all();
                     return;
                 }
-                // A finished model's evaluation first, so that its cell is complete early.
-                let startable = |slot: &Option<(usize, Work<P::TrainConfig>)>, trained: bool| {
-                    slot.as_ref().is_some_and(|(_, w)| match w.needs() {
-                        Some(t) => !q.training.iter().any(|x| x == t),
-                        None => !trained,
+                // Evaluations before trainings: rule cells and the cells of finished models
+                // complete early, so an interrupted sweep has whole cells to show.
+                let startable = |slot: &Option<(usize, Work<P::TrainConfig>)>, eval: bool| {
+                    slot.as_ref().is_some_and(|(_, w)| match w {
+                        Work::Train(..) => !eval,
+                        Work::Eval(_) => {
+                            w.needs().is_none_or(|t| !q.training.iter().any(|x| x == t))
+                        }
                     })
                 };
                 let ready = q
