@@ -37,11 +37,6 @@ pub(crate) struct Incremental {
     epoch: u32,
 }
 
-#[inline]
-fn entry(key: f32, k: usize) -> Reverse<u64> {
-    Reverse(((key.to_bits() as u64) << 32) | k as u64)
-}
-
 impl Incremental {
     pub(crate) fn new() -> Self {
         Incremental {
@@ -88,7 +83,7 @@ impl Incremental {
                 } else if v < huge && k != kg {
                     self.rhs[k] = v;
                     f.values[k] = huge;
-                    self.heap.push(entry(v, k));
+                    self.push(v, k);
                 }
                 f.mask[k] = st & MASKED;
             }
@@ -189,10 +184,11 @@ impl Incremental {
             | (f.mask[k - 1] & MASKED) << 3
     }
 
-    /// Whether `u` may expand (unmasked, or the goal).
+    /// Queues cell `k` with `key` (non-negative, so its bits order as the floats).
     #[inline]
-    fn expands(&self, f: &Field, u: usize) -> bool {
-        f.mask[u] & MASKED == 0 || u == self.goal
+    fn push(&mut self, key: f32, k: usize) {
+        self.heap
+            .push(Reverse(((key.to_bits() as u64) << 32) | k as u64));
     }
 
     /// Recomputes `rhs(x)` from its in-edges and queues `x` if inconsistent.
@@ -203,11 +199,28 @@ impl Incremental {
         let huge = f.huge;
         let mut best = huge;
         if f.mask[x] & MASKED == 0 {
-            let pw = f.pw as isize;
-            for (n, &(di, dj)) in OFFSETS.iter().enumerate() {
-                let u = (x as isize - (di as isize + dj as isize * pw)) as usize;
+            let pw = f.pw;
+            // In-neighbours x - offset in OFFSETS order. Only the goal expands while masked, and
+            // every other masked cell holds HUGE, so a finite g already means "expands".
+            let us = [
+                x - pw,
+                x - 1,
+                x + pw,
+                x + 1,
+                x - pw - 1,
+                x + pw - 1,
+                x - pw + 1,
+                x + pw + 1,
+            ];
+            for n in 0..8 {
+                let u = us[n];
                 let gu = f.values[u];
-                if gu == huge || !self.expands(f, u) || Self::orth(f, u) & CUT[n] != 0 {
+                if gu == huge {
+                    continue;
+                }
+                debug_assert!(f.mask[u] & MASKED == 0 || u == self.goal);
+                // corner cutting only restricts the diagonals 5..7
+                if n >= 5 && Self::orth(f, u) & CUT[n] != 0 {
                     continue;
                 }
                 let c = gu + f.edge[n];
@@ -219,7 +232,7 @@ impl Incremental {
         self.rhs[x] = best;
         let g = f.values[x];
         if g != best {
-            self.heap.push(entry(g.min(best), x));
+            self.push(g.min(best), x);
         }
     }
 
@@ -275,17 +288,26 @@ impl Incremental {
                         self.rhs[s] = c;
                         let gs = f.values[s];
                         if gs != c {
-                            self.heap.push(entry(gs.min(c), s));
+                            self.push(gs.min(c), s);
                         }
                     }
                 }
             } else {
-                // underconsistent: the old value is gone; re-derive u and its successors
+                // Underconsistent: the old value is gone. rhs(u) does not depend on g(u), so it
+                // stands; a successor's rhs can only change if u supported it (old g(u) + e is
+                // its minimum), so only those are re-derived: the same rhs values as re-deriving
+                // all eight, without their duplicate queue entries.
                 f.values[u] = huge;
-                self.update_vertex(f, u);
+                if rhs != huge {
+                    self.push(rhs, u);
+                }
+                let orth = Self::orth(f, u);
                 for n in 0..8 {
                     let s = (u as isize + d[n]) as usize;
-                    if f.mask[s] & MASKED == 0 {
+                    if f.mask[s] & MASKED != 0 || s == self.goal || orth & CUT[n] != 0 {
+                        continue;
+                    }
+                    if self.rhs[s] == g + f.edge[n] {
                         self.update_vertex(f, s);
                     }
                 }
