@@ -166,6 +166,7 @@ impl Costmap {
         let (w, h) = (g.width as i32, g.height as i32);
         let (ci, cj) = ((k % g.width) as i32, (k / g.width) as i32);
         let stat = &self.layer.inflated.cells;
+        let delta = if add { 1u16 } else { u16::MAX };
         for &(dj, hw) in &self.rows {
             let j = cj + dj;
             if j < 0 || j >= h {
@@ -173,15 +174,17 @@ impl Costmap {
             }
             let lo = (ci - hw).max(0) as usize;
             let hi = (ci + hw).min(w - 1) as usize;
-            let base = j as usize * g.width;
-            let cover = &mut self.cover[base + lo..=base + hi];
-            let out = &mut self.grid.cells[base + lo..=base + hi];
-            let st = &stat[base + lo..=base + hi];
-            let hs = &self.hit_state[base + lo..=base + hi];
-            for x in 0..cover.len() {
-                cover[x] = if add { cover[x] + 1 } else { cover[x] - 1 };
-                out[x] = st[x].max(hs[x]).max((cover[x] != 0) as u8);
-            }
+            let start = j as usize * g.width + lo;
+            let n = hi + 1 - lo;
+            stamp_row(
+                &mut self.cover,
+                &mut self.grid.cells,
+                stat,
+                &self.hit_state,
+                start,
+                n,
+                delta,
+            );
         }
     }
 
@@ -196,6 +199,56 @@ impl Costmap {
         }
         let dist = DistanceField::from_grid(&m);
         inflate_with_field(&m, &dist, layer.band_max_d2)
+    }
+}
+
+/// Adds `delta` to the counters of cells `start..start + n` and refreshes their output.
+/// Every cell's output is always max(static, hit flag, counter != 0), so a row is done as
+/// one fixed window of `LANES` cells (the compiler keeps it in vector registers) whose
+/// cells past `n` get a zero increment and an unchanged output.
+#[inline]
+fn stamp_row(
+    cover: &mut [u16],
+    out: &mut [u8],
+    st: &[u8],
+    hs: &[u8],
+    start: usize,
+    n: usize,
+    delta: u16,
+) {
+    const LANES: usize = 32;
+    // ONES[LANES - n..][..LANES] is all-ones in its first n lanes
+    const ONES: [u16; 2 * LANES] = {
+        let mut m = [0; 2 * LANES];
+        let mut x = 0;
+        while x < LANES {
+            m[x] = u16::MAX;
+            x += 1;
+        }
+        m
+    };
+    let window = start..start + LANES;
+    if n <= LANES && window.end <= cover.len() {
+        let lanes: &[u16; LANES] = ONES[LANES - n..2 * LANES - n].try_into().unwrap();
+        let cover: &mut [u16; LANES] = (&mut cover[window.clone()]).try_into().unwrap();
+        let out: &mut [u8; LANES] = (&mut out[window.clone()]).try_into().unwrap();
+        let st: &[u8; LANES] = st[window.clone()].try_into().unwrap();
+        let hs: &[u8; LANES] = hs[window].try_into().unwrap();
+        for x in 0..LANES {
+            let c = cover[x].wrapping_add(delta & lanes[x]);
+            cover[x] = c;
+            out[x] = st[x].max(hs[x]).max((c != 0) as u8);
+        }
+        return;
+    }
+    let cells = start..start + n;
+    let cover = &mut cover[cells.clone()];
+    let out = &mut out[cells.clone()];
+    let (st, hs) = (&st[cells.clone()], &hs[cells]);
+    for x in 0..n {
+        let c = cover[x].wrapping_add(delta);
+        cover[x] = c;
+        out[x] = st[x].max(hs[x]).max((c != 0) as u8);
     }
 }
 
