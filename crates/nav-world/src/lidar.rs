@@ -152,8 +152,7 @@ impl Lidar {
                 }
             }
         }
-        hits.sort_unstable();
-        hits.dedup();
+        sort_cells(hits);
     }
 
     /// The first wave's `scan`: exact skip-ahead over free stretches, used without a table.
@@ -367,6 +366,33 @@ fn plain_ray(
         }
     }
     None
+}
+
+/// Sorts cells i-major then j-minor and drops repeats, as `sort_unstable` + `dedup` on `Cell`
+/// do. A scan's few hundred cells are sorted as packed `u32` keys on the stack: integer keys
+/// sort several times faster than the two-field comparison.
+fn sort_cells(hits: &mut Vec<Cell>) {
+    const MAX: usize = 512;
+    let n = hits.len();
+    if n > MAX || hits.iter().any(|c| c.i > 0xFFFF || c.j > 0xFFFF) {
+        hits.sort_unstable();
+        hits.dedup();
+        return;
+    }
+    let mut keys = [0u32; MAX];
+    for (k, c) in keys.iter_mut().zip(hits.iter()) {
+        *k = ((c.i << 16) | c.j) as u32;
+    }
+    let keys = &mut keys[..n];
+    keys.sort_unstable();
+    hits.clear();
+    let mut prev = None;
+    for &k in keys.iter() {
+        if prev != Some(k) {
+            hits.push(Cell::new((k >> 16) as usize, (k & 0xFFFF) as usize));
+            prev = Some(k);
+        }
+    }
 }
 
 /// Number of set bits among the first `n` bits of `bits` (LSB first).
