@@ -477,7 +477,7 @@ fn bad_inputs_exit_2_with_one_line_naming_file_and_field() {
 const TRAINED: &str = r#"
 name = "par"
 maps = [16]
-strategies = ["no-replan", "time-based", { train = { seeds = [0, 1], timesteps = 100000, envs = 2, buffer = 400, dqn = { learning_starts = 60, batch_size = 16 } } }]
+strategies = ["no-replan", "time-based", { episodes = 3, train = { seeds = [0, 1], timesteps = 100000, envs = 2, buffer = 400, dqn = { learning_starts = 60, batch_size = 16 } } }]
 episodes = 4
 "#;
 
@@ -533,6 +533,21 @@ fn parallel_jobs_give_the_serial_results_byte_for_byte() {
         out
     };
     let serial = result_files(&run("serial", "1", "1"));
+    // The entry's own `episodes` (3) beside the file's (4): a header and one row per episode.
+    let rows = |job: &str| {
+        let (_, bytes) = serial
+            .iter()
+            .find(|(n, _)| n == &format!("{job}/episodes.csv"))
+            .unwrap();
+        String::from_utf8_lossy(bytes).lines().count() - 1
+    };
+    assert_eq!(
+        (
+            rows("eval-16-dijkstra-dwa-time-based"),
+            rows("eval-16-dijkstra-dwa-dqn-t1")
+        ),
+        (4, 3)
+    );
     assert!(serial.iter().any(|(n, _)| n.ends_with("model.safetensors")));
     assert_eq!(
         serial

@@ -112,7 +112,10 @@ pub fn run_sweep<P: Plugins>(
         exp.file.episodes,
     );
     check_seed_range(exp.file.seed0, episodes, "--episodes")?;
-    exp.set_episodes(episodes);
+    // Only a flag overrides every cell; the file's value leaves per-entry `episodes` alone.
+    if options.episodes.is_some() {
+        exp.set_episodes(episodes);
+    }
     if let Some(t) = options.train_timesteps {
         if t == 0 || t > MAX_TRAIN_TIMESTEPS {
             return Err(JobError::Input(format!(

@@ -13,7 +13,9 @@ use replan_pomdp::{EnvConfig, ReplanEnv, build_rule};
 fn main() {
     let mut args = std::env::args().skip(1);
     let strategy = args.next().unwrap_or_else(|| "time-based".into());
-    let n: u64 = args.next().map_or(20, |s| s.parse().expect("episode count"));
+    let n: u64 = args
+        .next()
+        .map_or(20, |s| s.parse().expect("episode count"));
     let with_digest = args.next().as_deref() == Some("digest");
     let layer = Arc::new(StaticLayer::new(pillar_map(16).expect("16-pillar map")));
     let mut env = ReplanEnv::new(
