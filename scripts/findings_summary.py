@@ -112,7 +112,11 @@ def main():
         if not folder.is_dir():
             out.append(f"({t}: {folder} missing, not run yet)\n")
             continue
-        rows = json.loads(table(replan, folder, "--format", "json"))
+        try:
+            rows = json.loads(table(replan, folder, "--format", "json"))
+        except subprocess.CalledProcessError as e:
+            out.append(f"({t}: no table yet: {e.stderr.strip()})\n")
+            continue
         if t == "table3":
             for a, b in [("dqn-per-q", "dqn-per-td"), ("dqn-per-q", "dqn-no-per"), ("dqn-per-td", "dqn-no-per"),
                          ("dqn-per-q", "time-based")]:
