@@ -226,10 +226,12 @@ impl GroupKey {
     }
 
     fn matches(&self, r: &EpisodeRecord) -> bool {
-        self.map == r.map
-            && self.global == r.global
-            && self.local == r.local
-            && self.strategy == r.strategy
+        self.holds(r, &self.strategy)
+    }
+
+    /// `r` belongs to this key's block (map, planner pair) with strategy `label`.
+    pub(crate) fn holds(&self, r: &EpisodeRecord, label: &str) -> bool {
+        self.map == r.map && self.global == r.global && self.local == r.local && r.strategy == label
     }
 }
 

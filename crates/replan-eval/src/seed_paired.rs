@@ -103,12 +103,7 @@ type Sample = Vec<(u64, f64)>;
 fn sample(records: &[EpisodeRecord], block: &GroupKey, label: &str, metric: Metric) -> Sample {
     records
         .iter()
-        .filter(|r| {
-            r.map == block.map
-                && r.global == block.global
-                && r.local == block.local
-                && r.strategy == label
-        })
+        .filter(|r| block.holds(r, label))
         .map(|r| (r.seed, metric.value(r)))
         .collect()
 }

@@ -116,18 +116,14 @@ fn aggregate_row(
     group: &SeedGroup,
     cfg: &BootstrapConfig,
 ) -> Option<(Summary, SeedSpread)> {
+    let block = first.key();
     let per_seed: Vec<Vec<&EpisodeRecord>> = group
         .members
         .iter()
         .map(|(_, label)| {
             records
                 .iter()
-                .filter(|r| {
-                    r.map == first.map
-                        && r.global == first.global
-                        && r.local == first.local
-                        && r.strategy == *label
-                })
+                .filter(|r| block.holds(r, label))
                 .collect::<Vec<_>>()
         })
         .filter(|v| !v.is_empty())

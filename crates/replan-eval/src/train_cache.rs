@@ -139,11 +139,13 @@ fn write_sorted(v: &Value, out: &mut String) {
 
 /// The key of a training configuration.
 pub fn cache_key(key: &impl Serialize) -> std::result::Result<CacheKey, serde_json::Error> {
-    let text = canonical_text(key)?;
+    Ok(key_of_text(&canonical_text(key)?))
+}
+
+/// The key of an already canonical text ([`canonical_text`]).
+pub fn key_of_text(text: &str) -> CacheKey {
     let digest = Sha256::digest(text.as_bytes());
-    Ok(CacheKey(
-        digest.iter().map(|b| format!("{b:02x}")).collect(),
-    ))
+    CacheKey(digest.iter().map(|b| format!("{b:02x}")).collect())
 }
 
 /// [`TrainCache::default_root`] with the environment read through `var`.

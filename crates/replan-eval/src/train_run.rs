@@ -16,7 +16,7 @@ use crate::job::{
     JobError, MODEL_FILE, Plugins, Reporter, TrainJob, TrainReport, TrainRun, map_arg,
 };
 use crate::results_dir::write_atomic;
-use crate::train_cache::{CacheKey, TrainCache, TrainingKey, cache_key, canonical_text};
+use crate::train_cache::{CacheKey, TrainCache, TrainingKey, canonical_text, key_of_text};
 use crate::train_settings::{Contradiction, TrainFlags, TrainSettings};
 
 /// Written next to the model: everything needed to rebuild the environments on `--resume`,
@@ -113,10 +113,8 @@ fn key_of<P: Plugins>(
 ) -> Result<(CacheKey, String), JobError> {
     let fail = |e: serde_json::Error| JobError::Failed(format!("training cache key: {e}"));
     let key = TrainingKey::of(env, plugins.cache_config(config).map_err(fail)?).map_err(fail)?;
-    Ok((
-        cache_key(&key).map_err(fail)?,
-        canonical_text(&key).map_err(fail)?,
-    ))
+    let text = canonical_text(&key).map_err(fail)?;
+    Ok((key_of_text(&text), text))
 }
 
 /// Copies the cached run of `key` into `dir`, if the cache has one.
