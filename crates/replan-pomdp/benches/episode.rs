@@ -1,10 +1,8 @@
 //! Whole episodes of the POMDP on one core: the time-based strategy over 20 seeded 16-pillar
 //! episodes (replans included), reported per control step by dividing the median by the steps.
 //! Budget (docs/design.md §5): <= 100 us per control step (stretch 60 us); the original:
-//! ~215 000 us. Measured (docs/results.md, Speed): time-based ~94 us quiet before w/perf, 0.77x
-//! that wall time after it (210-227 us vs 278-295 us interleaved under load 5), no-replan 103-109
-//! vs 127-141 us under the same load. `examples/profile_episodes.rs` runs the same workload for
-//! callgrind.
+//! ~215 000 us. Measured quiet (docs/results.md, Speed): time-based 56.5 us, no-replan 26.3 us
+//! per control step. `examples/profile_episodes.rs` runs the same workload for callgrind.
 
 use std::sync::Arc;
 
