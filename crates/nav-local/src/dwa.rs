@@ -14,7 +14,7 @@
 //! bound of it can still beat the best so far (rounded addition is monotone, and every term
 //! is >= 0); nearest-point queries prune by arc length (`path_index.rs`).
 
-use nav_world::math::{norm, wrap_angle};
+use nav_world::math::{norm, sin_cos, wrap_angle};
 use nav_world::{Pose, Twist, Vec2};
 
 use crate::error::{Check, ConfigError};
@@ -257,20 +257,20 @@ impl Dwa {
         };
         fill(&mut self.vx_ramp, &self.vx_s, v.vx, ax);
         fill(&mut self.vy_ramp, &self.vy_s, v.vy, ay);
-        let sc0 = (libm::sin(pose.yaw), libm::cos(pose.yaw));
+        let sc0 = sin_cos(pose.yaw);
         for (i, &t) in self.om_s.iter().enumerate() {
             let (mut om, mut yaw, mut sc) = (v.omega, pose.yaw, sc0);
             for k in 0..h {
                 self.heading_sc[i * h + k] = sc;
                 om = ramp(om, t, aw * dt);
                 let a = yaw + om * dt;
-                let (s, c) = (libm::sin(a), libm::cos(a));
+                let (s, c) = sin_cos(a);
                 yaw = libm::atan2(s, c); // wrap_angle(a), keeping sin/cos for reuse
                 // sin/cos of the wrapped heading are the ones of `a` when wrapping changed nothing.
                 sc = if yaw == a {
                     (s, c)
                 } else {
-                    (libm::sin(yaw), libm::cos(yaw))
+                    sin_cos(yaw)
                 };
             }
             self.yaw_end[i] = yaw;

@@ -17,7 +17,7 @@
 //! skips the nearest-point queries of samples that cannot enter the best 5; nearest-point
 //! queries start from the previous state's answer and prune by arc length.
 
-use nav_world::math::norm;
+use nav_world::math::{norm, sin_cos};
 use nav_world::rng::{self, SimRng};
 use nav_world::{Twist, Vec2};
 
@@ -228,7 +228,7 @@ impl Mpc {
         let dt = self.cfg.dt;
         let lims = self.cfg.limits();
         let (mut x, mut y, mut yaw) = (pose.x, pose.y, pose.yaw);
-        let (mut sn, mut cs) = (libm::sin(yaw), libm::cos(yaw));
+        let (mut sn, mut cs) = sin_cos(yaw);
         self.states[0] = pose.pos();
         for t in 0..h - 1 {
             let u = self.input(s, t, &lims);
@@ -242,12 +242,12 @@ impl Mpc {
             if t + 2 < h {
                 // The heading is needed only for a further state.
                 let a = yaw + u[2] * dt;
-                let (s1, c1) = (libm::sin(a), libm::cos(a));
+                let (s1, c1) = sin_cos(a);
                 yaw = libm::atan2(s1, c1); // wrap_angle(a)
                 (sn, cs) = if yaw == a {
                     (s1, c1)
                 } else {
-                    (libm::sin(yaw), libm::cos(yaw))
+                    sin_cos(yaw)
                 };
             }
         }

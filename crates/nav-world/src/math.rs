@@ -33,20 +33,28 @@ impl Twist {
     }
 }
 
+/// `(sin a, cos a)` with one argument reduction: the same bits as `libm::sin` and `libm::cos`
+/// called apart (the same reduction and kernels; pinned by a test), for about half the cost.
+#[inline]
+pub fn sin_cos(a: f64) -> (f64, f64) {
+    libm::sincos(a)
+}
+
 /// Wraps an angle to (-pi, pi] the way the original does: atan2(sin a, cos a).
 pub fn wrap_angle(a: f64) -> f64 {
-    libm::atan2(libm::sin(a), libm::cos(a))
+    let (s, c) = sin_cos(a);
+    libm::atan2(s, c)
 }
 
 /// Rotates a vector by `angle` (counter-clockwise).
 pub fn rotate(v: Vec2, angle: f64) -> Vec2 {
-    let (s, c) = (libm::sin(angle), libm::cos(angle));
+    let (s, c) = sin_cos(angle);
     Vec2::new(c * v.x - s * v.y, s * v.x + c * v.y)
 }
 
 /// World vector into the robot frame: rotation by -yaw.
 pub fn to_robot_frame(v: Vec2, yaw: f64) -> Vec2 {
-    let (s, c) = (libm::sin(yaw), libm::cos(yaw));
+    let (s, c) = sin_cos(yaw);
     Vec2::new(c * v.x + s * v.y, -s * v.x + c * v.y)
 }
 
@@ -65,6 +73,47 @@ mod tests {
         assert!((wrap_angle(3.0 * PI) - PI).abs() < 1e-9);
         assert!((wrap_angle(0.5) - 0.5).abs() < 1e-15);
         assert!((wrap_angle(-0.5 - 2.0 * PI) + 0.5).abs() < 1e-12);
+    }
+
+    /// `sin_cos` must equal the separate calls bit for bit: the simulator's trajectories (and
+    /// the golden episodes) depend on it.
+    #[test]
+    fn sin_cos_equals_separate_calls_bit_for_bit() {
+        let check = |a: f64| {
+            let (s, c) = sin_cos(a);
+            assert_eq!(s.to_bits(), libm::sin(a).to_bits(), "sin({a:e})");
+            assert_eq!(c.to_bits(), libm::cos(a).to_bits(), "cos({a:e})");
+        };
+        let mut state = 0x9e37_79b9_7f4a_7c15u64;
+        let mut next = || {
+            // xorshift64*: any well-spread sequence will do
+            state ^= state >> 12;
+            state ^= state << 25;
+            state ^= state >> 27;
+            state.wrapping_mul(0x2545_f491_4f6c_dd1d)
+        };
+        for _ in 0..200_000 {
+            let u = (next() >> 11) as f64 / (1u64 << 53) as f64;
+            check((u - 0.5) * 8.0 * PI); // the yaws and headings of the simulator
+            check(f64::from_bits(next())); // every exponent, NaN and infinities included
+        }
+        // The small-argument thresholds of sin (2^-26) and cos (2^-27 sqrt 2) differ from
+        // sincos's single one, and the reduction switches at pi/4: walk across all of them.
+        for centre in [2f64.powi(-26), 2f64.powi(-27) * 2f64.sqrt(), PI / 4.0, 0.0] {
+            let mut a = centre;
+            let mut b = centre;
+            for _ in 0..2000 {
+                check(a);
+                check(-a);
+                check(b);
+                check(-b);
+                a = f64::from_bits(a.to_bits() + 1);
+                b = f64::from_bits(b.to_bits().saturating_sub(1));
+            }
+        }
+        for k in -64..=64 {
+            check(k as f64 * PI / 4.0);
+        }
     }
 
     #[test]
