@@ -20,6 +20,8 @@ const BUCKET_M: f64 = 1.0;
 /// Rejection sampling gives up after this many draws per requested sample (the original would
 /// loop forever on a fully blocked map); the roadmap then has fewer samples.
 const MAX_DRAWS_PER_SAMPLE: usize = 100;
+/// `edge_count` of a node whose edges are not built yet.
+const UNBUILT: u32 = u32::MAX;
 
 /// Options of [`Prm`].
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
@@ -129,27 +131,35 @@ impl Prm {
         nodes
     }
 
-    /// For every node, the first `k_edges` valid edges in (distance, index) order.
-    fn build_edges(&mut self, map: &BlockedGrid, nodes: &[Vec2]) {
+    /// Indexes this plan's nodes; every node's edge list starts unbuilt.
+    fn index_nodes(&mut self, map: &BlockedGrid, nodes: &[Vec2]) {
         let g = map.geom;
         let (origin, ext) = (g.origin, g.extent_m());
-        let index = match self.index.take() {
+        let mut index = match self.index.take() {
             Some(mut ix) if ix.fits(origin, ext, BUCKET_M) => {
                 ix.clear();
                 ix
             }
             _ => PointIndex::new(origin, ext, BUCKET_M),
         };
-        let mut index = index;
         for &p in nodes {
             index.insert(p);
         }
-        let k = self.opts.k_edges;
+        self.index = Some(index);
         self.edges.clear();
-        self.edges.resize(nodes.len() * k, 0);
+        self.edges.resize(nodes.len() * self.opts.k_edges, 0);
         self.edge_count.clear();
-        self.edge_count.resize(nodes.len(), 0);
-        for i in 0..nodes.len() {
+        self.edge_count.resize(nodes.len(), UNBUILT);
+    }
+
+    /// Node i's first `k_edges` valid edges in (distance, index) order, built on first use.
+    /// An edge list depends only on the nodes and the map, so building it when the search
+    /// first expands the node gives the roadmap the original builds for every node; nodes the
+    /// search never expands (often a third of them) are never connected.
+    fn edges_of(&mut self, map: &BlockedGrid, nodes: &[Vec2], i: usize) -> &[u32] {
+        let k = self.opts.k_edges;
+        if self.edge_count[i] == UNBUILT {
+            let index = self.index.as_mut().expect("index_nodes runs before the search");
             let slots = &mut self.edges[i * k..(i + 1) * k];
             let mut kept = 0usize;
             if k > 0 {
@@ -163,15 +173,14 @@ impl Prm {
             }
             self.edge_count[i] = kept as u32;
         }
-        self.index = Some(index);
+        &self.edges[i * k..i * k + self.edge_count[i] as usize]
     }
 
     /// Dijkstra from node 0 to the last node. The open-set minimum is the first in insertion
     /// order among equal costs (the original's dict), hence the (cost, first-insertion) key.
-    fn search(&self, nodes: &[Vec2]) -> Option<Vec<usize>> {
+    fn search(&mut self, map: &BlockedGrid, nodes: &[Vec2]) -> Option<Vec<usize>> {
         let n = nodes.len();
         let goal = n - 1;
-        let k = self.opts.k_edges;
         let mut cost = vec![f64::INFINITY; n];
         let mut parent = vec![usize::MAX; n];
         let mut seq = vec![u32::MAX; n];
@@ -198,7 +207,7 @@ impl Prm {
                 return Some(path);
             }
             closed[c] = true;
-            for &j in &self.edges[c * k..c * k + self.edge_count[c] as usize] {
+            for &j in self.edges_of(map, nodes, c) {
                 let j = j as usize;
                 if closed[j] {
                     continue;
@@ -222,9 +231,9 @@ impl Prm {
 impl GlobalPlanner for Prm {
     fn plan(&mut self, map: &BlockedGrid, start: Vec2, goal: Vec2) -> Plan {
         let nodes = self.nodes(map, start, goal);
-        self.build_edges(map, &nodes);
+        self.index_nodes(map, &nodes);
         self.waypoints.clear();
-        let Some(ids) = self.search(&nodes) else {
+        let Some(ids) = self.search(map, &nodes) else {
             return Plan::default();
         };
         self.waypoints.extend(ids.iter().map(|&i| nodes[i]));
@@ -285,8 +294,7 @@ mod tests {
             8,
         );
         let nodes = p.nodes(&map, Vec2::new(1.0, 1.0), Vec2::new(12.4, 12.4));
-        p.build_edges(&map, &nodes);
-        let k = p.opts.k_edges;
+        p.index_nodes(&map, &nodes);
         for i in 0..nodes.len() {
             let mut order: Vec<usize> = (0..nodes.len()).filter(|&j| j != i).collect();
             order.sort_by(|&a, &b| {
@@ -297,11 +305,40 @@ mod tests {
             let want: Vec<u32> = order
                 .into_iter()
                 .filter(|&j| segment_free(&map, nodes[i], nodes[j]))
-                .take(k)
+                .take(p.opts.k_edges)
                 .map(|j| j as u32)
                 .collect();
-            let got = &p.edges[i * k..i * k + p.edge_count[i] as usize];
-            assert_eq!(got, &want[..], "node {i}");
+            assert_eq!(p.edges_of(&map, &nodes, i), &want[..], "node {i}");
+        }
+    }
+
+    /// The search builds edge lists only for the nodes it expands; the path must be the one of
+    /// the full roadmap (every node connected first, as the original does).
+    #[test]
+    fn lazy_edges_give_the_full_roadmaps_path() {
+        let map = map16();
+        let cases = [
+            (Vec2::new(1.0, 24.0), Vec2::new(24.0, 1.0)),
+            (Vec2::new(12.4, 12.4), Vec2::new(24.0, 24.0)),
+            (Vec2::new(6.0, 1.2), Vec2::new(7.0, 9.0)),
+        ];
+        for seed in 0..4 {
+            for &(s, t) in &cases {
+                let mut lazy = Prm::new(PrmConfig::default(), seed);
+                let mut full = lazy.clone();
+                let nodes = lazy.nodes(&map, s, t);
+                assert_eq!(full.nodes(&map, s, t), nodes);
+                lazy.index_nodes(&map, &nodes);
+                full.index_nodes(&map, &nodes);
+                for i in 0..nodes.len() {
+                    full.edges_of(&map, &nodes, i);
+                }
+                let got = lazy.search(&map, &nodes);
+                assert_eq!(got, full.search(&map, &nodes), "seed {seed}, {s} -> {t}");
+                assert!(got.is_some());
+                let unbuilt = lazy.edge_count.iter().filter(|&&c| c == UNBUILT).count();
+                assert!(unbuilt > 0, "the search expanded every node (seed {seed})");
+            }
         }
     }
 
@@ -325,7 +362,13 @@ mod tests {
             );
             p.edges = vec![first, second, 3, 0, 3, 0, 0, 0];
             p.edge_count = vec![2, 1, 1, 0];
-            assert_eq!(p.search(&nodes), Some(vec![0, first as usize, 3]));
+            let map = BlockedGrid::new_free(GridGeometry {
+                width: 30,
+                height: 30,
+                resolution: 0.1,
+                origin: Vec2::new(-1.0, -1.5),
+            });
+            assert_eq!(p.search(&map, &nodes), Some(vec![0, first as usize, 3]));
         }
     }
 
