@@ -159,7 +159,10 @@ impl Prm {
     fn edges_of(&mut self, map: &BlockedGrid, nodes: &[Vec2], i: usize) -> &[u32] {
         let k = self.opts.k_edges;
         if self.edge_count[i] == UNBUILT {
-            let index = self.index.as_mut().expect("index_nodes runs before the search");
+            let index = self
+                .index
+                .as_mut()
+                .expect("index_nodes runs before the search");
             let slots = &mut self.edges[i * k..(i + 1) * k];
             let mut kept = 0usize;
             if k > 0 {

@@ -267,11 +267,7 @@ impl Dwa {
                 let (s, c) = sin_cos(a);
                 yaw = libm::atan2(s, c); // wrap_angle(a), keeping sin/cos for reuse
                 // sin/cos of the wrapped heading are the ones of `a` when wrapping changed nothing.
-                sc = if yaw == a {
-                    (s, c)
-                } else {
-                    sin_cos(yaw)
-                };
+                sc = if yaw == a { (s, c) } else { sin_cos(yaw) };
             }
             self.yaw_end[i] = yaw;
         }

@@ -244,11 +244,7 @@ impl Mpc {
                 let a = yaw + u[2] * dt;
                 let (s1, c1) = sin_cos(a);
                 yaw = libm::atan2(s1, c1); // wrap_angle(a)
-                (sn, cs) = if yaw == a {
-                    (s1, c1)
-                } else {
-                    sin_cos(yaw)
-                };
+                (sn, cs) = if yaw == a { (s1, c1) } else { sin_cos(yaw) };
             }
         }
         true
