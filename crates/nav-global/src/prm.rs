@@ -155,7 +155,7 @@ impl Prm {
     /// Node i's first `k_edges` valid edges in (distance, index) order, built on first use.
     /// An edge list depends only on the nodes and the map, so building it when the search
     /// first expands the node gives the roadmap the original builds for every node; nodes the
-    /// search never expands (often a third of them) are never connected.
+    /// search never expands are never connected.
     fn edges_of(&mut self, map: &BlockedGrid, nodes: &[Vec2], i: usize) -> &[u32] {
         let k = self.opts.k_edges;
         if self.edge_count[i] == UNBUILT {
