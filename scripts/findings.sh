@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # The findings runs (docs/findings.md): the paper's Tables I-III with ten training seeds per
-# Dijkstra + DWA DQN cell (five for Table II's other planner pairs), 1000 episodes per rule cell
+# DQN cell, 1000 episodes per rule cell
 # and 500 per trained model, then the seed-aggregated tables and the paired comparisons.
 #
 #   scripts/findings.sh [OUT_DIR] [extra `replan sweep` flags...]
