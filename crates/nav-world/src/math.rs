@@ -33,8 +33,8 @@ impl Twist {
     }
 }
 
-/// `(sin a, cos a)` with one argument reduction: the same bits as `libm::sin` and `libm::cos`
-/// called apart (the same reduction and kernels; pinned by a test), for about half the cost.
+/// `(sin a, cos a)` with one argument reduction instead of two: the same bits as `libm::sin`
+/// and `libm::cos` called apart (the same reduction and kernels; pinned by a test).
 #[inline]
 pub fn sin_cos(a: f64) -> (f64, f64) {
     libm::sincos(a)
@@ -84,18 +84,10 @@ mod tests {
             assert_eq!(s.to_bits(), libm::sin(a).to_bits(), "sin({a:e})");
             assert_eq!(c.to_bits(), libm::cos(a).to_bits(), "cos({a:e})");
         };
-        let mut state = 0x9e37_79b9_7f4a_7c15u64;
-        let mut next = || {
-            // xorshift64*: any well-spread sequence will do
-            state ^= state >> 12;
-            state ^= state << 25;
-            state ^= state >> 27;
-            state.wrapping_mul(0x2545_f491_4f6c_dd1d)
-        };
+        let mut rng = crate::rng::stream_rng(0, 0);
         for _ in 0..200_000 {
-            let u = (next() >> 11) as f64 / (1u64 << 53) as f64;
-            check((u - 0.5) * 8.0 * PI); // the yaws and headings of the simulator
-            check(f64::from_bits(next())); // every exponent, NaN and infinities included
+            check(crate::rng::uniform(&mut rng, -4.0 * PI, 4.0 * PI)); // the simulator's yaws
+            check(f64::from_bits(rand::RngCore::next_u64(&mut rng))); // every exponent, NaN, inf
         }
         // The small-argument thresholds of sin (2^-26) and cos (2^-27 sqrt 2) differ from
         // sincos's single one, and the reduction switches at pi/4: walk across all of them.
