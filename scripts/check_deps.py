@@ -8,10 +8,11 @@ LAYER = {
     "nav-world": 0,
     "nav-agents": 1, "nav-global": 1, "nav-local": 1,
     "replan-pomdp": 2,
-    "replan-dqn": 3, "replan-eval": 3,
-    "replan": 4,
+    "replan-strategies": 3,
+    "replan-dqn": 3, "replan-eval": 4,
+    "replan": 5,
     # the Python bindings sit beside the binary: they may use every library, nothing uses them
-    "replan-py": 4,
+    "replan-py": 5,
 }
 meta = json.loads(subprocess.check_output(
     ["cargo", "metadata", "--format-version", "1", "--no-deps", "--locked"]))

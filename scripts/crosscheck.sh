@@ -32,7 +32,7 @@ if [ ! -d "$shared/nav2-bt" ] || ! ls "$shared/nav2-bt"/*.xml >/dev/null 2>&1; t
   exit 1
 fi
 echo "== Nav2 behaviour trees (import)"
-cargo run --locked --release -q -p replan-pomdp --example crosscheck_bt -- "$shared/nav2-bt"
+cargo run --locked --release -q -p replan-strategies --example crosscheck_bt -- "$shared/nav2-bt"
 echo "== Nav2 distance tree = nav2-distance:distance=1.0 (episodes.csv byte for byte, strategy column aside)"
 cargo build --locked --release -q -p replan
 bt_tmp="$(mktemp -d)"

@@ -1,6 +1,6 @@
 //! Strategy names -> policies, and the plug-in through which replan-eval's job runners load DQN
 //! models and train them (replan-eval does not depend on replan-dqn). Every non-learned strategy
-//! (rules, `nav2-*`, `bt:FILE`) is parsed and built by `replan_pomdp::StrategySpec` (through
+//! (rules, `nav2-*`, `bt:FILE`) is parsed and built by `replan_strategies::StrategySpec` (through
 //! `replan_eval::rule_factory`); the DQN is wired in here.
 
 use std::path::Path;
@@ -17,7 +17,8 @@ use replan_eval::{
     BoxedFactory, ConfigFault, JobError, OracleSpec, Plugins, Reporter, SavedCheckpoint,
     StrategyRow, TrainJob, TrainReport, TrainRun, TrainerFlag, rule_factory,
 };
-use replan_pomdp::{RULE_STRATEGIES, ReplanPolicy, SpecError, StrategySpec, split_strategies};
+use replan_pomdp::ReplanPolicy;
+use replan_strategies::{RULE_STRATEGIES, SpecError, StrategySpec, split_strategies};
 
 use crate::cmd::Common;
 use crate::cmd::threads::env_pool;

@@ -9,7 +9,8 @@ use nav_world::{StaticLayer, pillar_map};
 use replan_eval::figures::{
     EpisodeFigure, FigureConfig, episode_gif, episode_png, episode_svg, trace_episode,
 };
-use replan_pomdp::{EnvConfig, EpisodeTrace, ReplanEnv, build_rule};
+use replan_pomdp::{EnvConfig, EpisodeTrace, ReplanEnv};
+use replan_strategies::build_rule;
 
 fn main() {
     divan::main();

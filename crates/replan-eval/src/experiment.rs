@@ -47,7 +47,8 @@ use nav_agents::MapRef;
 use nav_global::GlobalPlannerKind;
 use nav_local::LocalPlannerKind;
 use nav_world::PILLAR_COUNTS;
-use replan_pomdp::{EnvSpec, Preset, RULE_STRATEGIES, RngSource, map_label};
+use replan_pomdp::{EnvSpec, Preset, RngSource, map_label};
+use replan_strategies::RULE_STRATEGIES;
 
 use crate::seed_table::SeedGroup;
 
@@ -260,11 +261,11 @@ impl DqnEntry {
 }
 
 /// A strategy with parameters in table form: `{ strategy = "nav2-rate", hz = 2.0 }` (see
-/// `replan_pomdp::StrategySpec`), with an optional row `label`.
+/// `replan_strategies::StrategySpec`), with an optional row `label`.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct ParamEntry {
     /// The strategy, stored in its canonical string form.
-    pub strategy: replan_pomdp::StrategySpec,
+    pub strategy: replan_strategies::StrategySpec,
     /// Row label (default: the canonical strategy string).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub label: Option<String>,
@@ -283,8 +284,10 @@ pub enum StrategySpec {
     Param(ParamEntry),
 }
 
-/// A string entry as a `replan_pomdp::StrategySpec` (`None` for `all` and `dqn`).
-fn parse_rule(name: &str) -> Option<Result<replan_pomdp::StrategySpec, replan_pomdp::SpecError>> {
+/// A string entry as a `replan_strategies::StrategySpec` (`None` for `all` and `dqn`).
+fn parse_rule(
+    name: &str,
+) -> Option<Result<replan_strategies::StrategySpec, replan_strategies::SpecError>> {
     (name != "all" && name != "dqn").then(|| name.parse())
 }
 
@@ -308,8 +311,9 @@ impl<'de> Deserialize<'de> for StrategySpec {
                         Some(toml::Value::String(l)) => Some(l),
                         Some(_) => return Err(de::Error::custom("label: expected a string")),
                     };
-                    let strategy = replan_pomdp::StrategySpec::deserialize(toml::Value::Table(t))
-                        .map_err(msg)?;
+                    let strategy =
+                        replan_strategies::StrategySpec::deserialize(toml::Value::Table(t))
+                            .map_err(msg)?;
                     return Ok(StrategySpec::Param(ParamEntry { strategy, label }));
                 }
                 DqnEntry::deserialize(toml::Value::Table(t))
@@ -722,9 +726,9 @@ impl Experiment {
     fn check_tree_file(
         &self,
         field: &str,
-        spec: &replan_pomdp::StrategySpec,
+        spec: &replan_strategies::StrategySpec,
     ) -> ExperimentResult<()> {
-        if let replan_pomdp::StrategySpec::Bt(p) = spec {
+        if let replan_strategies::StrategySpec::Bt(p) = spec {
             let full = self.base_dir.join(p);
             if !full.is_file() {
                 return Err(self.invalid(
@@ -741,9 +745,9 @@ impl Experiment {
     }
 
     /// A strategy string of a job (`PolicySpec::Rule`) with a relative tree path made relative
-    /// to the experiment's folder, for `replan_pomdp::StrategySpec` to build.
+    /// to the experiment's folder, for `replan_strategies::StrategySpec` to build.
     pub fn resolve_strategy(&self, written: &str) -> String {
-        match written.parse::<replan_pomdp::StrategySpec>() {
+        match written.parse::<replan_strategies::StrategySpec>() {
             Ok(s) => s.relative_to(&self.base_dir).to_string(),
             Err(_) => written.to_owned(),
         }

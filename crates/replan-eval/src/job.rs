@@ -14,9 +14,9 @@ use nav_agents::MapRef;
 use nav_global::GlobalPlannerKind;
 use nav_local::LocalPlannerKind;
 use replan_pomdp::{
-    EnvError, EnvSpec, EnvSpecError, Preset, ReplanPolicy, ResolvedEnv, RngSource, SpecError,
-    StrategySpec, map_ref_from_arg,
+    EnvError, EnvSpec, EnvSpecError, Preset, ReplanPolicy, ResolvedEnv, RngSource, map_ref_from_arg,
 };
+use replan_strategies::{SpecError, StrategySpec};
 use serde::de::DeserializeOwned;
 use serde::{Deserialize, Serialize};
 

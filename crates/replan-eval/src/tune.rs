@@ -6,7 +6,7 @@
 //! The recommendation maximises the success rate averaged over the maps; ties (within 1e-9)
 //! go to fewer replans per minute.
 
-use replan_pomdp::StrategySpec;
+use replan_strategies::StrategySpec;
 
 use crate::intervals::{BootstrapConfig, PairedDifference};
 use crate::metrics::{GroupKey, Metric, Summary, paired_metric_difference};
@@ -285,7 +285,7 @@ mod tests {
 
     #[test]
     fn grids_validate_every_point() {
-        let base = StrategySpec::nav2_default(replan_pomdp::nav2::Nav2Kind::Consistent);
+        let base = StrategySpec::nav2_default(replan_strategies::nav2::Nav2Kind::Consistent);
         let g = grid(
             &base,
             &[

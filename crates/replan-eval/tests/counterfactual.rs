@@ -14,7 +14,8 @@ use replan_eval::counterfactual::{
 use replan_eval::{
     Actor, Cell, EpisodeRun, ForkError, Oracle, OracleSpec, Outcome, run_cell, run_oracle_cell,
 };
-use replan_pomdp::{EnvConfig, ReplanPolicy, build_rule};
+use replan_pomdp::{EnvConfig, ReplanPolicy};
+use replan_strategies::build_rule;
 
 fn pool(threads: usize) -> rayon::ThreadPool {
     rayon::ThreadPoolBuilder::new()

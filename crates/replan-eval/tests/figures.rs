@@ -14,7 +14,8 @@ use replan_eval::figures::{
     EpisodeFigure, FigureConfig, FigureError, ImageFormat, check_gif_path, episode_gif,
     episode_png, episode_svg, trace_episode,
 };
-use replan_pomdp::{EnvConfig, EpisodeTrace, ReplanEnv, build_rule};
+use replan_pomdp::{EnvConfig, EpisodeTrace, ReplanEnv};
+use replan_strategies::build_rule;
 
 fn layer() -> Arc<StaticLayer> {
     Arc::new(StaticLayer::new(pillar_map(16).expect("built-in map")))

@@ -8,7 +8,8 @@ use std::sync::Arc;
 
 use nav_agents::Scenario;
 use nav_world::{StaticLayer, pillar_map};
-use replan_pomdp::{EnvConfig, ReplanEnv, build_rule};
+use replan_pomdp::{EnvConfig, ReplanEnv};
+use replan_strategies::build_rule;
 
 fn main() {
     let mut args = std::env::args().skip(1);

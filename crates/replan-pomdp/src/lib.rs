@@ -1,6 +1,6 @@
 //! The replanning POMDP: simulator stepping, the scenario feasibility loop, the Gymnasium-style
-//! environment, the 62-value observation, the reward, the rule-based replanning policies, Nav2's
-//! replanning triggers and an importer of Nav2 behaviour trees.
+//! environment, the 62-value observation, the reward and the [`ReplanPolicy`] interface. The
+//! strategies themselves (rules, Nav2 triggers, behaviour trees) are `replan-strategies`'.
 //!
 //! [`ReplanEnv`] is the entry point: [`ReplanEnv::try_reset`] draws a feasible scenario for a
 //! seed and makes the reset plan; [`ReplanEnv::step_action`] runs one POMDP step, 1 control step
@@ -15,46 +15,40 @@
 //!
 //! use nav_agents::Scenario;
 //! use nav_world::{StaticLayer, pillar_map};
-//! use replan_pomdp::{EnvConfig, EpisodeEnd, OBS_DIM, ReplanEnv, build_rule};
+//! use replan_pomdp::{Action, EnvConfig, EpisodeEnd, OBS_DIM, ReplanEnv};
 //!
 //! let layer = Arc::new(StaticLayer::new(pillar_map(16).unwrap()));
 //! let scenario = Scenario::builtin_for_pillars(16).unwrap();
 //! let mut env = ReplanEnv::new(EnvConfig::default(), &scenario, layer).unwrap();
-//! let mut policy = build_rule("time-based").unwrap();
 //!
 //! let seed = 3;
-//! policy.reset(seed);
 //! let first = env.try_reset(seed).unwrap();
 //! assert_eq!(first.len(), OBS_DIM);
+//! // The time-based rule: replan at every POMDP step (replan-strategies has it as a policy).
 //! while !env.is_done() {
-//!     let action = policy.act(&env.policy_context());
-//!     env.step_action(action);
+//!     env.step_action(Action::Replan);
 //! }
 //! let info = env.info();
 //! assert!(matches!(
 //!     info.end,
 //!     Some(EpisodeEnd::Success | EpisodeEnd::Collision | EpisodeEnd::Timeout)
 //! ));
-//! // The time-based rule replans at every POMDP step; each replan lasts 10 control steps.
+//! // Each replan lasts 10 control steps.
 //! assert_eq!(info.replans, info.decisions);
 //! assert!(info.control_steps <= 500 + 9);
 //! assert!(info.ol_m >= 25.0, "the feasibility loop only accepts paths of 25 m or more");
 //! ```
 
-pub mod bt;
 mod config;
 mod env;
 mod env_api;
 mod error;
-pub mod nav2;
 pub mod observation;
 mod outcome;
 mod policy;
 pub mod reward;
 mod sim;
 mod spec;
-pub mod strategies;
-pub mod strategy_spec;
 mod stuck;
 mod trace;
 
@@ -69,9 +63,5 @@ pub use crate::spec::{
     DEFAULT_PILLARS, EnvSpec, EnvSpecError, LoadedMap, Preset, ResolvedEnv, derived_scenario,
     map_label, map_ref_from_arg,
 };
-pub use crate::strategies::{
-    ALL_BUILTIN, RULE_STRATEGIES, build_rule, build_rule_with, rule_params,
-};
-pub use crate::strategy_spec::{Prepared, SpecError, StrategySpec, split_strategies};
 pub use crate::stuck::{StuckConfig, StuckDetector};
 pub use crate::trace::{EpisodeTrace, ReplanMark};

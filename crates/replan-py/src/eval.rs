@@ -10,7 +10,8 @@ use replan_eval::{
     Cell, EpisodeRecord, PolicyFactory, Summary, SummaryConfig, Table, TableFormat,
     records_as_written, run_cell, summarise_with,
 };
-use replan_pomdp::{RULE_STRATEGIES, ReplanPolicy, SpecError, StrategySpec, split_strategies};
+use replan_pomdp::ReplanPolicy;
+use replan_strategies::{RULE_STRATEGIES, SpecError, StrategySpec, split_strategies};
 
 use crate::error::{ArgError, Result};
 use crate::spec::ResolvedEnv;

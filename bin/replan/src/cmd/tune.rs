@@ -12,7 +12,7 @@ use replan_eval::figures::{ParetoSeries, write_pareto};
 use replan_eval::sweep::{SweepDir, merge};
 use replan_eval::tune::{ParamRange, analyse, grid, recommend, render_markdown};
 use replan_eval::{CONFIG_FILE, Settings, Source, SummaryConfig, summarise_with, write_atomic};
-use replan_pomdp::{StrategySpec, bt};
+use replan_strategies::{StrategySpec, bt};
 use serde::Serialize;
 
 use super::Common;

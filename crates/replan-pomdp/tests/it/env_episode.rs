@@ -1,4 +1,5 @@
-use replan_pomdp::{EnvConfig, EpisodeEnd, Fidelity, build_rule};
+use replan_pomdp::{EnvConfig, EpisodeEnd, Fidelity};
+use replan_strategies::build_rule;
 
 use crate::common::{env, run};
 

@@ -40,8 +40,11 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(env::keep_only_loop, m)?)?;
     m.add("OBS_DIM", replan_pomdp::OBS_DIM)?;
     m.add("OBS_LAYOUT", replan_pomdp::observation::LAYOUT)?;
-    m.add("STRATEGIES", replan_pomdp::StrategySpec::names())?;
-    m.add("RULE_STRATEGIES", replan_pomdp::RULE_STRATEGIES.to_vec())?;
+    m.add("STRATEGIES", replan_strategies::StrategySpec::names())?;
+    m.add(
+        "RULE_STRATEGIES",
+        replan_strategies::RULE_STRATEGIES.to_vec(),
+    )?;
     m.add("PILLAR_COUNTS", nav_world::PILLAR_COUNTS.to_vec())?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     Ok(())

@@ -7,8 +7,8 @@
 use std::path::PathBuf;
 use std::process::ExitCode;
 
-use replan_pomdp::StrategySpec;
-use replan_pomdp::bt::{import_file, to_xml};
+use replan_strategies::StrategySpec;
+use replan_strategies::bt::{import_file, to_xml};
 
 fn main() -> ExitCode {
     let Some(dir) = std::env::args().nth(1).map(PathBuf::from) else {

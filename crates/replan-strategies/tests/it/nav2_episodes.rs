@@ -1,6 +1,7 @@
 //! Nav2 strategies in whole episodes: deterministic, and their parameters act as they should.
 
-use replan_pomdp::{EnvConfig, StrategySpec};
+use replan_pomdp::EnvConfig;
+use replan_strategies::StrategySpec;
 
 use crate::common;
 

@@ -1,5 +1,5 @@
-use crate::env_api::Action;
-use crate::policy::{PolicyContext, ReplanPolicy};
+use replan_pomdp::Action;
+use replan_pomdp::{PolicyContext, ReplanPolicy};
 
 /// Never replans: the only plan is the one made at reset.
 #[derive(Debug, Clone, Copy, Default)]

@@ -3,9 +3,10 @@
 
 use std::path::{Path, PathBuf};
 
-use replan_pomdp::bt::{BtError, import_file, import_str};
-use replan_pomdp::nav2::{Nav2Kind, NodeSpec};
-use replan_pomdp::{EnvConfig, StrategySpec};
+use replan_pomdp::EnvConfig;
+use replan_strategies::StrategySpec;
+use replan_strategies::bt::{BtError, import_file, import_str};
+use replan_strategies::nav2::{Nav2Kind, NodeSpec};
 
 use crate::common;
 

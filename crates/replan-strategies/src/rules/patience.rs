@@ -1,6 +1,6 @@
 use super::time::Countdown;
-use crate::env_api::Action;
-use crate::policy::{PolicyContext, ReplanPolicy};
+use replan_pomdp::Action;
+use replan_pomdp::{PolicyContext, ReplanPolicy};
 
 /// Time-based replanning, except near the goal: within `patience_dist_m` (3 m) it replans only
 /// when stuck for at least `patience_stuck_s` (5 s; the paper says the stuck-based 3 s).
@@ -44,7 +44,7 @@ impl ReplanPolicy for TimeWithPatience {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::strategies::test_util::ctx;
+    use crate::rules::test_util::ctx;
 
     #[test]
     fn near_the_goal_waits_for_five_seconds_of_stuck() {

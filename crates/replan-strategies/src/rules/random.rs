@@ -1,6 +1,6 @@
-use crate::env_api::Action;
-use crate::policy::{PolicyContext, ReplanPolicy};
 use nav_world::rng::{self, SimRng, stream};
+use replan_pomdp::Action;
+use replan_pomdp::{PolicyContext, ReplanPolicy};
 
 /// Replans with probability 1/2 at every decision, from the episode's policy stream.
 #[derive(Debug, Clone)]
@@ -38,7 +38,7 @@ impl ReplanPolicy for RandomReplan {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::strategies::test_util::ctx;
+    use crate::rules::test_util::ctx;
 
     #[test]
     fn about_half_and_reproducible() {

@@ -11,7 +11,8 @@
 //! left out) and parses back to an equal value.
 //!
 //! ```
-//! use replan_pomdp::{ReplanPolicy, StrategySpec};
+//! use replan_pomdp::ReplanPolicy;
+//! use replan_strategies::StrategySpec;
 //! let s: StrategySpec = "nav2-rate:hz=2.0".parse().unwrap();
 //! assert_eq!(s.to_string(), "nav2-rate:hz=2");
 //! assert_eq!(s.param("hz"), Some(2.0));
@@ -30,10 +31,10 @@ use serde::de::{self, Deserializer, MapAccess, Visitor};
 use serde::{Deserialize, Serialize, Serializer};
 
 use crate::bt::{self, BtError};
-use crate::env_api::Action;
 use crate::nav2::{Bound, BtPolicy, Nav2Kind, NodeSpec, Param};
-use crate::policy::{PolicyContext, ReplanPolicy};
-use crate::strategies::{ALL_BUILTIN, build_rule_with, rule_params};
+use crate::rules::{ALL_BUILTIN, build_rule_with, rule_params};
+use replan_pomdp::Action;
+use replan_pomdp::{PolicyContext, ReplanPolicy};
 
 /// A strategy with its parameters.
 #[derive(Debug, Clone, PartialEq)]
@@ -252,7 +253,7 @@ impl Prepared {
                 label,
             } => {
                 let inner = build_rule_with(name, values)
-                    .unwrap_or_else(|| Box::new(crate::strategies::NoReplan));
+                    .unwrap_or_else(|| Box::new(crate::rules::NoReplan));
                 if label == name {
                     inner
                 } else {
@@ -568,7 +569,7 @@ mod tests {
 
     #[test]
     fn rule_parameters_change_the_rule_and_its_name() {
-        use crate::strategies::test_util::ctx;
+        use crate::rules::test_util::ctx;
         let default: StrategySpec = "stuck-based:stuck_time=3".parse().unwrap();
         assert_eq!(default.to_string(), "stuck-based");
         assert_eq!(default.build().unwrap().name(), "stuck-based");

@@ -31,8 +31,8 @@ pub use is_path_valid::path_is_valid;
 pub use speed_controller::scaled_rate;
 pub use strategy::{Bound, Nav2Kind, Param};
 
-use crate::env_api::Action;
-use crate::policy::{PolicyContext, ReplanPolicy};
+use replan_pomdp::Action;
+use replan_pomdp::{PolicyContext, ReplanPolicy};
 
 /// Result of ticking a node (BT.CPP's NodeStatus without SKIPPED).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -306,9 +306,9 @@ pub(crate) mod test_util {
     //! part (a requested plan is made before the next decision).
 
     use super::*;
-    use crate::env_api::OBS_DIM;
-    use crate::policy::CostmapView;
     use nav_world::{GridGeometry, OccupancyGrid, Pose, StaticLayer, Twist, Vec2};
+    use replan_pomdp::CostmapView;
+    use replan_pomdp::OBS_DIM;
     use std::sync::OnceLock;
 
     pub(crate) static OBS: [f32; OBS_DIM] = [0.0; OBS_DIM];

@@ -1,7 +1,7 @@
 use nav_world::{NO_SOURCE, inflation_max_d2};
 
 use super::{BtNode, Status, Tick};
-use crate::policy::CostmapView;
+use replan_pomdp::CostmapView;
 
 /// Nav2's IsPathValid with the planner server's check (Jazzy): from the path pose nearest the
 /// robot onward, a pose is invalid when it lies off the map or on a lethal or inscribed cell of

@@ -16,7 +16,7 @@ pub use stuck::StuckBased;
 pub use time::TimeBased;
 
 use crate::nav2::{Bound, Param};
-use crate::policy::ReplanPolicy;
+use replan_pomdp::ReplanPolicy;
 
 /// Strategy names accepted by the CLI (`--strategy`), in Table I's row order.
 pub const RULE_STRATEGIES: [&str; 5] = [
@@ -103,8 +103,8 @@ pub fn build_rule_with(name: &str, values: &[f64]) -> Option<Box<dyn ReplanPolic
 
 #[cfg(test)]
 pub(crate) mod test_util {
-    use crate::env_api::OBS_DIM;
-    use crate::policy::PolicyContext;
+    use replan_pomdp::OBS_DIM;
+    use replan_pomdp::PolicyContext;
 
     pub(crate) static OBS: [f32; OBS_DIM] = [0.0; OBS_DIM];
 

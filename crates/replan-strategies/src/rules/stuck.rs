@@ -1,5 +1,5 @@
-use crate::env_api::Action;
-use crate::policy::{PolicyContext, ReplanPolicy};
+use replan_pomdp::Action;
+use replan_pomdp::{PolicyContext, ReplanPolicy};
 
 /// Replans while the accumulated stuck time is at least `threshold_s`
 /// (`stuck_replan_time_threshold`, 3 s). Stuck time is not reset by a replan, so a stuck robot
@@ -35,7 +35,7 @@ impl ReplanPolicy for StuckBased {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::strategies::test_util::ctx;
+    use crate::rules::test_util::ctx;
 
     #[test]
     fn replans_at_three_seconds_of_stuck_time() {

@@ -1,5 +1,5 @@
-use crate::env_api::Action;
-use crate::policy::{PolicyContext, ReplanPolicy};
+use replan_pomdp::Action;
+use replan_pomdp::{PolicyContext, ReplanPolicy};
 
 /// Replans whenever the robot has travelled `threshold_m` since the last trigger
 /// (`distance_replan_threshold`, 1.0 m).
@@ -41,7 +41,7 @@ impl ReplanPolicy for DistanceBased {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::strategies::test_util::ctx;
+    use crate::rules::test_util::ctx;
 
     #[test]
     fn triggers_per_metre_and_remembers_the_trigger_point() {

@@ -1,5 +1,5 @@
-use crate::env_api::Action;
-use crate::policy::{PolicyContext, ReplanPolicy};
+use replan_pomdp::Action;
+use replan_pomdp::{PolicyContext, ReplanPolicy};
 
 /// The original's countdown (`time_triggered_replan_threshold`, 10 control steps): it is set to
 /// the threshold at a trigger and drops by one per control step, floored at 0.
@@ -76,7 +76,7 @@ impl ReplanPolicy for TimeBased {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::strategies::test_util::ctx;
+    use crate::rules::test_util::ctx;
 
     #[test]
     fn replans_every_ten_control_steps() {

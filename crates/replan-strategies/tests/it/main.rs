@@ -1,0 +1,6 @@
+//! Integration tests of the strategies on the built-in maps: the behaviour-tree importer and
+//! Nav2's triggers in whole episodes.
+
+mod bt_import;
+mod common;
+mod nav2_episodes;
