@@ -10,9 +10,10 @@ LAYER = {
     "replan-pomdp": 2,
     "replan-strategies": 3,
     "replan-dqn": 3, "replan-eval": 4,
-    "replan": 5,
+    "replan-run": 5,
+    "replan": 6,
     # the Python bindings sit beside the binary: they may use every library, nothing uses them
-    "replan-py": 5,
+    "replan-py": 6,
 }
 meta = json.loads(subprocess.check_output(
     ["cargo", "metadata", "--format-version", "1", "--no-deps", "--locked"]))

@@ -37,8 +37,18 @@ pub fn bad_input(e: impl Display) -> anyhow::Error {
     anyhow::Error::new(InputError(e.to_string()))
 }
 
+/// A setting as a flag: `continue_with` is `--continue-with`.
+pub fn flag(setting: &str) -> String {
+    format!("--{}", setting.replace('_', "-"))
+}
+
+/// A library error about a setting (exit code 2); spelled with flags when printed.
+pub fn setting_error(e: replan_pomdp::SettingError) -> anyhow::Error {
+    bad_input(e)
+}
+
 /// A job runner's error with its exit code: input errors exit 2, failures 1.
-pub fn job_error(e: replan_eval::JobError) -> anyhow::Error {
+pub fn job_error(e: replan_run::JobError) -> anyhow::Error {
     if e.is_input() {
         bad_input(e)
     } else {
@@ -55,7 +65,8 @@ pub fn exit_code(r: anyhow::Result<()>) -> ExitCode {
                 eprintln!("replan: {}", s.message);
                 return ExitCode::from(s.code);
             }
-            let line = format!("{e:#}").replace('\n', " ");
+            // The libraries name settings (`⟨strategy⟩`); this is where they become flags.
+            let line = replan_pomdp::spell_refs(&format!("{e:#}"), &flag).replace('\n', " ");
             eprintln!("replan: error: {line}");
             if e.chain()
                 .any(|c| c.is::<InputError>() || is_input_env_error(c))

@@ -7,7 +7,6 @@ mod cmd;
 mod failure;
 mod maps;
 mod output;
-mod policies;
 mod signals;
 
 fn main() -> ExitCode {

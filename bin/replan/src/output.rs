@@ -36,7 +36,12 @@ pub fn progress(len: u64, msg: &str, quiet: bool) -> indicatif::ProgressBar {
     pb
 }
 
-/// Progress of replan-eval's job runners: one bar per phase, lines on stdout.
+/// A library's text with its setting references spelled as flags.
+fn spell(text: &str) -> String {
+    replan_pomdp::spell_refs(text, &crate::failure::flag)
+}
+
+/// Progress of replan-run's job runners: one bar per phase, lines on stdout.
 pub struct Bars {
     quiet: bool,
     bar: std::sync::Mutex<Option<indicatif::ProgressBar>>,
@@ -59,7 +64,7 @@ impl Bars {
     }
 }
 
-impl replan_eval::Reporter for Bars {
+impl replan_run::Reporter for Bars {
     fn begin(&self, total: u64, label: &str) {
         let quiet = self.quiet;
         self.with(|b| *b = Some(progress(total, label, quiet)));
@@ -81,6 +86,14 @@ impl replan_eval::Reporter for Bars {
         });
     }
 
+    fn message(&self, text: &str) {
+        self.with(|b| {
+            if let Some(b) = b {
+                b.set_message(text.to_owned());
+            }
+        });
+    }
+
     fn end(&self) {
         self.with(|b| {
             if let Some(b) = b.take() {
@@ -90,6 +103,7 @@ impl replan_eval::Reporter for Bars {
     }
 
     fn line(&self, text: &str) {
+        let text = &spell(text);
         // Stdout closed (e.g. a pipe to head) only loses the line.
         let mut printed = false;
         // Above a visible bar, not through it.
@@ -106,6 +120,6 @@ impl replan_eval::Reporter for Bars {
 
     #[allow(clippy::print_stderr)] // warnings go to stderr, quiet or not
     fn note(&self, text: &str) {
-        eprintln!("{text}");
+        eprintln!("{}", spell(text));
     }
 }

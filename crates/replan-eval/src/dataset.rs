@@ -8,7 +8,6 @@ use std::path::Path;
 use replan_pomdp::OBS_DIM;
 
 use crate::error::Error;
-use crate::job::JobError;
 use crate::oracle::LabelledDecision;
 use crate::results_dir::write_atomic;
 
@@ -26,15 +25,15 @@ impl DatasetFormat {
     /// The format of `path`.
     ///
     /// # Errors
-    /// [`JobError::Input`] for any extension but `.csv` and `.npz`.
-    pub fn of(path: &Path) -> Result<DatasetFormat, JobError> {
+    /// [`Error::UnknownFormat`] for any extension but `.csv` and `.npz`.
+    pub fn of(path: &Path) -> Result<DatasetFormat, Error> {
         match path.extension().and_then(|e| e.to_str()) {
             Some("csv") => Ok(DatasetFormat::Csv),
             Some("npz") => Ok(DatasetFormat::Npz),
-            _ => Err(JobError::Input(format!(
-                "--out {}: expected a .csv or .npz file",
-                path.display()
-            ))),
+            _ => Err(Error::UnknownFormat {
+                path: path.to_path_buf(),
+                expected: "a .csv or .npz file",
+            }),
         }
     }
 }
@@ -47,7 +46,7 @@ pub fn write_dataset(
     path: &Path,
     format: DatasetFormat,
     rows: &[LabelledDecision],
-) -> Result<(), JobError> {
+) -> Result<(), Error> {
     let bytes = match format {
         DatasetFormat::Csv => csv_bytes(rows),
         DatasetFormat::Npz => npz_bytes(rows).map_err(|e| Error::Io {

@@ -46,6 +46,14 @@ pub enum Error {
         /// What is wrong and what was expected.
         problem: String,
     },
+    /// An output file's extension names no format this crate writes.
+    #[error("{}: expected {expected}", path.display())]
+    UnknownFormat {
+        /// The file.
+        path: PathBuf,
+        /// The formats that are written.
+        expected: &'static str,
+    },
     /// The resolved configuration could not be serialised to TOML.
     #[error("replan-eval: cannot serialise the configuration for {}: {source}", path.display())]
     Toml {

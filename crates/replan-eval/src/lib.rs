@@ -7,11 +7,9 @@
 //! (one (map, planners, strategy) group, from [`summarise`]) and [`Table`]. The modules take
 //! plain records, not simulator types, so tables can be re-rendered from files alone.
 //!
-//! The job runners live here too: [`EvalJob::run`] (maps x strategies into one results folder)
-//! and [`run_sweep`] (an experiment, sharded and resumable). What this crate must not know, DQN
-//! models and training, comes in through the [`Plugins`] trait; [`RulesOnly`] runs rule
-//! strategies without it. Settings precedence (default < file < flag) is [`Settings::pick`];
-//! a training (`replan train`: new run, `--force`, `--resume`) is [`run_training`].
+//! Also here: the episode runner ([`run_cell`]), counterfactual replay and the hindsight oracle
+//! (`counterfactual`, `oracle`), the replanning metrics and figures. The jobs that use them
+//! (eval, sweep, train, tune ...) are `replan-run`'s.
 //!
 //! ```
 //! use replan_eval::{summarise, EpisodeRecord, RawEpisode, Table, TableFormat};
@@ -28,15 +26,11 @@
 //! ```
 
 mod branch;
-mod cf_job;
 pub mod counterfactual;
 mod dataset;
 mod error;
-mod eval_job;
-pub mod experiment;
 pub mod figures;
 mod intervals;
-mod job;
 mod mcnemar;
 mod metrics;
 pub mod oracle;
@@ -46,45 +40,26 @@ mod record;
 pub mod replan_metrics;
 mod results_dir;
 mod runner;
-mod scenario_export;
 mod seed_paired;
 mod seed_table;
-mod settings;
-pub mod sweep;
-mod sweep_run;
 mod table;
-pub mod train_cache;
-mod train_run;
-mod train_settings;
-pub mod tune;
 mod two_stage;
 
 pub use crate::branch::{
     BranchEnd, BranchValue, ForkError, clone_policy, fork_branch, play_branch,
 };
-pub use crate::cf_job::{
-    CF_SUMMARY_FILE, CounterfactualJob, CounterfactualReport, DatasetJob, DatasetReport,
-};
 pub use crate::dataset::{DatasetFormat, write_dataset};
 pub use crate::error::{Error, Result};
-pub use crate::eval_job::{
-    CellRuns, EvalJob, EvalReport, MAX_EPISODES, OutDir, PreparedCell, StrategyRow,
-    check_seed_range, run_cells, write_results,
-};
 pub use crate::intervals::{
     BootstrapConfig, Interval, PairedDifference, Z_95, bootstrap_mean, bootstrap_means, mean,
     paired_difference, wilson,
-};
-pub use crate::job::{
-    BoxedFactory, ConfigFault, JobError, MODEL_FILE, Plugins, Reporter, RulesOnly, SavedCheckpoint,
-    Silent, TrainJob, TrainReport, TrainRun, policy_factory, rule_factory,
 };
 pub use crate::mcnemar::{McNemar, SignTest, mcnemar, mcnemar_exact_p, paired_outcomes, sign_test};
 pub use crate::metrics::{
     GroupKey, Metric, MetricDisplay, Summary, SummaryConfig, paired_metric_difference, sgt_code,
     sgt_paper, spl, summarise, summarise_with,
 };
-pub use crate::oracle::{Actor, ActorFactory, Oracle, OracleSpec, run_oracle_cell};
+pub use crate::oracle::{Actor, ActorFactory, Oracle, run_oracle_cell};
 pub use crate::paired::{PairedRow, paired_rows, render_paired};
 pub use crate::paper::{
     Comparison, MetricComparison, PAPER_ROWS, PaperRow, PaperTable, compare_with_paper, paper_row,
@@ -96,19 +71,9 @@ pub use crate::results_dir::{
     TABLE_TEX_FILE, TIMINGS_FILE, read_episodes_csv, records_as_written, write_atomic,
 };
 pub use crate::runner::{Cell, EpisodeRun, PolicyFactory, episode_record, run_cell, run_episode};
-pub use crate::scenario_export::draw_scenario_set;
 pub use crate::seed_paired::{PairSide, SeedPairError, paired_seed_rows};
 pub use crate::seed_table::{MetricSpread, SeedGroup, SeedRows, SeedSpread, aggregate_seeds};
-pub use crate::settings::{Setting, Settings, Source};
-pub use crate::sweep_run::{MAX_TRAIN_TIMESTEPS, SweepConfig, SweepReport, run_sweep};
 pub use crate::table::{Table, TableFormat};
-pub use crate::train_run::{
-    TRAIN_CONFIG_FILE, TrainOutcome, TrainRequest, TrainStart, run_training, train_job,
-};
-pub use crate::train_settings::{
-    Contradiction, DEFAULT_GLOBAL, DEFAULT_LOCAL, DEFAULT_MAP, DEFAULT_PRESET, Picked, TrainFlags,
-    TrainSettings, TrainerFlag,
-};
 pub use crate::two_stage::{
     SeedAggregate, paired_seed_difference, paired_values, two_stage_bootstrap, two_stage_bootstraps,
 };

@@ -17,77 +17,10 @@
 use std::time::Instant;
 
 use replan_pomdp::{Action, ReplanEnv, ReplanPolicy};
+use replan_strategies::OracleSpec;
 
 use crate::branch::{BranchValue, ForkError, clone_policy, episode_run, fork_branch, par_episodes};
 use crate::runner::{Cell, EpisodeRun, PolicyFactory};
-
-/// The oracle's continuation when none is named.
-pub const DEFAULT_CONTINUATION: &str = "time-based";
-
-/// A parsed `oracle...` strategy name.
-#[derive(Debug, Clone, PartialEq, Eq, serde::Serialize)]
-pub struct OracleSpec {
-    /// The continuation policy's strategy name.
-    pub continuation: String,
-    /// POMDP steps per branch, the forced first step included; `None`: to the episode's end.
-    pub horizon: Option<u32>,
-}
-
-impl OracleSpec {
-    /// `None` when `name` is not an oracle name; `Some(Err(reason))` when it is one but malformed.
-    pub fn parse(name: &str) -> Option<Result<OracleSpec, String>> {
-        let mut parts = name.split(':');
-        if parts.next() != Some("oracle") {
-            return None;
-        }
-        let mut spec = OracleSpec {
-            continuation: DEFAULT_CONTINUATION.to_owned(),
-            horizon: None,
-        };
-        let mut parts = parts.peekable();
-        while let Some(part) = parts.next() {
-            let (key, value) = part.split_once('=').unwrap_or((part, ""));
-            match key {
-                "continue" if !value.is_empty() && !value.starts_with("oracle") => {
-                    // The continuation's own parameters follow it (`stuck-based:stuck_time=5`).
-                    let mut name = value.to_owned();
-                    while let Some(p) = parts.next_if(|p| !p.starts_with("horizon=")) {
-                        name.push(':');
-                        name.push_str(p);
-                    }
-                    spec.continuation = name;
-                }
-                "continue" => {
-                    return Some(Err(format!(
-                        "{name}: continue= expects a strategy name other than an oracle"
-                    )));
-                }
-                "horizon" => match value.parse::<u32>() {
-                    Ok(h) if h >= 1 => spec.horizon = Some(h),
-                    _ => {
-                        return Some(Err(format!(
-                            "{name}: horizon= expects a number of POMDP steps >= 1, got {value:?}"
-                        )));
-                    }
-                },
-                _ => {
-                    return Some(Err(format!(
-                        "{name}: unknown option {part:?}; expected continue=STRATEGY or horizon=STEPS"
-                    )));
-                }
-            }
-        }
-        Some(Ok(spec))
-    }
-
-    /// The canonical name (tables and CSV): `oracle:continue=P` plus `:horizon=H` when set.
-    pub fn name(&self) -> String {
-        match self.horizon {
-            None => format!("oracle:continue={}", self.continuation),
-            Some(h) => format!("oracle:continue={}:horizon={h}", self.continuation),
-        }
-    }
-}
 
 /// The oracle as a decision maker on an environment. The continuation P runs beside the episode
 /// (it sees every decision's context and its action is discarded), so its state at a branch is
@@ -296,42 +229,6 @@ mod tests {
         assert_eq!(choose(Replan, 0.0, 0.0, Keep), Replan);
         assert_eq!(choose(Keep, 0.5, 0.6, Replan), Replan);
         assert_eq!(choose(Replan, 0.7, 0.6, Keep), Replan);
-    }
-
-    #[test]
-    fn names_parse_and_round_trip() {
-        assert_eq!(OracleSpec::parse("time-based"), None);
-        assert_eq!(OracleSpec::parse("oracles"), None);
-        let s = OracleSpec::parse("oracle").unwrap().unwrap();
-        assert_eq!(s.continuation, "time-based");
-        assert_eq!(s.horizon, None);
-        assert_eq!(s.name(), "oracle:continue=time-based");
-        let s = OracleSpec::parse("oracle:continue=no-replan:horizon=50")
-            .unwrap()
-            .unwrap();
-        assert_eq!(
-            (s.continuation.as_str(), s.horizon),
-            ("no-replan", Some(50))
-        );
-        assert_eq!(s.name(), "oracle:continue=no-replan:horizon=50");
-        assert_eq!(OracleSpec::parse(&s.name()), Some(Ok(s)));
-        let s = OracleSpec::parse("oracle:continue=stuck-based:stuck_time=5:horizon=7")
-            .unwrap()
-            .unwrap();
-        assert_eq!(
-            (s.continuation.as_str(), s.horizon),
-            ("stuck-based:stuck_time=5", Some(7))
-        );
-        assert_eq!(OracleSpec::parse(&s.name()), Some(Ok(s)));
-        for bad in [
-            "oracle:horizon=0",
-            "oracle:horizon=x",
-            "oracle:continue=",
-            "oracle:continue=oracle",
-            "oracle:depth=2",
-        ] {
-            assert!(matches!(OracleSpec::parse(bad), Some(Err(_))), "{bad}");
-        }
     }
 }
 

@@ -11,11 +11,9 @@ use nav_world::{StaticLayer, pillar_map};
 use replan_eval::counterfactual::{
     CounterfactualConfig, CounterfactualEpisode, DecisionRow, run_counterfactual,
 };
-use replan_eval::{
-    Actor, Cell, EpisodeRun, ForkError, Oracle, OracleSpec, Outcome, run_cell, run_oracle_cell,
-};
+use replan_eval::{Actor, Cell, EpisodeRun, ForkError, Oracle, Outcome, run_cell, run_oracle_cell};
 use replan_pomdp::{EnvConfig, ReplanPolicy};
-use replan_strategies::build_rule;
+use replan_strategies::{OracleSpec, build_rule};
 
 fn pool(threads: usize) -> rayon::ThreadPool {
     rayon::ThreadPoolBuilder::new()

@@ -47,6 +47,7 @@ pub mod observation;
 mod outcome;
 mod policy;
 pub mod reward;
+mod setting;
 mod sim;
 mod spec;
 mod stuck;
@@ -58,6 +59,7 @@ pub use crate::env_api::{Action, Env, OBS_DIM, Step};
 pub use crate::error::{EnvError, RejectRule, Rejections};
 pub use crate::outcome::EpisodeEnd;
 pub use crate::policy::{CostmapView, PolicyContext, ReplanPolicy};
+pub use crate::setting::{SettingError, spell_refs};
 pub use crate::sim::{SimObservation, Simulator};
 pub use crate::spec::{
     DEFAULT_PILLARS, EnvSpec, EnvSpecError, LoadedMap, Preset, ResolvedEnv, derived_scenario,

@@ -1,8 +1,8 @@
 //! Replanning strategies for the replanning POMDP of `replan-pomdp`: the paper's rule-based
 //! triggers (`rules`), Nav2's replanning triggers (`nav2`, one node per file), an importer of
-//! Nav2 behaviour trees (`bt`), and [`StrategySpec`], the one parser of strategy strings with
-//! parameters, with [`split_strategies`], the one parser of strategy lists, that every front
-//! end (CLI, experiment files, Python) uses.
+//! Nav2 behaviour trees (`bt`), [`StrategySpec`], the one parser of strategy strings with
+//! parameters, the oracle's name ([`OracleSpec`]), and [`parse_strategy_list`], the one parser
+//! of strategy lists that every front end (CLI, experiment files, Python) uses.
 //!
 //! Every strategy is a [`replan_pomdp::ReplanPolicy`]; the POMDP core knows none of them.
 //!
@@ -31,9 +31,13 @@
 //! ```
 
 pub mod bt;
+mod list;
 pub mod nav2;
+mod oracle_spec;
 pub mod rules;
 pub mod spec;
 
+pub use crate::list::{STRATEGY_SETTING, parse_strategy_list, spec_setting_error};
+pub use crate::oracle_spec::{DEFAULT_CONTINUATION, OracleSpec};
 pub use crate::rules::{ALL_BUILTIN, RULE_STRATEGIES, build_rule, build_rule_with, rule_params};
 pub use crate::spec::{Prepared, SpecError, StrategySpec, split_strategies};

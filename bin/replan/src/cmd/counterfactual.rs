@@ -1,22 +1,22 @@
 //! `replan counterfactual`: the regret of every decision of a strategy, by forking the episode
 //! at each decision and playing both actions with a continuation policy. Arguments become a
-//! `replan_eval::CounterfactualJob`; the library runs and writes it.
+//! `replan_run::CounterfactualJob`; the library runs and writes it.
 
 use std::path::PathBuf;
 
 use anyhow::Result;
 use clap::Args;
-use replan_eval::{CounterfactualJob, OutDir, Settings, Source, Table, TableFormat};
+use replan_eval::{Table, TableFormat};
 use replan_pomdp::map_label;
+use replan_run::{CounterfactualJob, OutDir, Settings, Source};
 use serde::Serialize;
 
 use super::Common;
 use super::env_args::EnvArgs;
 use super::eval::default_out;
 use super::threads::env_pool;
-use crate::failure::{bad_input, job_error};
+use crate::failure::{bad_input, job_error, setting_error};
 use crate::output::{Bars, print_json, print_text};
-use crate::policies::{DqnPlugins, one_strategy_row};
 
 #[derive(Debug, Args)]
 pub struct CounterfactualArgs {
@@ -66,12 +66,16 @@ struct CfJson<'a> {
 fn job_from_args(a: &CounterfactualArgs, settings: &mut Settings) -> Result<CounterfactualJob> {
     let model = a.model.as_deref();
     let env = a.env.spec(settings)?;
-    let strategy = one_strategy_row(&a.strategy, "--strategy", model)?;
+    let strategy =
+        replan_run::one_strategy_row(&a.strategy, "strategy", model).map_err(setting_error)?;
     settings.record("strategy", &strategy.label, Source::Flag);
     let continue_with = match &a.continue_with {
-        Some(p) => one_strategy_row(p, "--continue-with", model)?,
+        Some(p) => {
+            replan_run::one_strategy_row(p, "continue_with", model).map_err(setting_error)?
+        }
         None => match &strategy.oracle {
-            Some(o) => one_strategy_row(&o.continuation, "--continue-with", model)?,
+            Some(o) => replan_run::one_strategy_row(&o.continuation, "continue_with", model)
+                .map_err(setting_error)?,
             None => strategy.clone(),
         },
     };
@@ -119,7 +123,6 @@ pub fn run(a: CounterfactualArgs, common: &Common) -> Result<()> {
         }
     };
     let pool = env_pool(common.threads)?;
-    let plugins = DqnPlugins { common: *common };
     let report = job
         .run(
             &OutDir {
@@ -127,7 +130,6 @@ pub fn run(a: CounterfactualArgs, common: &Common) -> Result<()> {
                 force: a.force,
             },
             &settings,
-            &plugins,
             &pool,
             &Bars::new(common.quiet),
         )

@@ -1,19 +1,18 @@
 //! `replan dataset`: the hindsight oracle's decisions as labelled examples for imitation
 //! learning (per decision: observation, oracle label, the continuation's own choice, both branch
-//! values), as CSV or NumPy `.npz`. Arguments become a `replan_eval::DatasetJob`.
+//! values), as CSV or NumPy `.npz`. Arguments become a `replan_run::DatasetJob`.
 
 use std::path::PathBuf;
 
 use anyhow::Result;
 use clap::Args;
-use replan_eval::{DatasetJob, Settings};
+use replan_run::{DatasetJob, Settings};
 
 use super::Common;
 use super::env_args::EnvArgs;
 use super::threads::env_pool;
-use crate::failure::job_error;
+use crate::failure::{job_error, setting_error};
 use crate::output::{Bars, print_text};
-use crate::policies::{DqnPlugins, one_strategy_row};
 
 #[derive(Debug, Args)]
 pub struct DatasetArgs {
@@ -47,12 +46,12 @@ pub fn run(a: DatasetArgs, common: &Common) -> Result<()> {
         env,
         seed: settings.pick("seed", a.seed, None, 0),
         episodes: settings.pick("episodes", a.episodes, None, 100),
-        oracle: one_strategy_row(&a.strategy, "--strategy", a.model.as_deref())?,
+        oracle: replan_run::one_strategy_row(&a.strategy, "strategy", a.model.as_deref())
+            .map_err(setting_error)?,
     };
     let pool = env_pool(common.threads)?;
-    let plugins = DqnPlugins { common: *common };
     let report = job
-        .run(&a.out, a.force, &plugins, &pool, &Bars::new(common.quiet))
+        .run(&a.out, a.force, &pool, &Bars::new(common.quiet))
         .map_err(job_error)?;
     print_text(&format!(
         "{} decisions from {} episodes ({} labelled replan) in {:.1} s, written to {}",

@@ -8,8 +8,8 @@ use anyhow::Result;
 use clap::Args;
 use nav_global::GlobalPlannerKind;
 use nav_local::LocalPlannerKind;
-use replan_eval::{Settings, Source};
 use replan_pomdp::{EnvSpec, Preset, map_label};
+use replan_run::{Settings, Source};
 
 use crate::failure::bad_input;
 use crate::maps::env_spec;

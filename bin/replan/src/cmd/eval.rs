@@ -1,5 +1,5 @@
 //! `replan eval`: seeded episodes of (map x strategy) cells, the paper's table, a results folder.
-//! Arguments become a `replan_eval::EvalJob`; the library resolves, runs and writes it.
+//! Arguments become a `replan_run::EvalJob`; the library resolves, runs and writes it.
 
 use std::path::PathBuf;
 
@@ -7,17 +7,17 @@ use anyhow::Result;
 use clap::Args;
 use nav_global::GlobalPlannerKind;
 use nav_local::LocalPlannerKind;
+use replan_eval::TableFormat;
 use replan_eval::replan_metrics::replanning_table;
-use replan_eval::{EvalJob, OutDir, Settings, Source, TableFormat};
 use replan_pomdp::{EnvSpec, Preset, map_label};
+use replan_run::{EvalJob, OutDir, Settings, Source};
 use serde::Serialize;
 
 use super::Common;
 use super::threads::env_pool;
-use crate::failure::{bad_input, job_error};
+use crate::failure::{bad_input, job_error, setting_error};
 use crate::maps::env_spec;
 use crate::output::{Bars, print_json, print_text};
-use crate::policies::{DqnPlugins, strategy_rows};
 
 #[derive(Debug, Args)]
 pub struct EvalArgs {
@@ -94,7 +94,8 @@ fn job_from_args(a: &EvalArgs, settings: &mut Settings) -> Result<EvalJob> {
     let set_file = a.scenario_set.clone();
     let flag = |v: &Option<String>| v.as_deref().map(str::to_owned);
     let strategy = settings.pick("strategy", flag(&a.strategy), None, "all".to_owned());
-    let strategies = strategy_rows(&strategy, a.model.as_deref())?;
+    let strategies =
+        replan_run::strategy_rows(&strategy, a.model.as_deref()).map_err(setting_error)?;
     let global: GlobalPlannerKind = settings
         .pick("global", flag(&a.global), None, "dijkstra".to_owned())
         .parse()
@@ -221,7 +222,6 @@ pub fn run(a: EvalArgs, common: &Common) -> Result<()> {
     };
     // The folder is not recorded: the same evaluation gives the same bytes wherever it is written.
     let pool = env_pool(common.threads)?;
-    let plugins = DqnPlugins { common: *common };
     let report = job
         .run(
             &OutDir {
@@ -229,7 +229,6 @@ pub fn run(a: EvalArgs, common: &Common) -> Result<()> {
                 force: a.force,
             },
             &settings,
-            &plugins,
             &pool,
             &Bars::new(common.quiet),
         )

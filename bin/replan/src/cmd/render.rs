@@ -17,7 +17,6 @@ use super::Common;
 use crate::failure::bad_input;
 use crate::maps::{env_spec, resolve_env};
 use crate::output::{Bars, print_json, print_text};
-use crate::policies::{expand_strategies, policy_factory};
 
 #[derive(Debug, Args)]
 pub struct RenderArgs {
@@ -86,10 +85,11 @@ pub fn run(a: RenderArgs, _common: &Common) -> Result<()> {
     if let Some(g) = &a.gif {
         check_gif_path(g).map_err(bad_input)?;
     }
-    let strategies = expand_strategies(&a.strategy, a.model.as_deref())?;
+    let strategies = replan_strategies::parse_strategy_list(&a.strategy, a.model.is_some())
+        .map_err(crate::failure::setting_error)?;
     let [strategy] = strategies.as_slice() else {
         return Err(bad_input(format!(
-            "--strategy {}: render draws exactly one strategy, got {}",
+            "⟨strategy⟩ {}: render draws exactly one strategy, got {}",
             a.strategy,
             strategies.len()
         )));
@@ -102,7 +102,8 @@ pub fn run(a: RenderArgs, _common: &Common) -> Result<()> {
         .map_err(|e| bad_input(format!("--preset: {e}")))?;
     let spec = env_spec(a.map.as_deref(), a.scenario.as_ref(), global, local, preset);
     let resolved = resolve_env(&spec)?;
-    let factory = policy_factory(strategy, a.model.as_deref(), &Bars::new(true))?;
+    let factory = replan_run::named_policy(strategy, a.model.as_deref(), &Bars::new(true))
+        .map_err(crate::failure::job_error)?;
     let map = &resolved.map;
     let layer = resolved.layer.clone();
     let mut env = resolved.build().map_err(bad_input)?;

@@ -6,8 +6,9 @@ use std::path::{Path, PathBuf};
 use anyhow::Result;
 use clap::Args;
 use nav_agents::{MapRef, ScenarioSet};
-use replan_eval::{draw_scenario_set, write_atomic};
+use replan_eval::write_atomic;
 use replan_pomdp::{EnvSpec, Preset, RngSource};
+use replan_run::draw_scenario_set;
 
 use super::Common;
 use super::threads::env_pool;

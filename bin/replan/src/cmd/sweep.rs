@@ -1,19 +1,19 @@
 //! `replan sweep`: run an experiment's job list (or one shard of it) into `runs/NAME/jobs/`,
-//! skipping jobs that are already done. The runner is `replan_eval::run_sweep`; see
-//! `replan_eval::sweep` for the folder layout, the done markers and the shard rule.
+//! skipping jobs that are already done. The runner is `replan_run::run_sweep`; see
+//! `replan_run::sweep` for the folder layout, the done markers and the shard rule.
 
 use std::path::PathBuf;
 
 use anyhow::Result;
 use clap::Args;
-use replan_eval::sweep::Shard;
-use replan_eval::{SweepConfig, TableFormat, run_sweep};
+use replan_eval::TableFormat;
+use replan_run::sweep::Shard;
+use replan_run::{SweepConfig, run_sweep};
 
 use super::Common;
 use super::threads::env_pool;
 use crate::failure::{bad_input, job_error};
 use crate::output::{Bars, print_text};
-use crate::policies::DqnPlugins;
 
 #[derive(Debug, Args)]
 pub struct SweepArgs {
@@ -78,9 +78,8 @@ pub fn run(a: SweepArgs, common: &Common) -> Result<()> {
         cache: super::train::train_cache(a.no_cache),
     };
     let pool = env_pool(common.threads)?;
-    let plugins = DqnPlugins { common: *common };
     let bars = Bars::new(common.quiet);
-    let r = run_sweep(&a.experiment, &options, &plugins, &pool, &bars).map_err(job_error)?;
+    let r = run_sweep(&a.experiment, &options, &pool, &bars).map_err(job_error)?;
     match &r.table {
         Some(table) => {
             print_text(&table.to_string_in(TableFormat::Markdown))?;

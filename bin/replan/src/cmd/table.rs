@@ -7,13 +7,13 @@ use std::path::PathBuf;
 
 use anyhow::Result;
 use clap::Args;
-use replan_eval::experiment::JobKind;
 use replan_eval::replan_metrics::{REPLANNING_FILE, read_replanning_csv, replanning_table};
-use replan_eval::sweep::{EXPERIMENT_COPY_FILE, SweepDir, merge};
 use replan_eval::{
     EPISODES_FILE, EpisodeRecord, PairSide, SeedGroup, SummaryConfig, Table, TableFormat,
     aggregate_seeds, paired_seed_rows, read_episodes_csv, render_paired, summarise_with,
 };
+use replan_run::experiment::JobKind;
+use replan_run::sweep::{EXPERIMENT_COPY_FILE, SweepDir, merge};
 
 use crate::failure::bad_input;
 use crate::output::print_text;

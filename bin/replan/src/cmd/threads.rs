@@ -15,21 +15,7 @@ pub fn pin_candle_to_one_thread() {
     }
 }
 
-/// Most worker threads `--threads` accepts.
-pub const MAX_THREADS: usize = 1024;
-
 /// The pool that runs environments: `--threads N`, else all available cores.
 pub fn env_pool(threads: Option<usize>) -> Result<rayon::ThreadPool> {
-    if let Some(n) = threads.filter(|&n| n > MAX_THREADS) {
-        return Err(crate::failure::bad_input(format!(
-            "--threads {n}: expected at most {MAX_THREADS}"
-        )));
-    }
-    let n = threads
-        .filter(|&n| n > 0)
-        .unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()));
-    Ok(rayon::ThreadPoolBuilder::new()
-        .num_threads(n)
-        .thread_name(|k| format!("env-{k}"))
-        .build()?)
+    replan_run::env_pool(threads).map_err(crate::failure::job_error)
 }

@@ -1,19 +1,18 @@
 //! `replan train`: the DQN replanner on one map and planner pair. Periodic checkpoints; SIGINT
 //! or SIGTERM checkpoint and stop (exit 130 / 143); `--resume` continues the run exactly.
 //! The run itself (settings precedence, folder rules, resume checks) is
-//! `replan_eval::run_training`; the DQN trainer comes in through `DqnPlugins`.
+//! `replan_run::run_training`; the DQN trainer comes in through `DqnPlugins`.
 
 use std::path::PathBuf;
 
 use anyhow::Result;
 use clap::Args;
-use replan_eval::train_cache::TrainCache;
-use replan_eval::{TrainFlags, TrainOutcome, TrainRequest, TrainStart};
+use replan_run::train_cache::TrainCache;
+use replan_run::{TrainFlags, TrainOutcome, TrainRequest, TrainStart};
 
 use super::Common;
 use crate::failure::{Stopped, bad_input, job_error};
 use crate::output::{Bars, print_text};
-use crate::policies::{DqnFlags, DqnPlugins, dqn_flags};
 use crate::signals::StopSignals;
 
 /// Default `--checkpoint-every`: a kill loses at most 10 % of the paper's 100k-transition run.
@@ -85,13 +84,15 @@ impl TrainArgs {
             local: self.local.clone(),
             preset: self.preset.clone(),
             scenario: self.scenario.clone(),
-            trainer: dqn_flags(DqnFlags {
+            trainer: replan_run::DqnFlags {
                 seed: self.seed,
                 timesteps: self.timesteps,
                 envs: self.envs,
                 buffer: self.buffer,
-                replay: self.replay.as_deref(),
-            })?,
+                replay: self.replay.clone(),
+            }
+            .trainer_flags()
+            .map_err(crate::failure::setting_error)?,
             config: self.config.clone(),
         })
     }
@@ -125,10 +126,10 @@ pub fn run(a: TrainArgs, common: &Common) -> Result<()> {
         stop: Some(signals.flag()),
         checkpoint_every: Some(a.checkpoint_every),
         cache: train_cache(a.no_cache),
+        threads: common.threads,
     };
-    let plugins = DqnPlugins { common: *common };
     let reporter = Bars::new(common.quiet);
-    let outcome = replan_eval::run_training(&plugins, &req, &reporter).map_err(job_error)?;
+    let outcome = replan_run::run_training(&req, &reporter).map_err(job_error)?;
     let (report, model) = match outcome {
         TrainOutcome::AlreadyFinished { timesteps, model } => {
             return print_text(&format!(

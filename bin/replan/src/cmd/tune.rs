@@ -1,17 +1,18 @@
 //! `replan tune`: sweep a strategy's parameters over maps (as a `replan sweep` of a generated
 //! experiment, so folders, shards and resume are the sweep's), then print the comparison with
 //! the Nav2 default and the time-based rule, draw SR against replans per minute with the Pareto
-//! front, and print the recommended value as a Nav2 BT XML snippet. See `replan_eval::tune`.
+//! front, and print the recommended value as a Nav2 BT XML snippet. See `replan_run::tune`.
 
 use std::path::{Path, PathBuf};
 
 use anyhow::{Context, Result};
 use clap::Args;
-use replan_eval::experiment::Experiment;
 use replan_eval::figures::{ParetoSeries, write_pareto};
-use replan_eval::sweep::{SweepDir, merge};
-use replan_eval::tune::{ParamRange, analyse, grid, recommend, render_markdown};
-use replan_eval::{CONFIG_FILE, Settings, Source, SummaryConfig, summarise_with, write_atomic};
+use replan_eval::{CONFIG_FILE, SummaryConfig, summarise_with, write_atomic};
+use replan_run::experiment::Experiment;
+use replan_run::sweep::{SweepDir, merge};
+use replan_run::tune::{ParamRange, analyse, grid, recommend, render_markdown};
+use replan_run::{Settings, Source};
 use replan_strategies::{StrategySpec, bt};
 use serde::Serialize;
 

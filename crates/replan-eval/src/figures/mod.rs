@@ -40,7 +40,7 @@ pub use self::episode_svg::episode_svg;
 pub use self::font::{FONT_CANDIDATES, chart_font};
 pub use self::gif::episode_gif;
 pub use self::pareto::{
-    PARETO_SIZE_PX, PARETO_STEM, ParetoSeries, pareto_png, pareto_svg, write_pareto,
+    PARETO_SIZE_PX, PARETO_STEM, ParetoSeries, pareto_front, pareto_png, pareto_svg, write_pareto,
 };
 pub use self::progress::{KEY_TIMESTEPS, ProgressRow, parse_progress_csv, read_progress_csv};
 

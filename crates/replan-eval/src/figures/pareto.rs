@@ -9,7 +9,6 @@ use plotters::prelude::*;
 use super::FigureError;
 use super::font::{FAMILY, chart_font};
 use crate::results_dir::write_atomic;
-use crate::tune::pareto_front;
 
 /// File stem of the figures (`pareto.png`, `pareto.svg`).
 pub const PARETO_STEM: &str = "pareto";
@@ -152,6 +151,20 @@ mod tests {
     use super::*;
 
     #[test]
+    fn pareto_front_keeps_the_undominated() {
+        let pts = [
+            (10.0, 80.0),
+            (5.0, 80.0),
+            (20.0, 90.0),
+            (15.0, 85.0),
+            (30.0, 88.0),
+            (5.0, 70.0),
+        ];
+        assert_eq!(pareto_front(&pts), vec![1, 3, 2]);
+        assert!(pareto_front(&[]).is_empty());
+    }
+
+    #[test]
     fn draws_without_text_deterministically() {
         let s = vec![
             ParetoSeries {
@@ -169,4 +182,19 @@ mod tests {
         let png = pareto_png(&s, false).unwrap();
         assert_eq!(&png[1..4], b"PNG");
     }
+}
+
+/// Indices of the points no other point beats on both axes: fewer (or equal) replans per
+/// minute `x` and a higher (or equal) SR `y`, one strictly. Sorted by `x`.
+pub fn pareto_front(points: &[(f64, f64)]) -> Vec<usize> {
+    let mut idx: Vec<usize> = (0..points.len())
+        .filter(|&i| {
+            let (x, y) = points[i];
+            !points
+                .iter()
+                .any(|&(ox, oy)| ox <= x && oy >= y && (ox < x || oy > y))
+        })
+        .collect();
+    idx.sort_by(|&a, &b| points[a].0.total_cmp(&points[b].0).then(a.cmp(&b)));
+    idx
 }

@@ -8,19 +8,19 @@ use std::time::Instant;
 use replan_pomdp::{EnvConfig, EnvSpec, ResolvedEnv};
 use serde::Serialize;
 
-use crate::counterfactual::{
+use crate::eval_job::{OutDir, StrategyRow, check_seed_range, row_factory};
+use crate::job::{JobError, Reporter};
+use crate::settings::Settings;
+use replan_eval::Cell;
+use replan_eval::ResultsDir;
+use replan_eval::TimingRecord;
+use replan_eval::counterfactual::{
     CF_EPISODES_FILE, CounterfactualConfig, DECISIONS_FILE, RegretSummary, run_counterfactual,
     summarise_regret,
 };
-use crate::dataset::{DatasetFormat, write_dataset};
-use crate::eval_job::{OutDir, StrategyRow, check_seed_range, row_factory};
-use crate::job::{JobError, Plugins, Reporter};
-use crate::metrics::{Summary, SummaryConfig};
-use crate::oracle::{LabelledDecision, actor_factory, oracle_dataset};
-use crate::record::TimingRecord;
-use crate::results_dir::ResultsDir;
-use crate::runner::Cell;
-use crate::settings::Settings;
+use replan_eval::oracle::{LabelledDecision, actor_factory, oracle_dataset};
+use replan_eval::{DatasetFormat, write_dataset};
+use replan_eval::{Summary, SummaryConfig};
 
 /// One row per run: the regret summary.
 pub const CF_SUMMARY_FILE: &str = "counterfactual_summary.csv";
@@ -115,23 +115,22 @@ impl CounterfactualJob {
     ///
     /// # Errors
     /// Bad input before anything is written; environment and I/O errors while running.
-    pub fn run<P: Plugins>(
+    pub fn run(
         &self,
         out: &OutDir,
         settings: &Settings,
-        plugins: &P,
         pool: &rayon::ThreadPool,
         reporter: &dyn Reporter,
     ) -> Result<CounterfactualReport, JobError> {
         self.validate()?;
         let env = resolve(&self.env)?;
-        let continuation = row_factory(&self.continue_with, plugins, reporter)?;
-        let acting = row_factory(&self.strategy, plugins, reporter)?;
+        let continuation = row_factory(&self.continue_with, reporter)?;
+        let acting = row_factory(&self.strategy, reporter)?;
         let actor = actor_factory(self.strategy.oracle.as_ref(), &*acting);
         // A strategy or continuation that cannot be copied fails here, before the folder exists.
         drop(actor()?);
         let probe = continuation();
-        drop(crate::branch::clone_policy(probe.as_ref())?);
+        drop(replan_eval::clone_policy(probe.as_ref())?);
         let dir = ResultsDir::create(&out.path, out.force)?;
         let cell = cell(&env, &self.strategy.label);
         let cfg = CounterfactualConfig {
@@ -239,11 +238,10 @@ impl DatasetJob {
     ///
     /// # Errors
     /// Bad input before anything is written; environment and I/O errors while running.
-    pub fn run<P: Plugins>(
+    pub fn run(
         &self,
         out: &Path,
         force: bool,
-        plugins: &P,
         pool: &rayon::ThreadPool,
         reporter: &dyn Reporter,
     ) -> Result<DatasetReport, JobError> {
@@ -259,7 +257,7 @@ impl DatasetJob {
             JobError::Input(format!("--strategy {}: not an oracle", self.oracle.label))
         })?;
         let env = resolve(&self.env)?;
-        let continuation = row_factory(&self.oracle, plugins, reporter)?;
+        let continuation = row_factory(&self.oracle, reporter)?;
         let cell = cell(&env, &self.oracle.label);
         let seeds: Vec<u64> = (self.seed..self.seed + self.episodes).collect();
         reporter.begin(

@@ -27,11 +27,11 @@ use std::path::{Path, PathBuf};
 
 use serde::{Deserialize, Serialize};
 
-use crate::error::Error;
 use crate::experiment::{Experiment, ExperimentError, Job, JobKind};
-use crate::record::EpisodeRecord;
-use crate::results_dir::{EPISODES_FILE, read_episodes_csv, write_atomic};
-use crate::seed_table::SeedGroup;
+use replan_eval::EpisodeRecord;
+use replan_eval::Error;
+use replan_eval::SeedGroup;
+use replan_eval::{EPISODES_FILE, read_episodes_csv, write_atomic};
 
 /// The resolved experiment inside a sweep folder.
 pub const EXPERIMENT_COPY_FILE: &str = "experiment.toml";
@@ -469,11 +469,29 @@ fn read_job_episodes(dir: &SweepDir, job: &Job) -> SweepResult<Vec<EpisodeRecord
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::record::RawEpisode;
-    use crate::record::tests::raw;
-    use crate::results_dir::ResultsDir;
+    use replan_eval::RawEpisode;
+    use replan_eval::ResultsDir;
     use std::cell::RefCell;
     use std::collections::BTreeSet;
+
+    /// A raw episode on map 16 with Dijkstra + DWA; tests override the fields they need.
+    fn raw(strategy: &str, seed: u64) -> RawEpisode {
+        RawEpisode {
+            seed,
+            map: "16".into(),
+            global: "dijkstra".into(),
+            local: "dwa".into(),
+            strategy: strategy.into(),
+            reached_goal: true,
+            collided: false,
+            control_steps: 200,
+            ot_s: 15.0,
+            ol_m: 30.0,
+            al_m: 40.0,
+            nr: 3,
+            failed_plans: 0,
+        }
+    }
 
     fn experiment(text: &str) -> Experiment {
         Experiment::parse(text, Path::new("e.toml"), Path::new(".")).unwrap()

@@ -10,14 +10,13 @@ use std::sync::atomic::AtomicBool;
 use nav_agents::MapRef;
 use nav_global::GlobalPlannerKind;
 use nav_local::LocalPlannerKind;
+use replan_dqn::DqnConfig;
 use replan_pomdp::{EnvSpec, Preset, ResolvedEnv, map_ref_from_arg};
 
-use crate::job::{
-    JobError, MODEL_FILE, Plugins, Reporter, TrainJob, TrainReport, TrainRun, map_arg,
-};
-use crate::results_dir::write_atomic;
+use crate::job::{JobError, MODEL_FILE, Reporter, TrainJob, TrainReport, TrainRun, map_arg};
 use crate::train_cache::{CacheKey, TrainCache, TrainingKey, canonical_text, key_of_text};
 use crate::train_settings::{Contradiction, TrainFlags, TrainSettings};
+use replan_eval::write_atomic;
 
 /// Written next to the model: everything needed to rebuild the environments on `--resume`,
 /// and (from `replan train`) a `[provenance]` table: default, file or flag for every value.
@@ -52,6 +51,8 @@ pub struct TrainRequest {
     pub checkpoint_every: Option<u64>,
     /// The training cache to reuse and fill (`None`: `--no-cache`, or no cache folder).
     pub cache: Option<TrainCache>,
+    /// Environment threads (`None`: one per environment, at most the cores).
+    pub threads: Option<usize>,
 }
 
 /// What [`run_training`] did.
@@ -106,20 +107,16 @@ impl Trained {
 }
 
 /// A training's cache key and its canonical text.
-fn key_of<P: Plugins>(
-    plugins: &P,
-    env: &ResolvedEnv,
-    config: &P::TrainConfig,
-) -> Result<(CacheKey, String), JobError> {
+fn key_of(env: &ResolvedEnv, config: &DqnConfig) -> Result<(CacheKey, String), JobError> {
     let fail = |e: serde_json::Error| JobError::Failed(format!("training cache key: {e}"));
-    let key = TrainingKey::of(env, plugins.cache_config(config).map_err(fail)?).map_err(fail)?;
+    let key =
+        TrainingKey::of(env, crate::dqn::cache_config(config).map_err(fail)?).map_err(fail)?;
     let text = canonical_text(&key).map_err(fail)?;
     Ok((key_of_text(&text), text))
 }
 
 /// Copies the cached run of `key` into `dir`, if the cache has one.
-fn reuse<P: Plugins>(
-    plugins: &P,
+fn reuse(
     cache: &TrainCache,
     key: &CacheKey,
     dir: &Path,
@@ -128,7 +125,7 @@ fn reuse<P: Plugins>(
         return Ok(None);
     };
     let report = cache
-        .restore(&entry, dir, &plugins.run_files())
+        .restore(&entry, dir, &crate::dqn::run_files())
         .map_err(|e| {
             JobError::Failed(format!(
                 "{e}; delete the cache entry {} or pass --no-cache",
@@ -139,8 +136,7 @@ fn reuse<P: Plugins>(
 }
 
 /// Stores a finished run; a cache that cannot be written only costs a warning.
-fn remember<P: Plugins>(
-    plugins: &P,
+fn remember(
     cache: &TrainCache,
     (key, text): &(CacheKey, String),
     dir: &Path,
@@ -150,34 +146,30 @@ fn remember<P: Plugins>(
     if !report.finished {
         return;
     }
-    if let Err(e) = cache.store_run(key, text, dir, &plugins.run_files(), report) {
+    if let Err(e) = cache.store_run(key, text, dir, &crate::dqn::run_files(), report) {
         reporter.note(&format!("replan: warning: training cache not written: {e}"));
     }
 }
 
 /// Runs `replan train`: resolves the settings (default < `--config` < flags), checks everything
 /// that can be checked before a file is written (settings, environment, output folder, a
-/// resume's flags against the saved run and its checkpoint), then trains through `plugins`.
+/// resume's flags against the saved run and its checkpoint), then trains the DQN.
 ///
 /// # Errors
 /// [`JobError::Input`] naming the flag, file or key at fault (nothing written); a failure
 /// while training.
-pub fn run_training<P: Plugins>(
-    plugins: &P,
-    req: &TrainRequest,
-    reporter: &dyn Reporter,
-) -> Result<TrainOutcome, JobError> {
-    let settings = TrainSettings::<P::TrainConfig>::resolve(&req.flags).map_err(JobError::Input)?;
+pub fn run_training(req: &TrainRequest, reporter: &dyn Reporter) -> Result<TrainOutcome, JobError> {
+    let settings = TrainSettings::resolve(&req.flags).map_err(JobError::Input)?;
     let (job, env, dir, provenance) = match &req.start {
         TrainStart::Resume(dir) => {
-            let job = read_job::<P::TrainConfig>(dir)?;
+            let job = read_job(dir)?;
             check_resume(dir, &req.flags, &settings, &job)?;
             let env = resolve(&job.env)?;
             (job, env, dir.clone(), None)
         }
         TrainStart::New { out, force } => {
             settings
-                .validate(|c| plugins.check_train_config(c))
+                .validate(|c| crate::dqn::check_train_config(c))
                 .map_err(JobError::Input)?;
             let (job, env) = job_from_settings(&settings)?;
             check_out_dir(out, *force)?;
@@ -188,20 +180,20 @@ pub fn run_training<P: Plugins>(
     let model = dir.join(MODEL_FILE);
     // Only a new run is looked up: a resume continues its own folder.
     let cached = match (&provenance, &req.cache) {
-        (Some(_), Some(c)) => Some((c, key_of(plugins, &env, &job.dqn)?)),
+        (Some(_), Some(c)) => Some((c, key_of(&env, &job.dqn)?)),
         _ => None,
     };
     match &provenance {
         None => {
-            if let Some(timesteps) = saved_checkpoint(plugins, &dir, &job)? {
+            if let Some(timesteps) = saved_checkpoint(&dir, &job)? {
                 return Ok(TrainOutcome::AlreadyFinished { timesteps, model });
             }
         }
         Some(p) => {
-            prepare_dir(plugins, &dir)?;
+            prepare_dir(&dir)?;
             write_job(&dir, &job, Some(p))?;
             if let Some((cache, (key, _))) = &cached
-                && let Some((report, entry)) = reuse(plugins, cache, key, &dir)?
+                && let Some((report, entry)) = reuse(cache, key, &dir)?
             {
                 return Ok(TrainOutcome::Reused {
                     report,
@@ -211,18 +203,19 @@ pub fn run_training<P: Plugins>(
             }
         }
     }
-    let report = plugins.train(&TrainRun {
+    let report = crate::dqn::train(&TrainRun {
         job: &job,
         env: &env,
         dir: &dir,
         resume: provenance.is_none(),
         stop: req.stop.clone(),
         checkpoint_every: req.checkpoint_every,
-        threads: None,
-        progress: None,
+        threads: req.threads,
+        progress: reporter,
+        own_bar: true,
     })?;
     if let Some((cache, key)) = &cached {
-        remember(plugins, cache, key, &dir, &report, reporter);
+        remember(cache, key, &dir, &report, reporter);
     }
     Ok(TrainOutcome::Trained { report, model })
 }
@@ -234,8 +227,8 @@ pub struct JobRun<'a> {
     pub cache: Option<&'a TrainCache>,
     /// Environment threads of the job (`None`: the trainer's choice).
     pub threads: Option<usize>,
-    /// Progress as transitions, `None` for the trainer's own bar.
-    pub progress: Option<&'a dyn Reporter>,
+    /// Progress as transitions (a sweep's one bar).
+    pub progress: &'a dyn Reporter,
     /// Warnings.
     pub reporter: &'a dyn Reporter,
 }
@@ -246,28 +239,21 @@ pub struct JobRun<'a> {
 ///
 /// # Errors
 /// The environment does not build; a failure while training; a broken cache entry.
-pub fn train_job<P: Plugins>(
-    plugins: &P,
-    job: &TrainJob<P::TrainConfig>,
-    dir: &Path,
-    how: JobRun<'_>,
-) -> Result<Trained, JobError> {
+pub fn train_job(job: &TrainJob, dir: &Path, how: JobRun<'_>) -> Result<Trained, JobError> {
     let env = resolve(&job.env)?;
     probe(&env)?;
     write_job(dir, job, None)?;
     let cached = match how.cache {
-        Some(c) => Some((c, key_of(plugins, &env, &job.dqn)?)),
+        Some(c) => Some((c, key_of(&env, &job.dqn)?)),
         None => None,
     };
     if let Some((cache, (key, _))) = &cached
-        && let Some((report, entry)) = reuse(plugins, cache, key, dir)?
+        && let Some((report, entry)) = reuse(cache, key, dir)?
     {
-        if let Some(p) = how.progress {
-            p.advance(report.timesteps);
-        }
+        how.progress.advance(report.timesteps);
         return Ok(Trained::Reused { report, entry });
     }
-    let report = plugins.train(&TrainRun {
+    let report = crate::dqn::train(&TrainRun {
         job,
         env: &env,
         dir,
@@ -276,9 +262,10 @@ pub fn train_job<P: Plugins>(
         checkpoint_every: None,
         threads: how.threads,
         progress: how.progress,
+        own_bar: false,
     })?;
     if let Some((cache, key)) = &cached {
-        remember(plugins, cache, key, dir, &report, how.reporter);
+        remember(cache, key, dir, &report, how.reporter);
     }
     Ok(Trained::Ran(report))
 }
@@ -328,9 +315,7 @@ fn absolute_map(m: MapRef) -> MapRef {
 }
 
 /// The job of the resolved settings, with its environment resolved (errors name the flag).
-fn job_from_settings<C: Clone>(
-    s: &TrainSettings<C>,
-) -> Result<(TrainJob<C>, ResolvedEnv), JobError> {
+fn job_from_settings(s: &TrainSettings) -> Result<(TrainJob, ResolvedEnv), JobError> {
     let spec = EnvSpec {
         map: Some(map_ref_from_arg(&s.map.value)),
         scenario: s.scenario.value.clone(),
@@ -357,11 +342,11 @@ fn job_from_settings<C: Clone>(
 }
 
 /// The first flag or config key given with `--resume` that differs from the saved run.
-fn check_resume<C: serde::Serialize + serde::de::DeserializeOwned + Default>(
+fn check_resume(
     dir: &Path,
     f: &TrainFlags,
-    s: &TrainSettings<C>,
-    saved: &TrainJob<C>,
+    s: &TrainSettings,
+    saved: &TrainJob,
 ) -> Result<(), JobError> {
     let c = |given: String, was: String| Some(Contradiction { given, saved: was });
     let env = &saved.env;
@@ -447,10 +432,10 @@ fn check_out_dir(dir: &Path, force: bool) -> Result<(), JobError> {
 /// Creates `dir` and clears an old run's files from it, the trainer's (its checkpoint first)
 /// before the job file: otherwise a later `--resume` could continue the old run under this
 /// run's train.resolved.toml.
-fn prepare_dir<P: Plugins>(plugins: &P, dir: &Path) -> Result<(), JobError> {
+fn prepare_dir(dir: &Path) -> Result<(), JobError> {
     std::fs::create_dir_all(dir)
         .map_err(|e| JobError::Failed(format!("cannot create {}: {e}", dir.display())))?;
-    plugins.clear_run(dir)?;
+    crate::dqn::clear_run(dir)?;
     let p = dir.join(TRAIN_CONFIG_FILE);
     if p.exists() {
         std::fs::remove_file(&p)
@@ -460,11 +445,7 @@ fn prepare_dir<P: Plugins>(plugins: &P, dir: &Path) -> Result<(), JobError> {
 }
 
 /// Writes train.resolved.toml (atomically), with the `[provenance]` table when given.
-fn write_job<C: serde::Serialize>(
-    dir: &Path,
-    job: &TrainJob<C>,
-    provenance: Option<&toml::Table>,
-) -> Result<(), JobError> {
+fn write_job(dir: &Path, job: &TrainJob, provenance: Option<&toml::Table>) -> Result<(), JobError> {
     let failed =
         |e: toml::ser::Error| JobError::Failed(format!("serialising the training job: {e}"));
     let mut t = toml::Table::try_from(job).map_err(failed)?;
@@ -477,7 +458,7 @@ fn write_job<C: serde::Serialize>(
 }
 
 /// The job saved in `dir` (its `[provenance]` table is only a record, not read back).
-fn read_job<C: serde::de::DeserializeOwned>(dir: &Path) -> Result<TrainJob<C>, JobError> {
+fn read_job(dir: &Path) -> Result<TrainJob, JobError> {
     let path = dir.join(TRAIN_CONFIG_FILE);
     let text = std::fs::read_to_string(&path).map_err(|e| {
         JobError::Input(format!(
@@ -493,12 +474,8 @@ fn read_job<C: serde::de::DeserializeOwned>(dir: &Path) -> Result<TrainJob<C>, J
 }
 
 /// The checkpoint `--resume` will continue: Some(transitions) if the run already finished.
-fn saved_checkpoint<P: Plugins>(
-    plugins: &P,
-    dir: &Path,
-    job: &TrainJob<P::TrainConfig>,
-) -> Result<Option<u64>, JobError> {
-    let Some(saved) = plugins.saved_checkpoint(job, dir)? else {
+fn saved_checkpoint(dir: &Path, job: &TrainJob) -> Result<Option<u64>, JobError> {
+    let Some(saved) = crate::dqn::saved_checkpoint(job, dir)? else {
         return Err(JobError::Input(format!(
             "--resume {}: no checkpoint yet (the run ended before its first one); start it again with --out {} --force",
             dir.display(),
@@ -528,7 +505,10 @@ mod tests {
                 preset: Preset::Fixed,
                 ..EnvSpec::default()
             },
-            dqn: toml::Table::from_iter([("seed".to_owned(), toml::Value::Integer(3))]),
+            dqn: DqnConfig {
+                seed: 3,
+                ..DqnConfig::default()
+            },
         };
         let dir = tempfile::tempdir().unwrap();
         let prov =
@@ -540,7 +520,8 @@ mod tests {
         assert_eq!(t["env"]["global"].as_str(), Some("dijkstra"), "{text}");
         assert_eq!(t["env"]["preset"].as_str(), Some("fixed"), "{text}");
         assert_eq!(t["provenance"]["map"].as_str(), Some("flag"), "{text}");
-        assert_eq!(read_job::<toml::Table>(dir.path()).unwrap(), job);
+        assert_eq!(t["dqn"]["seed"].as_integer(), Some(3), "{text}");
+        assert_eq!(read_job(dir.path()).unwrap(), job);
     }
 
     #[test]

@@ -10,17 +10,15 @@ use serde::Serialize;
 
 use crate::eval_job::{PreparedCell, check_seed_range, run_cells, write_results};
 use crate::experiment::{EvalJobSpec, Experiment, Job, JobKind, PolicySpec};
-use crate::job::{
-    BoxedFactory, JobError, Plugins, Reporter, TrainJob, policy_factory, rule_factory,
-};
-use crate::metrics::{SummaryConfig, summarise_with};
-use crate::results_dir::{CONFIG_FILE, TABLE_MD_FILE, TABLE_TEX_FILE, write_atomic};
-use crate::seed_table::aggregate_seeds;
+use crate::job::{BoxedFactory, JobError, Reporter, TrainJob, policy_factory, rule_factory};
 use crate::settings::{Settings, Source};
 use crate::sweep::{Commit, Shard, SweepDir, merge, plan_shard};
-use crate::table::{Table, TableFormat};
 use crate::train_cache::TrainCache;
 use crate::train_run::{JobRun, Trained, train_job};
+use replan_eval::aggregate_seeds;
+use replan_eval::{CONFIG_FILE, TABLE_MD_FILE, TABLE_TEX_FILE, write_atomic};
+use replan_eval::{SummaryConfig, summarise_with};
+use replan_eval::{Table, TableFormat};
 
 /// Most transitions of one training (`--train-timesteps`).
 pub const MAX_TRAIN_TIMESTEPS: u64 = crate::experiment::MAX_TIMESTEPS;
@@ -74,9 +72,9 @@ struct ResolvedSweep<'a> {
 }
 
 /// A job with its inputs resolved.
-enum Work<C> {
+enum Work {
     /// The job and its transitions.
-    Train(Box<TrainJob<C>>, u64),
+    Train(Box<TrainJob>, u64),
     Eval(Box<EvalWork>),
 }
 
@@ -95,10 +93,9 @@ struct EvalWork {
 /// # Errors
 /// Bad input (experiment, maps, models, a folder of another experiment, a corrupt job folder)
 /// before anything is written; training and environment failures while running.
-pub fn run_sweep<P: Plugins>(
+pub fn run_sweep(
     experiment: &Path,
     options: &SweepConfig,
-    plugins: &P,
     pool: &rayon::ThreadPool,
     reporter: &dyn Reporter,
 ) -> Result<SweepReport, JobError> {
@@ -143,7 +140,6 @@ pub fn run_sweep<P: Plugins>(
             &exp,
             &jobs[i],
             options.shared.as_deref(),
-            plugins,
             reporter,
         )?);
     }
@@ -168,14 +164,12 @@ pub fn run_sweep<P: Plugins>(
         out.display()
     ));
     let t_all = Instant::now();
-    let works: Vec<(usize, Work<P::TrainConfig>)> =
-        plan.run.iter().copied().zip(prepared).collect();
+    let works: Vec<(usize, Work)> = plan.run.iter().copied().zip(prepared).collect();
     let units: u64 = works.iter().map(|(_, w)| w.units()).sum();
     reporter.begin(units, &format!("sweep {}", exp.file.name));
     let ctx = RunCtx {
         jobs: &jobs,
         dir: &dir,
-        plugins,
         reporter,
         cache: options.cache.as_ref(),
         total: plan.run.len(),
@@ -226,7 +220,7 @@ pub fn run_sweep<P: Plugins>(
 /// (Dijkstra + DWA, 16 pillars: ~50 ms against ~1.4 ms), so one bar's ETA weighs both kinds.
 const EPISODE_UNITS: u64 = 35;
 
-impl<C> Work<C> {
+impl Work {
     fn units(&self) -> u64 {
         match self {
             Work::Train(_, timesteps) => *timesteps,
@@ -264,10 +258,9 @@ impl Reporter for JobTicks<'_> {
     }
 }
 
-struct RunCtx<'a, P: Plugins> {
+struct RunCtx<'a> {
     jobs: &'a [Job],
     dir: &'a SweepDir,
-    plugins: &'a P,
     reporter: &'a dyn Reporter,
     cache: Option<&'a TrainCache>,
     total: usize,
@@ -275,8 +268,8 @@ struct RunCtx<'a, P: Plugins> {
 
 /// The jobs still to start, the training jobs not yet finished, the jobs done so far and the
 /// first failure (by job order).
-struct Queue<C> {
-    waiting: Vec<Option<(usize, Work<C>)>>,
+struct Queue {
+    waiting: Vec<Option<(usize, Work)>>,
     training: Vec<String>,
     done: usize,
     failed: Option<(usize, JobError)>,
@@ -287,9 +280,9 @@ struct Queue<C> {
 /// before trainings, each kind in job order. Every job writes only its own
 /// folder and depends only on its inputs, so the results do not depend on the schedule. After a
 /// failure no new job starts; the error returned is that of the first failed job in job order.
-fn run_parallel<P: Plugins>(
-    ctx: &RunCtx<'_, P>,
-    works: Vec<(usize, Work<P::TrainConfig>)>,
+fn run_parallel(
+    ctx: &RunCtx<'_>,
+    works: Vec<(usize, Work)>,
     workers: Option<usize>,
     pool: &rayon::ThreadPool,
 ) -> Result<(), JobError> {
@@ -332,9 +325,9 @@ fn run_parallel<P: Plugins>(
 }
 
 /// Takes the next startable job until none is left (or one failed).
-fn worker<P: Plugins>(
-    ctx: &RunCtx<'_, P>,
-    queue: &std::sync::Mutex<Queue<P::TrainConfig>>,
+fn worker(
+    ctx: &RunCtx<'_>,
+    queue: &std::sync::Mutex<Queue>,
     wake: &std::sync::Condvar,
     pool: &rayon::ThreadPool,
     threads: Option<usize>,
@@ -349,7 +342,7 @@ fn worker<P: Plugins>(
                 }
                 // Evaluations before trainings: rule cells and the cells of finished models
                 // complete early, so an interrupted sweep has whole cells to show.
-                let startable = |slot: &Option<(usize, Work<P::TrainConfig>)>, eval: bool| {
+                let startable = |slot: &Option<(usize, Work)>, eval: bool| {
                     slot.as_ref().is_some_and(|(_, w)| match w {
                         Work::Train(..) => !eval,
                         Work::Eval(_) => {
@@ -398,10 +391,10 @@ fn worker<P: Plugins>(
 }
 
 /// Runs one job into its folder and commits it; returns what it did, for the job's line.
-fn run_one<P: Plugins>(
-    ctx: &RunCtx<'_, P>,
+fn run_one(
+    ctx: &RunCtx<'_>,
     job: &Job,
-    work: Work<P::TrainConfig>,
+    work: Work,
     pool: &rayon::ThreadPool,
     threads: Option<usize>,
 ) -> Result<String, JobError> {
@@ -412,10 +405,10 @@ fn run_one<P: Plugins>(
             let how = JobRun {
                 cache: ctx.cache,
                 threads,
-                progress: Some(&ticks),
+                progress: &ticks,
                 reporter: ctx.reporter,
             };
-            let trained = train_job(ctx.plugins, &tj, partial.path(), how)?;
+            let trained = train_job(&tj, partial.path(), how)?;
             let report = trained.report();
             if !report.finished {
                 return Err(JobError::Failed(format!(
@@ -431,7 +424,7 @@ fn run_one<P: Plugins>(
             }
         }
         Work::Eval(ev) => {
-            let n = run_eval_job(&ev, ctx.dir, partial.path(), ctx.plugins, pool, &ticks)?;
+            let n = run_eval_job(&ev, ctx.dir, partial.path(), pool, &ticks)?;
             format!("{n} episodes")
         }
     };
@@ -442,13 +435,12 @@ fn run_one<P: Plugins>(
     Ok(format!("{what}{note}"))
 }
 
-fn prepare<P: Plugins>(
+fn prepare(
     exp: &Experiment,
     job: &Job,
     shared: Option<&Path>,
-    plugins: &P,
     reporter: &dyn Reporter,
-) -> Result<Work<P::TrainConfig>, JobError> {
+) -> Result<Work, JobError> {
     match &job.kind {
         JobKind::Train(t) => {
             let env = t.env.relative_to(&exp.base_dir).resolve()?;
@@ -458,7 +450,7 @@ fn prepare<P: Plugins>(
                 exp.train_field(&t.train),
                 job.id
             );
-            let dqn = plugins.train_config(&t.train, t.seed, &field)?;
+            let dqn = crate::dqn::train_config(&t.train, t.seed, &field)?;
             // The map as the trainer reopens it: relative to the experiment's folder.
             let spec = EnvSpec {
                 map: Some(env.map.source.clone()),
@@ -492,13 +484,7 @@ fn prepare<P: Plugins>(
                         Ok(path)
                     };
                     let no_trained = |id: &str| PathBuf::from(id);
-                    Some(policy_factory(
-                        policy,
-                        plugins,
-                        &model,
-                        &no_trained,
-                        reporter,
-                    )?)
+                    Some(policy_factory(policy, &model, &no_trained, reporter)?)
                 }
             };
             Ok(Work::Eval(Box::new(EvalWork {
@@ -511,11 +497,10 @@ fn prepare<P: Plugins>(
     }
 }
 
-fn run_eval_job<P: Plugins>(
+fn run_eval_job(
     w: &EvalWork,
     dir: &SweepDir,
     out: &Path,
-    plugins: &P,
     pool: &rayon::ThreadPool,
     reporter: &dyn Reporter,
 ) -> Result<u64, JobError> {
@@ -526,7 +511,7 @@ fn run_eval_job<P: Plugins>(
             // Its training job ran earlier in this shard, or in an earlier run.
             let no_model = |p: &str| -> Result<PathBuf, JobError> { Ok(PathBuf::from(p)) };
             let job_dir = |id: &str| dir.job_dir(id);
-            trained = policy_factory(&w.spec.policy, plugins, &no_model, &job_dir, reporter)?;
+            trained = policy_factory(&w.spec.policy, &no_model, &job_dir, reporter)?;
             &trained
         }
     };
@@ -539,7 +524,7 @@ fn run_eval_job<P: Plugins>(
     };
     let runs = run_cells(&[cell], &seeds, false, pool, reporter)?;
     let (records, timings) = (runs.records, runs.timings);
-    let rd = crate::results_dir::ResultsDir::create(out, true)?;
+    let rd = replan_eval::ResultsDir::create(out, true)?;
     write_results(
         &rd,
         &w.job,

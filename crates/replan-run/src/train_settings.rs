@@ -3,28 +3,80 @@
 //! `train.resolved.toml`).
 //!
 //! Generic over the trainer's configuration `C`: its precedence is applied on TOML tables (the
-//! table of `C::default()` < the file's keys < the flags given), so this module knows no field
+//! table of `DqnConfig::default()` < the file's keys < the flags given), so this module knows no field
 //! of it; the binary says which flag sets which field ([`TrainerFlag`]).
 
 use std::collections::BTreeMap;
 use std::fmt;
 use std::path::{Path, PathBuf};
 
-use serde::Serialize;
-use serde::de::DeserializeOwned;
+use replan_dqn::{DqnConfig, ReplayKind};
+use replan_pomdp::SettingError;
 
 use crate::job::ConfigFault;
 use crate::settings::Source;
 
-/// A trainer setting given by a flag: `--timesteps 5000` sets `total_timesteps = 5000`.
+/// A trainer setting given by the user: `timesteps = 5000` sets `total_timesteps = 5000`.
 #[derive(Debug, Clone, PartialEq)]
 pub struct TrainerFlag {
     /// The configuration field it sets.
     pub field: String,
-    /// The flag as typed (`--timesteps`).
-    pub flag: String,
+    /// The setting as front ends name it (`timesteps`).
+    pub setting: String,
     /// The value, as the field holds it in TOML.
     pub value: toml::Value,
+}
+
+/// The DQN settings `replan train` takes one by one (`None`: not given).
+#[derive(Debug, Clone, Default)]
+pub struct DqnFlags {
+    /// `seed`.
+    pub seed: Option<u64>,
+    /// `timesteps`: `total_timesteps`.
+    pub timesteps: Option<u64>,
+    /// `envs`: `n_envs`.
+    pub envs: Option<usize>,
+    /// `buffer`: `buffer_size`.
+    pub buffer: Option<usize>,
+    /// `replay`: per-q, per-td or uniform.
+    pub replay: Option<String>,
+}
+
+impl DqnFlags {
+    /// The DqnConfig fields these settings set (`timesteps` sets `total_timesteps` ...).
+    ///
+    /// # Errors
+    /// A value the field cannot hold, an unknown replay.
+    pub fn trainer_flags(&self) -> Result<Vec<TrainerFlag>, SettingError> {
+        let mut out = Vec::new();
+        let mut int = |field: &str, setting: &'static str, v: Option<u64>| {
+            if let Some(v) = v {
+                let value =
+                    i64::try_from(v).map_err(|_| SettingError::new(setting, v, "too large"))?;
+                out.push(TrainerFlag {
+                    field: field.to_owned(),
+                    setting: setting.to_owned(),
+                    value: toml::Value::Integer(value),
+                });
+            }
+            Ok::<(), SettingError>(())
+        };
+        int("seed", "seed", self.seed)?;
+        int("total_timesteps", "timesteps", self.timesteps)?;
+        int("n_envs", "envs", self.envs.map(|v| v as u64))?;
+        int("buffer_size", "buffer", self.buffer.map(|v| v as u64))?;
+        if let Some(name) = &self.replay {
+            let kind = ReplayKind::from_cli_name(name).ok_or_else(|| {
+                SettingError::new("replay", name, "expected per-q, per-td or uniform")
+            })?;
+            out.push(TrainerFlag {
+                field: "replay".to_owned(),
+                setting: "replay".to_owned(),
+                value: toml::Value::String(kind.cli_name().to_owned()),
+            });
+        }
+        Ok(out)
+    }
 }
 
 /// What the user typed; `None` = not given.
@@ -91,7 +143,7 @@ fn scenario_map(file: &Path) -> Result<String, String> {
 
 /// The resolved settings (not yet validated: see [`TrainSettings::validate`]).
 #[derive(Debug, Clone)]
-pub struct TrainSettings<C> {
+pub struct TrainSettings {
     /// The map, as a `--map` value.
     pub map: Picked<String>,
     /// The global planner's name.
@@ -103,7 +155,7 @@ pub struct TrainSettings<C> {
     /// `None` = the map's built-in scenario.
     pub scenario: Picked<Option<PathBuf>>,
     /// The trainer's configuration.
-    pub trainer: C,
+    pub trainer: DqnConfig,
     /// Source of every trainer field, by field name.
     pub trainer_sources: BTreeMap<String, Source>,
     /// The trainer flags given, to name them in messages.
@@ -129,7 +181,7 @@ impl fmt::Display for Contradiction {
     }
 }
 
-fn table_of<C: Serialize>(cfg: &C) -> Result<toml::Table, String> {
+fn table_of(cfg: &DqnConfig) -> Result<toml::Table, String> {
     toml::Table::try_from(cfg).map_err(|e| format!("serialising the trainer settings: {e}"))
 }
 
@@ -140,17 +192,17 @@ fn show(v: &toml::Value) -> String {
     }
 }
 
-impl<C: Serialize + DeserializeOwned + Default> TrainSettings<C> {
+impl TrainSettings {
     /// Defaults, then the config file's keys, then the given flags.
     ///
     /// # Errors
     /// One line naming the file, key or flag at fault.
     pub fn resolve(flags: &TrainFlags) -> Result<Self, String> {
         let (from_file, file_keys) = match &flags.config {
-            Some(p) => read_config::<C>(p)?,
-            None => (C::default(), Vec::new()),
+            Some(p) => read_config(p)?,
+            None => (DqnConfig::default(), Vec::new()),
         };
-        let mut sources: BTreeMap<String, Source> = table_of(&C::default())?
+        let mut sources: BTreeMap<String, Source> = table_of(&DqnConfig::default())?
             .keys()
             .map(|k| (k.clone(), Source::Default))
             .collect();
@@ -166,7 +218,12 @@ impl<C: Serialize + DeserializeOwned + Default> TrainSettings<C> {
                 toml::Value::Table(table.clone())
                     .try_into()
                     .map_err(|e: toml::de::Error| {
-                        format!("{} {}: {}", f.flag, show(&f.value), e.message().trim())
+                        format!(
+                            "{} {}: {}",
+                            SettingError::refer(&f.setting),
+                            show(&f.value),
+                            e.message().trim()
+                        )
                     })?;
             sources.insert(f.field.clone(), Source::Flag);
         }
@@ -203,12 +260,12 @@ impl<C: Serialize + DeserializeOwned + Default> TrainSettings<C> {
             .unwrap_or_default();
         match self.source_of(field) {
             Source::Flag => {
-                let flag = self
+                let setting = self
                     .flags
                     .iter()
                     .find(|f| f.field == field)
-                    .map_or(field, |f| f.flag.as_str());
-                format!("{flag} {value}")
+                    .map_or(field, |f| f.setting.as_str());
+                format!("{} {value}", SettingError::refer(setting))
             }
             Source::File(p) => format!("{}: {field} = {value}", p.display()),
             Source::Default => format!("{field} = {value} (default)"),
@@ -220,7 +277,10 @@ impl<C: Serialize + DeserializeOwned + Default> TrainSettings<C> {
     ///
     /// # Errors
     /// One line: `--timesteps 0: must be ...` or `c.toml: n_envs = 0: must be ...`.
-    pub fn validate(&self, check: impl Fn(&C) -> Result<(), ConfigFault>) -> Result<(), String> {
+    pub fn validate(
+        &self,
+        check: impl Fn(&DqnConfig) -> Result<(), ConfigFault>,
+    ) -> Result<(), String> {
         match check(&self.trainer) {
             Ok(()) => Ok(()),
             Err(ConfigFault {
@@ -253,7 +313,7 @@ impl<C: Serialize + DeserializeOwned + Default> TrainSettings<C> {
     }
 
     /// The first trainer value given by a flag or the config file that differs from `saved`.
-    pub fn trainer_contradiction(&self, saved: &C) -> Option<Contradiction> {
+    pub fn trainer_contradiction(&self, saved: &DqnConfig) -> Option<Contradiction> {
         let (mine, theirs) = (table_of(&self.trainer).ok()?, table_of(saved).ok()?);
         // flags first: they are what the user typed last
         let given = |want: &'static str| {
@@ -273,9 +333,9 @@ impl<C: Serialize + DeserializeOwned + Default> TrainSettings<C> {
 }
 
 /// Parses a trainer configuration TOML; also returns the keys it sets.
-fn read_config<C: DeserializeOwned>(p: &Path) -> Result<(C, Vec<String>), String> {
+fn read_config(p: &Path) -> Result<(DqnConfig, Vec<String>), String> {
     let text = std::fs::read_to_string(p).map_err(|e| format!("--config {}: {e}", p.display()))?;
-    let cfg = toml::from_str::<C>(&text)
+    let cfg = toml::from_str::<DqnConfig>(&text)
         .map_err(|e| format!("{}: {}", p.display(), e.message().trim()))?;
     let keys = text
         .parse::<toml::Table>()
@@ -289,51 +349,20 @@ fn read_config<C: DeserializeOwned>(p: &Path) -> Result<(C, Vec<String>), String
 #[cfg(test)]
 mod tests {
     use super::*;
-    use serde::Deserialize;
 
-    /// A trainer configuration shaped like the DQN's (defaults for missing keys, no others).
-    #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-    #[serde(deny_unknown_fields, default)]
-    struct Cfg {
-        seed: u64,
-        total_timesteps: u64,
-        n_envs: usize,
-        buffer_size: usize,
-        learning_rate: f64,
+    fn check(c: &DqnConfig) -> Result<(), ConfigFault> {
+        crate::dqn::check_train_config(c)
     }
 
-    impl Default for Cfg {
-        fn default() -> Self {
-            Cfg {
-                seed: 0,
-                total_timesteps: 100_000,
-                n_envs: 20,
-                buffer_size: 100_000,
-                learning_rate: 1e-4,
-            }
-        }
-    }
-
-    fn check(c: &Cfg) -> Result<(), ConfigFault> {
-        let bad = |field: &str, detail: &str| {
-            Err(ConfigFault {
-                field: Some(field.to_owned()),
-                detail: detail.to_owned(),
-            })
-        };
-        if c.total_timesteps == 0 {
-            return bad("total_timesteps", "must be at least 1");
-        }
-        if !(1..=1024).contains(&c.n_envs) {
-            return bad("n_envs", "must be between 1 and 1024");
-        }
-        Ok(())
+    /// A message as the CLI spells it.
+    fn cli(text: &str) -> String {
+        replan_pomdp::spell_refs(text, &|s| format!("--{s}"))
     }
 
     fn flag(field: &str, flag: &str, v: i64) -> TrainerFlag {
         TrainerFlag {
             field: field.into(),
-            flag: flag.into(),
+            setting: flag.trim_start_matches("--").into(),
             value: toml::Value::Integer(v),
         }
     }
@@ -349,7 +378,7 @@ mod tests {
         (dir, flags)
     }
 
-    type S = TrainSettings<Cfg>;
+    type S = TrainSettings;
 
     #[test]
     fn the_scenario_files_map_is_used_unless_map_is_given() {
@@ -403,7 +432,7 @@ mod tests {
             trainer: vec![flag("total_timesteps", "--timesteps", 0)],
             ..TrainFlags::default()
         };
-        let e = S::resolve(&flags).unwrap().validate(check).unwrap_err();
+        let e = cli(&S::resolve(&flags).unwrap().validate(check).unwrap_err());
         assert!(e.starts_with("--timesteps 0: must be"), "{e}");
         let (_d, flags) = flags_with_config("n_envs = 100000\n");
         let e = S::resolve(&flags).unwrap().validate(check).unwrap_err();
@@ -419,16 +448,16 @@ mod tests {
             trainer: vec![flag("n_envs", "--envs", -1)],
             ..TrainFlags::default()
         };
-        let e = S::resolve(&flags).unwrap_err();
+        let e = cli(&S::resolve(&flags).unwrap_err());
         assert!(e.starts_with("--envs -1: "), "{e}");
     }
 
     #[test]
     fn contradictions_name_both_values() {
-        let saved = Cfg {
+        let saved = DqnConfig {
             seed: 1,
             learning_rate: 1e-3,
-            ..Cfg::default()
+            ..DqnConfig::default()
         };
         let (_d, mut flags) = flags_with_config("learning_rate = 0.001\n");
         assert_eq!(
@@ -441,7 +470,7 @@ mod tests {
             .trainer_contradiction(&saved)
             .unwrap();
         assert_eq!(
-            c.to_string(),
+            cli(&c.to_string()),
             "--seed 2 contradicts the saved run (seed = 1)"
         );
     }

@@ -1,9 +1,5 @@
-//! What every job runner shares: the error kinds, the seam through which the binary plugs in
-//! learned policies and training ([`Plugins`]), the training job it receives, and progress
-//! reporting ([`Reporter`]).
-//!
-//! replan-eval does not depend on the DQN crate: a model file is turned into a policy, and a
-//! training job into a model, only through [`Plugins`].
+//! What every job runner shares: the error kinds, the training job (an environment and the DQN's
+//! configuration), policy factories and progress reporting ([`Reporter`]).
 
 use std::path::{Path, PathBuf};
 
@@ -13,17 +9,18 @@ use std::sync::atomic::AtomicBool;
 use nav_agents::MapRef;
 use nav_global::GlobalPlannerKind;
 use nav_local::LocalPlannerKind;
+use replan_dqn::DqnConfig;
 use replan_pomdp::{
-    EnvError, EnvSpec, EnvSpecError, Preset, ReplanPolicy, ResolvedEnv, RngSource, map_ref_from_arg,
+    EnvError, EnvSpec, EnvSpecError, Preset, ReplanPolicy, ResolvedEnv, RngSource, SettingError,
+    map_ref_from_arg,
 };
-use replan_strategies::{SpecError, StrategySpec};
-use serde::de::DeserializeOwned;
+use replan_strategies::{SpecError, StrategySpec, spec_setting_error};
 use serde::{Deserialize, Serialize};
 
-use crate::branch::ForkError;
-use crate::error::Error;
-use crate::experiment::{ExperimentError, PolicySpec, TrainSpec};
+use crate::experiment::{ExperimentError, PolicySpec};
 use crate::sweep::SweepError;
+use replan_eval::Error;
+use replan_eval::ForkError;
 
 /// Builds one policy per worker; owned, so it can be kept in a job.
 pub type BoxedFactory = Box<dyn Fn() -> Box<dyn ReplanPolicy> + Send + Sync>;
@@ -33,7 +30,11 @@ pub type BoxedFactory = Box<dyn Fn() -> Box<dyn ReplanPolicy> + Send + Sync>;
 #[derive(Debug, thiserror::Error)]
 #[non_exhaustive]
 pub enum JobError {
-    /// A flag or value is not allowed; the message names it and what was expected.
+    /// A setting's value is not allowed; front ends spell the setting their own way.
+    #[error(transparent)]
+    Setting(#[from] SettingError),
+    /// An input (a file, a field, a value) is not allowed; the message names it and what was
+    /// expected.
     #[error("{0}")]
     Input(String),
     /// A map, scenario or preset does not resolve.
@@ -60,9 +61,11 @@ impl JobError {
     /// True when the user's input is at fault (exit code 2), false for a failure (exit code 1).
     pub fn is_input(&self) -> bool {
         match self {
-            JobError::Input(_) | JobError::Spec(_) | JobError::Experiment(_) | JobError::Env(_) => {
-                true
-            }
+            JobError::Setting(_)
+            | JobError::Input(_)
+            | JobError::Spec(_)
+            | JobError::Experiment(_)
+            | JobError::Env(_) => true,
             JobError::Sweep(SweepError::Results(e)) | JobError::Results(e) => results_is_input(e),
             JobError::Sweep(_) => true,
             JobError::Failed(_) => false,
@@ -94,17 +97,17 @@ fn results_is_input(e: &Error) -> bool {
 
 /// A training job as the CLI or a sweep describes it: the environment, as the same [`EnvSpec`]
 /// an evaluation job carries (resolved by [`EnvSpec::resolve`] when the job runs, again on
-/// `--resume`), and the trainer's own configuration `C` (the binary's DQN settings).
+/// `--resume`), and the DQN's configuration.
 ///
 /// Serialised as `train.resolved.toml` ([`crate::TRAIN_CONFIG_FILE`]): `map` (a `--map` value),
 /// `scenario` (a file, if any), `[env]` (planners, preset, random source, scenario set) and
 /// `[dqn]`; keys are the spec's fields, so the `[provenance]` table can name them by path.
 #[derive(Debug, Clone, PartialEq)]
-pub struct TrainJob<C> {
+pub struct TrainJob {
     /// The environment.
     pub env: EnvSpec,
     /// The trainer's settings.
-    pub dqn: C,
+    pub dqn: DqnConfig,
 }
 
 /// The file layout of a [`TrainJob`].
@@ -140,7 +143,7 @@ pub(crate) fn map_arg(m: &MapRef) -> String {
     }
 }
 
-impl<C: Serialize> Serialize for TrainJob<C> {
+impl Serialize for TrainJob {
     fn serialize<S: serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
         let e = &self.env;
         TrainJobFile {
@@ -159,9 +162,9 @@ impl<C: Serialize> Serialize for TrainJob<C> {
     }
 }
 
-impl<'de, C: DeserializeOwned> Deserialize<'de> for TrainJob<C> {
+impl<'de> Deserialize<'de> for TrainJob {
     fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
-        let f = TrainJobFile::<C>::deserialize(d)?;
+        let f = TrainJobFile::<DqnConfig>::deserialize(d)?;
         Ok(TrainJob {
             env: EnvSpec {
                 map: f.map.as_deref().map(map_ref_from_arg),
@@ -197,9 +200,9 @@ pub const MODEL_FILE: &str = "model.safetensors";
 
 /// One training to run: the job, its environment resolved and checked once, and the run-time
 /// options (none of which changes the result).
-pub struct TrainRun<'a, C> {
+pub struct TrainRun<'a> {
     /// The job.
-    pub job: &'a TrainJob<C>,
+    pub job: &'a TrainJob,
     /// Its environment, resolved from `job.env` (one environment was built and reset).
     pub env: &'a ResolvedEnv,
     /// The run's folder.
@@ -213,9 +216,11 @@ pub struct TrainRun<'a, C> {
     /// Environment threads (`None`: the trainer's own choice); a parallel sweep gives each job
     /// its share of the cores.
     pub threads: Option<usize>,
-    /// Where progress goes: `None` for the trainer's own bar, else transitions are reported as
-    /// [`Reporter::advance`] (a sweep's single bar).
-    pub progress: Option<&'a dyn Reporter>,
+    /// Where progress goes: transitions as [`Reporter::advance`].
+    pub progress: &'a dyn Reporter,
+    /// The training is a phase of its own ([`Reporter::begin`] to [`Reporter::end`], with
+    /// [`Reporter::message`]s); false inside a sweep, whose one bar counts every job.
+    pub own_bar: bool,
 }
 
 /// A trainer setting that is not allowed: the field at fault (if one is) and what is expected.
@@ -240,118 +245,6 @@ pub struct SavedCheckpoint {
     pub timesteps: u64,
 }
 
-/// What the binary plugs into the job runners: loading learned policies and training them.
-pub trait Plugins: Sync {
-    /// The trainer's configuration: built from a sweep's `train` entry, or by
-    /// [`crate::run_training`] from its defaults, a `--config` file and flags.
-    type TrainConfig: Clone + Default + Serialize + DeserializeOwned + Send + Sync;
-
-    /// A factory of the policy stored in `model` (a model file).
-    ///
-    /// # Errors
-    /// [`JobError::Input`] naming the file when it does not load.
-    fn load_policy(&self, model: &Path) -> Result<BoxedFactory, JobError>;
-
-    /// The trainer's configuration of one training job of a sweep: `spec` (the entry, with its
-    /// further trainer fields in `spec.dqn`) and the job's `seed`. `field` names the entry in
-    /// messages.
-    ///
-    /// # Errors
-    /// [`JobError::Input`] naming `field` when a setting is not allowed.
-    fn train_config(
-        &self,
-        spec: &TrainSpec,
-        seed: u64,
-        field: &str,
-    ) -> Result<Self::TrainConfig, JobError>;
-
-    /// Range checks of a trainer configuration.
-    ///
-    /// # Errors
-    /// The first setting that is not allowed.
-    fn check_train_config(&self, _config: &Self::TrainConfig) -> Result<(), ConfigFault> {
-        Ok(())
-    }
-
-    /// Trains `run.job` into `run.dir` (or resumes it there), leaving [`MODEL_FILE`].
-    ///
-    /// # Errors
-    /// Bad input (a saved state that does not load) or a failure while training.
-    fn train(&self, run: &TrainRun<'_, Self::TrainConfig>) -> Result<TrainReport, JobError>;
-
-    /// The checkpoint in `dir` a resume of `job` would continue (`None`: there is none).
-    ///
-    /// # Errors
-    /// [`JobError::Input`] when the checkpoint does not read.
-    fn saved_checkpoint(
-        &self,
-        _job: &TrainJob<Self::TrainConfig>,
-        _dir: &Path,
-    ) -> Result<Option<SavedCheckpoint>, JobError> {
-        Ok(None)
-    }
-
-    /// Removes an old run's files (its checkpoint first) from `dir` before a new run starts.
-    ///
-    /// # Errors
-    /// A file that cannot be removed.
-    fn clear_run(&self, _dir: &Path) -> Result<(), JobError> {
-        Ok(())
-    }
-
-    /// The trainer configuration as the training cache keys it: every field that can change
-    /// the trained model (the training seed too); fields that cannot (thread counts, a kernel
-    /// proven bit-identical) may be left out so that they do not split the cache.
-    ///
-    /// # Errors
-    /// A configuration that does not serialise.
-    fn cache_config(
-        &self,
-        config: &Self::TrainConfig,
-    ) -> Result<serde_json::Value, serde_json::Error> {
-        serde_json::to_value(config)
-    }
-
-    /// The files of a finished run that the training cache keeps and copies back (besides
-    /// `train.resolved.toml`, which the runner writes itself).
-    fn run_files(&self) -> Vec<&'static str> {
-        vec![MODEL_FILE]
-    }
-}
-
-/// Rule strategies only: every model file or training is refused with a clear message.
-#[derive(Debug, Clone, Copy, Default)]
-pub struct RulesOnly;
-
-impl Plugins for RulesOnly {
-    type TrainConfig = toml::Table;
-
-    fn load_policy(&self, model: &Path) -> Result<BoxedFactory, JobError> {
-        Err(JobError::Input(format!(
-            "{}: this runner has no model loader (rule strategies only)",
-            model.display()
-        )))
-    }
-
-    fn train_config(
-        &self,
-        _spec: &TrainSpec,
-        _seed: u64,
-        field: &str,
-    ) -> Result<toml::Table, JobError> {
-        Err(JobError::Input(format!(
-            "{field}: this runner has no trainer (rule strategies only)"
-        )))
-    }
-
-    fn train(&self, run: &TrainRun<'_, toml::Table>) -> Result<TrainReport, JobError> {
-        Err(JobError::Input(format!(
-            "{}: this runner has no trainer (rule strategies only)",
-            run.dir.display()
-        )))
-    }
-}
-
 /// The factory of a non-learned strategy: a rule, a `nav2-*` trigger or a `bt:FILE.xml` tree,
 /// parsed and built by [`StrategySpec`] (a tree file is read once, here). Nodes of an imported
 /// tree outside the replanning decision are listed through `reporter`.
@@ -359,14 +252,7 @@ impl Plugins for RulesOnly {
 /// # Errors
 /// [`JobError::Input`] naming the strategy: unknown, bad parameters, a tree that does not load.
 pub fn rule_factory(name: &str, reporter: &dyn Reporter) -> Result<BoxedFactory, JobError> {
-    let spec_error = |e: SpecError| match e {
-        SpecError::Unknown { .. } => JobError::Input(format!(
-            "--strategy {name}: unknown (expected all, dqn or one of {})",
-            StrategySpec::names().join(", ")
-        )),
-        SpecError::Bt(e) => JobError::Input(format!("--strategy {name}: {e}")),
-        e => JobError::Input(format!("--strategy {e}")),
-    };
+    let spec_error = |e: SpecError| JobError::Setting(spec_setting_error(name, e));
     let spec: StrategySpec = name.parse().map_err(spec_error)?;
     let prepared = spec.prepare().map_err(spec_error)?;
     if !prepared.ignored().is_empty() {
@@ -385,23 +271,43 @@ pub fn rule_factory(name: &str, reporter: &dyn Reporter) -> Result<BoxedFactory,
     }))
 }
 
-/// The factory of a policy: a rule by name, or a model file through `plugins`. `model_path`
+/// The factory of a policy: a rule by name, or a DQN model file. `model_path`
 /// turns a model as written into the file to open; a [`PolicySpec::Trained`] model is opened in
 /// `trained_dir(id)`.
 ///
 /// # Errors
 /// Unknown rules, model files that do not load.
-pub fn policy_factory<P: Plugins>(
+pub fn policy_factory(
     policy: &PolicySpec,
-    plugins: &P,
     model_path: &dyn Fn(&str) -> Result<PathBuf, JobError>,
     trained_dir: &dyn Fn(&str) -> PathBuf,
     reporter: &dyn Reporter,
 ) -> Result<BoxedFactory, JobError> {
     match policy {
         PolicySpec::Rule(name) => rule_factory(name, reporter),
-        PolicySpec::Model(written) => plugins.load_policy(&model_path(written)?),
-        PolicySpec::Trained(id) => plugins.load_policy(&trained_dir(id).join(MODEL_FILE)),
+        PolicySpec::Model(written) => crate::dqn::load_policy(&model_path(written)?),
+        PolicySpec::Trained(id) => crate::dqn::load_policy(&trained_dir(id).join(MODEL_FILE)),
+    }
+}
+
+/// The factory of one canonical strategy name (from `replan_strategies::parse_strategy_list`):
+/// `dqn` loads `model`, anything else is built by [`rule_factory`].
+///
+/// # Errors
+/// `dqn` without a model, a model that does not load, a strategy that does not build.
+pub fn named_policy(
+    name: &str,
+    model: Option<&Path>,
+    reporter: &dyn Reporter,
+) -> Result<BoxedFactory, JobError> {
+    match (name, model) {
+        ("dqn", Some(m)) => crate::dqn::load_policy(m),
+        ("dqn", None) => Err(JobError::Setting(SettingError::new(
+            "strategy",
+            "dqn",
+            format!("needs {}", SettingError::refer("model")),
+        ))),
+        _ => rule_factory(name, reporter),
     }
 }
 
@@ -417,6 +323,8 @@ pub trait Reporter: Sync {
             self.tick();
         }
     }
+    /// A short status of the phase (a training's success rate).
+    fn message(&self, _text: &str) {}
     /// The phase is over.
     fn end(&self) {}
     /// A line for the user (a sweep's per-job lines).

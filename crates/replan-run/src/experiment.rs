@@ -50,7 +50,7 @@ use nav_world::PILLAR_COUNTS;
 use replan_pomdp::{EnvSpec, Preset, RngSource, map_label};
 use replan_strategies::RULE_STRATEGIES;
 
-use crate::seed_table::SeedGroup;
+use replan_eval::SeedGroup;
 
 /// Errors of experiment files. Every message names the file and the field at fault.
 #[derive(Debug, thiserror::Error)]

@@ -20,8 +20,8 @@ use sha2::{Digest, Sha256};
 use nav_agents::MapRef;
 use replan_pomdp::ResolvedEnv;
 
-use crate::error::{Error, Result};
 use crate::job::TrainReport;
+use replan_eval::{Error, Result};
 
 /// Version of the simulator and learner behaviour. Bump it whenever a change can alter a trained
 /// model for an unchanged configuration (simulation, scenario sampling, learner arithmetic), so

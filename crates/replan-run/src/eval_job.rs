@@ -9,18 +9,19 @@ use std::time::Instant;
 
 use nav_world::numpy::LEGACY_SEED_LIMIT;
 use replan_pomdp::{EnvConfig, EnvSpec, ResolvedEnv, RngSource};
+use replan_strategies::OracleSpec;
 use serde::Serialize;
 
 use crate::experiment::PolicySpec;
-use crate::job::{BoxedFactory, JobError, Plugins, Reporter, policy_factory};
-use crate::metrics::{Summary, SummaryConfig};
-use crate::oracle::{OracleSpec, actor_factory, run_oracle_cell};
-use crate::record::{EpisodeRecord, TimingRecord};
-use crate::replan_metrics::{REPLANNING_FILE, ReplanningMetrics, run_cell_with_metrics};
-use crate::results_dir::ResultsDir;
-use crate::runner::{Cell, run_cell};
+use crate::job::{BoxedFactory, JobError, Reporter, policy_factory};
 use crate::settings::Settings;
-use crate::table::Table;
+use replan_eval::ResultsDir;
+use replan_eval::Table;
+use replan_eval::oracle::{actor_factory, run_oracle_cell};
+use replan_eval::replan_metrics::{REPLANNING_FILE, ReplanningMetrics, run_cell_with_metrics};
+use replan_eval::{Cell, run_cell};
+use replan_eval::{EpisodeRecord, TimingRecord};
+use replan_eval::{Summary, SummaryConfig};
 
 /// Most episodes of one cell (days of simulation on one core).
 pub const MAX_EPISODES: u64 = crate::experiment::MAX_CELL_EPISODES;
@@ -91,14 +92,13 @@ impl EvalReport {
 
 /// The factory of a row's policy (an oracle row's continuation), model paths as given on the
 /// command line (a job run from the command line has no trained jobs).
-pub(crate) fn row_factory<P: Plugins>(
+pub(crate) fn row_factory(
     row: &StrategyRow,
-    plugins: &P,
     reporter: &dyn Reporter,
 ) -> Result<BoxedFactory, JobError> {
     let model = |p: &str| -> Result<PathBuf, JobError> { Ok(PathBuf::from(p)) };
     let no_trained = |id: &str| Path::new(id).to_path_buf();
-    policy_factory(&row.policy, plugins, &model, &no_trained, reporter)
+    policy_factory(&row.policy, &model, &no_trained, reporter)
 }
 
 /// Checks a seed range: at least one and at most [`MAX_EPISODES`] episodes, no overflow.
@@ -296,11 +296,10 @@ impl EvalJob {
     ///
     /// # Errors
     /// Bad input before anything is written; environment and I/O errors while running.
-    pub fn run<P: Plugins>(
+    pub fn run(
         &self,
         out: &OutDir,
         settings: &Settings,
-        plugins: &P,
         pool: &rayon::ThreadPool,
         reporter: &dyn Reporter,
     ) -> Result<EvalReport, JobError> {
@@ -328,7 +327,7 @@ impl EvalJob {
         let factories = self
             .strategies
             .iter()
-            .map(|s| row_factory(s, plugins, reporter))
+            .map(|s| row_factory(s, reporter))
             .collect::<Result<Vec<_>, _>>()?;
         let dir = ResultsDir::create(&out.path, out.force)?;
         let cells: Vec<PreparedCell<'_>> = envs
@@ -375,7 +374,7 @@ impl EvalJob {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::job::{RulesOnly, Silent};
+    use crate::job::Silent;
     use crate::settings::Source;
 
     fn pool() -> rayon::ThreadPool {
@@ -412,7 +411,7 @@ mod tests {
         };
         let run = |j: &EvalJob| {
             let e = j
-                .run(&out, &Settings::default(), &RulesOnly, &pool(), &Silent)
+                .run(&out, &Settings::default(), &pool(), &Silent)
                 .unwrap_err();
             assert!(e.is_input(), "{e}");
             assert!(!out.path.exists(), "{e} wrote the folder");
@@ -443,9 +442,7 @@ mod tests {
         let mut j = job(5, 2, 1);
         j.strategies
             .push(row("time-based", PolicySpec::Rule("time-based".into())));
-        let report = j
-            .run(&out, &settings, &RulesOnly, &pool(), &Silent)
-            .unwrap();
+        let report = j.run(&out, &settings, &pool(), &Silent).unwrap();
         assert_eq!(report.episodes, 4);
         let labels: Vec<&str> = report
             .summaries
@@ -465,9 +462,7 @@ mod tests {
         let seeds: Vec<u64> = episodes.iter().map(|r| r.seed).collect();
         assert_eq!(seeds, [5, 6, 5, 6]);
         // The same job again into the same folder is refused without force.
-        let e = j
-            .run(&out, &settings, &RulesOnly, &pool(), &Silent)
-            .unwrap_err();
+        let e = j.run(&out, &settings, &pool(), &Silent).unwrap_err();
         assert!(e.is_input() && e.to_string().contains("--force"), "{e}");
     }
 }

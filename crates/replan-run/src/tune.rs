@@ -8,9 +8,9 @@
 
 use replan_strategies::StrategySpec;
 
-use crate::intervals::{BootstrapConfig, PairedDifference};
-use crate::metrics::{GroupKey, Metric, Summary, paired_metric_difference};
-use crate::record::EpisodeRecord;
+use replan_eval::EpisodeRecord;
+use replan_eval::{BootstrapConfig, PairedDifference};
+use replan_eval::{GroupKey, Metric, Summary, paired_metric_difference};
 
 /// Largest number of grid points `replan tune` accepts.
 pub const MAX_GRID: usize = 1000;
@@ -173,21 +173,6 @@ pub fn analyse(
     rows
 }
 
-/// Indices of the points no other point beats on both axes: fewer (or equal) replans per
-/// minute `x` and a higher (or equal) SR `y`, one strictly. Sorted by `x`.
-pub fn pareto_front(points: &[(f64, f64)]) -> Vec<usize> {
-    let mut idx: Vec<usize> = (0..points.len())
-        .filter(|&i| {
-            let (x, y) = points[i];
-            !points
-                .iter()
-                .any(|&(ox, oy)| ox <= x && oy >= y && (ox < x || oy > y))
-        })
-        .collect();
-    idx.sort_by(|&a, &b| points[a].0.total_cmp(&points[b].0).then(a.cmp(&b)));
-    idx
-}
-
 /// The recommended grid strategy: the highest SR averaged over the maps, ties to fewer
 /// replans per minute; `None` without rows.
 pub fn recommend<'a>(rows: &[TuneRow], strategies: &'a [String]) -> Option<&'a String> {
@@ -303,19 +288,5 @@ mod tests {
         assert!(e.contains("hz=0"), "{e}");
         let e = grid(&base, &[ParamRange::parse("rate=1").unwrap()]).unwrap_err();
         assert!(e.contains("unknown parameter"), "{e}");
-    }
-
-    #[test]
-    fn pareto_front_keeps_the_undominated() {
-        let pts = [
-            (10.0, 80.0),
-            (5.0, 80.0),
-            (20.0, 90.0),
-            (15.0, 85.0),
-            (30.0, 88.0),
-            (5.0, 70.0),
-        ];
-        assert_eq!(pareto_front(&pts), vec![1, 3, 2]);
-        assert!(pareto_front(&[]).is_empty());
     }
 }

@@ -1,0 +1,50 @@
+//! Running replan's jobs: evaluations ([`EvalJob::run`]: maps x strategies into one results
+//! folder), sweeps of experiment files ([`run_sweep`]: sharded, resumable, jobs side by side),
+//! trainings ([`run_training`]: new run, `force`, resume; through the training cache), tuning
+//! grids (`tune`), counterfactual and dataset jobs, the settings record ([`Settings::pick`]:
+//! default < file < given) and the training cache (`train_cache`).
+//!
+//! This crate uses the DQN directly (`dqn`: model files as policies, trainings); strategies come
+//! from `replan-strategies`, statistics, tables and figures from `replan-eval`. The binary and
+//! the Python package only translate their arguments into these jobs. Errors are [`JobError`]s;
+//! those about a setting name it ([`replan_pomdp::SettingError`]) and each front end spells it.
+
+mod cf_job;
+pub mod dqn;
+mod eval_job;
+pub mod experiment;
+mod job;
+mod rows;
+mod scenario_export;
+mod settings;
+pub mod sweep;
+mod sweep_run;
+mod threads;
+pub mod train_cache;
+mod train_run;
+mod train_settings;
+pub mod tune;
+
+pub use crate::cf_job::{
+    CF_SUMMARY_FILE, CounterfactualJob, CounterfactualReport, DatasetJob, DatasetReport,
+};
+pub use crate::eval_job::{
+    CellRuns, EvalJob, EvalReport, MAX_EPISODES, OutDir, PreparedCell, StrategyRow,
+    check_seed_range, run_cells, write_results,
+};
+pub use crate::job::{
+    BoxedFactory, ConfigFault, JobError, MODEL_FILE, Reporter, SavedCheckpoint, Silent, TrainJob,
+    TrainReport, TrainRun, named_policy, policy_factory, rule_factory,
+};
+pub use crate::rows::{one_strategy_row, strategy_rows};
+pub use crate::scenario_export::draw_scenario_set;
+pub use crate::settings::{Setting, Settings, Source};
+pub use crate::sweep_run::{MAX_TRAIN_TIMESTEPS, SweepConfig, SweepReport, run_sweep};
+pub use crate::threads::{MAX_THREADS, env_pool};
+pub use crate::train_run::{
+    TRAIN_CONFIG_FILE, TrainOutcome, TrainRequest, TrainStart, run_training, train_job,
+};
+pub use crate::train_settings::{
+    Contradiction, DEFAULT_GLOBAL, DEFAULT_LOCAL, DEFAULT_MAP, DEFAULT_PRESET, DqnFlags, Picked,
+    TrainFlags, TrainSettings, TrainerFlag,
+};
