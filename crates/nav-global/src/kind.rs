@@ -11,10 +11,12 @@ use crate::prm::{Prm, PrmConfig};
 use crate::rrt_star::{RrtStar, RrtStarConfig};
 
 /// The global planners. Serde names are snake_case (`dijkstra`, `prm`, `rrt_star`, and the CLI
-/// spelling `rrt-star` is accepted too); `FromStr`/`Display` use the CLI names.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
+/// spelling `rrt-star` is accepted too); `FromStr`/`Display` use the CLI names. The default
+/// (Dijkstra, the paper's) is the one default global planner of the workspace.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum GlobalPlannerKind {
+    #[default]
     Dijkstra,
     Prm,
     #[serde(alias = "rrt-star")]

@@ -8,13 +8,25 @@ use crate::error::UnknownLocalPlanner;
 use crate::mpc::{Mpc, MpcConfig};
 use crate::planner::LocalPlanner;
 
-/// The local planners the CLI knows.
+/// The local planners the CLI knows. The default (DWA, the paper's) is the one default local
+/// planner of the workspace.
 #[derive(
-    Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord, serde::Serialize, serde::Deserialize,
+    Debug,
+    Clone,
+    Copy,
+    PartialEq,
+    Eq,
+    Hash,
+    PartialOrd,
+    Ord,
+    Default,
+    serde::Serialize,
+    serde::Deserialize,
 )]
 #[serde(rename_all = "lowercase")]
 pub enum LocalPlannerKind {
     /// Dynamic Window Approach (docs/original-behaviour.md §7.1).
+    #[default]
     Dwa,
     /// Sampling-based MPC (docs/original-behaviour.md §7.2).
     Mpc,

@@ -373,14 +373,14 @@ fn traced_episode(
             t,
             boxes,
             cfg.robot_radius_m,
-            cfg.dt,
+            replan_pomdp::CONTROL_DT_S,
             (seed, &cell.map_label, &cell.strategy),
         ),
         None => metrics_of_trace(
             &EpisodeTrace::default(),
             boxes,
             cfg.robot_radius_m,
-            cfg.dt,
+            replan_pomdp::CONTROL_DT_S,
             (seed, &cell.map_label, &cell.strategy),
         ),
     };

@@ -142,12 +142,12 @@ impl Fidelity {
 
 pub use nav_world::CONTROL_DT_S;
 
-/// The POMDP's constants and planner choice. Defaults are the original's.
+/// The POMDP's constants and planner choice. Defaults are the original's. The control interval
+/// is not a field: it is [`CONTROL_DT_S`], the one dt of the simulator, the stuck detector, the
+/// local planners and the metrics.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct EnvConfig {
-    /// Control interval, seconds (default 0.1).
-    pub dt: f64,
     /// Episode limit in control steps (default 500). A replan started before the limit runs to
     /// its end, so episodes can last up to `max_steps + replan_steps - 1`.
     pub max_steps: u32,
@@ -181,15 +181,14 @@ pub struct EnvConfig {
 impl Default for EnvConfig {
     fn default() -> Self {
         Self {
-            dt: CONTROL_DT_S,
             max_steps: 500,
             replan_steps: 10,
             robot_radius_m: 1.0,
             spawn_margin_m: 0.3,
             goal_tolerance_m: 1.0,
             max_reset_attempts: 10_000,
-            global: GlobalPlannerKind::Dijkstra,
-            local: LocalPlannerKind::Dwa,
+            global: GlobalPlannerKind::default(),
+            local: LocalPlannerKind::default(),
             fidelity: Fidelity::original(),
             rng: RngSource::ChaCha,
             scenario_set: None,

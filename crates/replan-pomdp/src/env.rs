@@ -12,7 +12,7 @@ use nav_world::numpy::{Generator, LEGACY_SEED_LIMIT};
 use nav_world::rng::{self, SimRng, stream};
 use nav_world::{Costmap, Pose, StaticLayer, Vec2, downsample_scan, scan_points};
 
-use crate::config::{EnvConfig, RngSource};
+use crate::config::{CONTROL_DT_S, EnvConfig, RngSource};
 use crate::env_api::{Action, Env, OBS_DIM, Step};
 use crate::error::{EnvError, RejectRule, Rejections};
 use crate::observation::{TRAJECTORY_WINDOW, build_observation};
@@ -151,7 +151,7 @@ impl ReplanEnv {
             required_length_m: scenario.required_path_length_m(width_m),
             sampler,
             numpy_sampler,
-            sim: Simulator::new(layer.clone(), cfg.dt, cfg.robot_radius_m),
+            sim: Simulator::new(layer.clone(), cfg.robot_radius_m),
             global,
             reference,
             local: build_local(cfg.local, 0),
@@ -163,10 +163,7 @@ impl ReplanEnv {
             o_prev: SimObservation::default(),
             last_goal_reached: false,
             trajectory: VecDeque::with_capacity(TRAJECTORY_WINDOW + 1),
-            stuck: StuckDetector::new(StuckConfig {
-                dt: cfg.dt,
-                ..StuckConfig::default()
-            }),
+            stuck: StuckDetector::new(StuckConfig::default()),
             obs: [0.0; OBS_DIM],
             info: empty_info(0),
             done: true,
@@ -375,10 +372,7 @@ impl ReplanEnv {
         self.last_goal_reached = false;
         self.trajectory.clear();
         self.trajectory.push_back(start.pos());
-        self.stuck = StuckDetector::new(StuckConfig {
-            dt: self.cfg.dt,
-            ..StuckConfig::default()
-        });
+        self.stuck = StuckDetector::new(StuckConfig::default());
         self.done = false;
         if let Some(t) = self.trace.as_mut() {
             t.begin(start, goal, self.sim.obstacles(), &self.path);
@@ -502,7 +496,7 @@ impl ReplanEnv {
         let truncated = self.info.control_steps >= self.cfg.max_steps;
         let terminated = goal_reached || collision;
         let done = terminated || truncated;
-        let at_s = self.info.control_steps as f64 * self.cfg.dt;
+        let at_s = self.info.control_steps as f64 * CONTROL_DT_S;
         self.info.at_s = at_s;
         let r = reward(done, goal_reached, collision, at_s, self.info.ot_s);
         if done {
@@ -548,7 +542,7 @@ impl ReplanEnv {
             stuck_time: self.stuck.stuck_time(),
             travelled: self.info.al_m,
             dist_to_goal: nav_world::math::norm(self.sim.robot().pose.pos() - self.goal),
-            time_s: self.info.control_steps as f64 * self.cfg.dt,
+            time_s: self.info.control_steps as f64 * CONTROL_DT_S,
             pose: self.sim.robot().pose,
             velocity: self.sim.robot().velocity,
             path: &self.path,

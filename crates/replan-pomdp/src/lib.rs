@@ -62,8 +62,8 @@ pub use crate::policy::{CostmapView, PolicyContext, ReplanPolicy};
 pub use crate::setting::{SettingError, spell_refs};
 pub use crate::sim::{SimObservation, Simulator};
 pub use crate::spec::{
-    DEFAULT_PILLARS, EnvSpec, EnvSpecError, LoadedMap, Preset, ResolvedEnv, derived_scenario,
-    map_label, map_ref_from_arg,
+    DEFAULT_PILLARS, EnvLayer, EnvSpec, EnvSpecError, EnvText, LoadedMap, Preset, ResolvedEnv,
+    derived_scenario, map_label, map_ref_from_arg,
 };
 pub use crate::stuck::{StuckConfig, StuckDetector};
 pub use crate::trace::{EpisodeTrace, ReplanMark};

@@ -4,7 +4,7 @@
 use std::sync::Arc;
 
 use nav_agents::{MotionConfig, Obstacle, step_all_with};
-use nav_world::{Cell, Lidar, MergedMap, Pose, RobotState, StaticLayer, Twist, Vec2};
+use nav_world::{CONTROL_DT_S, Cell, Lidar, MergedMap, Pose, RobotState, StaticLayer, Twist, Vec2};
 
 /// What the simulator observes of one state (the original's per-step observation).
 #[derive(Debug, Clone, Default, PartialEq)]
@@ -25,21 +25,19 @@ pub struct Simulator {
     robot: RobotState,
     obstacles: Vec<Obstacle>,
     motion: MotionConfig,
-    dt: f64,
     robot_radius_m: f64,
     obs: SimObservation,
     centres: Vec<Vec2>,
 }
 
 impl Simulator {
-    pub fn new(layer: Arc<StaticLayer>, dt: f64, robot_radius_m: f64) -> Self {
+    pub fn new(layer: Arc<StaticLayer>, robot_radius_m: f64) -> Self {
         Self {
             merged: MergedMap::new(layer),
             lidar: Lidar::default(),
             robot: RobotState::default(),
             obstacles: Vec::new(),
             motion: MotionConfig::default(),
-            dt,
             robot_radius_m,
             obs: SimObservation::default(),
             centres: Vec::new(),
@@ -60,11 +58,11 @@ impl Simulator {
 
     /// One control step: the robot moves with `cmd`, then every obstacle reacts to its new position.
     pub fn step(&mut self, cmd: Twist) {
-        self.robot.step(cmd, self.dt);
+        self.robot.step(cmd, CONTROL_DT_S);
         step_all_with(
             &mut self.obstacles,
             self.robot.pose.pos(),
-            self.dt,
+            CONTROL_DT_S,
             &self.motion,
         );
         self.paint_obstacles();

@@ -36,6 +36,7 @@ use serde::{Deserialize, Serialize};
 use crate::config::{EnvConfig, Fidelity, RngSource};
 use crate::env::ReplanEnv;
 use crate::error::EnvError;
+use crate::setting::SettingError;
 
 /// The map used when neither a map nor a scenario file is given.
 pub const DEFAULT_PILLARS: u32 = 16;
@@ -293,17 +294,125 @@ pub struct EnvSpec {
     pub scenario_set: Option<PathBuf>,
 }
 
+/// The built-in defaults of every environment setting: the paper's planners
+/// ([`GlobalPlannerKind::default`], [`LocalPlannerKind::default`]), the `original` preset, the
+/// ChaCha random source, and no map (16 pillars, or the scenario file's map).
 impl Default for EnvSpec {
     fn default() -> Self {
         Self {
             map: None,
             scenario: None,
-            global: GlobalPlannerKind::Dijkstra,
-            local: LocalPlannerKind::Dwa,
-            preset: Preset::Original,
-            rng: RngSource::ChaCha,
+            global: GlobalPlannerKind::default(),
+            local: LocalPlannerKind::default(),
+            preset: Preset::default(),
+            rng: RngSource::default(),
             scenario_set: None,
         }
+    }
+}
+
+/// One layer of environment settings, every field optional and typed: what a command line,
+/// a Python call or a file gives. Layers stack with [`EnvLayer::over`] (the upper layer's given
+/// fields win) and [`EnvLayer::finish`] fills what no layer gave from [`EnvSpec::default`], the
+/// one place the defaults are written.
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct EnvLayer {
+    /// `map`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub map: Option<MapRef>,
+    /// `scenario`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub scenario: Option<PathBuf>,
+    /// `global`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub global: Option<GlobalPlannerKind>,
+    /// `local`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub local: Option<LocalPlannerKind>,
+    /// `preset`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub preset: Option<Preset>,
+    /// `rng`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub rng: Option<RngSource>,
+    /// `scenario_set`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub scenario_set: Option<PathBuf>,
+}
+
+/// Environment settings as text (a command line's or a Python call's), `None` where not given.
+#[derive(Debug, Clone, Copy, Default)]
+pub struct EnvText<'a> {
+    /// `map`: a pillar count or a ROS map YAML path (one map).
+    pub map: Option<&'a str>,
+    /// `global`: dijkstra, prm or rrt-star.
+    pub global: Option<&'a str>,
+    /// `local`: dwa or mpc.
+    pub local: Option<&'a str>,
+    /// `preset`: original or fixed.
+    pub preset: Option<&'a str>,
+    /// `rng`: chacha or numpy.
+    pub rng: Option<&'a str>,
+}
+
+impl EnvLayer {
+    /// The given fields of `self`, the others of `lower`.
+    pub fn over(self, lower: EnvLayer) -> EnvLayer {
+        EnvLayer {
+            map: self.map.or(lower.map),
+            scenario: self.scenario.or(lower.scenario),
+            global: self.global.or(lower.global),
+            local: self.local.or(lower.local),
+            preset: self.preset.or(lower.preset),
+            rng: self.rng.or(lower.rng),
+            scenario_set: self.scenario_set.or(lower.scenario_set),
+        }
+    }
+
+    /// The spec: the given fields, the rest [`EnvSpec::default`]'s.
+    pub fn finish(self) -> EnvSpec {
+        let d = EnvSpec::default();
+        EnvSpec {
+            map: self.map.or(d.map),
+            scenario: self.scenario.or(d.scenario),
+            global: self.global.unwrap_or(d.global),
+            local: self.local.unwrap_or(d.local),
+            preset: self.preset.unwrap_or(d.preset),
+            rng: self.rng.unwrap_or(d.rng),
+            scenario_set: self.scenario_set.or(d.scenario_set),
+        }
+    }
+
+    /// The typed layer of text settings (files are given as paths, not parsed here).
+    ///
+    /// # Errors
+    /// The first value that does not parse, naming its setting.
+    pub fn parse(text: EnvText<'_>) -> Result<EnvLayer, SettingError> {
+        fn typed<T: FromStr>(
+            setting: &'static str,
+            v: Option<&str>,
+        ) -> Result<Option<T>, SettingError>
+        where
+            T::Err: fmt::Display,
+        {
+            v.map(|v| {
+                v.parse::<T>()
+                    .map_err(|e| SettingError::bare(setting, e.to_string()))
+            })
+            .transpose()
+        }
+        if let Some(m) = text.map.filter(|m| m.contains(',')) {
+            return Err(SettingError::new("map", m, "expected one map"));
+        }
+        Ok(EnvLayer {
+            map: text.map.map(map_ref_from_arg),
+            global: typed("global", text.global)?,
+            local: typed("local", text.local)?,
+            preset: typed("preset", text.preset)?,
+            rng: typed("rng", text.rng)?,
+            ..EnvLayer::default()
+        })
     }
 }
 
@@ -355,7 +464,7 @@ impl EnvSpec {
             Some(file) => {
                 let set = ScenarioSet::from_toml_file(file)?;
                 let of_set = of_file(&set.map, file);
-                let map = check_same(self.map.as_ref(), "--map", of_set, &set.map, file)?;
+                let map = check_same(self.map.as_ref(), "⟨map⟩", of_set, &set.map, file)?;
                 (Some(map), Some(set))
             }
         };
@@ -366,7 +475,7 @@ impl EnvSpec {
         let sc = Scenario::from_toml_file(file)?;
         let given_by = match &self.scenario_set {
             Some(set) => format!("map of scenario set {}:", set.display()),
-            None => "--map".to_owned(),
+            None => "⟨map⟩".to_owned(),
         };
         let map = check_same(
             given.as_ref(),

@@ -8,7 +8,6 @@ use nav_world::Vec2;
 pub struct StuckConfig {
     pub check_interval_s: f64,
     pub radius_m: f64,
-    pub dt: f64,
 }
 
 impl Default for StuckConfig {
@@ -16,14 +15,13 @@ impl Default for StuckConfig {
         Self {
             check_interval_s: 1.0,
             radius_m: 0.5,
-            dt: crate::config::CONTROL_DT_S,
         }
     }
 }
 
 /// Accumulates stuck time: +1 s per check that moved less than the radius, reset to 0 otherwise.
 ///
-/// The timer sums `dt` in floating point; ten 0.1 s increments give 0.9999999999999999, so the
+/// The timer sums the control interval in floating point; ten 0.1 s increments give 0.9999999999999999, so the
 /// check fires every 11 control steps (1.1 s), as in the original.
 #[derive(Debug, Clone, PartialEq)]
 pub struct StuckDetector {
@@ -48,7 +46,7 @@ impl StuckDetector {
     /// Feeds one control step; returns true when a check fired at this step.
     pub fn update(&mut self, pos: Vec2) -> bool {
         let checked = *self.checked.get_or_insert(pos);
-        self.timer += self.params.dt;
+        self.timer += crate::config::CONTROL_DT_S;
         if self.timer < self.params.check_interval_s {
             return false;
         }

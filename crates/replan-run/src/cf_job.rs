@@ -93,15 +93,15 @@ impl CounterfactualJob {
     /// # Errors
     /// [`JobError::Input`] naming the flag.
     pub fn validate(&self) -> Result<(), JobError> {
-        check_seed_range(self.seed, self.episodes, "--seed/--episodes")?;
+        check_seed_range(self.seed, self.episodes, "⟨seed⟩/⟨episodes⟩")?;
         if self.horizon == Some(0) {
             return Err(JobError::Input(
-                "--horizon: expected at least 1 POMDP step".into(),
+                "⟨horizon⟩: expected at least 1 POMDP step".into(),
             ));
         }
         if self.continue_with.oracle.is_some() {
             return Err(JobError::Input(format!(
-                "--continue-with {}: an oracle cannot continue a branch (it would fork inside every fork); name a rule or dqn",
+                "⟨continue_with⟩ {}: an oracle cannot continue a branch (it would fork inside every fork); name a rule or dqn",
                 self.continue_with.label
             )));
         }
@@ -223,10 +223,10 @@ impl DatasetJob {
     /// # Errors
     /// [`JobError::Input`] naming the flag.
     pub fn validate(&self) -> Result<(), JobError> {
-        check_seed_range(self.seed, self.episodes, "--seed/--episodes")?;
+        check_seed_range(self.seed, self.episodes, "⟨seed⟩/⟨episodes⟩")?;
         if self.oracle.oracle.is_none() {
             return Err(JobError::Input(format!(
-                "--strategy {}: expected one oracle name, oracle[:continue=P][:horizon=H]",
+                "⟨strategy⟩ {}: expected one oracle name, oracle[:continue=P][:horizon=H]",
                 self.oracle.label
             )));
         }
@@ -249,12 +249,12 @@ impl DatasetJob {
         let format = DatasetFormat::of(out)?;
         if out.exists() && !force {
             return Err(JobError::Input(format!(
-                "--out {}: exists (pass --force to overwrite)",
+                "⟨out⟩ {}: exists (pass ⟨force⟩ to overwrite)",
                 out.display()
             )));
         }
         let spec = self.oracle.oracle.as_ref().ok_or_else(|| {
-            JobError::Input(format!("--strategy {}: not an oracle", self.oracle.label))
+            JobError::Input(format!("⟨strategy⟩ {}: not an oracle", self.oracle.label))
         })?;
         let env = resolve(&self.env)?;
         let continuation = row_factory(&self.oracle, reporter)?;

@@ -237,19 +237,19 @@ impl EvalJob {
     /// # Errors
     /// [`JobError::Input`] naming the flag.
     pub fn validate(&self) -> Result<(), JobError> {
-        check_seed_range(self.seed, self.episodes, "--seed/--episodes")?;
+        check_seed_range(self.seed, self.episodes, "⟨seed⟩/⟨episodes⟩")?;
         if self.envs.is_empty() {
-            return Err(JobError::Input("--map: expected at least one map".into()));
+            return Err(JobError::Input("⟨map⟩: expected at least one map".into()));
         }
         if self.strategies.is_empty() {
             return Err(JobError::Input(
-                "--strategy: expected at least one strategy".into(),
+                "⟨strategy⟩: expected at least one strategy".into(),
             ));
         }
         for (i, s) in self.strategies.iter().enumerate() {
             if self.strategies[..i].iter().any(|o| o.label == s.label) {
                 return Err(JobError::Input(format!(
-                    "--strategy: {} listed twice",
+                    "⟨strategy⟩: {} listed twice",
                     s.label
                 )));
             }
@@ -266,7 +266,7 @@ impl EvalJob {
             [set] if envs.len() == 1 => {
                 if set.first() != Some(&self.seed) || set.len() as u64 != self.episodes {
                     return Err(JobError::Input(format!(
-                        "--scenario-set: its {} seeds from {:?} are not --seed {} --episodes {}",
+                        "⟨scenario_set⟩: its {} seeds from {:?} are not ⟨seed⟩ {} ⟨episodes⟩ {}",
                         set.len(),
                         set.first(),
                         self.seed,
@@ -277,14 +277,14 @@ impl EvalJob {
             }
             _ => {
                 return Err(JobError::Input(
-                    "--scenario-set: evaluates exactly one map (the set's)".into(),
+                    "⟨scenario_set⟩: evaluates exactly one map (the set's)".into(),
                 ));
             }
         };
         let numpy = envs.iter().any(|e| e.config.rng == RngSource::NumPy);
         if numpy && seeds.iter().any(|&s| s >= LEGACY_SEED_LIMIT) {
             return Err(JobError::Input(
-                "--rng numpy: episode seeds must be below 2^32 (NumPy's seed range)".into(),
+                "⟨rng⟩ numpy: episode seeds must be below 2^32 (NumPy's seed range)".into(),
             ));
         }
         Ok(seeds)
@@ -312,7 +312,7 @@ impl EvalJob {
         for (i, e) in envs.iter().enumerate() {
             if let Some(j) = envs[..i].iter().position(|o| o.label == e.label) {
                 return Err(JobError::Input(format!(
-                    "--map: maps {} and {} have the same table label {:?} (each map once)",
+                    "⟨map⟩: maps {} and {} have the same table label {:?} (each map once)",
                     j + 1,
                     i + 1,
                     e.label
@@ -463,6 +463,6 @@ mod tests {
         assert_eq!(seeds, [5, 6, 5, 6]);
         // The same job again into the same folder is refused without force.
         let e = j.run(&out, &settings, &pool(), &Silent).unwrap_err();
-        assert!(e.is_input() && e.to_string().contains("--force"), "{e}");
+        assert!(e.is_input() && e.to_string().contains("⟨force⟩"), "{e}");
     }
 }

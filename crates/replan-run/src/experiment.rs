@@ -919,7 +919,7 @@ impl Experiment {
             let dir = shared.ok_or_else(|| {
                 self.invalid(
                     self.model_field(written),
-                    format!("{written:?} uses ${{SHARED}} but neither --shared DIR nor REPLAN_SHARED is set"),
+                    format!("{written:?} uses ${{SHARED}} but neither ⟨shared⟩ DIR nor REPLAN_SHARED is set"),
                 )
             })?;
             written.replace(VAR, &dir.to_string_lossy())

@@ -213,7 +213,7 @@ impl SweepDir {
             Ok(_) => Err(SweepError::Conflict {
                 path: copy,
                 problem: format!(
-                    "this folder holds results of a different experiment (or other --episodes / --train-timesteps) than {}; use another --out",
+                    "this folder holds results of a different experiment (or other ⟨episodes⟩ / ⟨train_timesteps⟩) than {}; use another ⟨out⟩",
                     experiment.path.display()
                 ),
             }),
@@ -257,7 +257,7 @@ impl SweepDir {
         let text = fs::read_to_string(&copy).map_err(|e| SweepError::Conflict {
             path: root.to_path_buf(),
             problem: format!(
-                "not a sweep folder (cannot read {EXPERIMENT_COPY_FILE}: {e}); expected the --out of `replan sweep`"
+                "not a sweep folder (cannot read {EXPERIMENT_COPY_FILE}: {e}); expected the ⟨out⟩ of `replan sweep`"
             ),
         })?;
         let exp = Experiment::parse(&text, &copy, root)?;
@@ -304,7 +304,7 @@ impl SweepDir {
         if m.id != job.id || m.fingerprint != job.fingerprint() {
             return Err(SweepError::Conflict {
                 path: marker,
-                problem: "made by a different job specification; delete the job folder or use another --out".into(),
+                problem: "made by a different job specification; delete the job folder or use another ⟨out⟩".into(),
             });
         }
         Ok(true)

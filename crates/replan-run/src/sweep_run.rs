@@ -108,7 +108,7 @@ pub fn run_sweep(
         Some((exp.file.episodes, file())),
         exp.file.episodes,
     );
-    check_seed_range(exp.file.seed0, episodes, "--episodes")?;
+    check_seed_range(exp.file.seed0, episodes, "⟨episodes⟩")?;
     // Only a flag overrides every cell; the file's value leaves per-entry `episodes` alone.
     if options.episodes.is_some() {
         exp.set_episodes(episodes);
@@ -116,7 +116,7 @@ pub fn run_sweep(
     if let Some(t) = options.train_timesteps {
         if t == 0 || t > MAX_TRAIN_TIMESTEPS {
             return Err(JobError::Input(format!(
-                "--train-timesteps {t}: expected 1 to {MAX_TRAIN_TIMESTEPS}"
+                "⟨train_timesteps⟩ {t}: expected 1 to {MAX_TRAIN_TIMESTEPS}"
             )));
         }
         exp.set_train_timesteps(t);

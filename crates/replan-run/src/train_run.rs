@@ -128,7 +128,7 @@ fn reuse(
         .restore(&entry, dir, &crate::dqn::run_files())
         .map_err(|e| {
             JobError::Failed(format!(
-                "{e}; delete the cache entry {} or pass --no-cache",
+                "{e}; delete the cache entry {} or pass ⟨no_cache⟩",
                 entry.display()
             ))
         })?;
@@ -273,9 +273,9 @@ pub fn train_job(job: &TrainJob, dir: &Path, how: JobRun<'_>) -> Result<Trained,
 /// The flag a resolution error is about: `--scenario FILE` when one is given, else `--map`.
 fn flag_of(spec: &EnvSpec) -> String {
     match (&spec.map, &spec.scenario) {
-        (_, Some(f)) => format!("--scenario {}", f.display()),
-        (Some(m), None) => format!("--map {}", map_arg(m)),
-        (None, None) => "--map".to_owned(),
+        (_, Some(f)) => format!("⟨scenario⟩ {}", f.display()),
+        (Some(m), None) => format!("⟨map⟩ {}", map_arg(m)),
+        (None, None) => "⟨map⟩".to_owned(),
     }
 }
 
@@ -294,12 +294,12 @@ fn probe(env: &ResolvedEnv) -> Result<(), JobError> {
 
 fn global_kind(name: &str) -> Result<GlobalPlannerKind, JobError> {
     name.parse()
-        .map_err(|e| JobError::Input(format!("--global: {e}")))
+        .map_err(|e| JobError::Input(format!("⟨global⟩: {e}")))
 }
 
 fn local_kind(name: &str) -> Result<LocalPlannerKind, JobError> {
     name.parse()
-        .map_err(|e| JobError::Input(format!("--local: {e}")))
+        .map_err(|e| JobError::Input(format!("⟨local⟩: {e}")))
 }
 
 /// A map or scenario path made absolute, so that `--resume` finds it from any folder.
@@ -325,7 +325,7 @@ fn job_from_settings(s: &TrainSettings) -> Result<(TrainJob, ResolvedEnv), JobEr
             .preset
             .value
             .parse::<Preset>()
-            .map_err(|e| JobError::Input(format!("--preset: {e}")))?,
+            .map_err(|e| JobError::Input(format!("⟨preset⟩: {e}")))?,
         ..EnvSpec::default()
     };
     let env = resolve(&spec)?;
@@ -355,28 +355,28 @@ fn check_resume(
     if let Some(m) = &f.map
         && Some(absolute_map(map_ref_from_arg(m))) != env.map
     {
-        found = c(format!("--map {m}"), format!("map = {saved_map}"));
+        found = c(format!("⟨map⟩ {m}"), format!("map = {saved_map}"));
     }
     if found.is_none()
         && let Some(g) = &f.global
         && global_kind(g)? != env.global
     {
-        found = c(format!("--global {g}"), format!("global = {}", env.global));
+        found = c(format!("⟨global⟩ {g}"), format!("global = {}", env.global));
     }
     if found.is_none()
         && let Some(l) = &f.local
         && local_kind(l)? != env.local
     {
-        found = c(format!("--local {l}"), format!("local = {}", env.local));
+        found = c(format!("⟨local⟩ {l}"), format!("local = {}", env.local));
     }
     if found.is_none()
         && let Some(p) = &f.preset
     {
         let preset = p
             .parse::<Preset>()
-            .map_err(|_| JobError::Input(format!("--preset {p}: expected original or fixed")))?;
+            .map_err(|_| JobError::Input(format!("⟨preset⟩ {p}: expected original or fixed")))?;
         if preset != env.preset {
-            found = c(format!("--preset {p}"), format!("preset = {}", env.preset));
+            found = c(format!("⟨preset⟩ {p}"), format!("preset = {}", env.preset));
         }
     }
     if found.is_none()
@@ -400,7 +400,7 @@ fn check_resume(
         };
         if resolve(&given)?.scenario != resolve(&was)?.scenario {
             found = c(
-                format!("--scenario {}", p.display()),
+                format!("⟨scenario⟩ {}", p.display()),
                 format!("its scenario in {}", dir.join(TRAIN_CONFIG_FILE).display()),
             );
         }
@@ -409,7 +409,7 @@ fn check_resume(
         found = s.trainer_contradiction(&saved.dqn);
     }
     match found {
-        Some(c) => Err(JobError::Input(format!("--resume {}: {c}", dir.display()))),
+        Some(c) => Err(JobError::Input(format!("⟨resume⟩ {}: {c}", dir.display()))),
         None => Ok(()),
     }
 }
@@ -422,7 +422,7 @@ fn check_out_dir(dir: &Path, force: bool) -> Result<(), JobError> {
             .unwrap_or(true);
     if non_empty && !force {
         return Err(JobError::Input(format!(
-            "--out {}: exists and is not empty (pass --force to write into it)",
+            "⟨out⟩ {}: exists and is not empty (pass ⟨force⟩ to write into it)",
             dir.display()
         )));
     }
@@ -462,7 +462,7 @@ fn read_job(dir: &Path) -> Result<TrainJob, JobError> {
     let path = dir.join(TRAIN_CONFIG_FILE);
     let text = std::fs::read_to_string(&path).map_err(|e| {
         JobError::Input(format!(
-            "--resume {}: cannot read {}: {e}",
+            "⟨resume⟩ {}: cannot read {}: {e}",
             dir.display(),
             path.display()
         ))
@@ -477,14 +477,14 @@ fn read_job(dir: &Path) -> Result<TrainJob, JobError> {
 fn saved_checkpoint(dir: &Path, job: &TrainJob) -> Result<Option<u64>, JobError> {
     let Some(saved) = crate::dqn::saved_checkpoint(job, dir)? else {
         return Err(JobError::Input(format!(
-            "--resume {}: no checkpoint yet (the run ended before its first one); start it again with --out {} --force",
+            "⟨resume⟩ {}: no checkpoint yet (the run ended before its first one); start it again with ⟨out⟩ {} ⟨force⟩",
             dir.display(),
             dir.display()
         )));
     };
     if !saved.same_run {
         return Err(JobError::Input(format!(
-            "{}: belongs to another run than {} (its settings differ); start again with --out {} --force",
+            "{}: belongs to another run than {} (its settings differ); start again with ⟨out⟩ {} ⟨force⟩",
             saved.file.display(),
             TRAIN_CONFIG_FILE,
             dir.display()

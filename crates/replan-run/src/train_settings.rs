@@ -137,7 +137,7 @@ fn scenario_map(file: &Path) -> Result<String, String> {
     };
     let map = spec
         .map_ref()
-        .map_err(|e| format!("--scenario {}: {e}", file.display()))?;
+        .map_err(|e| format!("⟨scenario⟩ {}: {e}", file.display()))?;
     Ok(crate::job::map_arg(&map))
 }
 
@@ -334,7 +334,7 @@ impl TrainSettings {
 
 /// Parses a trainer configuration TOML; also returns the keys it sets.
 fn read_config(p: &Path) -> Result<(DqnConfig, Vec<String>), String> {
-    let text = std::fs::read_to_string(p).map_err(|e| format!("--config {}: {e}", p.display()))?;
+    let text = std::fs::read_to_string(p).map_err(|e| format!("⟨config⟩ {}: {e}", p.display()))?;
     let cfg = toml::from_str::<DqnConfig>(&text)
         .map_err(|e| format!("{}: {}", p.display(), e.message().trim()))?;
     let keys = text
