@@ -5,7 +5,6 @@ use std::process::ExitCode;
 mod cli;
 mod cmd;
 mod failure;
-mod maps;
 mod output;
 mod signals;
 

@@ -63,7 +63,7 @@ pub use crate::setting::{SettingError, spell_refs};
 pub use crate::sim::{SimObservation, Simulator};
 pub use crate::spec::{
     DEFAULT_PILLARS, EnvLayer, EnvSpec, EnvSpecError, EnvText, LoadedMap, Preset, ResolvedEnv,
-    derived_scenario, map_label, map_ref_from_arg,
+    derived_scenario, load_map_setting, map_label, map_ref_from_arg, map_text,
 };
 pub use crate::stuck::{StuckConfig, StuckDetector};
 pub use crate::trace::{EpisodeTrace, ReplanMark};

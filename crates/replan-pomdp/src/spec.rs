@@ -524,6 +524,39 @@ impl EnvSpec {
     }
 }
 
+impl EnvSpec {
+    /// [`EnvSpec::resolve`] with the error about the setting that gave the map: `scenario`
+    /// (with the file) when a scenario file is given, else `map`.
+    ///
+    /// # Errors
+    /// As [`EnvSpec::resolve`], naming the setting.
+    pub fn resolve_named(&self) -> Result<ResolvedEnv, SettingError> {
+        self.resolve()
+            .map_err(|e| match (&self.map, &self.scenario) {
+                (_, Some(f)) => SettingError::new("scenario", f.display(), e.to_string()),
+                (Some(m), None) => SettingError::new("map", map_text(m), e.to_string()),
+                (None, None) => SettingError::bare("map", e.to_string()),
+            })
+    }
+}
+
+/// A map as its `map` setting is written (`16`, or the YAML path).
+pub fn map_text(m: &MapRef) -> String {
+    match m {
+        MapRef::Pillars(n) => n.to_string(),
+        MapRef::Path(p) => p.clone(),
+    }
+}
+
+/// Loads the map of a `map` setting (`16`, or a YAML path).
+///
+/// # Errors
+/// The map does not load, naming the setting.
+pub fn load_map_setting(arg: &str) -> Result<LoadedMap, SettingError> {
+    LoadedMap::load(&map_ref_from_arg(arg))
+        .map_err(|e| SettingError::new("map", arg, e.to_string()))
+}
+
 /// An [`EnvSpec`] with everything loaded: build environments from it.
 #[derive(Clone)]
 pub struct ResolvedEnv {
@@ -597,13 +630,6 @@ fn check_same(
             file: map_text(written),
             scenario: file.to_path_buf(),
         }),
-    }
-}
-
-fn map_text(m: &MapRef) -> String {
-    match m {
-        MapRef::Pillars(n) => n.to_string(),
-        MapRef::Path(p) => p.clone(),
     }
 }
 

@@ -21,6 +21,7 @@ use replan_eval::counterfactual::{
 use replan_eval::oracle::{LabelledDecision, actor_factory, oracle_dataset};
 use replan_eval::{DatasetFormat, write_dataset};
 use replan_eval::{Summary, SummaryConfig};
+use replan_pomdp::SettingError;
 
 /// One row per run: the regret summary.
 pub const CF_SUMMARY_FILE: &str = "counterfactual_summary.csv";
@@ -246,7 +247,8 @@ impl DatasetJob {
         reporter: &dyn Reporter,
     ) -> Result<DatasetReport, JobError> {
         self.validate()?;
-        let format = DatasetFormat::of(out)?;
+        let format = DatasetFormat::of(out)
+            .map_err(|_| SettingError::new("out", out.display(), "expected a .csv or .npz file"))?;
         if out.exists() && !force {
             return Err(JobError::Input(format!(
                 "⟨out⟩ {}: exists (pass ⟨force⟩ to overwrite)",

@@ -6,13 +6,12 @@ use std::path::{Path, PathBuf};
 use std::sync::Arc;
 use std::sync::atomic::AtomicBool;
 
-use nav_agents::MapRef;
 use nav_global::GlobalPlannerKind;
 use nav_local::LocalPlannerKind;
 use replan_dqn::DqnConfig;
 use replan_pomdp::{
     EnvError, EnvSpec, EnvSpecError, Preset, ReplanPolicy, ResolvedEnv, RngSource, SettingError,
-    map_ref_from_arg,
+    map_ref_from_arg, map_text,
 };
 use replan_strategies::{SpecError, StrategySpec, spec_setting_error};
 use serde::{Deserialize, Serialize};
@@ -135,19 +134,11 @@ struct TrainEnvFile {
     scenario_set: Option<PathBuf>,
 }
 
-/// A map as a `--map` value (`16`, or the YAML path).
-pub(crate) fn map_arg(m: &MapRef) -> String {
-    match m {
-        MapRef::Pillars(n) => n.to_string(),
-        MapRef::Path(p) => p.clone(),
-    }
-}
-
 impl Serialize for TrainJob {
     fn serialize<S: serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
         let e = &self.env;
         TrainJobFile {
-            map: e.map.as_ref().map(map_arg),
+            map: e.map.as_ref().map(map_text),
             scenario: e.scenario.clone(),
             env: TrainEnvFile {
                 global: e.global,

@@ -12,6 +12,7 @@
 mod cf_job;
 pub mod dqn;
 mod eval_job;
+mod eval_request;
 pub mod experiment;
 mod job;
 mod rows;
@@ -19,11 +20,13 @@ mod scenario_export;
 mod settings;
 pub mod sweep;
 mod sweep_run;
+mod table_job;
 mod threads;
 pub mod train_cache;
 mod train_run;
 mod train_settings;
 pub mod tune;
+mod tune_job;
 
 pub use crate::cf_job::{
     CF_SUMMARY_FILE, CounterfactualJob, CounterfactualReport, DatasetJob, DatasetReport,
@@ -31,6 +34,9 @@ pub use crate::cf_job::{
 pub use crate::eval_job::{
     CellRuns, EvalJob, EvalReport, MAX_EPISODES, OutDir, PreparedCell, StrategyRow,
     check_seed_range, run_cells, write_results,
+};
+pub use crate::eval_request::{
+    DEFAULT_EPISODES, DEFAULT_STRATEGY, EvalRequest, default_out, single_env,
 };
 pub use crate::job::{
     BoxedFactory, ConfigFault, JobError, MODEL_FILE, Reporter, SavedCheckpoint, Silent, TrainJob,
@@ -40,11 +46,10 @@ pub use crate::rows::{one_strategy_row, strategy_rows};
 pub use crate::scenario_export::draw_scenario_set;
 pub use crate::settings::{Setting, Settings, Source};
 pub use crate::sweep_run::{MAX_TRAIN_TIMESTEPS, SweepConfig, SweepReport, run_sweep};
+pub use crate::table_job::{TableOutput, TableRequest};
 pub use crate::threads::{MAX_THREADS, env_pool};
 pub use crate::train_run::{
     TRAIN_CONFIG_FILE, TrainOutcome, TrainRequest, TrainStart, run_training, train_job,
 };
-pub use crate::train_settings::{
-    Contradiction, DEFAULT_GLOBAL, DEFAULT_LOCAL, DEFAULT_MAP, DEFAULT_PRESET, DqnFlags, Picked,
-    TrainFlags, TrainSettings, TrainerFlag,
-};
+pub use crate::train_settings::{Contradiction, DqnFlags, TrainFlags, TrainSettings, TrainerFlag};
+pub use crate::tune_job::{RECOMMENDED_XML, TUNE_FILE, TUNE_MD, TunePlan, TuneReport, TuneRequest};

@@ -4,8 +4,9 @@
 
 use std::collections::BTreeMap;
 use std::fmt;
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 
+use replan_pomdp::{EnvLayer, EnvSpec};
 use serde::{Serialize, Serializer};
 
 /// Where a setting's value came from.
@@ -85,6 +86,36 @@ impl Settings {
         };
         self.record(name, &value, from);
         value
+    }
+
+    /// Records the planners, preset and random source of `spec`, each from `given` (the user's
+    /// layer) if it has it, else from `file` if that gave the rest, else the default.
+    pub fn record_env(&mut self, given: &EnvLayer, file: Option<&Path>, spec: &EnvSpec) {
+        let from = |is_given: bool, in_file: bool| match (is_given, file) {
+            (true, _) => Source::Flag,
+            (false, Some(f)) if in_file => Source::File(f.to_path_buf()),
+            _ => Source::Default,
+        };
+        self.record(
+            "global",
+            &spec.global.to_string(),
+            from(given.global.is_some(), false),
+        );
+        self.record(
+            "local",
+            &spec.local.to_string(),
+            from(given.local.is_some(), false),
+        );
+        self.record(
+            "preset",
+            &spec.preset.to_string(),
+            from(given.preset.is_some(), false),
+        );
+        self.record(
+            "rng",
+            &spec.rng.to_string(),
+            from(given.rng.is_some(), true),
+        );
     }
 
     /// The recorded setting of `name`.

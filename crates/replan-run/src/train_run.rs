@@ -8,12 +8,10 @@ use std::sync::Arc;
 use std::sync::atomic::AtomicBool;
 
 use nav_agents::MapRef;
-use nav_global::GlobalPlannerKind;
-use nav_local::LocalPlannerKind;
 use replan_dqn::DqnConfig;
-use replan_pomdp::{EnvSpec, Preset, ResolvedEnv, map_ref_from_arg};
+use replan_pomdp::{EnvSpec, ResolvedEnv, map_text};
 
-use crate::job::{JobError, MODEL_FILE, Reporter, TrainJob, TrainReport, TrainRun, map_arg};
+use crate::job::{JobError, MODEL_FILE, Reporter, TrainJob, TrainReport, TrainRun};
 use crate::train_cache::{CacheKey, TrainCache, TrainingKey, canonical_text, key_of_text};
 use crate::train_settings::{Contradiction, TrainFlags, TrainSettings};
 use replan_eval::write_atomic;
@@ -270,19 +268,9 @@ pub fn train_job(job: &TrainJob, dir: &Path, how: JobRun<'_>) -> Result<Trained,
     Ok(Trained::Ran(report))
 }
 
-/// The flag a resolution error is about: `--scenario FILE` when one is given, else `--map`.
-fn flag_of(spec: &EnvSpec) -> String {
-    match (&spec.map, &spec.scenario) {
-        (_, Some(f)) => format!("⟨scenario⟩ {}", f.display()),
-        (Some(m), None) => format!("⟨map⟩ {}", map_arg(m)),
-        (None, None) => "⟨map⟩".to_owned(),
-    }
-}
-
-/// Resolves a spec; errors name `--map` or `--scenario`.
+/// Resolves a spec; errors name `map` or `scenario`.
 fn resolve(spec: &EnvSpec) -> Result<ResolvedEnv, JobError> {
-    spec.resolve()
-        .map_err(|e| JobError::Input(format!("{}: {e}", flag_of(spec))))
+    Ok(spec.resolve_named()?)
 }
 
 /// Builds and resets one environment so that errors surface before anything is written.
@@ -290,16 +278,6 @@ fn probe(env: &ResolvedEnv) -> Result<(), JobError> {
     let input = |e: replan_pomdp::EnvError| JobError::Input(e.to_string());
     env.build().map_err(input)?.try_reset(0).map_err(input)?;
     Ok(())
-}
-
-fn global_kind(name: &str) -> Result<GlobalPlannerKind, JobError> {
-    name.parse()
-        .map_err(|e| JobError::Input(format!("⟨global⟩: {e}")))
-}
-
-fn local_kind(name: &str) -> Result<LocalPlannerKind, JobError> {
-    name.parse()
-        .map_err(|e| JobError::Input(format!("⟨local⟩: {e}")))
 }
 
 /// A map or scenario path made absolute, so that `--resume` finds it from any folder.
@@ -316,18 +294,7 @@ fn absolute_map(m: MapRef) -> MapRef {
 
 /// The job of the resolved settings, with its environment resolved (errors name the flag).
 fn job_from_settings(s: &TrainSettings) -> Result<(TrainJob, ResolvedEnv), JobError> {
-    let spec = EnvSpec {
-        map: Some(map_ref_from_arg(&s.map.value)),
-        scenario: s.scenario.value.clone(),
-        global: global_kind(&s.global.value)?,
-        local: local_kind(&s.local.value)?,
-        preset: s
-            .preset
-            .value
-            .parse::<Preset>()
-            .map_err(|e| JobError::Input(format!("⟨preset⟩: {e}")))?,
-        ..EnvSpec::default()
-    };
+    let spec = s.env.clone();
     let env = resolve(&spec)?;
     let spec = EnvSpec {
         map: spec.map.map(absolute_map),
@@ -350,44 +317,40 @@ fn check_resume(
 ) -> Result<(), JobError> {
     let c = |given: String, was: String| Some(Contradiction { given, saved: was });
     let env = &saved.env;
-    let saved_map = env.map.as_ref().map(map_arg).unwrap_or_default();
+    let saved_map = env.map.as_ref().map(map_text).unwrap_or_default();
+    let given = &f.env;
     let mut found = None;
-    if let Some(m) = &f.map
-        && Some(absolute_map(map_ref_from_arg(m))) != env.map
+    if let Some(m) = &given.map
+        && Some(absolute_map(m.clone())) != env.map
     {
-        found = c(format!("⟨map⟩ {m}"), format!("map = {saved_map}"));
+        found = c(
+            format!("⟨map⟩ {}", map_text(m)),
+            format!("map = {saved_map}"),
+        );
     }
     if found.is_none()
-        && let Some(g) = &f.global
-        && global_kind(g)? != env.global
+        && let Some(g) = given.global
+        && g != env.global
     {
         found = c(format!("⟨global⟩ {g}"), format!("global = {}", env.global));
     }
     if found.is_none()
-        && let Some(l) = &f.local
-        && local_kind(l)? != env.local
+        && let Some(l) = given.local
+        && l != env.local
     {
         found = c(format!("⟨local⟩ {l}"), format!("local = {}", env.local));
     }
     if found.is_none()
-        && let Some(p) = &f.preset
+        && let Some(p) = given.preset
+        && p != env.preset
     {
-        let preset = p
-            .parse::<Preset>()
-            .map_err(|_| JobError::Input(format!("⟨preset⟩ {p}: expected original or fixed")))?;
-        if preset != env.preset {
-            found = c(format!("⟨preset⟩ {p}"), format!("preset = {}", env.preset));
-        }
+        found = c(format!("⟨preset⟩ {p}"), format!("preset = {}", env.preset));
     }
     if found.is_none()
-        && let Some(p) = &f.scenario
+        && let Some(p) = &given.scenario
     {
         // The scenarios are compared, not the files' names.
-        let map = f
-            .map
-            .as_deref()
-            .map(|m| absolute_map(map_ref_from_arg(m)))
-            .or(env.map.clone());
+        let map = given.map.clone().map(absolute_map).or(env.map.clone());
         let given = EnvSpec {
             map: map.clone(),
             scenario: Some(absolute(p)),
@@ -496,6 +459,7 @@ fn saved_checkpoint(dir: &Path, job: &TrainJob) -> Result<Option<u64>, JobError>
 #[cfg(test)]
 mod tests {
     use super::*;
+    use replan_pomdp::Preset;
 
     #[test]
     fn the_job_file_round_trips_and_keeps_its_layout() {

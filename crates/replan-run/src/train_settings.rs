@@ -10,8 +10,9 @@ use std::collections::BTreeMap;
 use std::fmt;
 use std::path::{Path, PathBuf};
 
+use nav_agents::MapRef;
 use replan_dqn::{DqnConfig, ReplayKind};
-use replan_pomdp::SettingError;
+use replan_pomdp::{DEFAULT_PILLARS, EnvLayer, EnvSpec, SettingError};
 
 use crate::job::ConfigFault;
 use crate::settings::Source;
@@ -82,78 +83,38 @@ impl DqnFlags {
 /// What the user typed; `None` = not given.
 #[derive(Debug, Clone, Default)]
 pub struct TrainFlags {
-    /// `--map`.
-    pub map: Option<String>,
-    /// `--global`.
-    pub global: Option<String>,
-    /// `--local`.
-    pub local: Option<String>,
-    /// `--preset`.
-    pub preset: Option<String>,
-    /// `--scenario`.
-    pub scenario: Option<PathBuf>,
-    /// The trainer's settings given by flags.
+    /// The environment given (map, scenario, planners, preset; the random source is not a
+    /// training setting).
+    pub env: EnvLayer,
+    /// The trainer's settings given one by one.
     pub trainer: Vec<TrainerFlag>,
-    /// `--config`: a TOML of the trainer's configuration.
+    /// `config`: a TOML of the trainer's configuration.
     pub config: Option<PathBuf>,
 }
 
-/// Built-in default of `--map`.
-pub const DEFAULT_MAP: &str = "16";
-/// Built-in default of `--global`.
-pub const DEFAULT_GLOBAL: &str = "dijkstra";
-/// Built-in default of `--local`.
-pub const DEFAULT_LOCAL: &str = "dwa";
-/// Built-in default of `--preset`.
-pub const DEFAULT_PRESET: &str = "original";
-
-/// A value and its source.
-#[derive(Debug, Clone, PartialEq)]
-pub struct Picked<T> {
-    /// The value used.
-    pub value: T,
-    /// Where it came from.
-    pub source: Source,
-}
-
-fn pick<T: Clone>(flag: &Option<T>, default: T) -> Picked<T> {
-    match flag {
-        Some(v) => Picked {
-            value: v.clone(),
-            source: Source::Flag,
-        },
-        None => Picked {
-            value: default,
-            source: Source::Default,
-        },
-    }
-}
-
-/// The `map` of a scenario file as a `--map` value (a path relative to the file's folder).
-fn scenario_map(file: &Path) -> Result<String, String> {
-    let spec = replan_pomdp::EnvSpec {
+/// The `map` of a scenario file (a path relative to the file's folder).
+fn scenario_map(file: &Path) -> Result<MapRef, String> {
+    let spec = EnvSpec {
         scenario: Some(file.to_path_buf()),
-        ..replan_pomdp::EnvSpec::default()
+        ..EnvSpec::default()
     };
-    let map = spec
-        .map_ref()
-        .map_err(|e| format!("⟨scenario⟩ {}: {e}", file.display()))?;
-    Ok(crate::job::map_arg(&map))
+    spec.map_ref().map_err(|e| {
+        format!(
+            "{} {}: {e}",
+            SettingError::refer("scenario"),
+            file.display()
+        )
+    })
 }
 
 /// The resolved settings (not yet validated: see [`TrainSettings::validate`]).
 #[derive(Debug, Clone)]
 pub struct TrainSettings {
-    /// The map, as a `--map` value.
-    pub map: Picked<String>,
-    /// The global planner's name.
-    pub global: Picked<String>,
-    /// The local planner's name.
-    pub local: Picked<String>,
-    /// The preset's name.
-    pub preset: Picked<String>,
-    /// `None` = the map's built-in scenario.
-    pub scenario: Picked<Option<PathBuf>>,
+    /// The environment: the given values over the defaults, the map the given one, else the
+    /// scenario file's, else the default pillar map.
+    pub env: EnvSpec,
+    /// Where `map`, `scenario`, `env.global`, `env.local` and `env.preset` came from.
+    pub env_sources: BTreeMap<&'static str, Source>,
     /// The trainer's configuration.
     pub trainer: DqnConfig,
     /// Source of every trainer field, by field name.
@@ -227,21 +188,38 @@ impl TrainSettings {
                     })?;
             sources.insert(f.field.clone(), Source::Flag);
         }
-        let map = match (&flags.map, &flags.scenario) {
-            // A scenario file's map is used unless --map is given (a contradiction between
+        let given = &flags.env;
+        let (map, map_source) = match (&given.map, &given.scenario) {
+            (Some(m), _) => (m.clone(), Source::Flag),
+            // A scenario file's map is used unless a map is given (a contradiction between
             // the two is an error when the job is built).
-            (None, Some(file)) => Picked {
-                value: scenario_map(file)?,
-                source: Source::File(file.clone()),
-            },
-            _ => pick(&flags.map, DEFAULT_MAP.to_owned()),
+            (None, Some(file)) => (scenario_map(file)?, Source::File(file.clone())),
+            (None, None) => (MapRef::Pillars(DEFAULT_PILLARS), Source::Default),
         };
+        let source = |is_given: bool| {
+            if is_given {
+                Source::Flag
+            } else {
+                Source::Default
+            }
+        };
+        let env_sources = BTreeMap::from([
+            ("map", map_source),
+            ("scenario", source(given.scenario.is_some())),
+            ("env.global", source(given.global.is_some())),
+            ("env.local", source(given.local.is_some())),
+            ("env.preset", source(given.preset.is_some())),
+        ]);
+        let env = EnvLayer {
+            map: Some(map),
+            rng: None,
+            scenario_set: None,
+            ..given.clone()
+        }
+        .finish();
         Ok(TrainSettings {
-            map,
-            global: pick(&flags.global, DEFAULT_GLOBAL.to_owned()),
-            local: pick(&flags.local, DEFAULT_LOCAL.to_owned()),
-            preset: pick(&flags.preset, DEFAULT_PRESET.to_owned()),
-            scenario: pick(&flags.scenario.clone().map(Some), None),
+            env,
+            env_sources,
             trainer,
             trainer_sources: sources,
             flags: flags.trainer.clone(),
@@ -301,11 +279,9 @@ impl TrainSettings {
         let mut put = |k: &str, s: &Source| {
             t.insert(k.to_owned(), toml::Value::String(s.kind().to_owned()));
         };
-        put("map", &self.map.source);
-        put("scenario", &self.scenario.source);
-        put("env.global", &self.global.source);
-        put("env.local", &self.local.source);
-        put("env.preset", &self.preset.source);
+        for k in ["map", "scenario", "env.global", "env.local", "env.preset"] {
+            put(k, self.env_sources.get(k).unwrap_or(&Source::Default));
+        }
         for (k, s) in &self.trainer_sources {
             put(&format!("dqn.{k}"), s);
         }
@@ -389,19 +365,20 @@ mod tests {
             "name = \"n\"\nmap = 9\nstart_candidates = [[1.0, 1.0, 0.0]]\ngoal_candidates = [[24.0, 24.0]]\n",
         )
         .unwrap();
-        let mut flags = TrainFlags {
-            scenario: Some(sc.clone()),
-            ..TrainFlags::default()
-        };
+        let mut flags = TrainFlags::default();
+        flags.env.scenario = Some(sc.clone());
         let s = S::resolve(&flags).unwrap();
         assert_eq!(
-            (s.map.value.as_str(), &s.map.source),
-            ("9", &Source::File(sc))
+            (&s.env.map, &s.env_sources["map"]),
+            (&Some(MapRef::Pillars(9)), &Source::File(sc))
         );
         assert_eq!(s.provenance()["map"].as_str(), Some("file"));
-        flags.map = Some("16".into());
+        flags.env.map = Some(MapRef::Pillars(16));
         let s = S::resolve(&flags).unwrap();
-        assert_eq!((s.map.value.as_str(), &s.map.source), ("16", &Source::Flag));
+        assert_eq!(
+            (&s.env.map, &s.env_sources["map"]),
+            (&Some(MapRef::Pillars(16)), &Source::Flag)
+        );
     }
 
     #[test]
@@ -416,14 +393,14 @@ mod tests {
         assert_eq!(p["dqn.buffer_size"].as_str(), Some("default"));
         assert_eq!(p["map"].as_str(), Some("default"));
         flags.trainer.push(flag("seed", "--seed", 3));
-        flags.map = Some("9".into());
+        flags.env.map = Some(MapRef::Pillars(9));
         let s = S::resolve(&flags).unwrap();
         assert_eq!((s.trainer.seed, s.trainer.total_timesteps), (3, 5000));
         let p = s.provenance();
         assert_eq!(p["dqn.seed"].as_str(), Some("flag"));
         assert_eq!(p["dqn.total_timesteps"].as_str(), Some("file"));
         assert_eq!(p["map"].as_str(), Some("flag"));
-        assert_eq!(s.map.value, "9");
+        assert_eq!(s.env.map, Some(MapRef::Pillars(9)));
     }
 
     #[test]

@@ -13,10 +13,10 @@ use serde::Serialize;
 
 use super::Common;
 use super::env_args::EnvArgs;
-use super::eval::default_out;
 use super::threads::env_pool;
 use crate::failure::{bad_input, job_error, setting_error};
 use crate::output::{Bars, print_json, print_text};
+use replan_run::default_out;
 
 #[derive(Debug, Args)]
 pub struct CounterfactualArgs {
@@ -65,7 +65,7 @@ struct CfJson<'a> {
 
 fn job_from_args(a: &CounterfactualArgs, settings: &mut Settings) -> Result<CounterfactualJob> {
     let model = a.model.as_deref();
-    let env = a.env.spec(settings)?;
+    let env = replan_run::single_env(&a.env.layer()?, settings).map_err(job_error)?;
     let strategy =
         replan_run::one_strategy_row(&a.strategy, "strategy", model).map_err(setting_error)?;
     settings.record("strategy", &strategy.label, Source::Flag);

@@ -41,7 +41,7 @@ pub struct DatasetArgs {
 
 pub fn run(a: DatasetArgs, common: &Common) -> Result<()> {
     let mut settings = Settings::default();
-    let env = a.env.spec(&mut settings)?;
+    let env = replan_run::single_env(&a.env.layer()?, &mut settings).map_err(job_error)?;
     let job = DatasetJob {
         env,
         seed: settings.pick("seed", a.seed, None, 0),

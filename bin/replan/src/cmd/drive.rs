@@ -7,22 +7,20 @@ use nav_local::{LocalContext, build_local};
 use nav_world::{Pose, RobotState, Twist};
 use serde::Serialize;
 
-use super::plan::preset;
 use super::{Common, parse_point};
-use crate::maps::resolve_map;
 use crate::output::{print_json, print_text};
 
 #[derive(Debug, Args)]
 pub struct DriveArgs {
-    /// A built-in pillar map (4, 9, 16, 25, 32) or a ROS map YAML.
-    #[arg(long, default_value = "16")]
-    pub map: String,
-    /// Global planner: dijkstra, prm or rrt-star.
-    #[arg(long = "global", default_value = "dijkstra")]
-    pub global: String,
-    /// Local planner: dwa or mpc.
-    #[arg(long = "local", default_value = "dwa")]
-    pub local: String,
+    /// A built-in pillar map (4, 9, 16, 25, 32) or a ROS map YAML [default: 16].
+    #[arg(long)]
+    pub map: Option<String>,
+    /// Global planner: dijkstra, prm or rrt-star [default: dijkstra].
+    #[arg(long = "global")]
+    pub global: Option<String>,
+    /// Local planner: dwa or mpc [default: dwa].
+    #[arg(long = "local")]
+    pub local: Option<String>,
     /// Start X,Y in metres (inside the map).
     #[arg(long, value_parser = parse_point, allow_hyphen_values = true)]
     pub from: nav_world::Vec2,
@@ -38,9 +36,9 @@ pub struct DriveArgs {
     /// Control-step limit (0.1 s each).
     #[arg(long, default_value_t = 500)]
     pub max_steps: u32,
-    /// Fidelity preset: original or fixed.
-    #[arg(long, default_value = "original")]
-    pub preset: String,
+    /// Fidelity preset: original or fixed [default: original].
+    #[arg(long)]
+    pub preset: Option<String>,
     /// Print one JSON object instead of the summary line.
     #[arg(long)]
     pub json: bool,
@@ -56,7 +54,7 @@ struct DriveReport {
 }
 
 pub fn run(a: DriveArgs, _common: &Common) -> Result<()> {
-    let map = resolve_map(&a.map)?;
+    let map = super::load_map(a.map.as_deref())?;
     super::check_inside("--from", a.from, &map)?;
     super::check_inside("--to", a.to, &map)?;
     if let Some(y) = a.yaw.filter(|y| !y.is_finite()) {
@@ -64,9 +62,8 @@ pub fn run(a: DriveArgs, _common: &Common) -> Result<()> {
             "--yaw {y}: expected a finite angle in radians"
         )));
     }
-    let gk = super::global_kind(&a.global)?;
-    let lk = super::local_kind(&a.local)?;
-    let fidelity = preset(&a.preset)?;
+    let spec = super::planners(a.global.as_deref(), a.local.as_deref(), a.preset.as_deref())?;
+    let (gk, lk, fidelity) = (spec.global, spec.local, spec.preset.fidelity());
     let layer = map.layer();
     let mut global = build_global(gk, &fidelity.global_options(), a.seed);
     global.reseed(a.seed);

@@ -1,23 +1,19 @@
-//! The flags of one environment (map, planners, scenario, preset, random source), shared by the
-//! subcommands that run a single map; resolved through `Settings::pick` so each value's source
-//! is recorded.
+//! The environment flags (map, planners, scenario, preset, random source): one clap group that
+//! every subcommand running episodes flattens in, turned into the library's typed
+//! `replan_pomdp::EnvLayer`; defaults are the library's (`EnvSpec::default`).
 
 use std::path::PathBuf;
 
 use anyhow::Result;
 use clap::Args;
-use nav_global::GlobalPlannerKind;
-use nav_local::LocalPlannerKind;
-use replan_pomdp::{EnvSpec, Preset, map_label};
-use replan_run::{Settings, Source};
+use replan_pomdp::{EnvLayer, EnvText};
 
-use crate::failure::bad_input;
-use crate::maps::env_spec;
+use crate::failure::setting_error;
 
 #[derive(Debug, Args)]
 pub struct EnvArgs {
-    /// One map: a pillar count or a ROS map YAML path [default: the --scenario file's map,
-    /// else 16].
+    /// Map: a pillar count (4, 9, 16, 25, 32) or a ROS map YAML path; `eval` and `tune` take a
+    /// comma list (e.g. 9,16,25) [default: the --scenario file's map, else 16].
     #[arg(long)]
     pub map: Option<String>,
     /// Global planner: dijkstra, prm or rrt-star [default: dijkstra].
@@ -26,62 +22,46 @@ pub struct EnvArgs {
     /// Local planner: dwa or mpc [default: dwa].
     #[arg(long = "local")]
     pub local: Option<String>,
-    /// Scenario TOML; its `map` is used unless --map is given [default: the paper's scenario
-    /// of the map, or one derived from a YAML map's size].
+    /// Scenario TOML; its `map` is used unless --map is given, and a different --map is an
+    /// error [default: the paper's scenario of the map, or one derived from a YAML map's size].
     #[arg(long)]
     pub scenario: Option<PathBuf>,
     /// Fidelity preset: original or fixed [default: original].
     #[arg(long)]
     pub preset: Option<String>,
-    /// Random source: chacha or numpy (the original's NumPy streams) [default: chacha].
+    /// Random source: chacha or numpy (the original's NumPy streams, so seed s is the paper's
+    /// scenario s) [default: a --scenario-set's, else chacha].
     #[arg(long)]
     pub rng: Option<String>,
 }
 
 impl EnvArgs {
-    /// The environment: flags over defaults, the scenario file giving the map when --map is
-    /// not given.
-    pub fn spec(&self, settings: &mut Settings) -> Result<EnvSpec> {
-        if self.map.as_deref().is_some_and(|m| m.contains(',')) {
-            return Err(bad_input(format!(
-                "--map {}: expected one map",
-                self.map.as_deref().unwrap_or_default()
-            )));
-        }
-        let flag = |v: &Option<String>| v.clone();
-        let global: GlobalPlannerKind = settings
-            .pick("global", flag(&self.global), None, "dijkstra".to_owned())
-            .parse()
-            .map_err(|e| bad_input(format!("--global: {e}")))?;
-        let local: LocalPlannerKind = settings
-            .pick("local", flag(&self.local), None, "dwa".to_owned())
-            .parse()
-            .map_err(|e| bad_input(format!("--local: {e}")))?;
-        let preset: Preset = settings
-            .pick("preset", flag(&self.preset), None, "original".to_owned())
-            .parse()
-            .map_err(|e| bad_input(format!("--preset: {e}")))?;
-        let rng_name = settings.pick("rng", flag(&self.rng), None, "chacha".to_owned());
-        let mut spec = env_spec(
-            self.map.as_deref(),
-            self.scenario.as_ref(),
-            global,
-            local,
-            preset,
-        );
-        spec.rng = super::scenarios::rng_source(&rng_name)?;
-        let map = spec
-            .map_ref()
-            .map_err(|e| bad_input(format!("--scenario: {e}")))?;
-        let from = match (&self.map, &self.scenario) {
-            (Some(_), _) => Source::Flag,
-            (None, Some(f)) => Source::File(f.clone()),
-            (None, None) => Source::Default,
-        };
-        settings.record("map", &map_label(&map), from);
-        if let Some(f) = &self.scenario {
-            settings.record("scenario", f, Source::Flag);
-        }
-        Ok(spec)
+    /// The typed layer of one map (a comma list is refused).
+    pub fn layer(&self) -> Result<EnvLayer> {
+        self.layer_of(self.map.as_deref())
+    }
+
+    /// The typed layer without the map, and the map list as written (`None`: not given).
+    pub fn layer_and_maps(&self) -> Result<(EnvLayer, Option<Vec<String>>)> {
+        let maps = self
+            .map
+            .as_ref()
+            .map(|m| m.split(',').map(|s| s.trim().to_owned()).collect());
+        Ok((self.layer_of(None)?, maps))
+    }
+
+    fn layer_of(&self, map: Option<&str>) -> Result<EnvLayer> {
+        let layer = EnvLayer::parse(EnvText {
+            map,
+            global: self.global.as_deref(),
+            local: self.local.as_deref(),
+            preset: self.preset.as_deref(),
+            rng: self.rng.as_deref(),
+        })
+        .map_err(setting_error)?;
+        Ok(EnvLayer {
+            scenario: self.scenario.clone(),
+            ..layer
+        })
     }
 }

@@ -5,26 +5,22 @@ use std::path::PathBuf;
 
 use anyhow::Result;
 use clap::Args;
-use nav_global::GlobalPlannerKind;
-use nav_local::LocalPlannerKind;
 use replan_eval::TableFormat;
 use replan_eval::replan_metrics::replanning_table;
-use replan_pomdp::{EnvSpec, Preset, map_label};
-use replan_run::{EvalJob, OutDir, Settings, Source};
+use replan_pomdp::EnvLayer;
+use replan_run::{EvalRequest, OutDir, Settings};
 use serde::Serialize;
 
 use super::Common;
+use super::env_args::EnvArgs;
 use super::threads::env_pool;
-use crate::failure::{bad_input, job_error, setting_error};
-use crate::maps::env_spec;
+use crate::failure::job_error;
 use crate::output::{Bars, print_json, print_text};
 
 #[derive(Debug, Args)]
 pub struct EvalArgs {
-    /// Maps: pillar counts and/or ROS map YAML paths, comma-separated (e.g. 9,16,25)
-    /// [default: the --scenario file's map, else 16].
-    #[arg(long)]
-    pub map: Option<String>,
+    #[command(flatten)]
+    pub env: EnvArgs,
     /// Strategies: a name, a comma list, or `all` (no-replan, distance-based, stuck-based,
     /// time-based, time-with-patience). Also: random, dqn (needs --model), the Nav2 triggers
     /// (nav2-rate, nav2-distance, nav2-speed, nav2-path-expiring, nav2-path-invalid,
@@ -40,22 +36,9 @@ pub struct EvalArgs {
     /// First episode seed [default: 0].
     #[arg(long)]
     pub seed: Option<u64>,
-    /// Global planner: dijkstra, prm or rrt-star [default: dijkstra].
-    #[arg(long = "global")]
-    pub global: Option<String>,
-    /// Local planner: dwa or mpc [default: dwa].
-    #[arg(long = "local")]
-    pub local: Option<String>,
     /// A DQN model for `--strategy dqn`: our model.safetensors or an SB3 zip (told by content).
     #[arg(long)]
     pub model: Option<PathBuf>,
-    /// Scenario TOML; its `map` is used unless --map is given, and a different --map is an
-    /// error [default: the paper's scenario of the map, or one derived from a YAML map's size].
-    #[arg(long)]
-    pub scenario: Option<PathBuf>,
-    /// Fidelity preset: original or fixed [default: original].
-    #[arg(long)]
-    pub preset: Option<String>,
     /// Results folder [default: runs/eval-MAPS-GLOBAL-LOCAL-sSEED-nEPISODES].
     #[arg(long)]
     pub out: Option<PathBuf>,
@@ -65,10 +48,6 @@ pub struct EvalArgs {
     /// Print the summary as one JSON object instead of the table.
     #[arg(long)]
     pub json: bool,
-    /// Random source: chacha or numpy (the original's NumPy streams, so seed s is the paper's
-    /// scenario s) [default: the --scenario-set's, else chacha].
-    #[arg(long)]
-    pub rng: Option<String>,
     /// A scenario set (from `replan scenarios`): evaluate exactly its scenarios, on its map and
     /// seeds (so not with --map, --seed or --episodes).
     #[arg(long, conflicts_with_all = ["map", "seed", "episodes"])]
@@ -89,136 +68,29 @@ struct EvalJson<'a> {
 
 /// Flags over defaults (`eval` has no config file; the scenario file or the scenario set gives
 /// the map, the set its seeds and its random source).
-fn job_from_args(a: &EvalArgs, settings: &mut Settings) -> Result<EvalJob> {
-    let set = super::scenarios::load_set(a.scenario_set.as_deref())?;
-    let set_file = a.scenario_set.clone();
-    let flag = |v: &Option<String>| v.as_deref().map(str::to_owned);
-    let strategy = settings.pick("strategy", flag(&a.strategy), None, "all".to_owned());
-    let strategies =
-        replan_run::strategy_rows(&strategy, a.model.as_deref()).map_err(setting_error)?;
-    let global: GlobalPlannerKind = settings
-        .pick("global", flag(&a.global), None, "dijkstra".to_owned())
-        .parse()
-        .map_err(|e| bad_input(format!("--global: {e}")))?;
-    let local: LocalPlannerKind = settings
-        .pick("local", flag(&a.local), None, "dwa".to_owned())
-        .parse()
-        .map_err(|e| bad_input(format!("--local: {e}")))?;
-    let preset: Preset = settings
-        .pick("preset", flag(&a.preset), None, "original".to_owned())
-        .parse()
-        .map_err(|e| bad_input(format!("--preset: {e}")))?;
-    let rng_name = settings.pick(
-        "rng",
-        flag(&a.rng),
-        set.as_ref()
-            .zip(set_file.clone())
-            .map(|((s, _), f)| (s.rng.clone(), f)),
-        "chacha".to_owned(),
-    );
-    let rng = super::scenarios::rng_source(&rng_name)?;
-    let set_seeds = set.as_ref().map(|(s, _)| s.seeds());
-    let episodes = settings.pick(
-        "episodes",
-        a.episodes,
-        set_seeds
-            .as_ref()
-            .zip(set_file.clone())
-            .map(|(s, f)| (s.len() as u64, f)),
-        100,
-    );
-    let seed = settings.pick(
-        "seed",
-        a.seed,
-        set_seeds
-            .as_ref()
-            .and_then(|s| s.first().copied())
-            .zip(set_file.clone()),
-        0,
-    );
-    let mut envs: Vec<EnvSpec> = match &a.map {
-        Some(list) => {
-            let maps: Vec<&str> = list
-                .split(',')
-                .map(str::trim)
-                .filter(|s| !s.is_empty())
-                .collect();
-            for (i, m) in maps.iter().enumerate() {
-                if maps[..i].contains(m) {
-                    return Err(bad_input(format!("--map {list}: {m} listed twice")));
-                }
-            }
-            settings.record("map", &maps, Source::Flag);
-            maps.iter()
-                .map(|m| env_spec(Some(m), a.scenario.as_ref(), global, local, preset))
-                .collect()
-        }
-        None => {
-            let spec = EnvSpec {
-                scenario_set: a.scenario_set.clone(),
-                ..env_spec(None, a.scenario.as_ref(), global, local, preset)
-            };
-            let map = spec.map_ref().map_err(|e| {
-                let flag = if a.scenario_set.is_some() {
-                    "--scenario-set"
-                } else {
-                    "--scenario"
-                };
-                bad_input(format!("{flag}: {e}"))
-            })?;
-            let from = match (&a.scenario_set, &a.scenario) {
-                (Some(f), _) | (None, Some(f)) => Source::File(f.clone()),
-                (None, None) => Source::Default,
-            };
-            settings.record("map", &[map_label(&map)], from);
-            vec![spec]
-        }
-    };
-    for e in &mut envs {
-        e.rng = rng;
-    }
-    if let Some(f) = &a.scenario {
-        settings.record("scenario", f, Source::Flag);
-    }
-    if let Some(f) = &a.scenario_set {
-        settings.record("scenario_set", f, Source::Flag);
-    }
-    if a.replan_metrics {
-        settings.record("replan_metrics", &true, Source::Flag);
-    }
-    Ok(EvalJob {
-        envs,
-        strategies,
-        seed,
-        episodes,
+fn request(a: &EvalArgs) -> Result<EvalRequest> {
+    let (env, maps) = a.env.layer_and_maps()?;
+    Ok(EvalRequest {
+        maps,
+        env: EnvLayer {
+            scenario_set: a.scenario_set.clone(),
+            ..env
+        },
+        strategy: a.strategy.clone(),
+        model: a.model.clone(),
+        episodes: a.episodes,
+        seed: a.seed,
         replan_metrics: a.replan_metrics,
     })
 }
 
 pub fn run(a: EvalArgs, common: &Common) -> Result<()> {
     let mut settings = Settings::default();
-    let job = job_from_args(&a, &mut settings)?;
+    let job = request(&a)?.job(&mut settings).map_err(job_error)?;
     job.validate().map_err(job_error)?;
     let out = match &a.out {
         Some(o) => o.clone(),
-        None => {
-            let labels: Result<Vec<String>> = job
-                .envs
-                .iter()
-                .map(|e| {
-                    e.map_ref()
-                        .map(|m| map_label(&m))
-                        .map_err(|e| bad_input(format!("--scenario: {e}")))
-                })
-                .collect();
-            let (g, l) = (job.envs[0].global, job.envs[0].local);
-            default_out(&format!(
-                "eval-{}-{g}-{l}-s{}-n{}",
-                labels?.join("_"),
-                job.seed,
-                job.episodes
-            ))
-        }
+        None => job.default_out().map_err(job_error)?,
     };
     // The folder is not recorded: the same evaluation gives the same bytes wherever it is written.
     let pool = env_pool(common.threads)?;
@@ -252,16 +124,4 @@ pub fn run(a: EvalArgs, common: &Common) -> Result<()> {
             out.display()
         ))
     }
-}
-
-/// `runs/<name>`, or `runs/<name>-2`, `-3` ... if taken (generated names only).
-pub fn default_out(name: &str) -> PathBuf {
-    let base = PathBuf::from("runs").join(name);
-    if !base.exists() {
-        return base;
-    }
-    (2..)
-        .map(|k| PathBuf::from("runs").join(format!("{name}-{k}")))
-        .find(|p| !p.exists())
-        .unwrap_or(base)
 }

@@ -8,7 +8,6 @@ use nav_world::{map_stats, save_ros_map};
 
 use super::Common;
 use crate::failure::bad_input;
-use crate::maps::resolve_map;
 use crate::output::{print_json, print_text};
 
 #[derive(Debug, Args)]
@@ -21,18 +20,18 @@ pub struct MapArgs {
 pub enum MapCommand {
     /// Size, resolution, origin and cell counts (occupied, free, unknown, inflated band).
     Stats {
-        /// A built-in pillar map (4, 9, 16, 25, 32) or a ROS map YAML.
-        #[arg(long, default_value = "16")]
-        map: String,
+        /// A built-in pillar map (4, 9, 16, 25, 32) or a ROS map YAML [default: 16].
+        #[arg(long)]
+        map: Option<String>,
         /// One JSON object on stdout.
         #[arg(long)]
         json: bool,
     },
     /// Write the map as ROS map_server YAML + PGM (free 254, occupied 0, unknown 205).
     Export {
-        /// A built-in pillar map (4, 9, 16, 25, 32) or a ROS map YAML.
-        #[arg(long, default_value = "16")]
-        map: String,
+        /// A built-in pillar map (4, 9, 16, 25, 32) or a ROS map YAML [default: 16].
+        #[arg(long)]
+        map: Option<String>,
         /// Output folder (gets map.yaml and map.pgm).
         #[arg(long)]
         out: PathBuf,
@@ -45,7 +44,7 @@ pub enum MapCommand {
 pub fn run(args: MapArgs, _common: &Common) -> Result<()> {
     match args.command {
         MapCommand::Stats { map, json } => {
-            let m = resolve_map(&map)?;
+            let m = super::load_map(map.as_deref())?;
             let stats = map_stats(&m.layer());
             if json {
                 print_json(&stats)
@@ -66,7 +65,7 @@ pub fn run(args: MapArgs, _common: &Common) -> Result<()> {
             }
         }
         MapCommand::Export { map, out, force } => {
-            let m = resolve_map(&map)?;
+            let m = super::load_map(map.as_deref())?;
             let targets = [out.join("map.yaml"), out.join("map.pgm")];
             if let Some(t) = targets.iter().find(|t| t.exists()).filter(|_| !force) {
                 return Err(bad_input(format!(

@@ -54,14 +54,25 @@ pub fn check_inside(
     )))
 }
 
-/// `--global NAME` (dijkstra, prm, rrt-star), as an input error naming the flag.
-pub fn global_kind(name: &str) -> anyhow::Result<nav_global::GlobalPlannerKind> {
-    name.parse()
-        .map_err(|e| crate::failure::bad_input(format!("--global: {e}")))
+/// The planners and preset given (the library's defaults for the others), for the commands that
+/// run a planner on a bare map.
+pub fn planners(
+    global: Option<&str>,
+    local: Option<&str>,
+    preset: Option<&str>,
+) -> anyhow::Result<replan_pomdp::EnvSpec> {
+    let layer = replan_pomdp::EnvLayer::parse(replan_pomdp::EnvText {
+        global,
+        local,
+        preset,
+        ..replan_pomdp::EnvText::default()
+    })
+    .map_err(crate::failure::setting_error)?;
+    Ok(layer.finish())
 }
 
-/// `--local NAME` (dwa, mpc), as an input error naming the flag.
-pub fn local_kind(name: &str) -> anyhow::Result<nav_local::LocalPlannerKind> {
-    name.parse()
-        .map_err(|e| crate::failure::bad_input(format!("--local: {e}")))
+/// `--map` (a pillar count or a ROS map YAML), loaded; the default pillar map when not given.
+pub fn load_map(map: Option<&str>) -> anyhow::Result<replan_pomdp::LoadedMap> {
+    let default = replan_pomdp::DEFAULT_PILLARS.to_string();
+    replan_pomdp::load_map_setting(map.unwrap_or(&default)).map_err(crate::failure::setting_error)
 }

@@ -5,22 +5,19 @@ use std::time::Instant;
 use anyhow::Result;
 use clap::Args;
 use nav_global::{build_global, path_length, smoothed_length};
-use replan_pomdp::Fidelity;
 use serde::Serialize;
 
 use super::{Common, parse_point};
-use crate::failure::bad_input;
-use crate::maps::resolve_map;
 use crate::output::{print_json, print_text};
 
 #[derive(Debug, Args)]
 pub struct PlanArgs {
-    /// A built-in pillar map (4, 9, 16, 25, 32) or a ROS map YAML.
-    #[arg(long, default_value = "16")]
-    pub map: String,
-    /// Global planner: dijkstra, prm or rrt-star.
-    #[arg(long = "global", default_value = "dijkstra")]
-    pub global: String,
+    /// A built-in pillar map (4, 9, 16, 25, 32) or a ROS map YAML [default: 16].
+    #[arg(long)]
+    pub map: Option<String>,
+    /// Global planner: dijkstra, prm or rrt-star [default: dijkstra].
+    #[arg(long = "global")]
+    pub global: Option<String>,
     /// Start X,Y in metres.
     #[arg(long, value_parser = parse_point, allow_hyphen_values = true)]
     pub from: nav_world::Vec2,
@@ -30,9 +27,9 @@ pub struct PlanArgs {
     /// Seed of the planner's random stream (PRM, RRT*, Dijkstra tie-breaks).
     #[arg(long, default_value_t = 0)]
     pub seed: u64,
-    /// Fidelity preset: original (default) or fixed.
-    #[arg(long, default_value = "original")]
-    pub preset: String,
+    /// Fidelity preset: original or fixed [default: original].
+    #[arg(long)]
+    pub preset: Option<String>,
     /// Print one JSON object instead of the summary line.
     #[arg(long)]
     pub json: bool,
@@ -48,11 +45,11 @@ struct PlanReport {
 }
 
 pub fn run(a: PlanArgs, _common: &Common) -> Result<()> {
-    let map = resolve_map(&a.map)?;
+    let map = super::load_map(a.map.as_deref())?;
     super::check_inside("--from", a.from, &map)?;
     super::check_inside("--to", a.to, &map)?;
-    let kind = super::global_kind(&a.global)?;
-    let fidelity = preset(&a.preset)?;
+    let spec = super::planners(a.global.as_deref(), None, a.preset.as_deref())?;
+    let (kind, fidelity) = (spec.global, spec.preset.fidelity());
     let layer = map.layer();
     let mut planner = build_global(kind, &fidelity.global_options(), a.seed);
     planner.reseed(a.seed);
@@ -80,10 +77,4 @@ pub fn run(a: PlanArgs, _common: &Common) -> Result<()> {
             kind, map.label, r.plan_ms
         ))
     }
-}
-
-/// `--preset original|fixed`.
-pub fn preset(name: &str) -> Result<Fidelity> {
-    Fidelity::preset(name)
-        .ok_or_else(|| bad_input(format!("--preset {name}: expected original or fixed")))
 }

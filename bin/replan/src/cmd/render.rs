@@ -14,16 +14,14 @@ use replan_eval::write_atomic;
 use serde::Serialize;
 
 use super::Common;
-use crate::failure::bad_input;
-use crate::maps::{env_spec, resolve_env};
+use super::env_args::EnvArgs;
+use crate::failure::{bad_input, setting_error};
 use crate::output::{Bars, print_json, print_text};
 
 #[derive(Debug, Args)]
 pub struct RenderArgs {
-    /// Map: a pillar count (4, 9, 16, 25, 32) or a ROS map YAML path [default: the --scenario
-    /// file's map, else 16].
-    #[arg(long)]
-    pub map: Option<String>,
+    #[command(flatten)]
+    pub env: EnvArgs,
     /// Episode seed.
     #[arg(long, default_value_t = 0)]
     pub seed: u64,
@@ -34,19 +32,6 @@ pub struct RenderArgs {
     /// A DQN model for `--strategy dqn`: our model.safetensors or an SB3 zip.
     #[arg(long)]
     pub model: Option<PathBuf>,
-    /// Global planner: dijkstra, prm or rrt-star.
-    #[arg(long = "global", default_value = "dijkstra")]
-    pub global: String,
-    /// Local planner: dwa or mpc.
-    #[arg(long = "local", default_value = "dwa")]
-    pub local: String,
-    /// Scenario TOML; its `map` is used unless --map is given [default: the paper's scenario of
-    /// the map].
-    #[arg(long)]
-    pub scenario: Option<PathBuf>,
-    /// Fidelity preset: original (default) or fixed.
-    #[arg(long, default_value = "original")]
-    pub preset: String,
     /// The figure: a .svg or .png file.
     #[arg(long)]
     pub out: PathBuf,
@@ -94,14 +79,9 @@ pub fn run(a: RenderArgs, _common: &Common) -> Result<()> {
             strategies.len()
         )));
     };
-    let global = super::global_kind(&a.global)?;
-    let local = super::local_kind(&a.local)?;
-    let preset = a
-        .preset
-        .parse()
-        .map_err(|e| bad_input(format!("--preset: {e}")))?;
-    let spec = env_spec(a.map.as_deref(), a.scenario.as_ref(), global, local, preset);
-    let resolved = resolve_env(&spec)?;
+    let spec = a.env.layer()?.finish();
+    let (global, local) = (spec.global, spec.local);
+    let resolved = spec.resolve_named().map_err(setting_error)?;
     let factory = replan_run::named_policy(strategy, a.model.as_deref(), &Bars::new(true))
         .map_err(crate::failure::job_error)?;
     let map = &resolved.map;

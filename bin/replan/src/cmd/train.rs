@@ -1,7 +1,7 @@
 //! `replan train`: the DQN replanner on one map and planner pair. Periodic checkpoints; SIGINT
 //! or SIGTERM checkpoint and stop (exit 130 / 143); `--resume` continues the run exactly.
 //! The run itself (settings precedence, folder rules, resume checks) is
-//! `replan_run::run_training`; the DQN trainer comes in through `DqnPlugins`.
+//! `replan_run::run_training`.
 
 use std::path::PathBuf;
 
@@ -11,6 +11,7 @@ use replan_run::train_cache::TrainCache;
 use replan_run::{TrainFlags, TrainOutcome, TrainRequest, TrainStart};
 
 use super::Common;
+use super::env_args::EnvArgs;
 use crate::failure::{Stopped, bad_input, job_error};
 use crate::output::{Bars, print_text};
 use crate::signals::StopSignals;
@@ -21,15 +22,8 @@ pub const DEFAULT_CHECKPOINT_EVERY: u64 = 10_000;
 /// Values not given come from `--config`, else from the built-in defaults shown.
 #[derive(Debug, Args)]
 pub struct TrainArgs {
-    /// A built-in pillar map (4, 9, 16, 25, 32) or a ROS map YAML [default: 16].
-    #[arg(long)]
-    pub map: Option<String>,
-    /// Global planner: dijkstra, prm or rrt-star [default: dijkstra].
-    #[arg(long = "global")]
-    pub global: Option<String>,
-    /// Local planner: dwa or mpc [default: dwa].
-    #[arg(long = "local")]
-    pub local: Option<String>,
+    #[command(flatten)]
+    pub env: EnvArgs,
     /// Environment transitions to collect (POMDP steps over all environments); the config
     /// file's total_timesteps [default: 100000].
     #[arg(long)]
@@ -51,12 +45,6 @@ pub struct TrainArgs {
     /// A DqnConfig TOML: its keys replace the defaults, the flags given replace its keys.
     #[arg(long)]
     pub config: Option<PathBuf>,
-    /// A scenario TOML [default: the map's built-in scenario].
-    #[arg(long)]
-    pub scenario: Option<PathBuf>,
-    /// Fidelity preset: original or fixed [default: original].
-    #[arg(long)]
-    pub preset: Option<String>,
     /// Output folder: model.safetensors, checkpoint.json, progress.csv, train.resolved.toml.
     #[arg(long, required_unless_present = "resume")]
     pub out: Option<PathBuf>,
@@ -78,12 +66,14 @@ pub struct TrainArgs {
 
 impl TrainArgs {
     fn flags(&self) -> Result<TrainFlags> {
+        let env = self.env.layer()?;
+        if env.rng.is_some() {
+            return Err(bad_input(
+                "--rng: not a training setting (training episodes draw from their own ChaCha seeds)",
+            ));
+        }
         Ok(TrainFlags {
-            map: self.map.clone(),
-            global: self.global.clone(),
-            local: self.local.clone(),
-            preset: self.preset.clone(),
-            scenario: self.scenario.clone(),
+            env,
             trainer: replan_run::DqnFlags {
                 seed: self.seed,
                 timesteps: self.timesteps,
