@@ -20,6 +20,32 @@ impl ArgError {
     }
 }
 
+/// The keyword of a library setting (`global` is `global_planner` here).
+pub fn keyword(setting: &str) -> &str {
+    match setting {
+        "global" => "global_planner",
+        "local" => "local_planner",
+        s => s,
+    }
+}
+
+impl From<replan_pomdp::SettingError> for ArgError {
+    /// The setting as its keyword, other settings it mentions spelled as keywords too.
+    fn from(e: replan_pomdp::SettingError) -> Self {
+        let arg: &'static str = match e.setting {
+            "global" => "global_planner",
+            "local" => "local_planner",
+            s => s,
+        };
+        let spell = |s: &str| keyword(s).to_owned();
+        let problem = replan_pomdp::spell_refs(&e.problem, &spell);
+        match &e.value {
+            Some(v) => ArgError::new(arg, format!("{v}: {problem}")),
+            None => ArgError::new(arg, problem),
+        }
+    }
+}
+
 /// Every error the bindings return.
 #[derive(Debug, thiserror::Error)]
 pub enum Error {

@@ -11,7 +11,7 @@ use replan_eval::{
     records_as_written, run_cell, summarise_with,
 };
 use replan_pomdp::ReplanPolicy;
-use replan_strategies::{RULE_STRATEGIES, SpecError, StrategySpec, split_strategies};
+use replan_strategies::{OracleSpec, StrategySpec, parse_strategy_list, spec_setting_error};
 
 use crate::error::{ArgError, Result};
 use crate::spec::ResolvedEnv;
@@ -42,33 +42,31 @@ pub struct EvalOutput {
 /// # Errors
 /// [`ArgError`] on `strategy` for a name that does not parse or a tree that does not import.
 pub fn rule_candidates(names: &[String]) -> Result<Vec<Candidate<'static>>, ArgError> {
-    let mut specs: Vec<(String, StrategySpec)> = Vec::new();
-    let mut push = |spec: StrategySpec| {
-        let label = spec.to_string();
-        if !specs.iter().any(|(l, _)| *l == label) {
-            specs.push((label, spec));
-        }
-    };
-    for s in names.iter().flat_map(|n| split_strategies(n)) {
-        if s == "all" {
-            RULE_STRATEGIES
-                .iter()
-                .filter_map(|r| StrategySpec::rule(r))
-                .for_each(&mut push);
-        } else if s == "dqn" {
-            return Err(ArgError::new(
+    let labels = parse_strategy_list(&names.join(","), false).map_err(|e| {
+        if e.value.as_deref() == Some("dqn") {
+            ArgError::new(
                 "strategy",
                 "dqn: evaluated by passing model=PATH (a model.safetensors or an SB3 zip)",
-            ));
+            )
         } else {
-            let spec: StrategySpec = s.parse().map_err(|e| spec_error(&s, e))?;
-            push(spec);
+            ArgError::from(e)
         }
-    }
-    specs
+    })?;
+    labels
         .into_iter()
-        .map(|(label, spec)| {
-            let prepared = spec.prepare().map_err(|e| spec_error(&label, e))?;
+        .map(|label| {
+            if OracleSpec::parse(&label).is_some() {
+                return Err(ArgError::new(
+                    "strategy",
+                    format!("{label}: the oracle forks episodes; evaluate it with `replan eval`"),
+                ));
+            }
+            let spec: StrategySpec = label
+                .parse()
+                .map_err(|e| ArgError::from(spec_setting_error(&label, e)))?;
+            let prepared = spec
+                .prepare()
+                .map_err(|e| ArgError::from(spec_setting_error(&label, e)))?;
             // A prepared tree holds built nodes (Send, not Sync): workers clone it under a lock.
             let prepared = Mutex::new(prepared);
             Ok(Candidate {
@@ -82,20 +80,6 @@ pub fn rule_candidates(names: &[String]) -> Result<Vec<Candidate<'static>>, ArgE
             })
         })
         .collect()
-}
-
-fn spec_error(s: &str, e: SpecError) -> ArgError {
-    match e {
-        SpecError::Unknown { .. } => ArgError::new(
-            "strategy",
-            format!(
-                "{s}: unknown (expected all, dqn or one of {})",
-                StrategySpec::names().join(", ")
-            ),
-        ),
-        SpecError::Bt(e) => ArgError::new("strategy", format!("{s}: {e}")),
-        e => ArgError::new("strategy", e),
-    }
 }
 
 /// The greedy DQN of a model file (ours or an SB3 zip), labelled `dqn`.
@@ -187,13 +171,19 @@ mod tests {
                 .map(|c| c.label)
                 .collect()
         };
-        assert_eq!(names(&["all"]), RULE_STRATEGIES.to_vec());
+        assert_eq!(names(&["all"]), replan_strategies::RULE_STRATEGIES.to_vec());
         assert_eq!(names(&["random", "all", "random"]).len(), 6);
         assert_eq!(
             names(&["nav2-rate:hz=2.0,time-based", "nav2-speed"]),
             ["nav2-rate:hz=2", "time-based", "nav2-speed"]
         );
-        for bad in ["dqn", "sometimes", "nav2-rate:hz=0", "bt:no/such/tree.xml"] {
+        for bad in [
+            "dqn",
+            "sometimes",
+            "nav2-rate:hz=0",
+            "bt:no/such/tree.xml",
+            "oracle",
+        ] {
             let e = rule_candidates(&[bad.to_string()]).err().unwrap();
             assert_eq!(e.arg, "strategy");
         }

@@ -9,38 +9,29 @@ use std::sync::Arc;
 use nav_agents::Scenario;
 use nav_world::StaticLayer;
 use nav_world::numpy::LEGACY_SEED_LIMIT;
-use replan_pomdp::{EnvConfig, EnvSpec, EnvSpecError, Preset, RngSource, map_ref_from_arg};
+use replan_pomdp::{
+    DEFAULT_PILLARS, EnvConfig, EnvLayer, EnvSpecError, EnvText, Preset, RngSource,
+    map_ref_from_arg,
+};
 
 use crate::error::ArgError;
 
-/// The environment arguments as the user gave them (CLI spellings).
-#[derive(Debug, Clone, PartialEq)]
+/// The environment arguments as the user gave them (CLI spellings); `None`: not given, the
+/// library's default (`replan_pomdp::EnvSpec::default`).
+#[derive(Debug, Clone, PartialEq, Default)]
 pub struct EnvArgs {
     /// A pillar count (`16`) or a ROS map YAML path; default: the scenario file's map, else 16.
     pub map: Option<String>,
     /// `dijkstra`, `prm` or `rrt-star`.
-    pub global_planner: String,
+    pub global_planner: Option<String>,
     /// `dwa` or `mpc`.
-    pub local_planner: String,
+    pub local_planner: Option<String>,
     /// `original` or `fixed`.
-    pub preset: String,
+    pub preset: Option<String>,
     /// `chacha` (our streams) or `numpy` (the original's NumPy streams, seeds below 2^32).
-    pub rng: String,
+    pub rng: Option<String>,
     /// A scenario TOML; default: the paper's scenario of the map.
     pub scenario: Option<PathBuf>,
-}
-
-impl Default for EnvArgs {
-    fn default() -> Self {
-        Self {
-            map: None,
-            global_planner: "dijkstra".into(),
-            local_planner: "dwa".into(),
-            preset: "original".into(),
-            rng: "chacha".into(),
-            scenario: None,
-        }
-    }
 }
 
 /// Everything an environment is built from.
@@ -81,30 +72,29 @@ impl EnvArgs {
     /// # Errors
     /// [`ArgError`] naming the argument at fault.
     pub fn resolve(&self) -> Result<ResolvedEnv, ArgError> {
-        let global = self
-            .global_planner
-            .parse()
-            .map_err(|e| ArgError::new("global_planner", e))?;
-        let local = self
-            .local_planner
-            .parse()
-            .map_err(|e| ArgError::new("local_planner", e))?;
-        let preset: Preset = self.preset.parse().map_err(|_| {
-            ArgError::new(
+        if let Some(p) = self
+            .preset
+            .as_deref()
+            .filter(|p| p.parse::<Preset>().is_err())
+        {
+            return Err(ArgError::new(
                 "preset",
-                format!("{}: expected original or fixed", self.preset),
-            )
+                format!("{p}: expected original or fixed"),
+            ));
+        }
+        let layer = EnvLayer::parse(EnvText {
+            map: None,
+            global: self.global_planner.as_deref(),
+            local: self.local_planner.as_deref(),
+            preset: self.preset.as_deref(),
+            rng: self.rng.as_deref(),
         })?;
-        let rng: RngSource = self.rng.parse().map_err(|e| ArgError::new("rng", e))?;
-        let spec = EnvSpec {
+        let spec = EnvLayer {
             map: self.map.as_deref().map(map_ref_from_arg),
             scenario: self.scenario.clone(),
-            global,
-            local,
-            preset,
-            rng,
-            scenario_set: None,
-        };
+            ..layer
+        }
+        .finish();
         let env = spec.resolve().map_err(|e| self.arg_error(e))?;
         Ok(ResolvedEnv {
             layer: env.layer,
@@ -124,7 +114,8 @@ impl EnvArgs {
                 ArgError::new("scenario", e)
             }
             EnvSpecError::UnknownPillars(_) => {
-                let map = self.map.as_deref().unwrap_or("16");
+                let default = DEFAULT_PILLARS.to_string();
+                let map = self.map.as_deref().unwrap_or(&default);
                 ArgError::new("map", format!("{map}: {e}"))
             }
             e => ArgError::new("map", e),
@@ -149,7 +140,7 @@ mod tests {
         assert_eq!(r.config, EnvConfig::default());
         assert_eq!(r.scenario.map, nav_agents::MapRef::Pillars(16));
         let numpy = EnvArgs {
-            rng: "numpy".into(),
+            rng: Some("numpy".into()),
             ..EnvArgs::default()
         }
         .resolve()
@@ -166,12 +157,15 @@ mod tests {
             (args(|a| a.map = Some("17".into())), "map"),
             (args(|a| a.map = Some("no/such.yaml".into())), "map"),
             (
-                args(|a| a.global_planner = "astar".into()),
+                args(|a| a.global_planner = Some("astar".into())),
                 "global_planner",
             ),
-            (args(|a| a.local_planner = "teb".into()), "local_planner"),
-            (args(|a| a.preset = "paperish".into()), "preset"),
-            (args(|a| a.rng = "pcg".into()), "rng"),
+            (
+                args(|a| a.local_planner = Some("teb".into())),
+                "local_planner",
+            ),
+            (args(|a| a.preset = Some("paperish".into())), "preset"),
+            (args(|a| a.rng = Some("pcg".into())), "rng"),
             (
                 args(|a| a.scenario = Some("no/such/scenario.toml".into())),
                 "scenario",

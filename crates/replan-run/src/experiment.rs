@@ -215,13 +215,14 @@ fn default_envs() -> usize {
     20
 }
 fn default_episodes() -> u64 {
-    100
+    crate::eval_request::DEFAULT_EPISODES
 }
 fn default_preset() -> String {
-    "original".to_owned()
+    EnvSpec::default().preset.to_string()
 }
 fn default_planners() -> Vec<[String; 2]> {
-    vec![["dijkstra".to_owned(), "dwa".to_owned()]]
+    let d = EnvSpec::default();
+    vec![[d.global.to_string(), d.local.to_string()]]
 }
 
 /// Stands for the map's label in a model path (see the module doc).

@@ -124,18 +124,18 @@ pub fn action_arg(arg: &'static str, obj: &Bound<'_, PyAny>) -> Result<i64, ArgE
 /// The environment keywords shared by `Env`, `VecEnv` and `evaluate`.
 pub fn env_args(
     map: Option<String>,
-    global_planner: &str,
-    local_planner: &str,
-    preset: &str,
-    rng: &str,
+    global_planner: Option<&str>,
+    local_planner: Option<&str>,
+    preset: Option<&str>,
+    rng: Option<&str>,
     scenario: Option<std::path::PathBuf>,
 ) -> EnvArgs {
     EnvArgs {
         map,
-        global_planner: global_planner.to_owned(),
-        local_planner: local_planner.to_owned(),
-        preset: preset.to_owned(),
-        rng: rng.to_owned(),
+        global_planner: global_planner.map(str::to_owned),
+        local_planner: local_planner.map(str::to_owned),
+        preset: preset.map(str::to_owned),
+        rng: rng.map(str::to_owned),
         scenario,
     }
 }

@@ -58,13 +58,13 @@ pub struct PyEnv {
 #[pymethods]
 impl PyEnv {
     #[new]
-    #[pyo3(signature = (map=None, global_planner="dijkstra", local_planner="dwa", preset="original", rng="chacha", scenario=None, render_mode=None))]
+    #[pyo3(signature = (map=None, global_planner=None, local_planner=None, preset=None, rng=None, scenario=None, render_mode=None))]
     fn new(
         map: Option<&Bound<'_, PyAny>>,
-        global_planner: &str,
-        local_planner: &str,
-        preset: &str,
-        rng: &str,
+        global_planner: Option<&str>,
+        local_planner: Option<&str>,
+        preset: Option<&str>,
+        rng: Option<&str>,
         scenario: Option<PathBuf>,
         render_mode: Option<&str>,
     ) -> PyResult<Self> {

@@ -123,7 +123,7 @@ fn callable_candidates(
 /// Returns (summaries JSON, episode records JSON, Markdown table); `replan.evaluate` decodes
 /// the JSON into lists of dicts.
 #[pyfunction]
-#[pyo3(signature = (strategy=None, *, policy=None, model=None, map=None, global_planner="dijkstra", local_planner="dwa", preset="original", rng="chacha", scenario=None, seeds=None, threads=None, policy_name="python"))]
+#[pyo3(signature = (strategy=None, *, policy=None, model=None, map=None, global_planner=None, local_planner=None, preset=None, rng=None, scenario=None, seeds=None, threads=None, policy_name="python"))]
 #[allow(clippy::too_many_arguments)]
 pub fn evaluate(
     py: Python<'_>,
@@ -131,10 +131,10 @@ pub fn evaluate(
     policy: Option<&Bound<'_, PyAny>>,
     model: Option<PathBuf>,
     map: Option<&Bound<'_, PyAny>>,
-    global_planner: &str,
-    local_planner: &str,
-    preset: &str,
-    rng: &str,
+    global_planner: Option<&str>,
+    local_planner: Option<&str>,
+    preset: Option<&str>,
+    rng: Option<&str>,
     scenario: Option<PathBuf>,
     seeds: Option<&Bound<'_, PyAny>>,
     threads: Option<&Bound<'_, PyAny>>,

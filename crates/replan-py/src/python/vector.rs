@@ -38,15 +38,15 @@ pub struct PyVecEnv {
 #[pymethods]
 impl PyVecEnv {
     #[new]
-    #[pyo3(signature = (num_envs, map=None, global_planner="dijkstra", local_planner="dwa", preset="original", rng="chacha", scenario=None, threads=None))]
+    #[pyo3(signature = (num_envs, map=None, global_planner=None, local_planner=None, preset=None, rng=None, scenario=None, threads=None))]
     #[allow(clippy::too_many_arguments)]
     fn new(
         num_envs: &Bound<'_, PyAny>,
         map: Option<&Bound<'_, PyAny>>,
-        global_planner: &str,
-        local_planner: &str,
-        preset: &str,
-        rng: &str,
+        global_planner: Option<&str>,
+        local_planner: Option<&str>,
+        preset: Option<&str>,
+        rng: Option<&str>,
         scenario: Option<PathBuf>,
         threads: Option<&Bound<'_, PyAny>>,
     ) -> PyResult<Self> {
