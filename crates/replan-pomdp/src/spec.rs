@@ -739,7 +739,7 @@ mod tests {
         };
         let e = other.resolve().unwrap_err().to_string();
         assert!(
-            e.contains("map 16 contradicts map = 9") && e.contains("nine.toml"),
+            e.contains("⟨map⟩ 16 contradicts map = 9") && e.contains("nine.toml"),
             "{e}"
         );
     }

@@ -424,7 +424,7 @@ mod tests {
         assert!(run(&job(0, 1, 0)).contains("at least one map"));
         let mut model = job(0, 1, 1);
         model.strategies = vec![row("dqn", PolicySpec::Model("m.zip".into()))];
-        assert!(run(&model).contains("no model loader"));
+        assert!(run(&model).contains("m.zip"));
         let mut twice = job(0, 1, 1);
         twice.strategies.push(twice.strategies[0].clone());
         assert!(run(&twice).contains("listed twice"));
