@@ -1,4 +1,5 @@
-//! The crate's error type.
+//! The crate's error type. Messages name settings as `⟨setting⟩` (`SettingError::refer`), never as
+//! a front end's flag or keyword.
 
 use std::path::PathBuf;
 
@@ -7,7 +8,11 @@ use std::path::PathBuf;
 #[non_exhaustive]
 pub enum Error {
     /// `ResultsDir::create` found a non-empty folder and `force` was not given.
-    #[error("replan-eval: results folder {} already exists and is not empty (pass --force to write into it)", path.display())]
+    #[error(
+        "replan-eval: results folder {} already exists and is not empty (pass {} to write into it)",
+        path.display(),
+        replan_pomdp::SettingError::refer("force")
+    )]
     NotEmpty {
         /// The folder.
         path: PathBuf,

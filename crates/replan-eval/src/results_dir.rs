@@ -534,6 +534,11 @@ mod tests {
             err.to_string().contains(&path.display().to_string()),
             "{err}"
         );
+        // the setting is named, not a front end's flag
+        assert!(
+            err.to_string().contains("(pass ⟨force⟩ to write into it)") && !err.to_string().contains("--force"),
+            "{err}"
+        );
         ResultsDir::create(&path, true).unwrap();
         let file = path.join("x.txt");
         assert!(matches!(
