@@ -25,55 +25,42 @@
 //! assert!(md.contains("| time-based | 100.0 [20.7, 100.0] |"));
 //! ```
 
-mod branch;
-pub mod counterfactual;
-mod dataset;
+mod episode;
 mod error;
-pub mod figures;
-mod intervals;
-mod mcnemar;
 mod metrics;
-pub mod oracle;
-mod paired;
-mod paper;
-mod record;
-pub mod replan_metrics;
 mod results_dir;
-mod runner;
-mod seed_paired;
-mod seed_table;
-mod table;
-mod two_stage;
+mod stats;
+mod tables;
 
-pub use crate::branch::{
-    BranchEnd, BranchValue, ForkError, clone_policy, fork_branch, play_branch,
+pub mod counterfactual;
+pub mod figures;
+
+pub use crate::counterfactual::oracle::{Actor, ActorFactory, Oracle, run_oracle_cell};
+pub use crate::counterfactual::{
+    BranchEnd, BranchValue, DatasetFormat, ForkError, clone_policy, fork_branch, oracle,
+    play_branch, replan_metrics, write_dataset,
 };
-pub use crate::dataset::{DatasetFormat, write_dataset};
+pub use crate::episode::{
+    CONTROL_DT_S, Cell, EpisodeRecord, EpisodeRun, Outcome, PolicyFactory, RawEpisode,
+    TimingRecord, episode_record, run_cell, run_episode, sgt_code, sgt_paper, spl,
+};
 pub use crate::error::{Error, Result};
-pub use crate::intervals::{
-    BootstrapConfig, Interval, PairedDifference, Z_95, bootstrap_mean, bootstrap_means, mean,
-    paired_difference, wilson,
-};
-pub use crate::mcnemar::{McNemar, SignTest, mcnemar, mcnemar_exact_p, paired_outcomes, sign_test};
 pub use crate::metrics::{
-    GroupKey, Metric, MetricDisplay, Summary, SummaryConfig, paired_metric_difference, sgt_code,
-    sgt_paper, spl, summarise, summarise_with,
+    GroupKey, Metric, MetricDisplay, MetricSpread, SeedGroup, SeedRows, SeedSpread, Summary,
+    SummaryConfig, aggregate_seeds, paired_metric_difference, summarise, summarise_with,
 };
-pub use crate::oracle::{Actor, ActorFactory, Oracle, run_oracle_cell};
-pub use crate::paired::{PairedRow, paired_rows, render_paired};
-pub use crate::paper::{
-    Comparison, MetricComparison, PAPER_ROWS, PaperRow, PaperTable, compare_with_paper, paper_row,
-    render_comparison, variant_of,
-};
-pub use crate::record::{CONTROL_DT_S, EpisodeRecord, Outcome, RawEpisode, TimingRecord};
 pub use crate::results_dir::{
     CONFIG_FILE, CSV_FLOAT_DECIMALS, EPISODES_FILE, ResultsDir, SUMMARY_FILE, TABLE_MD_FILE,
     TABLE_TEX_FILE, TIMINGS_FILE, read_episodes_csv, records_as_written, write_atomic,
 };
-pub use crate::runner::{Cell, EpisodeRun, PolicyFactory, episode_record, run_cell, run_episode};
-pub use crate::seed_paired::{PairSide, SeedPairError, paired_seed_rows};
-pub use crate::seed_table::{MetricSpread, SeedGroup, SeedRows, SeedSpread, aggregate_seeds};
-pub use crate::table::{Table, TableFormat};
-pub use crate::two_stage::{
-    SeedAggregate, paired_seed_difference, paired_values, two_stage_bootstrap, two_stage_bootstraps,
+pub use crate::stats::{
+    BootstrapConfig, Interval, McNemar, PairedDifference, SeedAggregate, SignTest, Z_95,
+    bootstrap_mean, bootstrap_means, mcnemar, mcnemar_exact_p, mean, paired_difference,
+    paired_outcomes, paired_seed_difference, paired_values, sign_test, two_stage_bootstrap,
+    two_stage_bootstraps, wilson,
+};
+pub use crate::tables::{
+    Comparison, MetricComparison, PAPER_ROWS, PairSide, PairedRow, PaperRow, PaperTable,
+    SeedPairError, Table, TableFormat, compare_with_paper, paired_rows, paired_seed_rows,
+    paper_row, render_comparison, render_paired, variant_of,
 };

@@ -13,10 +13,10 @@ use std::path::{Path, PathBuf};
 
 use serde::ser::{self, Serialize, Serializer};
 
+use crate::episode::{EpisodeRecord, TimingRecord};
 use crate::error::{Error, Result};
 use crate::metrics::{Summary, SummaryConfig, summarise_with};
-use crate::record::{EpisodeRecord, TimingRecord};
-use crate::table::{Table, TableFormat};
+use crate::tables::{Table, TableFormat};
 
 /// Resolved configuration of the run.
 pub const CONFIG_FILE: &str = "config.resolved.toml";
@@ -416,8 +416,8 @@ impl<S: Serializer> Serializer for FixedSer<S> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::record::RawEpisode;
-    use crate::record::tests::raw;
+    use crate::episode::RawEpisode;
+    use crate::episode::record::tests::raw;
 
     fn records() -> Vec<EpisodeRecord> {
         let mut v = Vec::new();
@@ -536,7 +536,8 @@ mod tests {
         );
         // the setting is named, not a front end's flag
         assert!(
-            err.to_string().contains("(pass ⟨force⟩ to write into it)") && !err.to_string().contains("--force"),
+            err.to_string().contains("(pass ⟨force⟩ to write into it)")
+                && !err.to_string().contains("--force"),
             "{err}"
         );
         ResultsDir::create(&path, true).unwrap();

@@ -44,7 +44,7 @@ pub use self::pareto::{
 };
 pub use self::progress::{KEY_TIMESTEPS, ProgressRow, parse_progress_csv, read_progress_csv};
 
-use crate::runner::{EpisodeRun, run_episode};
+use crate::episode::{EpisodeRun, run_episode};
 
 /// Errors of the figures.
 #[derive(Debug, thiserror::Error)]

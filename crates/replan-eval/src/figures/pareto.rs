@@ -146,6 +146,21 @@ pub fn write_pareto(series: &[ParetoSeries], dir: &Path) -> Result<Vec<PathBuf>,
     Ok(vec![png, svg])
 }
 
+/// Indices of the points no other point beats on both axes: fewer (or equal) replans per
+/// minute `x` and a higher (or equal) SR `y`, one strictly. Sorted by `x`.
+pub fn pareto_front(points: &[(f64, f64)]) -> Vec<usize> {
+    let mut idx: Vec<usize> = (0..points.len())
+        .filter(|&i| {
+            let (x, y) = points[i];
+            !points
+                .iter()
+                .any(|&(ox, oy)| ox <= x && oy >= y && (ox < x || oy > y))
+        })
+        .collect();
+    idx.sort_by(|&a, &b| points[a].0.total_cmp(&points[b].0).then(a.cmp(&b)));
+    idx
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -182,19 +197,4 @@ mod tests {
         let png = pareto_png(&s, false).unwrap();
         assert_eq!(&png[1..4], b"PNG");
     }
-}
-
-/// Indices of the points no other point beats on both axes: fewer (or equal) replans per
-/// minute `x` and a higher (or equal) SR `y`, one strictly. Sorted by `x`.
-pub fn pareto_front(points: &[(f64, f64)]) -> Vec<usize> {
-    let mut idx: Vec<usize> = (0..points.len())
-        .filter(|&i| {
-            let (x, y) = points[i];
-            !points
-                .iter()
-                .any(|&(ox, oy)| ox <= x && oy >= y && (ox < x || oy > y))
-        })
-        .collect();
-    idx.sort_by(|&a, &b| points[a].0.total_cmp(&points[b].0).then(a.cmp(&b)));
-    idx
 }

@@ -1,11 +1,11 @@
 //! One row per evaluated episode (`episodes.csv`) and one row of wall-clock timings (`timings.csv`).
 //!
 //! The records are plain data: the runner fills a [`RawEpisode`] from the simulator's counters and
-//! [`EpisodeRecord::from_outcome`] derives the scores, so every formula lives in `metrics.rs`.
+//! [`EpisodeRecord::from_outcome`] derives the scores, so every formula lives in `scores.rs`.
 
 use serde::{Deserialize, Serialize};
 
-use crate::metrics::{sgt_code, sgt_paper, spl};
+use super::scores::{sgt_code, sgt_paper, spl};
 
 pub use replan_pomdp::CONTROL_DT_S;
 /// How an episode ended (the simulator's own decision, one rule for both crates).

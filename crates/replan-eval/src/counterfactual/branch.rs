@@ -15,8 +15,8 @@ use replan_pomdp::reward::reward;
 
 use rayon::prelude::*;
 
-use crate::record::{EpisodeRecord, RawEpisode, TimingRecord};
-use crate::runner::{Cell, EpisodeRun};
+use crate::episode::{Cell, EpisodeRun};
+use crate::episode::{EpisodeRecord, RawEpisode, TimingRecord};
 
 /// Why forking or a counterfactual run failed.
 #[derive(Debug, thiserror::Error)]

@@ -7,7 +7,7 @@
 //! the printed precision, is bold; ties are all bold; a block of one row has no bold.
 //! Renderers write into `fmt::Write` (or `io::Write` through [`Table::write_io`]) and never print.
 //!
-//! Training seeds (`crate::seed_table`): a table built by [`Table::with_spreads`] may hold rows
+//! Training seeds (`crate::metrics::seeds`, cells in `seed_cells.rs`): a table built by [`Table::with_spreads`] may hold rows
 //! aggregated over training seeds. Such a row shows the mean over seeds of the per-seed means with
 //! a two-stage bootstrap interval (seeds, then episodes within each; also for SR and CR, instead of
 //! Wilson's) and, for NR, the per-seed total: the per-episode mean times the episodes per seed,
@@ -20,8 +20,9 @@
 use std::fmt;
 use std::io;
 
+use super::seed_cells::{JsonRow, json_row, spread_cell};
+use crate::metrics::SeedSpread;
 use crate::metrics::{Metric, MetricColumn, Summary};
-use crate::seed_table::{JsonRow, SeedSpread, json_row, spread_cell};
 
 /// Output format of a [`Table`].
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -34,7 +35,7 @@ pub enum TableFormat {
     Csv,
 }
 
-/// The table's columns: one per [`Metric::ALL`], in that order (the registry is `metrics.rs`).
+/// The table's columns: one per [`Metric::ALL`], in that order (the registry is `metrics/registry.rs`).
 fn columns() -> Vec<MetricColumn> {
     Metric::ALL.iter().map(|m| m.column()).collect()
 }

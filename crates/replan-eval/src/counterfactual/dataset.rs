@@ -7,8 +7,8 @@ use std::path::Path;
 
 use replan_pomdp::OBS_DIM;
 
+use super::oracle::LabelledDecision;
 use crate::error::Error;
-use crate::oracle::LabelledDecision;
 use crate::results_dir::write_atomic;
 
 /// The file format of a dataset, told by the extension of its path.

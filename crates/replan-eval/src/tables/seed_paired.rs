@@ -5,13 +5,13 @@
 //! pooled over the pairs of all seeds and a sign test over seeds (see `paired.rs` for what each
 //! one conditions on).
 
-use crate::intervals::{BootstrapConfig, PairedDifference};
-use crate::mcnemar::{mcnemar, paired_outcomes, sign_test};
+use super::paired::{PairedRow, paired_rows};
+use crate::episode::EpisodeRecord;
+use crate::metrics::SeedGroup;
 use crate::metrics::{GroupKey, Metric, Summary};
-use crate::paired::{PairedRow, paired_rows};
-use crate::record::EpisodeRecord;
-use crate::seed_table::SeedGroup;
-use crate::two_stage::{paired_seed_difference, paired_values};
+use crate::stats::{BootstrapConfig, PairedDifference};
+use crate::stats::{mcnemar, paired_outcomes, sign_test};
+use crate::stats::{paired_seed_difference, paired_values};
 
 /// One side of a paired comparison.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -89,7 +89,7 @@ pub fn paired_seed_rows(
             ga.seeds()
         }
     };
-    let blocks = crate::paired::blocks_of(summaries);
+    let blocks = super::paired::blocks_of(summaries);
     Ok(blocks
         .into_iter()
         .filter_map(|block| block_row(records, block, a, b, &seeds, cfg))
@@ -192,12 +192,12 @@ fn block_row(
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::episode::RawEpisode;
+    use crate::episode::record::tests::raw;
     use crate::metrics::{SummaryConfig, summarise_with};
-    use crate::paired::render_paired;
-    use crate::record::RawEpisode;
-    use crate::record::tests::raw;
-    use crate::table::TableFormat;
-    use crate::two_stage::two_stage_bootstrap;
+    use crate::stats::two_stage_bootstrap;
+    use crate::tables::TableFormat;
+    use crate::tables::render_paired;
 
     /// `dqn-t0..2` on episode seeds 0..10 (seed t succeeds on episodes >= 2 t, so SR 100, 80,
     /// 60 %) and a rule that succeeds on episodes >= 3 (SR 70 %).

@@ -1,24 +1,17 @@
-//! Counterfactual replay: at every decision of a strategy S, fork the episode, play both actions
-//! (keep, replan) each followed by a continuation policy P, and score both branches; the regret
-//! of the decision is the best branch's value minus the taken branch's.
-//!
-//! P runs beside the episode from its start (it sees every context, its actions are discarded),
-//! so at a branch it has the state it would have had if it had been asked all along. When P is S
-//! itself, the taken branch is the played episode, so its value is read off the played future
-//! instead of being played again (`reuse_played`; the result is the same, the tests check it).
-//! Values are returns (see [`BranchValue`]).
+//! Per-decision regret of a strategy (docs/metrics.md): the played episode, both branches at
+//! every decision, and the regret summary.
 
 use std::time::Instant;
 
 use replan_pomdp::{Action, ReplanEnv, ReplanPolicy};
 use serde::Serialize;
 
-use crate::branch::{
+use super::branch::{
     BranchEnd, BranchValue, ForkError, action_name, episode_run, fork_branch, par_episodes,
 };
-use crate::oracle::{Actor, ActorFactory};
-use crate::record::Outcome;
-use crate::runner::{Cell, EpisodeRun, PolicyFactory};
+use super::oracle::{Actor, ActorFactory};
+use crate::episode::Outcome;
+use crate::episode::{Cell, EpisodeRun, PolicyFactory};
 
 /// Per-decision rows.
 pub const DECISIONS_FILE: &str = "counterfactual_decisions.csv";

@@ -19,8 +19,8 @@ use std::time::Instant;
 use replan_pomdp::{Action, ReplanEnv, ReplanPolicy};
 use replan_strategies::OracleSpec;
 
-use crate::branch::{BranchValue, ForkError, clone_policy, episode_run, fork_branch, par_episodes};
-use crate::runner::{Cell, EpisodeRun, PolicyFactory};
+use super::branch::{BranchValue, ForkError, clone_policy, episode_run, fork_branch, par_episodes};
+use crate::episode::{Cell, EpisodeRun, PolicyFactory};
 
 /// The oracle as a decision maker on an environment. The continuation P runs beside the episode
 /// (it sees every decision's context and its action is discarded), so its state at a branch is

@@ -15,9 +15,9 @@ use parry2d_f64::shape::{Ball, Cuboid, Shape};
 use replan_pomdp::{EpisodeTrace, ReplanEnv};
 use serde::Serialize;
 
-use crate::branch::{ForkError, episode_run, par_episodes};
-use crate::oracle::{Actor, ActorFactory};
-use crate::runner::{Cell as EvalCell, EpisodeRun};
+use super::branch::{ForkError, episode_run, par_episodes};
+use super::oracle::{Actor, ActorFactory};
+use crate::episode::{Cell as EvalCell, EpisodeRun};
 
 /// Per-episode replanning metrics.
 pub const REPLANNING_FILE: &str = "replanning.csv";

@@ -3,7 +3,7 @@
 //! rendered after the results table (`replan table --paired A,B`), with exact McNemar p-values for
 //! SR and CR on the same pairs.
 //!
-//! With training seeds (`crate::seed_paired`: A or B, or both, trained with several seeds), the
+//! With training seeds (`seed_paired.rs`: A or B, or both, trained with several seeds), the
 //! episodes are paired within each training seed and the difference is the mean over seeds of the
 //! per-seed mean differences with the two-stage bootstrap interval (seeds, then pairs). SR and CR
 //! then carry two tests that answer different questions. The exact McNemar test pooled over the
@@ -16,11 +16,11 @@
 
 use std::fmt::Write as _;
 
-use crate::intervals::{BootstrapConfig, PairedDifference};
-use crate::mcnemar::{McNemar, SignTest, mcnemar, paired_outcomes};
+use super::table::TableFormat;
+use crate::episode::EpisodeRecord;
 use crate::metrics::{GroupKey, Metric, Summary, paired_metric_difference};
-use crate::record::EpisodeRecord;
-use crate::table::TableFormat;
+use crate::stats::{BootstrapConfig, PairedDifference};
+use crate::stats::{McNemar, SignTest, mcnemar, paired_outcomes};
 
 /// The paired differences of one block (map, planner pair), one per [`Metric::ALL`], scaled to
 /// the shown unit.
@@ -319,9 +319,9 @@ fn tex_escape(s: &str) -> String {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::episode::record::tests::raw;
+    use crate::episode::{EpisodeRecord, RawEpisode};
     use crate::metrics::summarise;
-    use crate::record::tests::raw;
-    use crate::record::{EpisodeRecord, RawEpisode};
 
     #[test]
     fn a_strategy_against_itself_differs_by_zero_and_rows_need_common_seeds() {

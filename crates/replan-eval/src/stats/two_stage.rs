@@ -16,7 +16,7 @@ use std::collections::BTreeMap;
 use nav_world::rng::{below, stream, stream_rng};
 use serde::{Deserialize, Serialize};
 
-use crate::intervals::{BootstrapConfig, Interval, quantile_sorted};
+use super::intervals::{BootstrapConfig, Interval, quantile_sorted};
 
 /// One metric aggregated over training seeds.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
@@ -172,7 +172,7 @@ mod tests {
     use nav_world::rng::{normal, uniform01};
 
     use super::*;
-    use crate::intervals::{bootstrap_mean, paired_difference};
+    use crate::stats::{bootstrap_mean, paired_difference};
 
     /// A synthetic two-level model: seed effects N(0, tau^2) around `mu`, episodes N(0, sigma^2)
     /// around their seed's value.

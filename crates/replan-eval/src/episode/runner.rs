@@ -9,7 +9,7 @@ use nav_world::StaticLayer;
 use rayon::prelude::*;
 use replan_pomdp::{EnvConfig, EnvError, ReplanEnv, ReplanPolicy};
 
-use crate::record::{EpisodeRecord, RawEpisode, TimingRecord};
+use crate::episode::{EpisodeRecord, RawEpisode, TimingRecord};
 
 /// Builds a fresh policy for a worker thread.
 pub type PolicyFactory<'a> = dyn Fn() -> Box<dyn ReplanPolicy> + Sync + 'a;

@@ -5,7 +5,7 @@
 //! way with probability 1/2, so the two-sided exact p-value is
 //! `min(1, 2 P(X <= min(b, c)))` with `X ~ Binomial(b + c, 1/2)` (and 1 without discordant pairs).
 //! With training seeds, the pairs of all seeds are pooled; the test then treats them as
-//! independent, which the two-stage interval (crate::two_stage) does not assume. The sign test
+//! independent, which the two-stage interval (`two_stage.rs`) does not assume. The sign test
 //! over training seeds ([`sign_test`]) is the same binomial test on the seeds instead of the
 //! pairs, so it counts the seed variance.
 

@@ -1,0 +1,16 @@
+//! Statistics on plain samples, with no knowledge of episodes or metrics: Wilson and bootstrap
+//! intervals and paired differences (`intervals`), the exact McNemar and sign tests (`mcnemar`),
+//! and the two-stage bootstrap over training seeds (`two_stage`).
+
+mod intervals;
+mod mcnemar;
+mod two_stage;
+
+pub use self::intervals::{
+    BootstrapConfig, Interval, PairedDifference, Z_95, bootstrap_mean, bootstrap_means, mean,
+    paired_difference, wilson,
+};
+pub use self::mcnemar::{McNemar, SignTest, mcnemar, mcnemar_exact_p, paired_outcomes, sign_test};
+pub use self::two_stage::{
+    SeedAggregate, paired_seed_difference, paired_values, two_stage_bootstrap, two_stage_bootstraps,
+};
