@@ -46,8 +46,8 @@ pub use crate::episode::{
 };
 pub use crate::error::{Error, Result};
 pub use crate::metrics::{
-    GroupKey, Metric, MetricDisplay, MetricSpread, SeedGroup, SeedRows, SeedSpread, Summary,
-    SummaryConfig, aggregate_seeds, paired_metric_difference, summarise, summarise_with,
+    Estimate, GroupKey, Metric, MetricDisplay, MetricSpread, SeedGroup, SeedRows, SeedSpread,
+    Summary, SummaryConfig, aggregate_seeds, paired_metric_difference, summarise, summarise_with,
 };
 pub use crate::results_dir::{
     CONFIG_FILE, CSV_FLOAT_DECIMALS, EPISODES_FILE, ResultsDir, SUMMARY_FILE, TABLE_MD_FILE,

@@ -8,7 +8,7 @@ pub(crate) mod seeds;
 mod summary;
 
 pub use self::group::GroupKey;
-pub(crate) use self::registry::MetricColumn;
-pub use self::registry::{Metric, MetricDisplay, Summary};
+pub(crate) use self::registry::{DEFS, MetricColumn};
+pub use self::registry::{Estimate, Metric, MetricDisplay, Summary};
 pub use self::seeds::{MetricSpread, SeedGroup, SeedRows, SeedSpread, aggregate_seeds};
 pub use self::summary::{SummaryConfig, paired_metric_difference, summarise, summarise_with};

@@ -15,7 +15,7 @@
 use serde::{Deserialize, Serialize};
 
 use crate::episode::{EpisodeRecord, Outcome};
-use crate::metrics::registry::{Metric, Summary};
+use crate::metrics::registry::{DEFS, Estimate, Kind, Summary};
 use crate::stats::{BootstrapConfig, SeedAggregate, two_stage_bootstraps};
 
 /// The rows of one training entry with several seeds.
@@ -63,7 +63,7 @@ pub struct MetricSpread {
 pub struct SeedSpread {
     /// Training seeds with episodes in this block.
     pub seeds: usize,
-    /// One per [`Metric::ALL`], in that order.
+    /// One per [`Metric::ALL`](crate::Metric::ALL), in that order.
     pub metrics: Vec<MetricSpread>,
 }
 
@@ -134,9 +134,8 @@ fn aggregate_row(
     let values: Vec<Vec<Vec<f64>>> = per_seed
         .iter()
         .map(|rs| {
-            Metric::ALL
-                .iter()
-                .map(|m| rs.iter().map(|r| m.value(r)).collect())
+            DEFS.iter()
+                .map(|d| rs.iter().map(|r| (d.value)(r)).collect())
                 .collect()
         })
         .collect();
@@ -150,81 +149,59 @@ fn aggregate_row(
     let mean_count = |f: &dyn Fn(&[&EpisodeRecord]) -> f64| -> u64 {
         (per_seed.iter().map(|rs| f(rs)).sum::<f64>() / seeds).round() as u64
     };
-    let count = |p: fn(&EpisodeRecord) -> bool| {
-        mean_count(&|rs: &[&EpisodeRecord]| rs.iter().filter(|r| p(r)).count() as f64)
-    };
     let episodes = mean_count(&|rs: &[&EpisodeRecord]| rs.len() as f64);
-    let scales: Vec<f64> = Metric::ALL
-        .iter()
-        .map(|&m| shown_scale(m, episodes))
-        .collect();
-    // [point, lo, hi] of metric k in the table's unit
-    let shown = |k: usize| {
-        let a = &aggs[k];
-        [a.mean, a.interval.lo, a.interval.hi].map(|v| v * scales[k])
-    };
-    let nr = &aggs[5];
-    let [sr, sr_lo, sr_hi] = shown(0);
-    let [cr, cr_lo, cr_hi] = shown(1);
     let mean_steps = per_seed
         .iter()
         .map(|rs| rs.iter().map(|r| r.control_steps as f64).sum::<f64>() / rs.len() as f64)
         .sum::<f64>()
         / seeds;
-    let row = Summary {
+    let mut row = Summary {
         map: first.map.clone(),
         global: first.global.clone(),
         local: first.local.clone(),
         strategy: group.base.clone(),
         episodes,
-        successes: count(|r| r.outcome == Outcome::Success),
-        collisions: count(|r| r.collided),
-        timeouts: count(|r| r.outcome == Outcome::Timeout),
-        sr,
-        sr_lo,
-        sr_hi,
-        cr,
-        cr_lo,
-        cr_hi,
-        sgt: aggs[2].mean,
-        sgt_lo: aggs[2].interval.lo,
-        sgt_hi: aggs[2].interval.hi,
-        sgt_paper: aggs[3].mean,
-        sgt_paper_lo: aggs[3].interval.lo,
-        sgt_paper_hi: aggs[3].interval.hi,
-        spl: aggs[4].mean,
-        spl_lo: aggs[4].interval.lo,
-        spl_hi: aggs[4].interval.hi,
-        nr_total: (nr.mean * episodes as f64).round() as u64,
-        nr_per_episode: nr.mean,
-        nr_per_episode_lo: nr.interval.lo,
-        nr_per_episode_hi: nr.interval.hi,
+        timeouts: mean_count(&|rs: &[&EpisodeRecord]| {
+            rs.iter().filter(|r| r.outcome == Outcome::Timeout).count() as f64
+        }),
         mean_control_steps: mean_steps,
         failed_plans_total: mean_count(&|rs: &[&EpisodeRecord]| {
             rs.iter().map(|r| r.failed_plans as f64).sum()
         }),
+        ..Summary::default()
     };
+    for (def, a) in DEFS.iter().zip(&aggs) {
+        let e = Estimate::new(a.mean, a.interval.lo, a.interval.hi);
+        (def.slot.set)(&mut row, e.scaled(def.summary_scale()));
+        match def.kind {
+            Kind::Rate { count } => (count.set)(
+                &mut row,
+                mean_count(&|rs: &[&EpisodeRecord]| {
+                    rs.iter().filter(|r| (def.value)(r) > 0.5).count() as f64
+                }),
+            ),
+            Kind::Mean { total: Some(total) } => {
+                (total.set)(&mut row, (a.mean * episodes as f64).round() as u64);
+            }
+            Kind::Mean { total: None } => {}
+        }
+    }
     let spread = SeedSpread {
         seeds: per_seed.len(),
-        metrics: aggs
+        metrics: DEFS
             .iter()
-            .zip(&scales)
-            .map(|(a, k)| MetricSpread {
-                sd: a.seed_sd.map(|sd| sd * k),
-                min: a.seed_min * k,
-                max: a.seed_max * k,
+            .zip(&aggs)
+            .map(|(def, a)| {
+                let k = def.table_scale(episodes);
+                MetricSpread {
+                    sd: a.seed_sd.map(|sd| sd * k),
+                    min: a.seed_min * k,
+                    max: a.seed_max * k,
+                }
             })
             .collect(),
     };
     Some((row, spread))
-}
-
-/// Factor from a per-episode mean to the results table's unit of `metric`.
-fn shown_scale(metric: Metric, episodes: u64) -> f64 {
-    match metric {
-        Metric::Nr => episodes as f64,
-        m => m.display().scale,
-    }
 }
 
 #[cfg(test)]
@@ -232,6 +209,7 @@ pub(crate) mod tests {
     use super::*;
     use crate::episode::RawEpisode;
     use crate::episode::record::tests::raw;
+    use crate::metrics::Metric;
     use crate::metrics::summary::{SummaryConfig, summarise_with};
     use crate::stats::wilson;
 

@@ -5,7 +5,7 @@
 
 use crate::episode::{EpisodeRecord, Outcome};
 use crate::metrics::group::GroupKey;
-use crate::metrics::registry::{Metric, Summary};
+use crate::metrics::registry::{DEFS, Estimate, Kind, Metric, MetricDef, Summary};
 use crate::stats::{
     BootstrapConfig, Interval, PairedDifference, bootstrap_means, mean, paired_difference, wilson,
 };
@@ -80,72 +80,60 @@ fn first_appearance<T: PartialEq>(items: impl Iterator<Item = T>) -> Vec<T> {
 
 fn summarise_group(key: GroupKey, members: &[&EpisodeRecord], cfg: &BootstrapConfig) -> Summary {
     let n = members.len() as u64;
-    let count = |f: &dyn Fn(&EpisodeRecord) -> bool| members.iter().filter(|r| f(r)).count() as u64;
-    let successes = count(&|r| r.outcome == Outcome::Success);
-    let collisions = count(&|r| r.collided);
-    let timeouts = count(&|r| r.outcome == Outcome::Timeout);
-    // One bootstrap pass for the four means: the same resampled episodes for every metric.
-    let metrics = [Metric::Sgt, Metric::SgtPaper, Metric::Spl, Metric::Nr];
-    let columns: Vec<Vec<f64>> = metrics
-        .iter()
-        .map(|m| members.iter().map(|r| m.value(r)).collect())
-        .collect();
-    let slices: Vec<&[f64]> = columns.iter().map(Vec::as_slice).collect();
-    let cis = bootstrap_means(&slices, cfg);
-    // Groups are never empty, so mean and bootstrap are always Some; 0 is only a fallback.
-    let point_and_ci = |k: usize| {
-        let point = mean(&columns[k]).unwrap_or(0.0);
-        let ci = cis[k].unwrap_or(Interval {
-            lo: point,
-            hi: point,
-        });
-        (point, ci)
-    };
-    let percent = |k: u64| {
-        if n == 0 {
-            0.0
-        } else {
-            100.0 * k as f64 / n as f64
-        }
-    };
-    let sr_ci = wilson(successes, n).scaled(100.0);
-    let cr_ci = wilson(collisions, n).scaled(100.0);
-    let (sgt, sgt_ci) = point_and_ci(0);
-    let (sgt_p, sgt_p_ci) = point_and_ci(1);
-    let (spl_v, spl_ci) = point_and_ci(2);
-    let (nr, nr_ci) = point_and_ci(3);
     let steps: Vec<f64> = members.iter().map(|r| r.control_steps as f64).collect();
-    Summary {
+    let mut s = Summary {
         map: key.map,
         global: key.global,
         local: key.local,
         strategy: key.strategy,
         episodes: n,
-        successes,
-        collisions,
-        timeouts,
-        sr: percent(successes),
-        sr_lo: sr_ci.lo,
-        sr_hi: sr_ci.hi,
-        cr: percent(collisions),
-        cr_lo: cr_ci.lo,
-        cr_hi: cr_ci.hi,
-        sgt,
-        sgt_lo: sgt_ci.lo,
-        sgt_hi: sgt_ci.hi,
-        sgt_paper: sgt_p,
-        sgt_paper_lo: sgt_p_ci.lo,
-        sgt_paper_hi: sgt_p_ci.hi,
-        spl: spl_v,
-        spl_lo: spl_ci.lo,
-        spl_hi: spl_ci.hi,
-        nr_total: members.iter().map(|r| r.nr).sum(),
-        nr_per_episode: nr,
-        nr_per_episode_lo: nr_ci.lo,
-        nr_per_episode_hi: nr_ci.hi,
+        timeouts: members
+            .iter()
+            .filter(|r| r.outcome == Outcome::Timeout)
+            .count() as u64,
         mean_control_steps: mean(&steps).unwrap_or(0.0),
         failed_plans_total: members.iter().map(|r| r.failed_plans).sum(),
+        ..Summary::default()
+    };
+    let values = |def: &MetricDef| -> Vec<f64> { members.iter().map(|r| (def.value)(r)).collect() };
+    let mut means: Vec<(&MetricDef, Vec<f64>)> = Vec::new();
+    for def in DEFS {
+        match def.kind {
+            Kind::Rate { count } => {
+                let k = values(def).iter().filter(|v| **v > 0.5).count() as u64;
+                (count.set)(&mut s, k);
+                (def.slot.set)(&mut s, rate_estimate(k, n));
+            }
+            Kind::Mean { .. } => means.push((def, values(def))),
+        }
     }
+    // One bootstrap pass for all means: the same resampled episodes for every metric.
+    let slices: Vec<&[f64]> = means.iter().map(|(_, v)| v.as_slice()).collect();
+    let cis = bootstrap_means(&slices, cfg);
+    for ((def, v), ci) in means.iter().zip(cis) {
+        // Groups are never empty, so mean and bootstrap are always Some; 0 is only a fallback.
+        let point = mean(v).unwrap_or(0.0);
+        let ci = ci.unwrap_or(Interval {
+            lo: point,
+            hi: point,
+        });
+        (def.slot.set)(&mut s, Estimate::new(point, ci.lo, ci.hi));
+        if let Kind::Mean { total: Some(total) } = def.kind {
+            (total.set)(&mut s, v.iter().sum::<f64>() as u64);
+        }
+    }
+    s
+}
+
+/// A rate of `k` in `n` in percent with its Wilson interval.
+fn rate_estimate(k: u64, n: u64) -> Estimate {
+    let point = if n == 0 {
+        0.0
+    } else {
+        100.0 * k as f64 / n as f64
+    };
+    let ci = wilson(k, n).scaled(100.0);
+    Estimate::new(point, ci.lo, ci.hi)
 }
 
 /// Paired bootstrap of `metric(a) - metric(b)` over the seeds groups `a` and `b` share

@@ -17,7 +17,7 @@
 
 use std::fmt::Write as _;
 
-use crate::metrics::Summary;
+use crate::metrics::{Estimate, Metric, Summary};
 
 /// Which of the paper's tables a row is from.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
@@ -398,54 +398,25 @@ pub struct Comparison {
 
 /// Compares `summary` with `paper` metric by metric (units: see the module doc).
 pub fn compare_with_paper(summary: &Summary, paper: &PaperRow) -> Comparison {
-    let m = |metric, paper: Option<f64>, ours: f64, lo: f64, hi: f64| MetricComparison {
+    let m = |metric, paper: Option<f64>, ours: Estimate| MetricComparison {
         metric,
         paper,
-        ours,
-        lo,
-        hi,
-        inside: paper.map(|p| lo <= p && p <= hi),
+        ours: ours.point,
+        lo: ours.lo,
+        hi: ours.hi,
+        inside: paper.map(|p| ours.lo <= p && p <= ours.hi),
     };
-    let per100 = |x: f64| 100.0 * x;
+    let of = |metric| summary.estimate(metric);
     Comparison {
         paper: *paper,
         episodes: summary.episodes,
         metrics: vec![
-            m(
-                "SR [%]",
-                Some(paper.sr),
-                summary.sr,
-                summary.sr_lo,
-                summary.sr_hi,
-            ),
-            m(
-                "CR [%]",
-                Some(paper.cr),
-                summary.cr,
-                summary.cr_lo,
-                summary.cr_hi,
-            ),
-            m(
-                "SGT",
-                Some(paper.sgt),
-                summary.sgt,
-                summary.sgt_lo,
-                summary.sgt_hi,
-            ),
-            m(
-                "SPL",
-                Some(paper.spl),
-                summary.spl,
-                summary.spl_lo,
-                summary.spl_hi,
-            ),
-            m(
-                "NR / 100 ep",
-                paper.nr,
-                per100(summary.nr_per_episode),
-                per100(summary.nr_per_episode_lo),
-                per100(summary.nr_per_episode_hi),
-            ),
+            m("SR [%]", Some(paper.sr), of(Metric::Success)),
+            m("CR [%]", Some(paper.cr), of(Metric::Collision)),
+            m("SGT", Some(paper.sgt), of(Metric::Sgt)),
+            m("SPL", Some(paper.spl), of(Metric::Spl)),
+            // the paper's NR is per 100 episodes
+            m("NR / 100 ep", paper.nr, of(Metric::Nr).scaled(100.0)),
         ],
     }
 }

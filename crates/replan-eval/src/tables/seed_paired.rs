@@ -176,8 +176,8 @@ fn block_row(
         }
         (mcnemar(&pooled), sign_test(&per_seed))
     };
-    let (sr_test, sr_sign) = tests(0); // Metric::Success
-    let (cr_test, cr_sign) = tests(1); // Metric::Collision
+    let (sr_test, sr_sign) = tests(Metric::Success as usize);
+    let (cr_test, cr_sign) = tests(Metric::Collision as usize);
     Some(PairedRow {
         key: block,
         diffs,

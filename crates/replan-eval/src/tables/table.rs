@@ -21,8 +21,7 @@ use std::fmt;
 use std::io;
 
 use super::seed_cells::{JsonRow, json_row, spread_cell};
-use crate::metrics::SeedSpread;
-use crate::metrics::{Metric, MetricColumn, Summary};
+use crate::metrics::{DEFS, MetricColumn, SeedSpread, Summary};
 
 /// Output format of a [`Table`].
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -35,9 +34,9 @@ pub enum TableFormat {
     Csv,
 }
 
-/// The table's columns: one per [`Metric::ALL`], in that order (the registry is `metrics/registry.rs`).
-fn columns() -> Vec<MetricColumn> {
-    Metric::ALL.iter().map(|m| m.column()).collect()
+/// The table's columns: one per metric of the registry (`metrics/registry.rs`), in its order.
+fn columns() -> impl Iterator<Item = &'static MetricColumn> {
+    DEFS.iter().map(|d| &d.column)
 }
 
 /// A rendered-on-demand results table over summaries (already in display order, e.g. from
@@ -70,15 +69,16 @@ impl Block {
 
     /// `best[row][col]`: the row's printed value is the best of its column in this block.
     fn best(&self) -> Vec<Vec<bool>> {
-        let mut best = vec![vec![false; Metric::ALL.len()]; self.rows.len()];
+        let mut best = vec![vec![false; DEFS.len()]; self.rows.len()];
         if self.rows.len() < 2 {
             return best;
         }
-        for (c, col) in columns().iter().enumerate() {
+        for (c, def) in DEFS.iter().enumerate() {
+            let col = &def.column;
             let printed: Vec<f64> = self
                 .rows
                 .iter()
-                .map(|s| rounded((col.get)(s)[0], col.decimals))
+                .map(|s| rounded(def.shown(s)[0], col.decimals))
                 .collect();
             let target = printed.iter().copied().reduce(|a, b| {
                 let better = if col.higher_is_better { b > a } else { b < a };
@@ -89,6 +89,14 @@ impl Block {
             }
         }
         best
+    }
+
+    /// The aggregated rows with their spread.
+    fn spread_rows(&self) -> impl Iterator<Item = (&Summary, &SeedSpread)> {
+        self.rows
+            .iter()
+            .zip(&self.spreads)
+            .filter_map(|(s, p)| p.as_ref().map(|p| (s, p)))
     }
 }
 
@@ -150,7 +158,7 @@ impl Table {
     /// per metric key `<key>_seed_sd`, `<key>_seed_min`, `<key>_seed_max` (null without seeds).
     /// Values are unrounded; the seed spread is in the table's unit (percent, NR total).
     pub fn to_json(&self) -> String {
-        let keys: Vec<&str> = columns().iter().map(|c| c.key).collect();
+        let keys: Vec<&str> = columns().map(|c| c.key).collect();
         let rows: Vec<JsonRow<'_>> = self
             .blocks
             .iter()
@@ -165,10 +173,14 @@ impl Table {
 
     /// Writes the table in `format`.
     pub fn render(&self, format: TableFormat, out: &mut dyn fmt::Write) -> fmt::Result {
+        let seeds = self.has_seeds();
         match format {
-            TableFormat::Markdown => self.markdown(out),
-            TableFormat::Latex => self.latex(out),
-            TableFormat::Csv => self.csv(out),
+            TableFormat::Markdown => self.write(&Markdown { seeds }, out),
+            TableFormat::Latex => {
+                let ncols = DEFS.len() + 1 + usize::from(seeds);
+                self.write(&Latex { seeds, ncols }, out)
+            }
+            TableFormat::Csv => self.write(&Csv { seeds }, out),
         }
     }
 
@@ -188,140 +200,327 @@ impl Table {
         out.write_all(self.to_string_in(format).as_bytes())
     }
 
-    fn markdown(&self, out: &mut dyn fmt::Write) -> fmt::Result {
-        let seeds = self.has_seeds();
+    /// The one table writer: blocks, their rows, and per row one cell per metric of the
+    /// registry; `syntax` spells them in its format.
+    fn write(&self, syntax: &dyn Syntax, out: &mut dyn fmt::Write) -> fmt::Result {
+        syntax.begin(self, out)?;
         for (i, b) in self.blocks.iter().enumerate() {
-            if i > 0 {
-                writeln!(out)?;
-            }
-            writeln!(
-                out,
-                "### Map {}, {} + {} ({})\n",
-                md_escape(&b.map),
-                md_escape(&b.global),
-                md_escape(&b.local),
-                b.episodes_label()
-            )?;
-            write!(out, "| Strategy |{}", if seeds { " Seeds |" } else { "" })?;
-            for c in &columns() {
-                write!(out, " {} |", c.md)?;
-            }
-            write!(out, "\n|:--|{}", if seeds { "--:|" } else { "" })?;
-            for _ in &columns() {
-                write!(out, "--:|")?;
-            }
-            writeln!(out)?;
+            syntax.block(i, b, out)?;
             for ((s, best), spread) in b.rows.iter().zip(b.best()).zip(&b.spreads) {
-                write!(out, "| {} |", md_escape(&s.strategy))?;
-                if seeds {
-                    write!(out, " {} |", seeds_cell(spread.as_ref()))?;
+                syntax.row_start(s, spread.as_ref(), out)?;
+                for (def, &is_best) in DEFS.iter().zip(&best) {
+                    syntax.cell(&def.column, def.shown(s), is_best, out)?;
                 }
-                for (c, col) in columns().iter().enumerate() {
-                    let [v, lo, hi] = (col.get)(s);
-                    let d = col.decimals;
-                    if best[c] {
-                        write!(out, " **{v:.d$}** [{lo:.d$}, {hi:.d$}] |")?;
-                    } else {
-                        write!(out, " {v:.d$} [{lo:.d$}, {hi:.d$}] |")?;
-                    }
-                }
-                writeln!(out)?;
+                syntax.row_end(&best, spread.as_ref(), out)?;
             }
-            b.markdown_spread(out)?;
+            syntax.block_end(b, out)?;
         }
-        writeln!(out, "\n{}", self.note())
+        syntax.end(self, out)
+    }
+}
+
+/// How one output format spells the parts of a table; [`Table::write`] calls these in order.
+trait Syntax {
+    /// Before the first block.
+    fn begin(&self, table: &Table, out: &mut dyn fmt::Write) -> fmt::Result;
+    /// At the start of block `index`.
+    fn block(&self, index: usize, block: &Block, out: &mut dyn fmt::Write) -> fmt::Result;
+    /// The cells of a row before its metrics.
+    fn row_start(
+        &self,
+        s: &Summary,
+        spread: Option<&SeedSpread>,
+        out: &mut dyn fmt::Write,
+    ) -> fmt::Result;
+    /// One metric's cell: `[point, lo, hi]` as the column shows it, bold when `best`.
+    fn cell(
+        &self,
+        col: &MetricColumn,
+        value: [f64; 3],
+        best: bool,
+        out: &mut dyn fmt::Write,
+    ) -> fmt::Result;
+    /// After a row's metric cells (`best` per column).
+    fn row_end(
+        &self,
+        best: &[bool],
+        spread: Option<&SeedSpread>,
+        out: &mut dyn fmt::Write,
+    ) -> fmt::Result;
+    /// After a block's rows.
+    fn block_end(&self, block: &Block, out: &mut dyn fmt::Write) -> fmt::Result;
+    /// After the last block.
+    fn end(&self, table: &Table, out: &mut dyn fmt::Write) -> fmt::Result;
+}
+
+/// GitHub-flavoured Markdown.
+struct Markdown {
+    seeds: bool,
+}
+
+impl Syntax for Markdown {
+    fn begin(&self, _: &Table, _: &mut dyn fmt::Write) -> fmt::Result {
+        Ok(())
     }
 
-    fn latex(&self, out: &mut dyn fmt::Write) -> fmt::Result {
-        let seeds = self.has_seeds();
-        let ncols = Metric::ALL.len() + 1 + usize::from(seeds);
+    fn block(&self, index: usize, b: &Block, out: &mut dyn fmt::Write) -> fmt::Result {
+        if index > 0 {
+            writeln!(out)?;
+        }
+        writeln!(
+            out,
+            "### Map {}, {} + {} ({})\n",
+            md_escape(&b.map),
+            md_escape(&b.global),
+            md_escape(&b.local),
+            b.episodes_label()
+        )?;
+        write!(
+            out,
+            "| Strategy |{}",
+            if self.seeds { " Seeds |" } else { "" }
+        )?;
+        for c in columns() {
+            write!(out, " {} |", c.md)?;
+        }
+        write!(out, "\n|:--|{}", if self.seeds { "--:|" } else { "" })?;
+        for _ in columns() {
+            write!(out, "--:|")?;
+        }
+        writeln!(out)
+    }
+
+    fn row_start(
+        &self,
+        s: &Summary,
+        spread: Option<&SeedSpread>,
+        out: &mut dyn fmt::Write,
+    ) -> fmt::Result {
+        write!(out, "| {} |", md_escape(&s.strategy))?;
+        if self.seeds {
+            write!(out, " {} |", seeds_cell(spread))?;
+        }
+        Ok(())
+    }
+
+    fn cell(
+        &self,
+        col: &MetricColumn,
+        [v, lo, hi]: [f64; 3],
+        best: bool,
+        out: &mut dyn fmt::Write,
+    ) -> fmt::Result {
+        let d = col.decimals;
+        if best {
+            write!(out, " **{v:.d$}** [{lo:.d$}, {hi:.d$}] |")
+        } else {
+            write!(out, " {v:.d$} [{lo:.d$}, {hi:.d$}] |")
+        }
+    }
+
+    fn row_end(&self, _: &[bool], _: Option<&SeedSpread>, out: &mut dyn fmt::Write) -> fmt::Result {
+        writeln!(out)
+    }
+
+    fn block_end(&self, b: &Block, out: &mut dyn fmt::Write) -> fmt::Result {
+        if b.spread_rows().next().is_none() {
+            return Ok(());
+        }
+        writeln!(
+            out,
+            "\nSpread over training seeds: SD (min-max) of the per-seed values.\n"
+        )?;
+        write!(out, "| Strategy | Seeds |")?;
+        for c in columns() {
+            // no best-direction arrows: a spread has none
+            write!(out, " {} |", c.md.trim_end_matches(['↑', '↓']).trim_end())?;
+        }
+        writeln!(out, "\n|:--|--:|{}", "--:|".repeat(DEFS.len()))?;
+        for (s, p) in b.spread_rows() {
+            write!(out, "| {} | {} |", md_escape(&s.strategy), p.seeds)?;
+            for (m, col) in p.metrics.iter().zip(columns()) {
+                write!(out, " {} |", spread_cell(m, col.decimals, "-"))?;
+            }
+            writeln!(out)?;
+        }
+        Ok(())
+    }
+
+    fn end(&self, table: &Table, out: &mut dyn fmt::Write) -> fmt::Result {
+        writeln!(out, "\n{}", table.note())
+    }
+}
+
+/// LaTeX with booktabs.
+struct Latex {
+    seeds: bool,
+    /// Columns of the tabular (strategy, seeds, metrics).
+    ncols: usize,
+}
+
+impl Syntax for Latex {
+    fn begin(&self, table: &Table, out: &mut dyn fmt::Write) -> fmt::Result {
         writeln!(
             out,
             "% Generated by replan-eval; needs \\usepackage{{booktabs}}."
         )?;
         writeln!(out, "\\begin{{table}}[t]\n\\centering")?;
-        writeln!(out, "\\caption{{{}}}", tex_escape(&self.note()))?;
-        writeln!(out, "\\begin{{tabular}}{{l{}}}", "r".repeat(ncols - 1))?;
+        writeln!(out, "\\caption{{{}}}", tex_escape(&table.note()))?;
+        writeln!(out, "\\begin{{tabular}}{{l{}}}", "r".repeat(self.ncols - 1))?;
         writeln!(out, "\\toprule")?;
-        write!(out, "Strategy{}", if seeds { " & Seeds" } else { "" })?;
-        for c in &columns() {
+        write!(out, "Strategy{}", if self.seeds { " & Seeds" } else { "" })?;
+        for c in columns() {
             write!(out, " & {}", c.tex)?;
         }
-        writeln!(out, " \\\\")?;
-        for b in &self.blocks {
-            writeln!(out, "\\midrule")?;
-            writeln!(
-                out,
-                "\\multicolumn{{{ncols}}}{{l}}{{\\emph{{Map {}, {} + {} ({})}}}} \\\\",
-                tex_escape(&b.map),
-                tex_escape(&b.global),
-                tex_escape(&b.local),
-                b.episodes_label()
-            )?;
-            for ((s, best), spread) in b.rows.iter().zip(b.best()).zip(&b.spreads) {
-                write!(out, "{}", tex_escape(&s.strategy))?;
-                if seeds {
-                    write!(out, " & {}", seeds_cell(spread.as_ref()))?;
-                }
-                for (c, col) in columns().iter().enumerate() {
-                    let [v, lo, hi] = (col.get)(s);
-                    let d = col.decimals;
-                    if best[c] {
-                        write!(out, " & \\textbf{{{v:.d$}}} [{lo:.d$}, {hi:.d$}]")?;
-                    } else {
-                        write!(out, " & {v:.d$} [{lo:.d$}, {hi:.d$}]")?;
-                    }
-                }
-                writeln!(out, " \\\\")?;
-            }
-            b.latex_spread(out, ncols)?;
-        }
-        writeln!(out, "\\bottomrule\n\\end{{tabular}}\n\\end{{table}}")
+        writeln!(out, " \\\\")
     }
 
-    fn csv(&self, out: &mut dyn fmt::Write) -> fmt::Result {
-        let seeds = self.has_seeds();
+    fn block(&self, _: usize, b: &Block, out: &mut dyn fmt::Write) -> fmt::Result {
+        writeln!(out, "\\midrule")?;
+        writeln!(
+            out,
+            "\\multicolumn{{{}}}{{l}}{{\\emph{{Map {}, {} + {} ({})}}}} \\\\",
+            self.ncols,
+            tex_escape(&b.map),
+            tex_escape(&b.global),
+            tex_escape(&b.local),
+            b.episodes_label()
+        )
+    }
+
+    fn row_start(
+        &self,
+        s: &Summary,
+        spread: Option<&SeedSpread>,
+        out: &mut dyn fmt::Write,
+    ) -> fmt::Result {
+        write!(out, "{}", tex_escape(&s.strategy))?;
+        if self.seeds {
+            write!(out, " & {}", seeds_cell(spread))?;
+        }
+        Ok(())
+    }
+
+    fn cell(
+        &self,
+        col: &MetricColumn,
+        [v, lo, hi]: [f64; 3],
+        best: bool,
+        out: &mut dyn fmt::Write,
+    ) -> fmt::Result {
+        let d = col.decimals;
+        if best {
+            write!(out, " & \\textbf{{{v:.d$}}} [{lo:.d$}, {hi:.d$}]")
+        } else {
+            write!(out, " & {v:.d$} [{lo:.d$}, {hi:.d$}]")
+        }
+    }
+
+    fn row_end(&self, _: &[bool], _: Option<&SeedSpread>, out: &mut dyn fmt::Write) -> fmt::Result {
+        writeln!(out, " \\\\")
+    }
+
+    fn block_end(&self, b: &Block, out: &mut dyn fmt::Write) -> fmt::Result {
+        if b.spread_rows().next().is_none() {
+            return Ok(());
+        }
+        writeln!(out, "\\addlinespace")?;
+        writeln!(
+            out,
+            "\\multicolumn{{{}}}{{l}}{{\\emph{{Spread over training seeds: SD (min--max) of the per-seed values}}}} \\\\",
+            self.ncols
+        )?;
+        for (s, p) in b.spread_rows() {
+            write!(out, "{} & {}", tex_escape(&s.strategy), p.seeds)?;
+            for (m, col) in p.metrics.iter().zip(columns()) {
+                write!(out, " & {}", spread_cell(m, col.decimals, "--"))?;
+            }
+            writeln!(out, " \\\\")?;
+        }
+        Ok(())
+    }
+
+    fn end(&self, _: &Table, out: &mut dyn fmt::Write) -> fmt::Result {
+        writeln!(out, "\\bottomrule\n\\end{{tabular}}\n\\end{{table}}")
+    }
+}
+
+/// CSV: per metric `<key>,<key>_lo,<key>_hi` at the column's decimals, then `best`.
+struct Csv {
+    seeds: bool,
+}
+
+impl Syntax for Csv {
+    fn begin(&self, _: &Table, out: &mut dyn fmt::Write) -> fmt::Result {
         write!(out, "map,global,local,strategy,episodes")?;
-        for c in &columns() {
+        for c in columns() {
             write!(out, ",{k},{k}_lo,{k}_hi", k = c.key)?;
         }
         write!(out, ",best")?;
-        if seeds {
+        if self.seeds {
             write!(out, ",seeds")?;
-            for c in &columns() {
+            for c in columns() {
                 write!(out, ",{k}_seed_sd,{k}_seed_min,{k}_seed_max", k = c.key)?;
             }
         }
-        writeln!(out)?;
-        for b in &self.blocks {
-            for ((s, best), spread) in b.rows.iter().zip(b.best()).zip(&b.spreads) {
-                write!(
-                    out,
-                    "{},{},{},{},{}",
-                    csv_field(&s.map),
-                    csv_field(&s.global),
-                    csv_field(&s.local),
-                    csv_field(&s.strategy),
-                    s.episodes
-                )?;
-                for col in &columns() {
-                    let [v, lo, hi] = (col.get)(s);
-                    let d = col.decimals;
-                    write!(out, ",{v:.d$},{lo:.d$},{hi:.d$}")?;
-                }
-                let names: Vec<&str> = columns()
-                    .iter()
-                    .zip(best)
-                    .filter(|(_, b)| *b)
-                    .map(|(c, _)| c.key)
-                    .collect();
-                write!(out, ",{}", names.join(" "))?;
-                if seeds {
-                    csv_spread(out, spread.as_ref())?;
-                }
-                writeln!(out)?;
-            }
+        writeln!(out)
+    }
+
+    fn block(&self, _: usize, _: &Block, _: &mut dyn fmt::Write) -> fmt::Result {
+        Ok(())
+    }
+
+    fn row_start(
+        &self,
+        s: &Summary,
+        _: Option<&SeedSpread>,
+        out: &mut dyn fmt::Write,
+    ) -> fmt::Result {
+        write!(
+            out,
+            "{},{},{},{},{}",
+            csv_field(&s.map),
+            csv_field(&s.global),
+            csv_field(&s.local),
+            csv_field(&s.strategy),
+            s.episodes
+        )
+    }
+
+    fn cell(
+        &self,
+        col: &MetricColumn,
+        [v, lo, hi]: [f64; 3],
+        _: bool,
+        out: &mut dyn fmt::Write,
+    ) -> fmt::Result {
+        let d = col.decimals;
+        write!(out, ",{v:.d$},{lo:.d$},{hi:.d$}")
+    }
+
+    fn row_end(
+        &self,
+        best: &[bool],
+        spread: Option<&SeedSpread>,
+        out: &mut dyn fmt::Write,
+    ) -> fmt::Result {
+        let names: Vec<&str> = columns()
+            .zip(best)
+            .filter(|(_, b)| **b)
+            .map(|(c, _)| c.key)
+            .collect();
+        write!(out, ",{}", names.join(" "))?;
+        if self.seeds {
+            csv_spread(out, spread)?;
         }
+        writeln!(out)
+    }
+
+    fn block_end(&self, _: &Block, _: &mut dyn fmt::Write) -> fmt::Result {
+        Ok(())
+    }
+
+    fn end(&self, _: &Table, _: &mut dyn fmt::Write) -> fmt::Result {
         Ok(())
     }
 }
@@ -334,7 +533,7 @@ fn seeds_cell(spread: Option<&SeedSpread>) -> String {
 /// The CSV seed columns of one row (empty fields for a row without seeds).
 fn csv_spread(out: &mut dyn fmt::Write, spread: Option<&SeedSpread>) -> fmt::Result {
     write!(out, ",{}", seeds_cell(spread))?;
-    for (k, col) in columns().iter().enumerate() {
+    for (k, col) in columns().enumerate() {
         let d = col.decimals;
         match spread.and_then(|p| p.metrics.get(k)) {
             Some(m) => {
@@ -345,59 +544,6 @@ fn csv_spread(out: &mut dyn fmt::Write, spread: Option<&SeedSpread>) -> fmt::Res
         }
     }
     Ok(())
-}
-
-impl Block {
-    /// The aggregated rows with their spread.
-    fn spread_rows(&self) -> impl Iterator<Item = (&Summary, &SeedSpread)> {
-        self.rows
-            .iter()
-            .zip(&self.spreads)
-            .filter_map(|(s, p)| p.as_ref().map(|p| (s, p)))
-    }
-
-    fn markdown_spread(&self, out: &mut dyn fmt::Write) -> fmt::Result {
-        if self.spread_rows().next().is_none() {
-            return Ok(());
-        }
-        writeln!(
-            out,
-            "\nSpread over training seeds: SD (min-max) of the per-seed values.\n"
-        )?;
-        write!(out, "| Strategy | Seeds |")?;
-        for c in &columns() {
-            // no best-direction arrows: a spread has none
-            write!(out, " {} |", c.md.trim_end_matches(['↑', '↓']).trim_end())?;
-        }
-        writeln!(out, "\n|:--|--:|{}", "--:|".repeat(Metric::ALL.len()))?;
-        for (s, p) in self.spread_rows() {
-            write!(out, "| {} | {} |", md_escape(&s.strategy), p.seeds)?;
-            for (m, col) in p.metrics.iter().zip(columns()) {
-                write!(out, " {} |", spread_cell(m, col.decimals, "-"))?;
-            }
-            writeln!(out)?;
-        }
-        Ok(())
-    }
-
-    fn latex_spread(&self, out: &mut dyn fmt::Write, ncols: usize) -> fmt::Result {
-        if self.spread_rows().next().is_none() {
-            return Ok(());
-        }
-        writeln!(out, "\\addlinespace")?;
-        writeln!(
-            out,
-            "\\multicolumn{{{ncols}}}{{l}}{{\\emph{{Spread over training seeds: SD (min--max) of the per-seed values}}}} \\\\"
-        )?;
-        for (s, p) in self.spread_rows() {
-            write!(out, "{} & {}", tex_escape(&s.strategy), p.seeds)?;
-            for (m, col) in p.metrics.iter().zip(columns()) {
-                write!(out, " & {}", spread_cell(m, col.decimals, "--"))?;
-            }
-            writeln!(out, " \\\\")?;
-        }
-        Ok(())
-    }
 }
 
 const NOTE: &str = "Point estimate [95 % interval]. SR, CR: percent, Wilson interval. \
@@ -450,6 +596,7 @@ fn csv_field(s: &str) -> String {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::metrics::Metric;
 
     /// A hand-made summary; the intervals are arbitrary but ordered.
     fn row(strategy: &str, sr: f64, cr: f64, sgt: f64, spl: f64, nr: u64) -> Summary {
