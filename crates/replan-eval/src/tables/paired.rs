@@ -166,145 +166,147 @@ fn counts(r: &PairedRow) -> String {
 /// columns `Seeds` and, for SR and CR, the sign test over seeds.
 pub fn render_paired(out: &mut String, format: TableFormat, a: &str, b: &str, rows: &[PairedRow]) {
     let seeded = rows.iter().any(|r| r.seeds.is_some());
-    // Writing into a String cannot fail.
     match format {
-        TableFormat::Markdown => {
-            if seeded {
-                let _ = writeln!(
-                    out,
-                    "\n### Paired difference {a} − {b} over training seeds (pairs within each training seed on the same episode seeds; mean of the per-seed means [95 % two-stage bootstrap interval]; for SR and CR exact McNemar p pooled over all pairs and a sign test over seeds)\n"
-                );
-            } else {
-                let _ = writeln!(
-                    out,
-                    "\n### Paired difference {a} − {b} (same seeds; mean [95 % bootstrap interval]; exact McNemar p for SR and CR)\n"
-                );
-            }
-            let mut heads: Vec<&str> = Metric::ALL.iter().map(|m| m.display().md).collect();
-            heads.extend(["SR p", "CR p"]);
-            if seeded {
-                heads.extend(["SR seeds A>B/A<B (p)", "CR seeds A>B/A<B (p)"]);
-            }
-            let (count_head, count_align) = if seeded {
-                ("Seeds | Pairs", "---:|---:|")
-            } else {
-                ("Pairs", "---:|")
-            };
+        TableFormat::Markdown => paired_markdown(out, a, b, rows, seeded),
+        TableFormat::Latex => paired_latex(out, a, b, rows, seeded),
+        TableFormat::Csv => paired_csv(out, a, b, rows),
+    }
+}
+
+/// The Markdown paired table. Writing into a String cannot fail.
+fn paired_markdown(out: &mut String, a: &str, b: &str, rows: &[PairedRow], seeded: bool) {
+    if seeded {
+        let _ = writeln!(
+            out,
+            "\n### Paired difference {a} − {b} over training seeds (pairs within each training seed on the same episode seeds; mean of the per-seed means [95 % two-stage bootstrap interval]; for SR and CR exact McNemar p pooled over all pairs and a sign test over seeds)\n"
+        );
+    } else {
+        let _ = writeln!(
+            out,
+            "\n### Paired difference {a} − {b} (same seeds; mean [95 % bootstrap interval]; exact McNemar p for SR and CR)\n"
+        );
+    }
+    let mut heads: Vec<&str> = Metric::ALL.iter().map(|m| m.display().md).collect();
+    heads.extend(["SR p", "CR p"]);
+    if seeded {
+        heads.extend(["SR seeds A>B/A<B (p)", "CR seeds A>B/A<B (p)"]);
+    }
+    let (count_head, count_align) = if seeded {
+        ("Seeds | Pairs", "---:|---:|")
+    } else {
+        ("Pairs", "---:|")
+    };
+    let _ = writeln!(
+        out,
+        "| Map | Planners | {count_head} | {} |",
+        heads.join(" | ")
+    );
+    let _ = writeln!(out, "|---|---|{count_align}{}", "---:|".repeat(heads.len()));
+    for r in rows {
+        let _ = writeln!(
+            out,
+            "| {} | {} + {} | {} | {} |",
+            r.key.map,
+            r.key.global,
+            r.key.local,
+            counts(r),
+            cells(r).join(" | ")
+        );
+    }
+}
+
+/// The LaTeX paired table. Writing into a String cannot fail.
+fn paired_latex(out: &mut String, a: &str, b: &str, rows: &[PairedRow], seeded: bool) {
+    if seeded {
+        let _ = writeln!(
+            out,
+            "\n% Paired difference {a} - {b} over training seeds (pairs within each seed): mean of the per-seed means [95 % two-stage bootstrap interval]; SR and CR: exact McNemar p pooled over all pairs, sign test over seeds"
+        );
+    } else {
+        let _ = writeln!(
+            out,
+            "\n% Paired difference {a} - {b} over common seeds: mean [95 % bootstrap interval]; exact McNemar p for SR and CR"
+        );
+    }
+    let extra = if seeded { 2 } else { 0 };
+    let _ = writeln!(
+        out,
+        "\\begin{{tabular}}{{lllr{}{}}}",
+        if seeded { "r" } else { "" },
+        "c".repeat(Metric::ALL.len() + 2 + extra)
+    );
+    let _ = writeln!(out, "\\toprule");
+    let mut heads: Vec<&str> = Metric::ALL.iter().map(|m| m.display().tex).collect();
+    heads.extend(["SR $p$", "CR $p$"]);
+    if seeded {
+        heads.extend(["SR seeds $A>B$/$A<B$ ($p$)", "CR seeds $A>B$/$A<B$ ($p$)"]);
+    }
+    let _ = writeln!(
+        out,
+        "Map & Global & Local & {} & {} \\\\",
+        if seeded { "Seeds & Pairs" } else { "Pairs" },
+        heads.join(" & ")
+    );
+    let _ = writeln!(out, "\\midrule");
+    for r in rows {
+        let _ = writeln!(
+            out,
+            "{} & {} & {} & {} & {} \\\\",
+            tex_escape(&r.key.map),
+            tex_escape(&r.key.global),
+            tex_escape(&r.key.local),
+            counts(r).replace(" | ", " & "),
+            cells(r).join(" & ")
+        );
+    }
+    let _ = writeln!(out, "\\bottomrule\n\\end{{tabular}}");
+}
+
+/// The CSV paired tables: the differences, then the tests. Writing into a String cannot fail.
+fn paired_csv(out: &mut String, a: &str, b: &str, rows: &[PairedRow]) {
+    let _ = writeln!(out, "\nmap,global,local,a,b,pairs,metric,mean,lo,hi");
+    for r in rows {
+        for (d, m) in r.diffs.iter().zip(Metric::ALL) {
             let _ = writeln!(
                 out,
-                "| Map | Planners | {count_head} | {} |",
-                heads.join(" | ")
+                "{},{},{},{a},{b},{},{},{:.6},{:.6},{:.6}",
+                r.key.map,
+                r.key.global,
+                r.key.local,
+                d.pairs,
+                m.name(),
+                d.mean,
+                d.lo,
+                d.hi
             );
-            let _ = writeln!(out, "|---|---|{count_align}{}", "---:|".repeat(heads.len()));
-            for r in rows {
+        }
+    }
+    let _ = writeln!(
+        out,
+        "\nmap,global,local,a,b,pairs,test,a_only,b_only,p_value"
+    );
+    for r in rows {
+        for (name, t) in [("sr_mcnemar", &r.sr_test), ("cr_mcnemar", &r.cr_test)] {
+            let _ = writeln!(
+                out,
+                "{},{},{},{a},{b},{},{name},{},{},{:.6e}",
+                r.key.map, r.key.global, r.key.local, t.pairs, t.a_only, t.b_only, t.p_value
+            );
+        }
+        // the sign tests over seeds: pairs = seeds, a_only / b_only = seeds A > B / A < B
+        for (name, t) in [("sr_sign_seeds", r.sr_sign), ("cr_sign_seeds", r.cr_sign)] {
+            if let Some(t) = t {
                 let _ = writeln!(
                     out,
-                    "| {} | {} + {} | {} | {} |",
+                    "{},{},{},{a},{b},{},{name},{},{},{:.6e}",
                     r.key.map,
                     r.key.global,
                     r.key.local,
-                    counts(r),
-                    cells(r).join(" | ")
+                    t.seeds,
+                    t.a_higher,
+                    t.b_higher,
+                    t.p_value
                 );
-            }
-        }
-        TableFormat::Latex => {
-            if seeded {
-                let _ = writeln!(
-                    out,
-                    "\n% Paired difference {a} - {b} over training seeds (pairs within each seed): mean of the per-seed means [95 % two-stage bootstrap interval]; SR and CR: exact McNemar p pooled over all pairs, sign test over seeds"
-                );
-            } else {
-                let _ = writeln!(
-                    out,
-                    "\n% Paired difference {a} - {b} over common seeds: mean [95 % bootstrap interval]; exact McNemar p for SR and CR"
-                );
-            }
-            let extra = if seeded { 2 } else { 0 };
-            let _ = writeln!(
-                out,
-                "\\begin{{tabular}}{{lllr{}{}}}",
-                if seeded { "r" } else { "" },
-                "c".repeat(Metric::ALL.len() + 2 + extra)
-            );
-            let _ = writeln!(out, "\\toprule");
-            let mut heads: Vec<&str> = Metric::ALL.iter().map(|m| m.display().tex).collect();
-            heads.extend(["SR $p$", "CR $p$"]);
-            if seeded {
-                heads.extend(["SR seeds $A>B$/$A<B$ ($p$)", "CR seeds $A>B$/$A<B$ ($p$)"]);
-            }
-            let _ = writeln!(
-                out,
-                "Map & Global & Local & {} & {} \\\\",
-                if seeded { "Seeds & Pairs" } else { "Pairs" },
-                heads.join(" & ")
-            );
-            let _ = writeln!(out, "\\midrule");
-            for r in rows {
-                let _ = writeln!(
-                    out,
-                    "{} & {} & {} & {} & {} \\\\",
-                    tex_escape(&r.key.map),
-                    tex_escape(&r.key.global),
-                    tex_escape(&r.key.local),
-                    counts(r).replace(" | ", " & "),
-                    cells(r).join(" & ")
-                );
-            }
-            let _ = writeln!(out, "\\bottomrule\n\\end{{tabular}}");
-        }
-        TableFormat::Csv => {
-            let _ = writeln!(out, "\nmap,global,local,a,b,pairs,metric,mean,lo,hi");
-            for r in rows {
-                for (d, m) in r.diffs.iter().zip(Metric::ALL) {
-                    let _ = writeln!(
-                        out,
-                        "{},{},{},{a},{b},{},{},{:.6},{:.6},{:.6}",
-                        r.key.map,
-                        r.key.global,
-                        r.key.local,
-                        d.pairs,
-                        m.name(),
-                        d.mean,
-                        d.lo,
-                        d.hi
-                    );
-                }
-            }
-            let _ = writeln!(
-                out,
-                "\nmap,global,local,a,b,pairs,test,a_only,b_only,p_value"
-            );
-            for r in rows {
-                for (name, t) in [("sr_mcnemar", &r.sr_test), ("cr_mcnemar", &r.cr_test)] {
-                    let _ = writeln!(
-                        out,
-                        "{},{},{},{a},{b},{},{name},{},{},{:.6e}",
-                        r.key.map,
-                        r.key.global,
-                        r.key.local,
-                        t.pairs,
-                        t.a_only,
-                        t.b_only,
-                        t.p_value
-                    );
-                }
-                // the sign tests over seeds: pairs = seeds, a_only / b_only = seeds A > B / A < B
-                for (name, t) in [("sr_sign_seeds", r.sr_sign), ("cr_sign_seeds", r.cr_sign)] {
-                    if let Some(t) = t {
-                        let _ = writeln!(
-                            out,
-                            "{},{},{},{a},{b},{},{name},{},{},{:.6e}",
-                            r.key.map,
-                            r.key.global,
-                            r.key.local,
-                            t.seeds,
-                            t.a_higher,
-                            t.b_higher,
-                            t.p_value
-                        );
-                    }
-                }
             }
         }
     }
