@@ -4,8 +4,8 @@ build (-p replan) resolve a shared dependency with different features.
 
 cargo unifies features within one build only; a shared crate with other features is compiled
 again, and so is everything above it (for syn: every derive macro, so nearly the whole release
-tree). The feature pins in crates/replan-py/Cargo.toml and bin/replan/Cargo.toml keep the two
-equal; this names the crates to pin when a dependency change breaks that.
+tree). The generated crates/workspace-hack (cargo hakari generate, checked by scripts/ci.sh)
+keeps the two equal; this names the crates that differ when that breaks.
 """
 import subprocess
 import sys
@@ -35,6 +35,6 @@ for k in differ:
     print(f"  {k}: CLI {sorted(cli[k])} vs wheel {sorted(wheel[k])}", file=sys.stderr)
 if differ:
     print(f"check_features: {len(differ)} shared dependencies differ in features between the CLI "
-          "and the wheel build; pin them (crates/replan-py/Cargo.toml)", file=sys.stderr)
+          "and the wheel build; run `cargo hakari generate` (crates/workspace-hack)", file=sys.stderr)
     sys.exit(1)
 print(f"check_features: {len(shared)} shared dependencies, equal features")
