@@ -12,10 +12,11 @@ LAYER = {
     "replan-pomdp": 2,
     "replan-strategies": 3,
     "replan-dqn": 3, "replan-eval": 4,
-    "replan-run": 5,
-    "replan": 6,
+    "replan-figures": 5,
+    "replan-run": 6,
+    "replan": 7,
     # the Python bindings sit beside the binary: they may use every library, nothing uses them
-    "replan-py": 6,
+    "replan-py": 7,
 }
 meta = json.loads(subprocess.check_output(
     ["cargo", "metadata", "--format-version", "1", "--no-deps", "--locked"]))

@@ -8,7 +8,7 @@
 //! plain records, not simulator types, so tables can be re-rendered from files alone.
 //!
 //! Also here: the episode runner ([`run_cell`]), counterfactual replay and the hindsight oracle
-//! (`counterfactual`, `oracle`), the replanning metrics and figures. The jobs that use them
+//! (`counterfactual`, `oracle`) and the replanning metrics; figures are `replan-figures`'. The jobs that use them
 //! (eval, sweep, train, tune ...) are `replan-run`'s.
 //!
 //! ```
@@ -33,7 +33,6 @@ mod stats;
 mod tables;
 
 pub mod counterfactual;
-pub mod figures;
 
 pub use crate::counterfactual::oracle::{Actor, ActorFactory, Oracle, run_oracle_cell};
 pub use crate::counterfactual::{

@@ -6,7 +6,7 @@ use std::sync::Arc;
 
 use nav_world::StaticLayer;
 use replan_eval::EpisodeRecord;
-use replan_eval::figures::{EpisodeFigure, FigureConfig, episode_rgb};
+use replan_figures::{EpisodeFigure, FigureConfig, episode_rgb};
 use replan_pomdp::{Action, OBS_DIM, ReplanEnv};
 
 use crate::error::{ArgError, Error, Result};

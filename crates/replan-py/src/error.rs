@@ -63,7 +63,7 @@ pub enum Error {
     Usage(&'static str),
     /// Drawing a figure failed.
     #[error(transparent)]
-    Figure(#[from] replan_eval::figures::FigureError),
+    Figure(#[from] replan_figures::FigureError),
 }
 
 /// `Result` with the bindings' [`Error`].

@@ -5,7 +5,7 @@ use std::path::PathBuf;
 
 use anyhow::Result;
 use clap::Args;
-use replan_eval::figures::{chart_font, read_progress_csv, write_training_curves};
+use replan_figures::{chart_font, read_progress_csv, write_training_curves};
 use serde::Serialize;
 
 use super::Common;

@@ -6,7 +6,7 @@ use std::time::Instant;
 
 use anyhow::{Context, Result};
 use clap::Args;
-use replan_eval::figures::{
+use replan_figures::{
     EpisodeFigure, FigureConfig, ImageFormat, check_gif_path, episode_figure, episode_gif,
     trace_episode,
 };

@@ -7,7 +7,7 @@ use numpy::{PyArray1, PyArray3, PyArrayMethods};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 use replan_eval::EpisodeRecord;
-use replan_eval::figures::FigureConfig;
+use replan_figures::FigureConfig;
 
 use super::args::{action_arg, env_args, map_arg, opt_seed_arg};
 use super::{poisoned, to_py};

@@ -10,7 +10,7 @@ use image::AnimationDecoder;
 use nav_agents::Scenario;
 use nav_world::{StaticLayer, pillar_map};
 use replan_eval::EpisodeRun;
-use replan_eval::figures::{
+use replan_figures::{
     EpisodeFigure, FigureConfig, FigureError, ImageFormat, check_gif_path, episode_gif,
     episode_png, episode_svg, trace_episode,
 };

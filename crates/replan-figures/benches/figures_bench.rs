@@ -6,7 +6,7 @@ use std::sync::Arc;
 
 use nav_agents::Scenario;
 use nav_world::{StaticLayer, pillar_map};
-use replan_eval::figures::{
+use replan_figures::{
     EpisodeFigure, FigureConfig, episode_gif, episode_png, episode_svg, trace_episode,
 };
 use replan_pomdp::{EnvConfig, EpisodeTrace, ReplanEnv};

@@ -3,7 +3,7 @@
 
 use std::path::Path;
 
-use crate::error::{Error, Result};
+use replan_eval::{Error, Result};
 
 /// The x axis of every training curve.
 pub const KEY_TIMESTEPS: &str = "time/total_timesteps";

@@ -8,7 +8,7 @@ use plotters::prelude::*;
 
 use super::FigureError;
 use super::font::{FAMILY, chart_font};
-use crate::results_dir::write_atomic;
+use replan_eval::write_atomic;
 
 /// File stem of the figures (`pareto.png`, `pareto.svg`).
 pub const PARETO_STEM: &str = "pareto";
@@ -133,7 +133,7 @@ pub fn pareto_png(series: &[ParetoSeries], text: bool) -> Result<Vec<u8>, Figure
 /// # Errors
 /// As [`pareto_png`], and I/O errors.
 pub fn write_pareto(series: &[ParetoSeries], dir: &Path) -> Result<Vec<PathBuf>, FigureError> {
-    std::fs::create_dir_all(dir).map_err(|source| crate::Error::Io {
+    std::fs::create_dir_all(dir).map_err(|source| replan_eval::Error::Io {
         action: "create folder",
         path: dir.to_path_buf(),
         source,

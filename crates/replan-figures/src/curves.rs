@@ -10,7 +10,7 @@ use plotters::prelude::*;
 use super::FigureError;
 use super::font::{FAMILY, chart_font};
 use super::progress::ProgressRow;
-use crate::results_dir::write_atomic;
+use replan_eval::write_atomic;
 
 /// File stem of the training-curve figures (`training_curves.png`, `training_curves.svg`).
 pub const CURVES_STEM: &str = "training_curves";
@@ -177,7 +177,7 @@ pub fn write_training_curves(
     rows: &[ProgressRow],
     dir: &Path,
 ) -> Result<Vec<PathBuf>, FigureError> {
-    std::fs::create_dir_all(dir).map_err(|source| crate::Error::Io {
+    std::fs::create_dir_all(dir).map_err(|source| replan_eval::Error::Io {
         action: "create folder",
         path: dir.to_path_buf(),
         source,

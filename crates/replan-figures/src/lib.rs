@@ -44,7 +44,7 @@ pub use self::pareto::{
 };
 pub use self::progress::{KEY_TIMESTEPS, ProgressRow, parse_progress_csv, read_progress_csv};
 
-use crate::episode::{EpisodeRun, run_episode};
+use replan_eval::{EpisodeRun, run_episode};
 
 /// Errors of the figures.
 #[derive(Debug, thiserror::Error)]
@@ -74,7 +74,7 @@ pub enum FigureError {
     },
     /// Reading `progress.csv` or writing a figure failed.
     #[error(transparent)]
-    Eval(#[from] crate::Error),
+    Eval(#[from] replan_eval::Error),
 }
 
 /// Format of a still episode figure, told by the file extension.
