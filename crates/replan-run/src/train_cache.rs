@@ -44,7 +44,7 @@ pub struct TrainingKey {
     pub env: Value,
     /// The scenario, its `map` field replaced by [`TrainingKey::map`].
     pub scenario: Value,
-    /// The trainer's configuration (training seed included) as [`crate::Plugins::cache_config`]
+    /// The trainer's configuration (training seed included) as [`crate::dqn::cache_config`]
     /// shows it: fields that cannot change the model (thread counts) left out.
     pub trainer: Value,
 }

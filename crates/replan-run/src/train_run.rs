@@ -1,6 +1,6 @@
 //! Running a training job (`replan train`, and the training jobs of a sweep): a new run into an
-//! empty (or `--force`d) folder, or `--resume` of a stopped or killed one. The trainer itself
-//! comes in through [`Plugins`]; this module owns the folder rules, the job file
+//! empty (or forced) folder, or a resume of a stopped or killed one. The trainer itself is
+//! `crate::dqn`'s; this module owns the folder rules, the job file
 //! (`train.resolved.toml`) and the checks that run before anything is written.
 
 use std::path::{Path, PathBuf};
@@ -167,7 +167,7 @@ pub fn run_training(req: &TrainRequest, reporter: &dyn Reporter) -> Result<Train
         }
         TrainStart::New { out, force } => {
             settings
-                .validate(|c| crate::dqn::check_train_config(c))
+                .validate(crate::dqn::check_train_config)
                 .map_err(JobError::Input)?;
             let (job, env) = job_from_settings(&settings)?;
             check_out_dir(out, *force)?;

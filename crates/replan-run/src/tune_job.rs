@@ -6,8 +6,8 @@
 
 use std::path::{Path, PathBuf};
 
-use replan_figures::{ParetoSeries, write_pareto};
 use replan_eval::{CONFIG_FILE, SummaryConfig, summarise_with, write_atomic};
+use replan_figures::{ParetoSeries, write_pareto};
 use replan_pomdp::{EnvLayer, SettingError};
 use replan_strategies::{StrategySpec, bt};
 use serde::Serialize;

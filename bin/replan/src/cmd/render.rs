@@ -6,11 +6,11 @@ use std::time::Instant;
 
 use anyhow::{Context, Result};
 use clap::Args;
+use replan_eval::write_atomic;
 use replan_figures::{
     EpisodeFigure, FigureConfig, ImageFormat, check_gif_path, episode_figure, episode_gif,
     trace_episode,
 };
-use replan_eval::write_atomic;
 use serde::Serialize;
 
 use super::Common;
