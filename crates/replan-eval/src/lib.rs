@@ -40,8 +40,8 @@ pub use crate::counterfactual::{
     play_branch, replan_metrics, write_dataset,
 };
 pub use crate::episode::{
-    CONTROL_DT_S, Cell, EpisodeRecord, EpisodeRun, Outcome, PolicyFactory, RawEpisode,
-    TimingRecord, episode_record, run_cell, run_episode, sgt_code, sgt_paper, spl,
+    CONTROL_DT_S, Cell, DEFAULT_EPISODES, EpisodeRecord, EpisodeRun, Outcome, PolicyFactory,
+    RawEpisode, TimingRecord, episode_record, run_cell, run_episode, sgt_code, sgt_paper, spl,
 };
 pub use crate::error::{Error, Result};
 pub use crate::metrics::{

@@ -12,8 +12,7 @@ use crate::job::JobError;
 use crate::rows::strategy_rows;
 use crate::settings::{Settings, Source};
 
-/// Episodes per cell when none are given (evaluations, experiments, tuning, Python).
-pub const DEFAULT_EPISODES: u64 = 100;
+pub use replan_eval::DEFAULT_EPISODES;
 /// The strategies of an evaluation when none are given: the paper's Table I rules.
 pub const DEFAULT_STRATEGY: &str = "all";
 

@@ -206,13 +206,13 @@ fn default_train_seeds() -> Vec<u64> {
     vec![0]
 }
 fn default_timesteps() -> u64 {
-    100_000
+    replan_dqn::DqnConfig::default().total_timesteps
 }
 fn default_buffer() -> usize {
-    100_000
+    replan_dqn::DqnConfig::default().buffer_size
 }
 fn default_envs() -> usize {
-    20
+    replan_dqn::DqnConfig::default().n_envs
 }
 fn default_episodes() -> u64 {
     crate::eval_request::DEFAULT_EPISODES

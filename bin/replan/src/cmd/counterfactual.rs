@@ -85,7 +85,7 @@ fn job_from_args(a: &CounterfactualArgs, settings: &mut Settings) -> Result<Coun
         Source::Default
     };
     settings.record("continue_with", &continue_with.label, from);
-    let episodes = settings.pick("episodes", a.episodes, None, 100);
+    let episodes = settings.pick("episodes", a.episodes, None, replan_run::DEFAULT_EPISODES);
     let seed = settings.pick("seed", a.seed, None, 0);
     if let Some(h) = a.horizon {
         settings.record("horizon", &h, Source::Flag);

@@ -45,7 +45,7 @@ pub fn run(a: DatasetArgs, common: &Common) -> Result<()> {
     let job = DatasetJob {
         env,
         seed: settings.pick("seed", a.seed, None, 0),
-        episodes: settings.pick("episodes", a.episodes, None, 100),
+        episodes: settings.pick("episodes", a.episodes, None, replan_run::DEFAULT_EPISODES),
         oracle: replan_run::one_strategy_row(&a.strategy, "strategy", a.model.as_deref())
             .map_err(setting_error)?,
     };

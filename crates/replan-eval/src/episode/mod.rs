@@ -7,5 +7,7 @@ mod runner;
 mod scores;
 
 pub use self::record::{CONTROL_DT_S, EpisodeRecord, Outcome, RawEpisode, TimingRecord};
-pub use self::runner::{Cell, EpisodeRun, PolicyFactory, episode_record, run_cell, run_episode};
+pub use self::runner::{
+    Cell, DEFAULT_EPISODES, EpisodeRun, PolicyFactory, episode_record, run_cell, run_episode,
+};
 pub use self::scores::{sgt_code, sgt_paper, spl};

@@ -11,6 +11,9 @@ use replan_pomdp::{EnvConfig, EnvError, ReplanEnv, ReplanPolicy};
 
 use crate::episode::{EpisodeRecord, RawEpisode, TimingRecord};
 
+/// Episodes per cell when none are given (evaluations, experiments, tuning, Python).
+pub const DEFAULT_EPISODES: u64 = 100;
+
 /// Builds a fresh policy for a worker thread.
 pub type PolicyFactory<'a> = dyn Fn() -> Box<dyn ReplanPolicy> + Sync + 'a;
 

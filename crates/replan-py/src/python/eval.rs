@@ -190,7 +190,7 @@ pub fn evaluate(
         )));
     }
     let seeds: Vec<u64> = match seeds.filter(|s| !s.is_none()) {
-        None => (0..100).collect(),
+        None => (0..replan_eval::DEFAULT_EPISODES).collect(),
         Some(s) => s
             .try_iter()
             .map_err(|_| to_py(ArgError::new("seeds", "expected an iterable of integers")))?
