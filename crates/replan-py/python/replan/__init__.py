@@ -65,6 +65,9 @@ class ReplanEnv(gym.Env):
     """The replanning POMDP: observation Box(62,) float32 in the original's layout
     (``OBS_LAYOUT``), action Discrete(2) (0 keep the path, 1 replan).
 
+    Keywords left at ``None`` take the library's defaults, as the CLI's flags do: the scenario
+    file's map, else 16 pillars; ``dijkstra``, ``dwa``, ``original``, ``chacha``.
+
     ``reset(seed=s)`` plays episode ``s`` (the episode ``replan eval --seed s`` plays); a later
     ``reset()`` plays the next episode of that seed's sequence. The episode info of the last
     step holds ``outcome``, ``control_steps``, ``nr``, ``sgt``, ``spl`` and more.
@@ -74,11 +77,11 @@ class ReplanEnv(gym.Env):
 
     def __init__(
         self,
-        map: MapArg = 16,
-        global_planner: str = "dijkstra",
-        local_planner: str = "dwa",
-        preset: str = "original",
-        rng: str = "chacha",
+        map: Optional[MapArg] = None,
+        global_planner: Optional[str] = None,
+        local_planner: Optional[str] = None,
+        preset: Optional[str] = None,
+        rng: Optional[str] = None,
         scenario: Optional[str] = None,
         render_mode: Optional[str] = None,
     ):
@@ -120,11 +123,11 @@ class VectorEnv(gym.vector.VectorEnv):
     def __init__(
         self,
         num_envs: int,
-        map: MapArg = 16,
-        global_planner: str = "dijkstra",
-        local_planner: str = "dwa",
-        preset: str = "original",
-        rng: str = "chacha",
+        map: Optional[MapArg] = None,
+        global_planner: Optional[str] = None,
+        local_planner: Optional[str] = None,
+        preset: Optional[str] = None,
+        rng: Optional[str] = None,
         scenario: Optional[str] = None,
         threads: Optional[int] = None,
     ):
@@ -203,13 +206,13 @@ def evaluate(
     *,
     policy: Union[Policy, Mapping[str, Policy], None] = None,
     model: Optional[str] = None,
-    map: Union[MapArg, Sequence[MapArg]] = 16,
-    global_planner: str = "dijkstra",
-    local_planner: str = "dwa",
-    preset: str = "original",
-    rng: str = "chacha",
+    map: Union[MapArg, Sequence[MapArg], None] = None,
+    global_planner: Optional[str] = None,
+    local_planner: Optional[str] = None,
+    preset: Optional[str] = None,
+    rng: Optional[str] = None,
     scenario: Optional[str] = None,
-    seeds: Iterable[int] = range(100),
+    seeds: Optional[Iterable[int]] = None,
     threads: Optional[int] = None,
     policy_name: str = "python",
 ) -> EvalResult:
@@ -217,7 +220,8 @@ def evaluate(
     them: ``"all"``, rule names, ``"nav2-rate:hz=2"``, ``"bt:tree.xml"``; a DQN ``model`` file
     labelled ``dqn``; and ``policy``, a callable obs -> 0/1 or a dict of them by label) runs
     the episodes of ``seeds`` on every map; the same seeds give the same numbers as the CLI.
-    With neither a policy nor a model, ``strategy`` defaults to ``"all"``."""
+    With neither a policy nor a model, ``strategy`` defaults to ``"all"``; ``seeds`` to
+    ``range(100)``; the environment keywords left at ``None`` to the CLI's defaults."""
     summary, episodes, table = _core.evaluate(
         strategy,
         policy=policy,
