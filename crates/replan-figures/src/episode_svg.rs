@@ -12,6 +12,7 @@
 use std::fmt::Write as _;
 
 use nav_world::Vec2;
+use replan_pomdp::EpisodeTrace;
 
 use super::legend::{self, Footer, Swatch};
 use super::scene::{
@@ -173,6 +174,18 @@ pub fn episode_svg(fig: &EpisodeFigure<'_>, opts: &FigureConfig) -> String {
         hex(palette::BACKGROUND)
     );
 
+    svg_map(&mut o, fig, opts, &view);
+    svg_obstacles(&mut o, trace, &view);
+    svg_paths(&mut o, trace, &view);
+    svg_marks(&mut o, trace, &view);
+    write_footer(&mut o, &footer, s);
+    o.push_str("</svg>\n");
+    o
+}
+
+/// The inflation band (if shown) and the pillars.
+fn svg_map(o: &mut String, fig: &EpisodeFigure<'_>, opts: &FigureConfig, view: &View) {
+    let geom = fig.layer.grid.geom;
     let rect = |o: &mut String, class: &str, r: &CellRect| {
         let (lo, hi) = rect_world(&geom, r);
         let (x0, y1) = view.px(lo);
@@ -191,7 +204,7 @@ pub fn episode_svg(fig: &EpisodeFigure<'_>, opts: &FigureConfig) -> String {
             hex(palette::BAND)
         );
         for r in &band_rects(fig.layer) {
-            rect(&mut o, "inflation-band", r);
+            rect(o, "inflation-band", r);
         }
         o.push_str("</g>\n");
     }
@@ -201,12 +214,15 @@ pub fn episode_svg(fig: &EpisodeFigure<'_>, opts: &FigureConfig) -> String {
         hex(palette::PILLAR)
     );
     for r in &pillar_rects(fig.layer) {
-        rect(&mut o, "pillar", r);
+        rect(o, "pillar", r);
     }
     o.push_str("</g>\n");
+}
 
-    // Obstacles: static ones as filled disks; moving ones as their track plus the disk at the
-    // end of the episode (hollow) and at reset (faint).
+/// Obstacles: static ones as filled disks; moving ones as their track plus the disk at the end
+/// of the episode (hollow) and at reset (faint).
+fn svg_obstacles(o: &mut String, trace: &EpisodeTrace, view: &View) {
+    let s = view.scale;
     let radius = trace.obstacle_radius_m * s;
     for (k, track) in obstacle_tracks(trace).iter().enumerate() {
         let (x0, y0) = view.px(track.points[0]);
@@ -224,7 +240,7 @@ pub fn episode_svg(fig: &EpisodeFigure<'_>, opts: &FigureConfig) -> String {
             "<polyline class=\"obstacle-track\" data-index=\"{k}\" fill=\"none\" stroke=\"{c}\" stroke-width=\"{:.2}\" points=\"",
             0.08 * s
         );
-        points_attr(&mut o, &view, track.points.iter().copied());
+        points_attr(o, view, track.points.iter().copied());
         o.push_str("\"/>\n");
         let (x1, y1) = view.px(*track.points.last().unwrap_or(&track.points[0]));
         let _ = writeln!(
@@ -237,8 +253,12 @@ pub fn episode_svg(fig: &EpisodeFigure<'_>, opts: &FigureConfig) -> String {
             0.08 * s
         );
     }
+}
 
-    // Every reference path; the one in force at the end darker and wider.
+/// Every reference path (the one in force at the end darker and wider) and the robot's
+/// trajectory.
+fn svg_paths(o: &mut String, trace: &EpisodeTrace, view: &View) {
+    let s = view.scale;
     let last = trace.paths.len().saturating_sub(1);
     for (k, path) in trace.paths.iter().enumerate() {
         let (c, wid, op) = if k == last {
@@ -252,7 +272,7 @@ pub fn episode_svg(fig: &EpisodeFigure<'_>, opts: &FigureConfig) -> String {
             hex(c),
             wid * s
         );
-        points_attr(&mut o, &view, path.iter().copied());
+        points_attr(o, view, path.iter().copied());
         o.push_str("\"/>\n");
     }
 
@@ -262,9 +282,13 @@ pub fn episode_svg(fig: &EpisodeFigure<'_>, opts: &FigureConfig) -> String {
         hex(palette::ROBOT),
         0.12 * s
     );
-    points_attr(&mut o, &view, trace.robot.iter().map(|p| p.pos()));
+    points_attr(o, view, trace.robot.iter().map(|p| p.pos()));
     o.push_str("\"/>\n");
+}
 
+/// Replan markers (filled when the plan succeeded), the start and the goal.
+fn svg_marks(o: &mut String, trace: &EpisodeTrace, view: &View) {
+    let s = view.scale;
     for m in &trace.replans {
         let (x, y) = view.px(m.pos);
         let fill = if m.success {
@@ -302,7 +326,4 @@ pub fn episode_svg(fig: &EpisodeFigure<'_>, opts: &FigureConfig) -> String {
         hex(palette::GOAL),
         0.06 * s
     );
-    write_footer(&mut o, &footer, s);
-    o.push_str("</svg>\n");
-    o
 }

@@ -628,97 +628,100 @@ impl Experiment {
                     ));
                 }
             }
-            StrategySpec::Dqn(d) => {
-                match (&d.model, &d.train) {
-                    (Some(_), Some(_)) => {
-                        return Err(self.invalid(field, "give either `model` or `train`, not both"));
-                    }
-                    (None, None) => {
-                        return Err(
-                            self.invalid(field, "expected `model = \"PATH\"` or `train = {...}`")
-                        );
-                    }
-                    (Some(m), None) if m.trim().is_empty() => {
-                        return Err(self.invalid(format!("{field}.model"), "expected a path"));
-                    }
-                    _ => {}
-                }
-                if let Some(n) = d.episodes
-                    && (n == 0 || n > MAX_CELL_EPISODES)
-                {
-                    return Err(self.invalid(
-                        format!("{field}.episodes"),
-                        format!("{n}: expected 1 to {MAX_CELL_EPISODES}"),
-                    ));
-                }
-                if let Some(n) = d.episodes
-                    && self
-                        .file
-                        .seed0
-                        .checked_add(n)
-                        .is_none_or(|end| self.file.rng == RngSource::NumPy && end > 1 << 32)
-                {
-                    return Err(self.invalid(
-                        format!("{field}.episodes"),
-                        "seed0 + episodes is beyond the episode seed range",
-                    ));
-                }
-                if let Some(l) = &d.label
-                    && !is_folder_safe(l)
-                {
-                    return Err(self.invalid(
-                        format!("{field}.label"),
-                        format!("{l:?}: expected letters, digits, '-', '_' or '.'"),
-                    ));
-                }
-                if let Some(t) = &d.train {
-                    let tf = |k: &str| format!("{field}.train.{k}");
-                    if t.seeds.is_empty() {
-                        return Err(self.invalid(tf("seeds"), "expected at least one seed"));
-                    }
-                    if let Some(dup) = t
-                        .seeds
-                        .iter()
-                        .enumerate()
-                        .find(|(k, s)| t.seeds[..*k].contains(s))
-                    {
-                        return Err(
-                            self.invalid(tf("seeds"), format!("seed {} listed twice", dup.1))
-                        );
-                    }
-                    if t.timesteps == 0 || t.timesteps > MAX_TIMESTEPS {
-                        return Err(self.invalid(
-                            tf("timesteps"),
-                            format!("{}: expected 1 to {MAX_TIMESTEPS}", t.timesteps),
-                        ));
-                    }
-                    if t.envs == 0 || t.envs > MAX_ENVS {
-                        return Err(self
-                            .invalid(tf("envs"), format!("{}: expected 1 to {MAX_ENVS}", t.envs)));
-                    }
-                    // The entry's own fields set these; a second place would silently lose.
-                    let owned = [
-                        ("seed", "seeds"),
-                        ("n_envs", "envs"),
-                        ("total_timesteps", "timesteps"),
-                        ("buffer_size", "buffer"),
-                        ("replay", "replay"),
-                    ];
-                    for (key, instead) in owned {
-                        if t.dqn.as_ref().is_some_and(|d| d.contains_key(key)) {
-                            return Err(self.invalid(
-                                tf(&format!("dqn.{key}")),
-                                format!("set `{instead}` of the train entry instead"),
-                            ));
-                        }
-                    }
-                    if t.buffer < t.envs {
-                        return Err(
-                            self.invalid(tf("buffer"), "expected at least `envs` transitions")
-                        );
-                    }
-                }
+            StrategySpec::Dqn(d) => self.validate_dqn(&field, d)?,
+        }
+        Ok(())
+    }
+
+    /// A `model` or `train` entry.
+    fn validate_dqn(&self, field: &str, d: &DqnEntry) -> ExperimentResult<()> {
+        match (&d.model, &d.train) {
+            (Some(_), Some(_)) => {
+                return Err(self.invalid(field, "give either `model` or `train`, not both"));
             }
+            (None, None) => {
+                return Err(self.invalid(field, "expected `model = \"PATH\"` or `train = {...}`"));
+            }
+            (Some(m), None) if m.trim().is_empty() => {
+                return Err(self.invalid(format!("{field}.model"), "expected a path"));
+            }
+            _ => {}
+        }
+        if let Some(n) = d.episodes
+            && (n == 0 || n > MAX_CELL_EPISODES)
+        {
+            return Err(self.invalid(
+                format!("{field}.episodes"),
+                format!("{n}: expected 1 to {MAX_CELL_EPISODES}"),
+            ));
+        }
+        if let Some(n) = d.episodes
+            && self
+                .file
+                .seed0
+                .checked_add(n)
+                .is_none_or(|end| self.file.rng == RngSource::NumPy && end > 1 << 32)
+        {
+            return Err(self.invalid(
+                format!("{field}.episodes"),
+                "seed0 + episodes is beyond the episode seed range",
+            ));
+        }
+        if let Some(l) = &d.label
+            && !is_folder_safe(l)
+        {
+            return Err(self.invalid(
+                format!("{field}.label"),
+                format!("{l:?}: expected letters, digits, '-', '_' or '.'"),
+            ));
+        }
+        if let Some(t) = &d.train {
+            self.validate_train(field, t)?;
+        }
+        Ok(())
+    }
+
+    /// A `train` entry's fields.
+    fn validate_train(&self, field: &str, t: &TrainSpec) -> ExperimentResult<()> {
+        let tf = |k: &str| format!("{field}.train.{k}");
+        if t.seeds.is_empty() {
+            return Err(self.invalid(tf("seeds"), "expected at least one seed"));
+        }
+        if let Some(dup) = t
+            .seeds
+            .iter()
+            .enumerate()
+            .find(|(k, s)| t.seeds[..*k].contains(s))
+        {
+            return Err(self.invalid(tf("seeds"), format!("seed {} listed twice", dup.1)));
+        }
+        if t.timesteps == 0 || t.timesteps > MAX_TIMESTEPS {
+            return Err(self.invalid(
+                tf("timesteps"),
+                format!("{}: expected 1 to {MAX_TIMESTEPS}", t.timesteps),
+            ));
+        }
+        if t.envs == 0 || t.envs > MAX_ENVS {
+            return Err(self.invalid(tf("envs"), format!("{}: expected 1 to {MAX_ENVS}", t.envs)));
+        }
+        // The entry's own fields set these; a second place would silently lose.
+        let owned = [
+            ("seed", "seeds"),
+            ("n_envs", "envs"),
+            ("total_timesteps", "timesteps"),
+            ("buffer_size", "buffer"),
+            ("replay", "replay"),
+        ];
+        for (key, instead) in owned {
+            if t.dqn.as_ref().is_some_and(|d| d.contains_key(key)) {
+                return Err(self.invalid(
+                    tf(&format!("dqn.{key}")),
+                    format!("set `{instead}` of the train entry instead"),
+                ));
+            }
+        }
+        if t.buffer < t.envs {
+            return Err(self.invalid(tf("buffer"), "expected at least `envs` transitions"));
         }
         Ok(())
     }

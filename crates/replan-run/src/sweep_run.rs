@@ -99,31 +99,7 @@ pub fn run_sweep(
     pool: &rayon::ThreadPool,
     reporter: &dyn Reporter,
 ) -> Result<SweepReport, JobError> {
-    let mut exp = Experiment::load(experiment)?;
-    let mut settings = Settings::default();
-    let file = || experiment.to_path_buf();
-    let episodes = settings.pick(
-        "episodes",
-        options.episodes,
-        Some((exp.file.episodes, file())),
-        exp.file.episodes,
-    );
-    check_seed_range(exp.file.seed0, episodes, "⟨episodes⟩")?;
-    // Only a flag overrides every cell; the file's value leaves per-entry `episodes` alone.
-    if options.episodes.is_some() {
-        exp.set_episodes(episodes);
-    }
-    if let Some(t) = options.train_timesteps {
-        if t == 0 || t > MAX_TRAIN_TIMESTEPS {
-            return Err(JobError::Input(format!(
-                "⟨train_timesteps⟩ {t}: expected 1 to {MAX_TRAIN_TIMESTEPS}"
-            )));
-        }
-        exp.set_train_timesteps(t);
-        settings.record("train_timesteps", &t, Source::Flag);
-    } else {
-        settings.record("train_timesteps", &"per train entry", Source::File(file()));
-    }
+    let (exp, mut settings) = load_experiment(experiment, options)?;
     let out = settings.pick(
         "out",
         options.out.clone(),
@@ -178,29 +154,9 @@ pub fn run_sweep(
     reporter.end();
     ran?;
     let merged = merge(&dir, &exp)?;
-    let table = if merged.missing.is_empty() {
-        let order = SummaryConfig {
-            strategy_order: merged.strategy_order,
-            ..SummaryConfig::default()
-        };
-        // the table `replan table` prints by default: training seeds aggregated
-        let summaries = summarise_with(&merged.records, &order);
-        let rows = aggregate_seeds(
-            &merged.records,
-            &summaries,
-            &merged.seed_groups,
-            &order.bootstrap,
-        );
-        let table = Table::with_spreads(&rows.summaries, &rows.spreads);
-        write_atomic(
-            &out.join(TABLE_MD_FILE),
-            table.to_string_in(TableFormat::Markdown).as_bytes(),
-        )?;
-        write_atomic(
-            &out.join(TABLE_TEX_FILE),
-            table.to_string_in(TableFormat::Latex).as_bytes(),
-        )?;
-        Some(table)
+    let missing = merged.missing.len();
+    let table = if missing == 0 {
+        Some(write_tables(&out, merged)?)
     } else {
         None
     };
@@ -211,9 +167,69 @@ pub fn run_sweep(
         ran: plan.run.len(),
         skipped: plan.skipped,
         table,
-        missing: merged.missing.len(),
+        missing,
         wall_s: t_all.elapsed().as_secs_f64(),
     })
+}
+
+/// The experiment with the options' overrides (episodes, training timesteps), and the settings
+/// record begun.
+fn load_experiment(
+    experiment: &Path,
+    options: &SweepConfig,
+) -> Result<(Experiment, Settings), JobError> {
+    let mut exp = Experiment::load(experiment)?;
+    let mut settings = Settings::default();
+    let file = || experiment.to_path_buf();
+    let episodes = settings.pick(
+        "episodes",
+        options.episodes,
+        Some((exp.file.episodes, file())),
+        exp.file.episodes,
+    );
+    check_seed_range(exp.file.seed0, episodes, "⟨episodes⟩")?;
+    // Only a flag overrides every cell; the file's value leaves per-entry `episodes` alone.
+    if options.episodes.is_some() {
+        exp.set_episodes(episodes);
+    }
+    if let Some(t) = options.train_timesteps {
+        if t == 0 || t > MAX_TRAIN_TIMESTEPS {
+            return Err(JobError::Input(format!(
+                "⟨train_timesteps⟩ {t}: expected 1 to {MAX_TRAIN_TIMESTEPS}"
+            )));
+        }
+        exp.set_train_timesteps(t);
+        settings.record("train_timesteps", &t, Source::Flag);
+    } else {
+        settings.record("train_timesteps", &"per train entry", Source::File(file()));
+    }
+    Ok((exp, settings))
+}
+
+/// The table `replan table` prints by default (training seeds aggregated), written as
+/// Markdown and LaTeX into the sweep folder.
+fn write_tables(out: &Path, merged: crate::sweep::Merged) -> Result<Table, JobError> {
+    let order = SummaryConfig {
+        strategy_order: merged.strategy_order,
+        ..SummaryConfig::default()
+    };
+    let summaries = summarise_with(&merged.records, &order);
+    let rows = aggregate_seeds(
+        &merged.records,
+        &summaries,
+        &merged.seed_groups,
+        &order.bootstrap,
+    );
+    let table = Table::with_spreads(&rows.summaries, &rows.spreads);
+    write_atomic(
+        &out.join(TABLE_MD_FILE),
+        table.to_string_in(TableFormat::Markdown).as_bytes(),
+    )?;
+    write_atomic(
+        &out.join(TABLE_TEX_FILE),
+        table.to_string_in(TableFormat::Latex).as_bytes(),
+    )?;
+    Ok(table)
 }
 
 /// An evaluation episode in progress units: about the CPU time of 35 training transitions
