@@ -315,3 +315,75 @@ fn eval_smoke_and_thread_count_determinism() {
     }
     assert_eq!(r["episodes"], 2);
 }
+
+#[test]
+fn table_headroom_share_in_every_format() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("ev");
+    let o = replan(&[
+        "--quiet",
+        "eval",
+        "--map",
+        "9",
+        "--strategy",
+        "no-replan,time-based,nav2-rate:hz=2,oracle",
+        "--episodes",
+        "12",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let dir_s = out.to_str().unwrap();
+    let pair = "time-based,oracle:continue=time-based";
+    let md = replan(&["table", dir_s, "--headroom", pair]);
+    let text = stdout(&md);
+    assert!(
+        text.contains("Headroom share of the SR gap between time-based"),
+        "{text}"
+    );
+    // every row but the rule and the oracle, the paired episodes of the block
+    assert!(
+        text.contains("| 9 | dijkstra + dwa | no-replan | 1 | 12 |"),
+        "{text}"
+    );
+    assert!(
+        text.contains("| 9 | dijkstra + dwa | nav2-rate:hz=2 | 1 | 12 |"),
+        "{text}"
+    );
+    assert!(
+        !text.contains("| 9 | dijkstra + dwa | time-based | 1 |"),
+        "{text}"
+    );
+    let csv = stdout(&replan(&[
+        "table",
+        dir_s,
+        "--headroom",
+        pair,
+        "--format",
+        "csv",
+    ]));
+    assert!(csv.contains("map,global,local,strategy,rule,oracle,training_seeds,episodes,gain_pp,gap_pp,share,share_lo,share_hi\n"), "{csv}");
+    let v = json(&replan(&[
+        "table",
+        dir_s,
+        "--headroom",
+        pair,
+        "--format",
+        "json",
+    ]));
+    let rows = v["headroom"].as_array().unwrap();
+    assert_eq!(rows.len(), 2);
+    // the share is the gain over the gap, both paired on the same seeds
+    for r in rows {
+        let (gain, gap) = (r["gain"].as_f64().unwrap(), r["gap"].as_f64().unwrap());
+        match r["share"].as_f64() {
+            Some(s) => assert!((s - gain / gap).abs() < 1e-12, "{r}"),
+            None => assert_eq!(gap, 0.0, "{r}"),
+        }
+    }
+    assert_eq!(v["rows"].as_array().unwrap().len(), 4);
+    for bad in ["time-based,time-based", "time-based", "time-based,wat"] {
+        let e = one_error_line(&replan(&["table", dir_s, "--headroom", bad]));
+        assert!(e.contains("--headroom"), "{e}");
+    }
+}

@@ -53,10 +53,10 @@ pub use crate::results_dir::{
     TABLE_TEX_FILE, TIMINGS_FILE, read_episodes_csv, records_as_written, write_atomic,
 };
 pub use crate::stats::{
-    BootstrapConfig, Interval, McNemar, PairedDifference, SeedAggregate, SignTest, Z_95,
-    bootstrap_mean, bootstrap_means, mcnemar, mcnemar_exact_p, mean, paired_difference,
-    paired_outcomes, paired_seed_difference, paired_values, sign_test, two_stage_bootstrap,
-    two_stage_bootstraps, wilson,
+    BootstrapConfig, HeadroomShare, Interval, McNemar, PairedDifference, SeedAggregate, SignTest,
+    Z_95, bootstrap_mean, bootstrap_means, headroom_share, mcnemar, mcnemar_exact_p, mean,
+    paired_difference, paired_outcomes, paired_seed_difference, paired_values, sign_test,
+    two_stage_bootstrap, two_stage_bootstraps, wilson,
 };
 pub use crate::tables::{
     Comparison, MetricComparison, PAPER_ROWS, PairSide, PairedRow, PaperRow, PaperTable,

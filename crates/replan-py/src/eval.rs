@@ -42,6 +42,10 @@ pub struct EvalOutput {
 /// # Errors
 /// [`ArgError`] on `strategy` for a name that does not parse or a tree that does not import.
 pub fn rule_candidates(names: &[String]) -> Result<Vec<Candidate<'static>>, ArgError> {
+    // No names: only the caller's policies or model run.
+    if names.iter().all(|n| n.trim().is_empty()) {
+        return Ok(Vec::new());
+    }
     let labels = parse_strategy_list(&names.join(","), false).map_err(|e| {
         if e.value.as_deref() == Some("dqn") {
             ArgError::new(
@@ -172,6 +176,7 @@ mod tests {
                 .collect()
         };
         assert_eq!(names(&["all"]), replan_strategies::RULE_STRATEGIES.to_vec());
+        assert!(names(&[]).is_empty());
         assert_eq!(names(&["random", "all", "random"]).len(), 6);
         assert_eq!(
             names(&["nav2-rate:hz=2.0,time-based", "nav2-speed"]),

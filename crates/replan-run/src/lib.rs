@@ -14,6 +14,7 @@ pub mod dqn;
 mod eval_job;
 mod eval_request;
 pub mod experiment;
+mod headroom_table;
 mod job;
 mod rows;
 mod scenario_export;
@@ -38,6 +39,7 @@ pub use crate::eval_job::{
 pub use crate::eval_request::{
     DEFAULT_EPISODES, DEFAULT_STRATEGY, EvalRequest, default_out, single_env,
 };
+pub use crate::headroom_table::{HeadroomRow, headroom_rows, render_headroom};
 pub use crate::job::{
     BoxedFactory, ConfigFault, JobError, MODEL_FILE, Reporter, SavedCheckpoint, Silent, TrainJob,
     TrainReport, TrainRun, named_policy, policy_factory, rule_factory,

@@ -13,6 +13,7 @@ use replan_eval::{
 use replan_pomdp::SettingError;
 
 use crate::experiment::JobKind;
+use crate::headroom_table::{headroom_rows, render_headroom};
 use crate::job::JobError;
 use crate::sweep::{EXPERIMENT_COPY_FILE, SweepDir, merge};
 
@@ -29,6 +30,8 @@ pub struct TableRequest {
     pub per_seed: bool,
     /// Also the replanning metrics (`replanning.csv`).
     pub replan_metrics: bool,
+    /// `RULE,ORACLE`: the headroom share of every other row (docs/metrics.md).
+    pub headroom: Option<String>,
 }
 
 /// The rendered table and a warning for the user (unfinished jobs), if any.
@@ -153,7 +156,11 @@ impl TableRequest {
         ) = records_of(&a.dir)?;
         let groups = if a.per_seed { Vec::new() } else { groups };
         let paired = match &a.paired {
-            Some(p) => Some(parse_pair(p, &labels, &groups)?),
+            Some(p) => Some(parse_pair("paired", p, &labels, &groups)?),
+            None => None,
+        };
+        let headroom = match &a.headroom {
+            Some(p) => Some(parse_pair("headroom", p, &labels, &[])?),
             None => None,
         };
         let replanning = if a.replan_metrics {
@@ -180,12 +187,31 @@ impl TableRequest {
         let summaries = summarise_with(&records, &options);
         let rows = aggregate_seeds(&records, &summaries, &groups, &options.bootstrap);
         let table = Table::with_spreads(&rows.summaries, &rows.spreads);
+        let headroom = match &headroom {
+            Some((r, o)) => Some((
+                (r.as_str(), o.as_str()),
+                headroom_rows(
+                    &records,
+                    &rows.summaries,
+                    &groups,
+                    (r, o),
+                    &options.bootstrap,
+                )?,
+            )),
+            None => None,
+        };
         let format = match output {
             Output::Json => {
-                return Ok(TableOutput {
-                    text: table.to_json(),
-                    warning,
-                });
+                let text = match &headroom {
+                    None => table.to_json(),
+                    Some((_, rows)) => format!(
+                        "{{\"rows\":{},\"headroom\":{}}}",
+                        table.to_json().trim_end(),
+                        serde_json::to_string(rows)
+                            .map_err(|e| JobError::Failed(format!("headroom rows: {e}")))?
+                    ),
+                };
+                return Ok(TableOutput { text, warning });
             }
             Output::Table(f) => f,
         };
@@ -208,6 +234,9 @@ impl TableRequest {
                 .into());
             }
             render_paired(&mut text, format, &x, &y, &rows);
+        }
+        if let Some((pair, rows)) = &headroom {
+            render_headroom(&mut text, format, *pair, rows);
         }
         if let Some(rows) = replanning {
             text.push('\n');
@@ -241,7 +270,9 @@ fn shown_labels(labels: &[String], groups: &[SeedGroup]) -> Vec<String> {
     out
 }
 
+/// `A,B` of `setting` (`paired`, `headroom`): two different labels of the rows as shown.
 fn parse_pair(
+    setting: &'static str,
     p: &str,
     labels: &[String],
     groups: &[SeedGroup],
@@ -249,7 +280,7 @@ fn parse_pair(
     let (x, y) = p
         .split_once(',')
         .map(|(x, y)| (x.trim().to_owned(), y.trim().to_owned()))
-        .ok_or_else(|| SettingError::new("paired", p, "expected A,B (two strategy labels)"))?;
+        .ok_or_else(|| SettingError::new(setting, p, "expected A,B (two strategy labels)"))?;
     let shown = shown_labels(labels, groups);
     for s in [&x, &y] {
         if let Some(g) = groups
@@ -257,7 +288,7 @@ fn parse_pair(
             .find(|g| g.members.iter().any(|(_, m)| m == s))
         {
             return Err(SettingError::new(
-                "paired",
+                setting,
                 p,
                 format!(
                     "{s:?} is one training seed of {:?}; pass {:?} (paired within each seed) or add {}",
@@ -269,7 +300,7 @@ fn parse_pair(
         }
         if !shown.contains(s) {
             return Err(SettingError::new(
-                "paired",
+                setting,
                 p,
                 format!(
                     "no strategy {s:?} in this folder (expected one of {})",
@@ -280,7 +311,7 @@ fn parse_pair(
     }
     if x == y {
         return Err(SettingError::new(
-            "paired",
+            setting,
             p,
             "expected two different strategies",
         ));

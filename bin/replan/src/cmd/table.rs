@@ -33,6 +33,11 @@ pub struct TableArgs {
     /// (replanning.csv; docs/metrics.md).
     #[arg(long)]
     pub replan_metrics: bool,
+    /// Add the headroom share of every other row: (SR_X - SR_RULE) / (SR_ORACLE - SR_RULE),
+    /// the share of the gap between a rule and the oracle that X closes, paired on common
+    /// seeds, with a two-stage interval for a DQN trained with several seeds (docs/metrics.md).
+    #[arg(long, value_name = "RULE,ORACLE")]
+    pub headroom: Option<String>,
 }
 
 #[allow(clippy::print_stderr)] // a warning beside the table on stdout
@@ -43,6 +48,7 @@ pub fn run(a: TableArgs) -> Result<()> {
         paired: a.paired,
         per_seed: a.per_seed,
         replan_metrics: a.replan_metrics,
+        headroom: a.headroom,
     }
     .run()
     .map_err(job_error)?;
