@@ -6,39 +6,15 @@
 use pulp::{Arch, Simd, WithSimd};
 
 use crate::adam::Adam;
-use crate::config::{IsWeights, LearnerKind};
+use crate::config::LearnerKind;
 use crate::error::DqnError;
 use crate::gemm::{arch, dispatch};
 use crate::learner_candle::CandleNets;
+pub use crate::loss::{LossConfig, PriorityError, StepResult};
 use crate::mlp_grad::GradKernel;
 use crate::mlp_infer::QMlp;
 use crate::params::{ONLINE_PREFIX, ParamRef, dims_of, param_values, sorted_params};
 use crate::replay::Batch;
-
-/// Which error the PER priorities use.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum PriorityError {
-    /// |Q(s,0) - Q(s,1)| (the paper's).
-    QDiff,
-    /// |Q(s,a) - target|.
-    Td,
-}
-
-/// Loss settings of a gradient step.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct LossConfig {
-    pub gamma: f64,
-    pub max_grad_norm: f64,
-    pub is_weights: IsWeights,
-}
-
-/// Outcome of one gradient step.
-#[derive(Debug, Clone, PartialEq)]
-pub struct StepResult {
-    pub loss: f32,
-    /// Errors for the priorities, computed with the pre-step online net (empty if not asked).
-    pub priority_errors: Vec<f64>,
-}
 
 /// Online + target networks with their optimiser.
 pub struct Learner {
@@ -202,6 +178,7 @@ impl Learner {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::config::IsWeights;
     use crate::init::pytorch_default_init;
     use nav_world::rng::{below, stream_rng, uniform};
 

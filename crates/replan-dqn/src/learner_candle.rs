@@ -11,7 +11,7 @@ use candle_core::{D, Device, Tensor};
 use crate::adam::{Adam, clip_grad_norm};
 use crate::config::IsWeights;
 use crate::error::DqnError;
-use crate::learner::{LossConfig, PriorityError, StepResult};
+use crate::loss::{LossConfig, PriorityError, StepResult};
 use crate::mlp_infer::QMlp;
 use crate::params::{ONLINE_PREFIX, TARGET_PREFIX, dims_of, param_values_mut, sorted_params};
 use crate::qnet::QNet;

@@ -15,6 +15,7 @@ mod gemm;
 mod init;
 mod learner;
 mod learner_candle;
+mod loss;
 mod mlp_grad;
 mod mlp_infer;
 mod params;

@@ -20,7 +20,7 @@ use pulp::Simd;
 use crate::adam::{Adam, clip_grad_norm};
 use crate::config::IsWeights;
 use crate::gemm::{COL_MULTIPLE, MAX_INNER, Product, Sum, candle_sum, product};
-use crate::learner::{LossConfig, PriorityError, StepResult};
+use crate::loss::{LossConfig, PriorityError, StepResult};
 use crate::mlp_infer::QMlp;
 use crate::params::{ParamRef, param_values_mut};
 use crate::replay::Batch;
