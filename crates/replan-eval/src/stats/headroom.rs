@@ -120,7 +120,7 @@ mod tests {
             &[1, 1, 0, 0, 0, 0, 0, 0],
             &[1, 1, 1, 1, 1, 1, 0, 0],
         );
-        let h = headroom_share(&[t.clone()], &cfg).unwrap();
+        let h = headroom_share(std::slice::from_ref(&t), &cfg).unwrap();
         assert_eq!((h.gain, h.gap, h.share), (0.25, 0.5, Some(0.5)));
         let ci = h.interval.unwrap();
         assert!(ci.lo <= 0.5 && 0.5 <= ci.hi, "{ci:?}");
