@@ -47,6 +47,7 @@ pub mod observation;
 mod outcome;
 mod policy;
 pub mod reward;
+mod rollout;
 mod setting;
 mod sim;
 mod spec;
@@ -59,6 +60,9 @@ pub use crate::env_api::{Action, Env, OBS_DIM, Step};
 pub use crate::error::{EnvError, RejectRule, Rejections};
 pub use crate::outcome::EpisodeEnd;
 pub use crate::policy::{CostmapView, PolicyContext, ReplanPolicy};
+pub use crate::rollout::{
+    BranchEnd, BranchValue, ForkError, clone_policy, fork_branch, play_branch,
+};
 pub use crate::setting::{SettingError, spell_refs};
 pub use crate::sim::{SimObservation, Simulator};
 pub use crate::spec::{
