@@ -32,11 +32,7 @@ pub fn keyword(setting: &str) -> &str {
 impl From<replan_pomdp::SettingError> for ArgError {
     /// The setting as its keyword, other settings it mentions spelled as keywords too.
     fn from(e: replan_pomdp::SettingError) -> Self {
-        let arg: &'static str = match e.setting {
-            "global" => "global_planner",
-            "local" => "local_planner",
-            s => s,
-        };
+        let arg = keyword(e.setting);
         let spell = |s: &str| keyword(s).to_owned();
         let problem = replan_pomdp::spell_refs(&e.problem, &spell);
         match &e.value {
