@@ -501,11 +501,13 @@ mod tests {
             wall_ms: 12.5,
             plan_ms: 0.25,
             control_steps: 300,
+            decisions: 120,
+            decide_ms: 1.5,
         }])
         .unwrap();
         assert_eq!(
             fs::read_to_string(rd.file(TIMINGS_FILE)).unwrap(),
-            "seed,strategy,wall_ms,plan_ms,control_steps\n4,dqn,12.500000,0.250000,300\n"
+            "seed,strategy,wall_ms,plan_ms,control_steps,decisions,decide_ms\n4,dqn,12.500000,0.250000,300,120,1.500000\n"
         );
         rd.write_config(&Cfg {
             episodes: 100,

@@ -13,6 +13,7 @@ use nav_world::rng::{self, SimRng, stream};
 use nav_world::{Costmap, Pose, StaticLayer, Vec2, downsample_scan, scan_points};
 
 use crate::config::{CONTROL_DT_S, EnvConfig, RngSource};
+use crate::env_access::EnvAccess;
 use crate::env_api::{Action, Env, OBS_DIM, Step};
 use crate::error::{EnvError, RejectRule, Rejections};
 use crate::observation::{TRAJECTORY_WINDOW, build_observation};
@@ -553,6 +554,7 @@ impl ReplanEnv {
                 hits: &self.sim.observation().hits,
                 robot_radius_m: self.cfg.robot_radius_m,
             },
+            env: Some(EnvAccess::new(self)),
         }
     }
 
@@ -595,6 +597,17 @@ impl ReplanEnv {
         let mut e = self.clone();
         e.trace = None;
         e
+    }
+
+    /// Puts `obstacles` in the world in place of the current ones; the current observation
+    /// (what the robot has already seen) stays. For predicted worlds ([`EnvAccess::believing`]).
+    pub(crate) fn replace_obstacles(&mut self, obstacles: &[nav_agents::Obstacle]) {
+        self.sim.replace_obstacles(obstacles);
+    }
+
+    /// The local planner's maximum speed, m/s (OT = OL / this).
+    pub fn max_speed(&self) -> f64 {
+        self.local.max_speed()
     }
 }
 

@@ -41,6 +41,7 @@
 
 mod config;
 mod env;
+mod env_access;
 mod env_api;
 mod error;
 pub mod observation;
@@ -56,12 +57,13 @@ mod trace;
 
 pub use crate::config::{CONTROL_DT_S, EnvConfig, Fidelity, RngSource, UnknownRngSource};
 pub use crate::env::{Accepted, EpisodeInfo, ReplanEnv, StepOutcome};
+pub use crate::env_access::EnvAccess;
 pub use crate::env_api::{Action, Env, OBS_DIM, Step};
 pub use crate::error::{EnvError, RejectRule, Rejections};
 pub use crate::outcome::EpisodeEnd;
 pub use crate::policy::{CostmapView, PolicyContext, ReplanPolicy};
 pub use crate::rollout::{
-    BranchEnd, BranchValue, ForkError, clone_policy, fork_branch, play_branch,
+    BranchEnd, BranchValue, ForkError, clone_policy, fork_branch, play_branch, play_branch_until,
 };
 pub use crate::setting::{SettingError, spell_refs};
 pub use crate::sim::{SimObservation, Simulator};

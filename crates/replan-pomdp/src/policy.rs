@@ -1,5 +1,6 @@
 use nav_world::{Cell, Pose, StaticLayer, Twist, Vec2};
 
+use crate::env_access::EnvAccess;
 use crate::env_api::{Action, OBS_DIM};
 
 /// What the global planner would see at a decision: the static map plus the current scan hits
@@ -43,6 +44,8 @@ pub struct PolicyContext<'a> {
     pub replans: u32,
     /// The planner's current view of the world.
     pub costmap: CostmapView<'a>,
+    /// Forks of the environment, for lookahead strategies; `None` outside an environment.
+    pub env: Option<EnvAccess<'a>>,
 }
 
 impl<'a> PolicyContext<'a> {
@@ -77,6 +80,7 @@ impl<'a> PolicyContext<'a> {
                 hits: &[],
                 robot_radius_m: nav_world::ROBOT_RADIUS_M,
             },
+            env: None,
         }
     }
 }

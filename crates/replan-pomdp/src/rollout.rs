@@ -129,6 +129,23 @@ pub fn play_branch(
     BranchValue::of(env)
 }
 
+/// Plays `first` on `env`, then `continuation`, until the episode ends or its control-step
+/// count reaches `until_control_step` (a horizon in time, so branches whose first actions last
+/// 1 and K control steps end at the same time, give or take one POMDP step).
+pub fn play_branch_until(
+    env: &mut ReplanEnv,
+    first: Action,
+    continuation: &mut dyn ReplanPolicy,
+    until_control_step: u32,
+) -> BranchValue {
+    env.step_action(first);
+    while !env.is_done() && env.info().control_steps < until_control_step {
+        let a = continuation.act(&env.policy_context());
+        env.step_action(a);
+    }
+    BranchValue::of(env)
+}
+
 /// Forks `env` and plays one branch on the fork; `env` itself is not touched.
 ///
 /// # Errors

@@ -69,6 +69,14 @@ impl Simulator {
         self.observe();
     }
 
+    /// Replaces the obstacles (a predicted world) without observing: the current observation
+    /// stays what the robot saw.
+    pub fn replace_obstacles(&mut self, obstacles: &[Obstacle]) {
+        self.obstacles.clear();
+        self.obstacles.extend_from_slice(obstacles);
+        self.paint_obstacles();
+    }
+
     fn paint_obstacles(&mut self) {
         self.centres.clear();
         self.centres.extend(self.obstacles.iter().map(|o| o.pos));

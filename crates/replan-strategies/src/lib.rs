@@ -32,6 +32,7 @@
 
 pub mod bt;
 mod list;
+pub mod lookahead;
 pub mod nav2;
 mod oracle_spec;
 pub mod rules;

@@ -31,6 +31,7 @@ use serde::de::{self, Deserializer, MapAccess, Visitor};
 use serde::{Deserialize, Serialize, Serializer};
 
 use crate::bt::{self, BtError};
+use crate::lookahead::{Lookahead, LookaheadSpec};
 use crate::nav2::{Bound, BtPolicy, Nav2Kind, NodeSpec, Param};
 use crate::rules::{ALL_BUILTIN, build_rule_with, rule_params};
 use replan_pomdp::Action;
@@ -48,6 +49,8 @@ pub enum StrategySpec {
     Nav2 { kind: Nav2Kind, values: Vec<f64> },
     /// A Nav2 behaviour-tree file, as written.
     Bt(PathBuf),
+    /// A lookahead (docs/metrics.md §6); its continuation is canonical.
+    Lookahead(Box<LookaheadSpec>),
 }
 
 /// A strategy string or table that does not parse or validate (one line).
@@ -74,6 +77,7 @@ impl StrategySpec {
         let mut v: Vec<&'static str> = ALL_BUILTIN.to_vec();
         v.extend(Nav2Kind::ALL.iter().map(|k| k.name()));
         v.push("bt:FILE.xml");
+        v.push("lookahead:belief=truth|visible|tracked");
         v
     }
 
@@ -83,6 +87,7 @@ impl StrategySpec {
             StrategySpec::Rule { name, .. } => name,
             StrategySpec::Nav2 { kind, .. } => kind.name(),
             StrategySpec::Bt(_) => "bt",
+            StrategySpec::Lookahead(_) => "lookahead",
         }
     }
 
@@ -120,14 +125,14 @@ impl StrategySpec {
         match self {
             StrategySpec::Rule { name, .. } => rule_params(name),
             StrategySpec::Nav2 { kind, .. } => kind.params(),
-            StrategySpec::Bt(_) => &[],
+            StrategySpec::Bt(_) | StrategySpec::Lookahead(_) => &[],
         }
     }
 
     fn values(&self) -> &[f64] {
         match self {
             StrategySpec::Rule { values, .. } | StrategySpec::Nav2 { values, .. } => values,
-            StrategySpec::Bt(_) => &[],
+            StrategySpec::Bt(_) | StrategySpec::Lookahead(_) => &[],
         }
     }
 
@@ -169,7 +174,9 @@ impl StrategySpec {
                 }
             }
             StrategySpec::Rule { name, .. } => StrategySpec::Rule { name, values },
-            StrategySpec::Bt(_) => unreachable!("a tree file has no parameters"),
+            StrategySpec::Bt(_) | StrategySpec::Lookahead(_) => {
+                unreachable!("takes no numeric parameters")
+            }
         })
     }
 
@@ -177,6 +184,14 @@ impl StrategySpec {
     pub fn relative_to(&self, base: &Path) -> StrategySpec {
         match self {
             StrategySpec::Bt(p) if p.is_relative() => StrategySpec::Bt(base.join(p)),
+            StrategySpec::Lookahead(l) => match l.continuation.parse::<StrategySpec>() {
+                Ok(p @ StrategySpec::Bt(_)) => {
+                    let mut l = l.clone();
+                    l.continuation = p.relative_to(base).to_string();
+                    StrategySpec::Lookahead(l)
+                }
+                _ => self.clone(),
+            },
             s => s.clone(),
         }
     }
@@ -204,6 +219,16 @@ impl StrategySpec {
                 Prepared {
                     kind: PreparedKind::Tree(BtPolicy::new(self.label(), imported.tree)),
                     ignored: imported.ignored,
+                }
+            }
+            StrategySpec::Lookahead(l) => {
+                let continuation = l.continuation.parse::<StrategySpec>()?.prepare()?;
+                Prepared {
+                    ignored: continuation.ignored.clone(),
+                    kind: PreparedKind::Lookahead {
+                        spec: l.clone(),
+                        continuation: Box::new(continuation),
+                    },
                 }
             }
         })
@@ -241,6 +266,10 @@ enum PreparedKind {
         label: String,
     },
     Tree(BtPolicy),
+    Lookahead {
+        spec: Box<LookaheadSpec>,
+        continuation: Box<Prepared>,
+    },
 }
 
 impl Prepared {
@@ -264,6 +293,13 @@ impl Prepared {
                 }
             }
             PreparedKind::Tree(p) => Box::new(p.clone()),
+            PreparedKind::Lookahead { spec, continuation } => {
+                // The parser admits only rules as P, and every rule can be copied.
+                match Lookahead::new((**spec).clone(), continuation.build()) {
+                    Some(l) => Box::new(l),
+                    None => continuation.build(),
+                }
+            }
         }
     }
 
@@ -347,6 +383,9 @@ impl FromStr for StrategySpec {
             Some((n, r)) => (n.trim(), Some(r.trim())),
             None => (s, None),
         };
+        if name == "lookahead" {
+            return parse_lookahead(s);
+        }
         if name == "bt" {
             return match rest {
                 Some(f) if !f.is_empty() => Ok(StrategySpec::Bt(PathBuf::from(f))),
@@ -392,10 +431,41 @@ impl FromStr for StrategySpec {
     }
 }
 
+/// A `lookahead:...` name with its continuation checked and made canonical.
+fn parse_lookahead(s: &str) -> Result<StrategySpec, SpecError> {
+    let mut l = match LookaheadSpec::parse(s) {
+        Some(r) => r?,
+        None => return Err(param_err("lookahead", "expected lookahead:belief=...")),
+    };
+    let p: StrategySpec = l.continuation.parse().map_err(|e| match e {
+        SpecError::Unknown { name } => param_err(
+            "lookahead",
+            format!(
+                "continue={name} is unknown (expected one of {})",
+                ALL_BUILTIN.join(", ")
+            ),
+        ),
+        e => param_err("lookahead", format!("continue={e}")),
+    })?;
+    // Branches copy P mid-episode; a behaviour tree's node state cannot be copied.
+    if !matches!(p, StrategySpec::Rule { .. }) {
+        return Err(param_err(
+            "lookahead",
+            format!(
+                "continue={p}: expected a rule strategy (one of {})",
+                ALL_BUILTIN.join(", ")
+            ),
+        ));
+    }
+    l.continuation = p.to_string();
+    Ok(StrategySpec::Lookahead(Box::new(l)))
+}
+
 impl fmt::Display for StrategySpec {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         match self {
             StrategySpec::Bt(p) => write!(f, "bt:{}", p.display()),
+            StrategySpec::Lookahead(l) => write!(f, "{l}"),
             StrategySpec::Rule { .. } | StrategySpec::Nav2 { .. } => {
                 f.write_str(self.name())?;
                 let mut sep = ':';

@@ -27,6 +27,7 @@ pub(crate) fn episode_run(
     map_label: &str,
     strategy: &str,
     started: Instant,
+    decide: std::time::Duration,
 ) -> EpisodeRun {
     let info = env.info();
     let cfg = env.config();
@@ -51,6 +52,8 @@ pub(crate) fn episode_run(
         wall_ms: started.elapsed().as_secs_f64() * 1e3,
         plan_ms: env.plan_wall_time().as_secs_f64() * 1e3,
         control_steps: u64::from(info.control_steps),
+        decisions: u64::from(info.decisions),
+        decide_ms: decide.as_secs_f64() * 1e3,
     };
     EpisodeRun {
         record: EpisodeRecord::from_outcome(raw),

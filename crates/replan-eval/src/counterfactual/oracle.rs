@@ -188,11 +188,14 @@ pub fn run_actor_episode(
     let t0 = Instant::now();
     actor.reset(seed);
     env.try_reset(seed)?;
+    let mut decide = std::time::Duration::ZERO;
     while !env.is_done() {
+        let t = Instant::now();
         let a = actor.decide(env)?;
+        decide += t.elapsed();
         env.step_action(a);
     }
-    Ok(episode_run(env, seed, map_label, strategy, t0))
+    Ok(episode_run(env, seed, map_label, strategy, t0, decide))
 }
 
 /// The oracle's evaluation of one cell: the same records as [`crate::run_cell`], in seed order.

@@ -138,10 +138,13 @@ pub fn run_counterfactual_episode(
     let mut partial: Vec<Partial> = Vec::new();
     // The value after each played step, for the reused taken branches.
     let mut played: Vec<BranchValue> = Vec::new();
+    let mut decide = std::time::Duration::ZERO;
     while !env.is_done() {
         let decision = env.info().decisions;
         let control_step = env.info().control_steps;
+        let t = Instant::now();
         let taken = actor.decide(env)?;
+        decide += t.elapsed();
         let p = continuation.act(&env.policy_context());
         if reuse && p != taken {
             return Err(ForkError::NotReplayable {
@@ -186,7 +189,7 @@ pub fn run_counterfactual_episode(
             )
         })
         .collect();
-    let run = episode_run(env, seed, labels.map, labels.strategy, t0);
+    let run = episode_run(env, seed, labels.map, labels.strategy, t0, decide);
     let played_return = played.last().map_or(0.0, |v| v.value);
     let regret = episode_regret(&rows, played_return, &run, cfg, seed, labels);
     Ok(CounterfactualEpisode {

@@ -362,11 +362,14 @@ fn traced_episode(
     env.enable_trace(true);
     actor.reset(seed);
     env.try_reset(seed)?;
+    let mut decide = std::time::Duration::ZERO;
     while !env.is_done() {
+        let t = Instant::now();
         let a = actor.decide(env)?;
+        decide += t.elapsed();
         env.step_action(a);
     }
-    let run = episode_run(env, seed, &cell.map_label, &cell.strategy, t0);
+    let run = episode_run(env, seed, &cell.map_label, &cell.strategy, t0, decide);
     let cfg = env.config();
     let mut m = match env.trace() {
         Some(t) => metrics_of_trace(

@@ -139,6 +139,13 @@ pub struct TimingRecord {
     pub plan_ms: f64,
     /// Control steps of the episode.
     pub control_steps: u64,
+    /// POMDP decisions of the episode (absent from folders written before it: 0).
+    #[serde(default)]
+    pub decisions: u64,
+    /// Wall time spent choosing actions (the strategy's own cost: a lookahead's rollouts, a
+    /// network's forward pass), milliseconds.
+    #[serde(default)]
+    pub decide_ms: f64,
 }
 
 #[cfg(test)]

@@ -50,8 +50,11 @@ pub fn run_episode(
     let t0 = Instant::now();
     policy.reset(seed);
     env.try_reset(seed)?;
+    let mut decide = std::time::Duration::ZERO;
     while !env.is_done() {
+        let t = Instant::now();
         let action = policy.act(&env.policy_context());
+        decide += t.elapsed();
         env.step_action(action);
     }
     let info = env.info();
@@ -61,6 +64,8 @@ pub fn run_episode(
         wall_ms: t0.elapsed().as_secs_f64() * 1e3,
         plan_ms: env.plan_wall_time().as_secs_f64() * 1e3,
         control_steps: info.control_steps as u64,
+        decisions: u64::from(info.decisions),
+        decide_ms: decide.as_secs_f64() * 1e3,
     };
     Ok(EpisodeRun {
         record: episode_record(env, map_label, strategy),

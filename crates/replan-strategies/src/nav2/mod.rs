@@ -357,6 +357,7 @@ pub(crate) mod test_util {
                     hits: &[],
                     robot_radius_m: 1.0,
                 },
+                env: None,
             }
         }
     }

@@ -1,0 +1,62 @@
+//! What a lookahead strategy may do with the environment at a decision: fork it. A fork is the
+//! robot's own machinery (static map, planners with their random streams, path, goal, the
+//! current scan) plus a world of obstacles; [`EnvAccess::believing`] puts the strategy's own
+//! estimate in that world, so a strategy that forks only that way never reads the hidden state.
+//! [`EnvAccess::truth`] and [`EnvAccess::true_obstacles`] read the hidden state (the oracle's
+//! information); the lookahead rungs that may use them say so (docs/metrics.md §6), and a test
+//! scrambles the hidden state to prove the others do not.
+
+use nav_agents::Obstacle;
+
+use crate::env::ReplanEnv;
+
+/// A handle on the environment a decision is made in (see the module docs).
+#[derive(Clone, Copy)]
+pub struct EnvAccess<'a> {
+    env: &'a ReplanEnv,
+}
+
+impl<'a> EnvAccess<'a> {
+    pub(crate) fn new(env: &'a ReplanEnv) -> Self {
+        Self { env }
+    }
+
+    /// A fork whose obstacles are `obstacles` instead of the true ones; the robot, its maps,
+    /// planners, streams and current observation are the episode's. Records no trace.
+    pub fn believing(&self, obstacles: &[Obstacle]) -> ReplanEnv {
+        let mut e = self.env.fork();
+        e.replace_obstacles(obstacles);
+        e
+    }
+
+    /// A fork of the true episode (hidden state included).
+    pub fn truth(&self) -> ReplanEnv {
+        self.env.fork()
+    }
+
+    /// The true obstacles, hidden state included.
+    pub fn true_obstacles(&self) -> &'a [Obstacle] {
+        self.env.simulator().obstacles()
+    }
+
+    /// The robot's goal.
+    pub fn goal(&self) -> nav_world::Vec2 {
+        self.env.goal()
+    }
+
+    /// The configured POMDP step length of a replan, in control steps.
+    pub fn replan_steps(&self) -> u32 {
+        self.env.config().replan_steps
+    }
+
+    /// The local planner's maximum speed, m/s.
+    pub fn max_speed(&self) -> f64 {
+        self.env.max_speed()
+    }
+}
+
+impl std::fmt::Debug for EnvAccess<'_> {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str("EnvAccess")
+    }
+}

@@ -1,0 +1,367 @@
+//! The lookahead's name: `lookahead:belief=B[:key=value ...][:continue=P]`, `:` between the
+//! options because strategy lists are split at commas. P's own parameters follow it
+//! (`continue=stuck-based:stuck_time=5`). Keys (docs/metrics.md §6):
+//!
+//! - `belief=truth|visible|tracked`: what the predicted world holds (required);
+//! - `model=cv|ctrv|social-force`: how tracked obstacles move (tracked only);
+//! - `samples=K`, `risk=mean|worst`: K sampled futures of the estimate, scored by their mean or
+//!   their worst (tracked only);
+//! - `memory=T`: seconds an obstacle out of sight stays in the belief (visible, tracked);
+//! - `horizon=S`: simulated seconds per branch, or `end` (to the episode's end);
+//! - `every=k`: look ahead at most every k control steps; between, P decides;
+//! - `continue=P`: the continuation policy (default `time-based`).
+//!
+//! The canonical form leaves out keys at their default.
+
+use std::fmt;
+
+use crate::oracle_spec::DEFAULT_CONTINUATION;
+use crate::spec::SpecError;
+
+/// What the predicted world knows of the obstacles.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Belief {
+    /// Every obstacle with its true state and model (the oracle's information).
+    Truth,
+    /// The obstacles the lidar sees (or saw within `memory`), with their true state and model.
+    Visible,
+    /// Obstacles estimated from the robot's own scans (`Tracker`), moved by `model`.
+    Tracked,
+}
+
+impl Belief {
+    pub const ALL: [Belief; 3] = [Belief::Truth, Belief::Visible, Belief::Tracked];
+
+    pub fn name(self) -> &'static str {
+        match self {
+            Belief::Truth => "truth",
+            Belief::Visible => "visible",
+            Belief::Tracked => "tracked",
+        }
+    }
+}
+
+/// How a tracked obstacle moves in the predicted world.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum TrackModel {
+    /// Constant velocity, straight on.
+    Cv,
+    /// Constant speed and turn rate (the scenarios' point-mass model, fitted).
+    Ctrv,
+    /// The social-force model (docs/original-behaviour.md §3.3) from the estimated state: it
+    /// relaxes towards its constant-turn target and is pushed by the robot.
+    SocialForce,
+}
+
+impl TrackModel {
+    pub const ALL: [TrackModel; 3] = [TrackModel::Cv, TrackModel::Ctrv, TrackModel::SocialForce];
+
+    pub fn name(self) -> &'static str {
+        match self {
+            TrackModel::Cv => "cv",
+            TrackModel::Ctrv => "ctrv",
+            TrackModel::SocialForce => "social-force",
+        }
+    }
+}
+
+/// How the K sampled futures of one action make its score.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Risk {
+    Mean,
+    Worst,
+}
+
+impl Risk {
+    pub const ALL: [Risk; 2] = [Risk::Mean, Risk::Worst];
+
+    pub fn name(self) -> &'static str {
+        match self {
+            Risk::Mean => "mean",
+            Risk::Worst => "worst",
+        }
+    }
+}
+
+/// A parsed `lookahead:...` strategy name.
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+pub struct LookaheadSpec {
+    pub belief: Belief,
+    pub model: TrackModel,
+    /// Sampled futures per action, >= 1.
+    pub samples: u32,
+    pub risk: Risk,
+    /// Seconds an unseen obstacle stays in the belief.
+    pub memory_s: f64,
+    /// Simulated seconds per branch; `None`: to the episode's end.
+    pub horizon_s: Option<f64>,
+    /// Look ahead at most every this many control steps, >= 1.
+    pub every: u32,
+    /// The continuation policy's strategy name.
+    pub continuation: String,
+}
+
+/// The defaults, chosen by the measurements in docs/findings.md ("The ladder").
+pub const DEFAULT_MODEL: TrackModel = TrackModel::Ctrv;
+pub const DEFAULT_SAMPLES: u32 = 1;
+pub const DEFAULT_RISK: Risk = Risk::Mean;
+pub const DEFAULT_MEMORY_S: f64 = 2.0;
+pub const DEFAULT_HORIZON_S: Option<f64> = Some(4.0);
+pub const DEFAULT_EVERY: u32 = 1;
+
+/// The keys of the name, in canonical order.
+const KEYS: [&str; 8] = [
+    "belief", "model", "samples", "risk", "memory", "horizon", "every", "continue",
+];
+
+/// Most sampled futures, horizon seconds and period (a decision must stay affordable).
+const MAX_SAMPLES: u32 = 64;
+const MAX_HORIZON_S: f64 = 600.0;
+const MAX_EVERY: u32 = 10_000;
+
+fn bad(message: impl Into<String>) -> SpecError {
+    SpecError::Param {
+        strategy: "lookahead".to_owned(),
+        message: message.into(),
+    }
+}
+
+fn pick<T: Copy>(
+    key: &str,
+    value: &str,
+    all: &[T],
+    name: fn(T) -> &'static str,
+) -> Result<T, SpecError> {
+    all.iter()
+        .copied()
+        .find(|v| name(*v) == value)
+        .ok_or_else(|| {
+            let names: Vec<&str> = all.iter().map(|v| name(*v)).collect();
+            bad(format!(
+                "{key}={value:?}: expected one of {}",
+                names.join(", ")
+            ))
+        })
+}
+
+fn number(key: &str, value: &str, what: &str, ok: impl Fn(f64) -> bool) -> Result<f64, SpecError> {
+    match value.parse::<f64>() {
+        Ok(v) if v.is_finite() && ok(v) => Ok(v),
+        _ => Err(bad(format!("{key}={value:?}: expected {what}"))),
+    }
+}
+
+fn count(key: &str, value: &str, max: u32) -> Result<u32, SpecError> {
+    match value.parse::<u32>() {
+        Ok(v) if (1..=max).contains(&v) => Ok(v),
+        _ => Err(bad(format!(
+            "{key}={value:?}: expected a whole number from 1 to {max}"
+        ))),
+    }
+}
+
+impl LookaheadSpec {
+    /// `None` when `name` is not a lookahead name; `Some(Err(reason))` when it is one but
+    /// malformed.
+    pub fn parse(name: &str) -> Option<Result<LookaheadSpec, SpecError>> {
+        let mut parts = name.trim().split(':');
+        if parts.next().map(str::trim) != Some("lookahead") {
+            return None;
+        }
+        Some(Self::parse_options(parts))
+    }
+
+    fn parse_options<'a>(parts: impl Iterator<Item = &'a str>) -> Result<LookaheadSpec, SpecError> {
+        let mut spec = LookaheadSpec {
+            belief: Belief::Tracked,
+            model: DEFAULT_MODEL,
+            samples: DEFAULT_SAMPLES,
+            risk: DEFAULT_RISK,
+            memory_s: DEFAULT_MEMORY_S,
+            horizon_s: DEFAULT_HORIZON_S,
+            every: DEFAULT_EVERY,
+            continuation: DEFAULT_CONTINUATION.to_owned(),
+        };
+        let mut seen: Vec<&str> = Vec::new();
+        let mut parts = parts.map(str::trim).peekable();
+        while let Some(part) = parts.next() {
+            let Some((key, value)) = part.split_once('=') else {
+                return Err(bad(format!(
+                    "{part:?}: expected key=value with a key of {}",
+                    KEYS.join(", ")
+                )));
+            };
+            let (key, value) = (key.trim(), value.trim());
+            let Some(&key) = KEYS.iter().find(|k| **k == key) else {
+                return Err(bad(format!(
+                    "unknown option {key:?} (expected one of {})",
+                    KEYS.join(", ")
+                )));
+            };
+            if seen.contains(&key) {
+                return Err(bad(format!("{key} given twice")));
+            }
+            seen.push(key);
+            match key {
+                "belief" => spec.belief = pick(key, value, &Belief::ALL, Belief::name)?,
+                "model" => spec.model = pick(key, value, &TrackModel::ALL, TrackModel::name)?,
+                "risk" => spec.risk = pick(key, value, &Risk::ALL, Risk::name)?,
+                "samples" => spec.samples = count(key, value, MAX_SAMPLES)?,
+                "every" => spec.every = count(key, value, MAX_EVERY)?,
+                "memory" => {
+                    spec.memory_s = number(key, value, "seconds >= 0", |v| v >= 0.0)?;
+                }
+                "horizon" if value == "end" => spec.horizon_s = None,
+                "horizon" => {
+                    let what = format!("seconds > 0 and <= {MAX_HORIZON_S}, or end");
+                    spec.horizon_s = Some(number(key, value, &what, |v| {
+                        v > 0.0 && v <= MAX_HORIZON_S
+                    })?);
+                }
+                _ => {
+                    // continue=P, P's own parameters following it up to the next lookahead key.
+                    if value.is_empty()
+                        || value.starts_with("oracle")
+                        || value.starts_with("lookahead")
+                    {
+                        return Err(bad(
+                            "continue= expects a strategy name other than an oracle or a lookahead",
+                        ));
+                    }
+                    let mut p = value.to_owned();
+                    while let Some(q) = parts.next_if(|q| !is_key(q)) {
+                        p.push(':');
+                        p.push_str(q);
+                    }
+                    spec.continuation = p;
+                }
+            }
+        }
+        if !seen.contains(&"belief") {
+            return Err(bad(format!(
+                "needs belief= (one of {})",
+                Belief::ALL.map(Belief::name).join(", ")
+            )));
+        }
+        if spec.belief != Belief::Tracked {
+            for key in ["model", "samples", "risk"] {
+                if seen.contains(&key) {
+                    return Err(bad(format!(
+                        "{key}= applies to belief=tracked only (belief={})",
+                        spec.belief.name()
+                    )));
+                }
+            }
+        }
+        if spec.belief == Belief::Truth && seen.contains(&"memory") {
+            return Err(bad("memory= applies to belief=visible or tracked only"));
+        }
+        Ok(spec)
+    }
+
+    /// The canonical name (tables and CSV).
+    pub fn name(&self) -> String {
+        self.to_string()
+    }
+}
+
+fn is_key(part: &str) -> bool {
+    part.split_once('=')
+        .is_some_and(|(k, _)| KEYS.contains(&k.trim()))
+}
+
+impl fmt::Display for LookaheadSpec {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(f, "lookahead:belief={}", self.belief.name())?;
+        if self.belief == Belief::Tracked {
+            if self.model != DEFAULT_MODEL {
+                write!(f, ":model={}", self.model.name())?;
+            }
+            if self.samples != DEFAULT_SAMPLES {
+                write!(f, ":samples={}", self.samples)?;
+            }
+            if self.risk != DEFAULT_RISK {
+                write!(f, ":risk={}", self.risk.name())?;
+            }
+        }
+        if self.belief != Belief::Truth && self.memory_s != DEFAULT_MEMORY_S {
+            write!(f, ":memory={}", self.memory_s)?;
+        }
+        if self.horizon_s != DEFAULT_HORIZON_S {
+            match self.horizon_s {
+                Some(h) => write!(f, ":horizon={h}")?,
+                None => f.write_str(":horizon=end")?,
+            }
+        }
+        if self.every != DEFAULT_EVERY {
+            write!(f, ":every={}", self.every)?;
+        }
+        if self.continuation != DEFAULT_CONTINUATION {
+            write!(f, ":continue={}", self.continuation)?;
+        }
+        Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn parse(s: &str) -> LookaheadSpec {
+        LookaheadSpec::parse(s).unwrap().unwrap()
+    }
+
+    fn err(s: &str) -> String {
+        LookaheadSpec::parse(s).unwrap().unwrap_err().to_string()
+    }
+
+    #[test]
+    fn names_parse_and_round_trip() {
+        assert!(LookaheadSpec::parse("oracle").is_none());
+        assert!(LookaheadSpec::parse("lookaheads:belief=truth").is_none());
+        let s = parse("lookahead:belief=visible");
+        assert_eq!(s.belief, Belief::Visible);
+        assert_eq!(s.horizon_s, DEFAULT_HORIZON_S);
+        assert_eq!(s.to_string(), "lookahead:belief=visible");
+        for name in [
+            "lookahead:belief=truth:horizon=end",
+            "lookahead:belief=visible:memory=0:horizon=2.5",
+            "lookahead:belief=tracked:model=cv:samples=8:risk=worst:every=5",
+            "lookahead:belief=tracked:model=social-force:continue=stuck-based:stuck_time=5",
+        ] {
+            let s = parse(name);
+            assert_eq!(s.to_string(), name);
+            assert_eq!(parse(&s.to_string()), s);
+        }
+        // Defaults are left out; P's parameters stop at the next lookahead key.
+        let s = parse("lookahead:continue=stuck-based:stuck_time=5:belief=tracked:every=1");
+        assert_eq!(s.continuation, "stuck-based:stuck_time=5");
+        assert_eq!(
+            s.to_string(),
+            "lookahead:belief=tracked:continue=stuck-based:stuck_time=5"
+        );
+    }
+
+    #[test]
+    fn bad_names_say_what_is_expected() {
+        assert!(err("lookahead").contains("needs belief="));
+        assert!(
+            err("lookahead:belief=psychic").contains("expected one of truth, visible, tracked")
+        );
+        assert!(err("lookahead:belief=tracked:model=kalman").contains("cv, ctrv, social-force"));
+        assert!(err("lookahead:belief=tracked:samples=0").contains("samples=\"0\""));
+        assert!(err("lookahead:belief=tracked:horizon=-1").contains("horizon=\"-1\""));
+        assert!(err("lookahead:belief=tracked:every=0").contains("every=\"0\""));
+        assert!(err("lookahead:belief=tracked:every=-2").contains("every"));
+        assert!(err("lookahead:belief=tracked:memory=-1").contains("memory"));
+        assert!(err("lookahead:belief=truth:model=cv").contains("belief=tracked only"));
+        assert!(err("lookahead:belief=truth:memory=1").contains("visible or tracked"));
+        assert!(err("lookahead:belief=tracked:belief=truth").contains("given twice"));
+        assert!(err("lookahead:belief=tracked:depth=2").contains("unknown option \"depth\""));
+        assert!(err("lookahead:belief=tracked:continue=oracle").contains("continue="));
+        assert!(err("lookahead:belief=tracked:horizon").contains("key=value"));
+    }
+}

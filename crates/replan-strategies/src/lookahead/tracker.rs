@@ -1,0 +1,471 @@
+//! A multi-obstacle tracker on the robot's own lidar returns (docs/metrics.md §6.2): the hits the
+//! static map does not explain are clustered, each cluster is fitted by a circle of the known
+//! obstacle radius, and clusters are associated with tracks by gated nearest neighbour. A
+//! track's velocity is the least-squares slope of its positions over the last second, its turn
+//! rate the change of heading between the two halves of that window. Nothing here reads the
+//! simulator's obstacles: the inputs are the scan, the static map, the pose and the time.
+
+use std::collections::VecDeque;
+
+use nav_world::occ;
+use nav_world::{Cell, OccupancyGrid, Vec2};
+
+/// Tracker constants.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct TrackerConfig {
+    /// The obstacles' radius the robot is told (the scenario's 1.5 m), metres.
+    pub radius_m: f64,
+    /// Hits closer than this belong to one cluster, metres.
+    pub cluster_m: f64,
+    /// Association gate: fixed part (metres) plus this speed bound times the time since the
+    /// track was last seen (m/s).
+    pub gate_m: f64,
+    pub gate_speed: f64,
+    /// Seconds a track survives without a detection.
+    pub memory_s: f64,
+    /// Seconds of positions the velocity is fitted on.
+    pub window_s: f64,
+    /// Below this speed (m/s) a track is taken as static.
+    pub static_speed: f64,
+}
+
+impl Default for TrackerConfig {
+    fn default() -> Self {
+        Self {
+            radius_m: nav_world::OBSTACLE_RADIUS_M,
+            cluster_m: 0.5,
+            gate_m: 0.6,
+            gate_speed: 2.0,
+            memory_s: 2.0,
+            window_s: 1.0,
+            static_speed: 0.1,
+        }
+    }
+}
+
+/// One tracked obstacle.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Track {
+    pub id: u32,
+    /// Position at `last_seen`, metres.
+    pub pos: Vec2,
+    /// World-frame velocity, m/s (zero until seen twice).
+    pub vel: Vec2,
+    /// Turn rate of the velocity, rad/s (zero until the window holds four positions).
+    pub omega: f64,
+    /// Standard error of each velocity component, m/s (a prior until seen three times).
+    pub vel_sd: f64,
+    /// Time of the last detection, seconds.
+    pub last_seen: f64,
+    history: VecDeque<(f64, Vec2)>,
+}
+
+impl Track {
+    /// The position extrapolated to time `t` with the constant velocity.
+    pub fn predict(&self, t: f64) -> Vec2 {
+        self.pos + self.vel * (t - self.last_seen)
+    }
+
+    /// Detections in the velocity window.
+    pub fn detections(&self) -> usize {
+        self.history.len()
+    }
+
+    fn refit(&mut self) {
+        let n = self.history.len();
+        if n < 2 {
+            self.vel = Vec2::ZERO;
+            self.omega = 0.0;
+            self.vel_sd = 0.5;
+            return;
+        }
+        let (vel, sd) = slope(self.history.iter().copied());
+        self.vel = vel;
+        self.vel_sd = if n >= 3 { sd.max(0.02) } else { 0.3 };
+        self.omega = 0.0;
+        if n >= 4 {
+            let half = n / 2;
+            let (v1, _) = slope(self.history.iter().take(half + 1).copied());
+            let (v2, _) = slope(self.history.iter().skip(half).copied());
+            let t1 = mid_time(self.history.iter().take(half + 1));
+            let t2 = mid_time(self.history.iter().skip(half));
+            if v1.length() > 0.2 && v2.length() > 0.2 && t2 > t1 {
+                let turn =
+                    nav_world::math::wrap_angle(libm::atan2(v2.y, v2.x) - libm::atan2(v1.y, v1.x));
+                self.omega = (turn / (t2 - t1)).clamp(-1.0, 1.0);
+            }
+        }
+    }
+}
+
+fn mid_time<'a>(it: impl Iterator<Item = &'a (f64, Vec2)>) -> f64 {
+    let (s, n) = it.fold((0.0, 0usize), |(s, n), (t, _)| (s + t, n + 1));
+    s / n as f64
+}
+
+/// Least-squares slope of positions over time, and the standard error of the slope (the mean of
+/// both components').
+fn slope(points: impl Iterator<Item = (f64, Vec2)> + Clone) -> (Vec2, f64) {
+    let n = points.clone().count() as f64;
+    let (st, sp) = points
+        .clone()
+        .fold((0.0, Vec2::ZERO), |(st, sp), (t, p)| (st + t, sp + p));
+    let (tm, pm) = (st / n, sp / n);
+    let (mut stt, mut stp) = (0.0, Vec2::ZERO);
+    for (t, p) in points.clone() {
+        stt += (t - tm) * (t - tm);
+        stp += (p - pm) * (t - tm);
+    }
+    if stt <= 0.0 {
+        return (Vec2::ZERO, 0.5);
+    }
+    let v = stp / stt;
+    if n <= 2.0 {
+        return (v, 0.3);
+    }
+    let mut rss = 0.0;
+    for (t, p) in points {
+        let r = p - (pm + v * (t - tm));
+        rss += r.length_squared();
+    }
+    let sigma2 = rss / (2.0 * (n - 2.0));
+    (v, (sigma2 / stt).sqrt())
+}
+
+/// The tracks of one episode.
+#[derive(Debug, Clone, Default)]
+pub struct Tracker {
+    cfg: TrackerConfig,
+    tracks: Vec<Track>,
+    next_id: u32,
+    last_time: Option<f64>,
+}
+
+impl Tracker {
+    pub fn new(cfg: TrackerConfig) -> Self {
+        Self {
+            cfg,
+            ..Self::default()
+        }
+    }
+
+    pub fn config(&self) -> &TrackerConfig {
+        &self.cfg
+    }
+
+    pub fn reset(&mut self) {
+        self.tracks.clear();
+        self.next_id = 0;
+        self.last_time = None;
+    }
+
+    /// The live tracks.
+    pub fn tracks(&self) -> &[Track] {
+        &self.tracks
+    }
+
+    /// Takes in the scan of time `t` (seconds) seen from `robot`. A scan of the same time as the
+    /// last one is ignored.
+    pub fn update(&mut self, t: f64, robot: Vec2, hits: &[Cell], map: &OccupancyGrid) {
+        if self.last_time.is_some_and(|last| t <= last) {
+            return;
+        }
+        self.last_time = Some(t);
+        let detections = detect(hits, map, robot, &self.cfg);
+        let mut taken = vec![false; detections.len()];
+        // Greedy association, closest pairs first. A short arc says little about where the
+        // centre is, only that the rim passes through it: such a detection is measured by how
+        // far its hits are from the predicted rim.
+        let mut pairs: Vec<(f64, usize, usize)> = Vec::new();
+        for (ti, tr) in self.tracks.iter().enumerate() {
+            let pred = tr.predict(t);
+            let gate = self.cfg.gate_m + self.cfg.gate_speed * (t - tr.last_seen);
+            for (di, d) in detections.iter().enumerate() {
+                let dist = d.distance_to(pred);
+                if dist <= gate {
+                    pairs.push((dist, ti, di));
+                }
+            }
+        }
+        pairs.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)).then(a.2.cmp(&b.2)));
+        let mut updated = vec![false; self.tracks.len()];
+        for (_, ti, di) in pairs {
+            if updated[ti] || taken[di] {
+                continue;
+            }
+            updated[ti] = true;
+            taken[di] = true;
+            let tr = &mut self.tracks[ti];
+            tr.pos = detections[di].centre_near(tr.predict(t));
+            tr.last_seen = t;
+            tr.history.push_back((t, tr.pos));
+            while tr
+                .history
+                .front()
+                .is_some_and(|(t0, _)| t - t0 > self.cfg.window_s + 1e-9)
+                && tr.history.len() > 2
+            {
+                tr.history.pop_front();
+            }
+            tr.refit();
+        }
+        let memory = self.cfg.memory_s;
+        self.tracks.retain(|tr| t - tr.last_seen <= memory + 1e-9);
+        for (di, d) in detections.iter().enumerate() {
+            if !taken[di] {
+                let mut tr = Track {
+                    id: self.next_id,
+                    pos: d.centre,
+                    vel: Vec2::ZERO,
+                    omega: 0.0,
+                    vel_sd: 0.5,
+                    last_seen: t,
+                    history: VecDeque::from([(t, d.centre)]),
+                };
+                tr.refit();
+                self.next_id += 1;
+                self.tracks.push(tr);
+            }
+        }
+    }
+}
+
+/// Fewer hits than this make a short arc: the circle fit is left out (see [`Detection`]).
+const ARC_HITS: usize = 4;
+
+/// One obstacle seen in a scan.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Detection {
+    /// The fitted centre (or, for a short arc, the point one radius behind the hits' mean).
+    pub centre: Vec2,
+    /// The hits' mean.
+    pub mean: Vec2,
+    /// Fit radius, metres.
+    pub radius: f64,
+    /// Too few hits to fit a circle.
+    pub short_arc: bool,
+}
+
+impl Detection {
+    /// How far the detection is from a track predicted at `pred`.
+    fn distance_to(&self, pred: Vec2) -> f64 {
+        if self.short_arc {
+            ((pred - self.mean).length() - self.radius).abs()
+        } else {
+            (self.centre - pred).length()
+        }
+    }
+
+    /// The centre, using the prediction `pred` to place a short arc's circle.
+    fn centre_near(&self, pred: Vec2) -> Vec2 {
+        let away = pred - self.mean;
+        if self.short_arc && away.length() > 1e-9 {
+            self.mean + away * (self.radius / away.length())
+        } else {
+            self.centre
+        }
+    }
+}
+
+/// Obstacles detected in one scan: clusters of hits on statically free cells, each fitted by a
+/// circle of the known radius.
+pub fn detect(
+    hits: &[Cell],
+    map: &OccupancyGrid,
+    robot: Vec2,
+    cfg: &TrackerConfig,
+) -> Vec<Detection> {
+    let g = map.geom;
+    let pts: Vec<Vec2> = hits
+        .iter()
+        .filter(|c| map.get(**c) == occ::FREE)
+        .map(|c| g.cell_center(*c))
+        .collect();
+    let labels = clusters(&pts, cfg.cluster_m);
+    let n = labels.iter().copied().max().map_or(0, |m| m + 1);
+    // Hit cells lie inside the painted disk (radius r px, strictly), so their centres sit about
+    // half a cell inside the true rim.
+    let r_px = g.metres_to_pixels(cfg.radius_m) as f64;
+    let r_fit = (r_px - 0.5).max(0.5) * g.res();
+    (0..n)
+        .map(|k| {
+            let members: Vec<Vec2> = pts
+                .iter()
+                .zip(&labels)
+                .filter(|(_, l)| **l == k)
+                .map(|(p, _)| *p)
+                .collect();
+            let mean = members.iter().fold(Vec2::ZERO, |a, p| a + *p) / members.len() as f64;
+            Detection {
+                centre: fit_circle(&members, robot, r_fit),
+                mean,
+                radius: r_fit,
+                short_arc: members.len() < ARC_HITS,
+            }
+        })
+        .collect()
+}
+
+/// Single-linkage clusters (labels in order of first member), by union-find.
+fn clusters(pts: &[Vec2], link_m: f64) -> Vec<usize> {
+    let mut parent: Vec<usize> = (0..pts.len()).collect();
+    fn root(parent: &mut [usize], mut i: usize) -> usize {
+        while parent[i] != i {
+            parent[i] = parent[parent[i]];
+            i = parent[i];
+        }
+        i
+    }
+    let l2 = link_m * link_m;
+    for i in 0..pts.len() {
+        for j in i + 1..pts.len() {
+            if (pts[i] - pts[j]).length_squared() <= l2 {
+                let (a, b) = (root(&mut parent, i), root(&mut parent, j));
+                if a != b {
+                    parent[a.max(b)] = a.min(b);
+                }
+            }
+        }
+    }
+    let mut label = vec![usize::MAX; pts.len()];
+    let mut next = 0;
+    let mut out = vec![0; pts.len()];
+    for i in 0..pts.len() {
+        let r = root(&mut parent, i);
+        if label[r] == usize::MAX {
+            label[r] = next;
+            next += 1;
+        }
+        out[i] = label[r];
+    }
+    out
+}
+
+/// The centre of a circle of radius `r` through `pts` (seen from `robot`, so the centre is
+/// beyond them): Gauss-Newton on the radial residuals from the point behind their mean.
+fn fit_circle(pts: &[Vec2], robot: Vec2, r: f64) -> Vec2 {
+    let n = pts.len() as f64;
+    let mean = pts.iter().fold(Vec2::ZERO, |a, p| a + *p) / n;
+    let away = mean - robot;
+    let dir = if away.length() > 1e-9 {
+        away / away.length()
+    } else {
+        Vec2::new(1.0, 0.0)
+    };
+    let mut c = mean + dir * r;
+    if pts.len() < 3 {
+        return c;
+    }
+    for _ in 0..8 {
+        let (mut a11, mut a12, mut a22, mut b1, mut b2) = (0.0, 0.0, 0.0, 0.0, 0.0);
+        for p in pts {
+            let d = c - *p;
+            let len = d.length().max(1e-9);
+            let j = d / len;
+            let res = len - r;
+            a11 += j.x * j.x;
+            a12 += j.x * j.y;
+            a22 += j.y * j.y;
+            b1 += j.x * res;
+            b2 += j.y * res;
+        }
+        let det = a11 * a22 - a12 * a12;
+        if det.abs() < 1e-9 {
+            break;
+        }
+        let step = Vec2::new((a22 * b1 - a12 * b2) / det, (a11 * b2 - a12 * b1) / det);
+        // A short arc leaves the fit weakly constrained; keep it near the first guess.
+        c -= step;
+        if step.length() < 1e-6 {
+            break;
+        }
+    }
+    // The centre must stay behind the hits as seen from the robot.
+    if (c - robot).length() < (mean - robot).length() {
+        return mean + dir * r;
+    }
+    c
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use nav_world::GridGeometry;
+
+    fn free_map() -> OccupancyGrid {
+        OccupancyGrid::new_free(GridGeometry {
+            width: 250,
+            height: 250,
+            resolution: 0.1,
+            origin: Vec2::ZERO,
+        })
+    }
+
+    /// The cells of a painted disk of radius 14 px around the cell of `c` that face `robot`
+    /// (a crude scan: the disk's cells nearer the robot than the centre, on the rim).
+    fn rim_hits(map: &OccupancyGrid, c: Vec2, robot: Vec2) -> Vec<Cell> {
+        let g = map.geom;
+        let cc = g.world_to_cell(c);
+        let mut out = Vec::new();
+        for di in -14i64..=14 {
+            for dj in -14i64..=14 {
+                let d2 = di * di + dj * dj;
+                if (169..196).contains(&d2) {
+                    let cell = Cell::new((cc.i as i64 + di) as usize, (cc.j as i64 + dj) as usize);
+                    let p = g.cell_center(cell);
+                    if (p - robot).length() < (c - robot).length() - 0.5 {
+                        out.push(cell);
+                    }
+                }
+            }
+        }
+        out
+    }
+
+    #[test]
+    fn a_circle_is_found_within_a_cell_and_a_moving_one_gets_its_velocity() {
+        let map = free_map();
+        let robot = Vec2::new(5.0, 5.0);
+        let cfg = TrackerConfig::default();
+        let mut tracker = Tracker::new(cfg);
+        let v = Vec2::new(0.5, -0.3);
+        for k in 0..10 {
+            let t = k as f64 * 0.1;
+            let c = Vec2::new(12.03, 9.07) + v * t;
+            let hits = rim_hits(&map, c, robot);
+            let d = detect(&hits, &map, robot, &cfg);
+            assert_eq!(d.len(), 1);
+            assert!((d[0].centre - c).length() < 0.12, "{} vs {c}", d[0].centre);
+            tracker.update(t, robot, &hits, &map);
+        }
+        assert_eq!(tracker.tracks().len(), 1);
+        let tr = &tracker.tracks()[0];
+        assert!((tr.vel - v).length() < 0.15, "{}", tr.vel);
+    }
+
+    #[test]
+    fn tracks_are_forgotten_after_their_memory() {
+        let map = free_map();
+        let robot = Vec2::new(5.0, 5.0);
+        let mut tracker = Tracker::new(TrackerConfig {
+            memory_s: 0.5,
+            ..TrackerConfig::default()
+        });
+        let hits = rim_hits(&map, Vec2::new(12.0, 9.0), robot);
+        tracker.update(0.0, robot, &hits, &map);
+        tracker.update(0.4, robot, &[], &map);
+        assert_eq!(tracker.tracks().len(), 1);
+        tracker.update(0.7, robot, &[], &map);
+        assert!(tracker.tracks().is_empty());
+    }
+
+    #[test]
+    fn two_obstacles_make_two_tracks() {
+        let map = free_map();
+        let robot = Vec2::new(5.0, 5.0);
+        let mut hits = rim_hits(&map, Vec2::new(12.0, 5.0), robot);
+        hits.extend(rim_hits(&map, Vec2::new(5.0, 12.0), robot));
+        let d = detect(&hits, &map, robot, &TrackerConfig::default());
+        assert_eq!(d.len(), 2);
+    }
+}

@@ -1,0 +1,333 @@
+//! The lookahead rungs' information boundaries: rung 3 (`belief=tracked`) decides the same on a
+//! world whose hidden obstacle state is scrambled after observation, rung 2 (`belief=visible`)
+//! is rung 1 (`belief=truth`) in a world without the unseen obstacles, and the tracker's
+//! estimates follow the true obstacles.
+
+use std::sync::Arc;
+
+use nav_agents::{MotionModel, Obstacle, Scenario};
+use nav_world::rng::{SimRng, rng_from_u64, uniform};
+use nav_world::{StaticLayer, Vec2, pillar_map};
+use replan_pomdp::{Action, EnvConfig, ReplanEnv, ReplanPolicy};
+use replan_strategies::StrategySpec;
+use replan_strategies::lookahead::{Belief, Lookahead, LookaheadSpec, Tracker, TrackerConfig};
+
+fn env16() -> ReplanEnv {
+    let layer = Arc::new(StaticLayer::new(pillar_map(16).unwrap()));
+    let scenario = Scenario::builtin_for_pillars(16).unwrap();
+    ReplanEnv::new(EnvConfig::default(), &scenario, layer).unwrap()
+}
+
+fn lookahead(name: &str) -> Lookahead {
+    let spec = LookaheadSpec::parse(name).unwrap().unwrap();
+    let p = replan_strategies::build_rule(&spec.continuation).unwrap();
+    Lookahead::new(spec, p).unwrap()
+}
+
+/// Every obstacle moved, turned and re-modelled at random: a world the scan no longer shows.
+fn scrambled(obstacles: &[Obstacle], rng: &mut SimRng) -> Vec<Obstacle> {
+    obstacles
+        .iter()
+        .map(|o| Obstacle {
+            pos: Vec2::new(uniform(rng, 1.0, 24.0), uniform(rng, 1.0, 24.0)),
+            yaw: uniform(rng, -3.0, 3.0),
+            target_vel: Vec2::new(uniform(rng, -1.0, 1.0), uniform(rng, -1.0, 1.0)),
+            vel: Vec2::new(uniform(rng, -1.0, 1.0), uniform(rng, -1.0, 1.0)),
+            omega: uniform(rng, -1.0, 1.0),
+            radius: o.radius,
+            model: MotionModel::ALL[(rng_word(rng) % 3) as usize],
+        })
+        .collect()
+}
+
+fn rng_word(rng: &mut SimRng) -> u64 {
+    use rand::RngCore;
+    rng.next_u64()
+}
+
+/// Plays `seed` with `name`, and at every decision asks a twin of the strategy on a fork whose
+/// obstacles are scrambled (the scan it sees is the true one). Returns the decisions where the
+/// twin's scores differ, and the decisions taken.
+fn scrambled_twin(name: &str, seed: u64, max_decisions: u32) -> (u32, u32) {
+    let mut env = env16();
+    let mut real = lookahead(name);
+    let mut twin = lookahead(name);
+    real.reset(seed);
+    twin.reset(seed);
+    env.try_reset(seed).unwrap();
+    let mut rng = rng_from_u64(seed ^ 0x5C4A_4B1E);
+    let (mut differ, mut n) = (0, 0);
+    while !env.is_done() && n < max_decisions {
+        let ctx = env.policy_context();
+        let fake = ctx
+            .env
+            .unwrap()
+            .believing(&scrambled(env.simulator().obstacles(), &mut rng));
+        let a = real.act(&env.policy_context());
+        let b = twin.act(&fake.policy_context());
+        let (ra, rb) = (real.last_decision().copied(), twin.last_decision().copied());
+        if a != b || ra.map(|d| d.scores) != rb.map(|d| d.scores) {
+            differ += 1;
+            break;
+        }
+        env.step_action(a);
+        n += 1;
+    }
+    (differ, n)
+}
+
+#[test]
+fn the_tracked_rung_never_reads_the_hidden_state() {
+    for seed in [3, 11] {
+        let (differ, n) = scrambled_twin("lookahead:belief=tracked:horizon=2", seed, 60);
+        assert!(n >= 20, "seed {seed}: only {n} decisions");
+        assert_eq!(
+            differ, 0,
+            "seed {seed}: rung 3 changed its mind on a scrambled world"
+        );
+        let (differ, _) = scrambled_twin(
+            "lookahead:belief=tracked:model=social-force:samples=3:horizon=2",
+            seed,
+            30,
+        );
+        assert_eq!(
+            differ, 0,
+            "seed {seed}: sampled rung 3 read the hidden state"
+        );
+    }
+}
+
+#[test]
+fn the_scramble_is_seen_by_the_rungs_that_may_read_the_truth() {
+    // The negative control: the same check fails for the rungs that read the true state, so a
+    // pass above is evidence, not an accident of the scramble.
+    for name in [
+        "lookahead:belief=truth:horizon=2",
+        "lookahead:belief=visible:horizon=2",
+    ] {
+        let found = [3u64, 11, 19]
+            .iter()
+            .any(|&seed| scrambled_twin(name, seed, 200).0 > 0);
+        assert!(found, "{name} did not notice a scrambled world");
+    }
+}
+
+#[test]
+fn visible_truth_is_truth_without_the_unseen_obstacles() {
+    let mut env = env16();
+    let seed = 5;
+    env.try_reset(seed).unwrap();
+    let (mut checked, mut differed) = (0, 0);
+    let mut visible = lookahead("lookahead:belief=visible:memory=0:horizon=3");
+    visible.reset(seed);
+    let mut keep_going = replan_strategies::build_rule("time-based").unwrap();
+    keep_going.reset(seed);
+    while !env.is_done() && checked < 40 {
+        let ctx = env.policy_context();
+        let access = ctx.env.unwrap();
+        let radius = env.simulator().merged().radius_px();
+        let seen = replan_strategies::lookahead::seen_by_scan(
+            access.true_obstacles(),
+            ctx.costmap.hits,
+            &ctx.costmap.layer.grid,
+            radius,
+        );
+        let in_view: Vec<Obstacle> = access
+            .true_obstacles()
+            .iter()
+            .zip(&seen)
+            .filter(|(_, s)| **s)
+            .map(|(o, _)| *o)
+            .collect();
+        // Truth on the world of the visible obstacles only = the visible rung on the real one.
+        let only_seen = access.believing(&in_view);
+        let mut truth = lookahead("lookahead:belief=truth:horizon=3");
+        let mut full = lookahead("lookahead:belief=truth:horizon=3");
+        let mut v = lookahead("lookahead:belief=visible:memory=0:horizon=3");
+        for p in [&mut truth, &mut full, &mut v] {
+            p.reset(seed);
+        }
+        truth.act(&only_seen.policy_context());
+        full.act(&ctx);
+        v.act(&ctx);
+        let s_truth = truth.last_decision().unwrap().scores;
+        let s_visible = v.last_decision().unwrap().scores;
+        let s_full = full.last_decision().unwrap().scores;
+        assert_eq!(s_truth, s_visible, "decision {checked}");
+        if in_view.len() < access.true_obstacles().len() && s_full != s_visible {
+            differed += 1;
+        }
+        let a = visible.act(&ctx);
+        let _ = keep_going.act(&ctx);
+        env.step_action(a);
+        checked += 1;
+    }
+    assert!(checked >= 20);
+    assert!(
+        differed > 0,
+        "no decision where a hidden obstacle changed the truth rung's scores"
+    );
+}
+
+#[test]
+fn the_tracker_follows_the_true_obstacles() {
+    // On the scans of six episodes (keep, with a replan every 15 decisions): the track nearest
+    // each obstacle the scan sees, against the true state.
+    let mut env = env16();
+    let mut pos_err = Vec::new();
+    let mut vel_err = Vec::new();
+    let mut well_seen = Vec::new();
+    for seed in 0..6u64 {
+        env.try_reset(seed).unwrap();
+        let mut tracker = Tracker::new(TrackerConfig::default());
+        let mut n = 0;
+        while !env.is_done() && n < 150 {
+            let ctx = env.policy_context();
+            let map = &ctx.costmap.layer.grid;
+            tracker.update(ctx.time_s, ctx.pose.pos(), ctx.costmap.hits, map);
+            let radius = env.simulator().merged().radius_px();
+            let obstacles = env.simulator().obstacles();
+            let seen = replan_strategies::lookahead::seen_by_scan(
+                obstacles,
+                ctx.costmap.hits,
+                map,
+                radius,
+            );
+            for (o, s) in obstacles.iter().zip(seen) {
+                if !s {
+                    continue;
+                }
+                let best = tracker
+                    .tracks()
+                    .iter()
+                    .filter(|t| t.last_seen == ctx.time_s)
+                    .min_by(|a, b| {
+                        (a.pos - o.pos)
+                            .length()
+                            .total_cmp(&(b.pos - o.pos).length())
+                    });
+                let Some(t) = best else {
+                    panic!("seed {seed}: a seen obstacle has no track");
+                };
+                pos_err.push((t.pos - o.pos).length());
+                let c = env.simulator().merged().geom().world_to_cell(o.pos);
+                let r2 = (radius * radius) as i64;
+                let own_hits = ctx
+                    .costmap
+                    .hits
+                    .iter()
+                    .filter(|h| {
+                        let (di, dj) = (h.i as i64 - c.i as i64, h.j as i64 - c.j as i64);
+                        di * di + dj * dj < r2 && map.get(**h) == nav_world::occ::FREE
+                    })
+                    .count();
+                if own_hits >= 4 {
+                    well_seen.push((t.pos - o.pos).length());
+                }
+                if t.detections() >= 5 {
+                    let true_vel = true_velocity(o);
+                    vel_err.push((t.vel - true_vel).length());
+                }
+            }
+            // Keep 1 step mostly, replan now and then: scans at 0.1 s and 1 s spacing.
+            let a = if n % 15 == 14 {
+                Action::Replan
+            } else {
+                Action::Keep
+            };
+            env.step_action(a);
+            n += 1;
+        }
+    }
+    pos_err.sort_by(f64::total_cmp);
+    vel_err.sort_by(f64::total_cmp);
+    well_seen.sort_by(f64::total_cmp);
+    assert!(
+        pos_err.len() > 100 && vel_err.len() > 50,
+        "{} {}",
+        pos_err.len(),
+        vel_err.len()
+    );
+    let q = |v: &[f64], f: f64| v[((v.len() as f64 * f) as usize).min(v.len() - 1)];
+    eprintln!(
+        "tracker: {} position pairs, error p50 {:.3} p90 {:.3} p99 {:.3} m; {} of them with >= 4 hits: p50 {:.3} p90 {:.3} m; {} velocity pairs, error p50 {:.3} p80 {:.3} p90 {:.3} m/s",
+        pos_err.len(),
+        q(&pos_err, 0.5),
+        q(&pos_err, 0.9),
+        q(&pos_err, 0.99),
+        well_seen.len(),
+        q(&well_seen, 0.5),
+        q(&well_seen, 0.9),
+        vel_err.len(),
+        q(&vel_err, 0.5),
+        q(&vel_err, 0.8),
+        q(&vel_err, 0.9)
+    );
+    // Bounds a little above the measured (docs/metrics.md §6.2), so a regression fails.
+    assert!(
+        q(&pos_err, 0.5) < 0.1,
+        "position error p50 {}",
+        q(&pos_err, 0.5)
+    );
+    assert!(
+        q(&well_seen, 0.9) < 0.25,
+        "well-seen position error p90 {}",
+        q(&well_seen, 0.9)
+    );
+    assert!(
+        q(&vel_err, 0.5) < 0.25,
+        "velocity error p50 {}",
+        q(&vel_err, 0.5)
+    );
+}
+
+/// The world-frame velocity an obstacle moves with now.
+fn true_velocity(o: &Obstacle) -> Vec2 {
+    match o.model {
+        MotionModel::SocialForce => o.vel,
+        _ => nav_world::math::rotate(o.target_vel, o.yaw),
+    }
+}
+
+#[test]
+fn truth_to_the_end_is_the_oracle() {
+    // belief=truth with no horizon plays the oracle's branches: every decision's scores are
+    // the oracle's branch values, so its episodes are the oracle's (checked in replan-eval's
+    // tests against the oracle itself); here: the scores are returns in [0, 1].
+    let mut env = env16();
+    let mut l = lookahead("lookahead:belief=truth:horizon=end");
+    l.reset(2);
+    env.try_reset(2).unwrap();
+    for _ in 0..5 {
+        let a = l.act(&env.policy_context());
+        let d = l.last_decision().unwrap();
+        assert!(
+            d.scores.iter().all(|s| (0.0..=1.0).contains(s)),
+            "{:?}",
+            d.scores
+        );
+        env.step_action(a);
+    }
+}
+
+#[test]
+fn lookahead_names_build_through_the_strategy_parser() {
+    let s: StrategySpec = "lookahead:belief=tracked:model=cv:continue=stuck-based:stuck_time=5.0"
+        .parse()
+        .unwrap();
+    assert_eq!(
+        s.to_string(),
+        "lookahead:belief=tracked:model=cv:continue=stuck-based:stuck_time=5"
+    );
+    let p = s.build().unwrap();
+    assert_eq!(p.name(), s.to_string());
+    assert!(p.box_clone().is_some());
+    for bad in [
+        "lookahead:belief=tracked:continue=nav2-rate",
+        "lookahead:belief=tracked:continue=wat",
+        "lookahead:belief=tracked:continue=lookahead",
+    ] {
+        assert!(bad.parse::<StrategySpec>().is_err(), "{bad}");
+    }
+    let _ = Belief::ALL;
+}
