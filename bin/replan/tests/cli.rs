@@ -387,3 +387,61 @@ fn table_headroom_share_in_every_format() {
         assert!(e.contains("--headroom"), "{e}");
     }
 }
+
+#[test]
+fn lookahead_names_are_checked_before_anything_is_written() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("out");
+    for (name, says) in [
+        ("lookahead:belief=psychic", "truth, visible, tracked"),
+        (
+            "lookahead:belief=tracked:model=kalman",
+            "cv, ctrv, social-force",
+        ),
+        ("lookahead:belief=tracked:samples=0", "samples"),
+        ("lookahead:belief=tracked:horizon=-1", "horizon"),
+        ("lookahead:belief=tracked:every=-3", "every"),
+        ("lookahead:belief=tracked:every=0", "every"),
+        ("lookahead:belief=visible:model=cv", "belief=tracked only"),
+        (
+            "lookahead:belief=tracked:continue=nav2-rate",
+            "rule strategy",
+        ),
+        ("lookahead", "needs belief="),
+    ] {
+        let o = replan(&[
+            "eval",
+            "--strategy",
+            name,
+            "--episodes",
+            "1",
+            "--out",
+            out.to_str().unwrap(),
+        ]);
+        let e = one_error_line(&o);
+        assert!(e.contains("--strategy") && e.contains(says), "{name}: {e}");
+        assert!(!out.exists(), "{name}: wrote {}", out.display());
+    }
+    // A good name runs like any strategy and keeps its canonical label.
+    let o = replan(&[
+        "eval",
+        "--map",
+        "9",
+        "--strategy",
+        "lookahead:belief=tracked:horizon=1.0:every=5",
+        "--episodes",
+        "1",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let table = std::fs::read_to_string(out.join("table.md")).unwrap();
+    assert!(
+        table.contains("lookahead:belief=tracked:horizon=1:every=5"),
+        "{table}"
+    );
+    let timings = std::fs::read_to_string(out.join("timings.csv")).unwrap();
+    assert!(
+        timings.starts_with("seed,strategy,wall_ms,plan_ms,control_steps,decisions,decide_ms\n")
+    );
+}

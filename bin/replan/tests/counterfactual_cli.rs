@@ -289,11 +289,11 @@ fn bad_counterfactual_inputs_are_one_line_errors() {
         &replan(&[
             "dataset",
             "--strategy",
-            "time-based",
+            "time-based,no-replan",
             "--out",
             p(&dir.path().join("d.npz")),
         ]),
-        "expected one oracle name",
+        "expected exactly one strategy",
     );
     bad(
         &replan(&["dataset", "--out", p(&dir.path().join("d.parquet"))]),
@@ -314,4 +314,31 @@ fn bad_counterfactual_inputs_are_one_line_errors() {
         "overflow",
     );
     assert!(!out.exists(), "nothing is written on bad input");
+}
+
+#[test]
+fn dataset_of_a_strategy_other_than_the_oracle_labels_its_actions() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("d.csv");
+    let o = replan(&[
+        "dataset",
+        "--map",
+        "9",
+        "--strategy",
+        "lookahead:belief=tracked:horizon=1:every=3",
+        "--episodes",
+        "2",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let text = std::fs::read_to_string(&out).unwrap();
+    let mut lines = text.lines();
+    let header: Vec<&str> = lines.next().unwrap().split(',').collect();
+    let col = |name: &str| header.iter().position(|h| *h == name).unwrap();
+    let (label, cont, keep) = (col("label"), col("continuation"), col("keep_value"));
+    let rows: Vec<Vec<&str>> = lines.map(|l| l.split(',').collect()).collect();
+    assert!(rows.len() > 20);
+    assert!(rows.iter().all(|r| r[label] == r[cont] && r[keep] == "NaN"));
+    assert!(rows.iter().any(|r| r[label] == "1") && rows.iter().any(|r| r[label] == "0"));
 }

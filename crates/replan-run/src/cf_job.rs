@@ -18,7 +18,7 @@ use replan_eval::counterfactual::{
     CF_EPISODES_FILE, CounterfactualConfig, DECISIONS_FILE, RegretSummary, run_counterfactual,
     summarise_regret,
 };
-use replan_eval::oracle::{LabelledDecision, actor_factory, oracle_dataset};
+use replan_eval::oracle::{LabelledDecision, actor_factory, oracle_dataset, policy_dataset};
 use replan_eval::{DatasetFormat, write_dataset};
 use replan_eval::{Summary, SummaryConfig};
 use replan_pomdp::SettingError;
@@ -194,7 +194,8 @@ impl CounterfactualJob {
     }
 }
 
-/// What `replan dataset` runs: the oracle's episodes, every decision a labelled example.
+/// What `replan dataset` runs: a strategy's episodes, every decision a labelled example (the
+/// oracle's with both branch values; any other strategy's with its action alone).
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct DatasetJob {
     /// The environment.
@@ -203,7 +204,7 @@ pub struct DatasetJob {
     pub seed: u64,
     /// Episodes (seeds `seed .. seed + episodes`).
     pub episodes: u64,
-    /// The oracle (its row's `oracle` must be set; its policy is the continuation).
+    /// The labelling strategy: an oracle (its policy is the continuation) or any other row.
     pub oracle: StrategyRow,
 }
 
@@ -219,19 +220,12 @@ pub struct DatasetReport {
 }
 
 impl DatasetJob {
-    /// Checks the seed range and that the strategy is an oracle.
+    /// Checks the seed range.
     ///
     /// # Errors
     /// [`JobError::Input`] naming the flag.
     pub fn validate(&self) -> Result<(), JobError> {
-        check_seed_range(self.seed, self.episodes, "⟨seed⟩/⟨episodes⟩")?;
-        if self.oracle.oracle.is_none() {
-            return Err(JobError::Input(format!(
-                "⟨strategy⟩ {}: expected one oracle name, oracle[:continue=P][:horizon=H]",
-                self.oracle.label
-            )));
-        }
-        Ok(())
+        check_seed_range(self.seed, self.episodes, "⟨seed⟩/⟨episodes⟩")
     }
 
     /// Resolves, checks, plays the oracle's episodes and writes `out` (CSV or NumPy `.npz`,
@@ -255,9 +249,6 @@ impl DatasetJob {
                 out.display()
             )));
         }
-        let spec = self.oracle.oracle.as_ref().ok_or_else(|| {
-            JobError::Input(format!("⟨strategy⟩ {}: not an oracle", self.oracle.label))
-        })?;
         let env = resolve(&self.env)?;
         let continuation = row_factory(&self.oracle, reporter)?;
         let cell = cell(&env, &self.oracle.label);
@@ -267,10 +258,11 @@ impl DatasetJob {
             &format!("map {} {}", env.label, self.oracle.label),
         );
         let t0 = Instant::now();
-        let rows: Vec<LabelledDecision> =
-            oracle_dataset(&cell, spec, &*continuation, &seeds, pool, &|| {
-                reporter.tick()
-            })?;
+        let tick = || reporter.tick();
+        let rows: Vec<LabelledDecision> = match self.oracle.oracle.as_ref() {
+            Some(spec) => oracle_dataset(&cell, spec, &*continuation, &seeds, pool, &tick)?,
+            None => policy_dataset(&cell, &*continuation, &seeds, pool, &tick)?,
+        };
         reporter.end();
         write_dataset(out, format, &rows)?;
         Ok(DatasetReport {

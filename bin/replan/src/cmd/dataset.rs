@@ -1,6 +1,6 @@
-//! `replan dataset`: the hindsight oracle's decisions as labelled examples for imitation
-//! learning (per decision: observation, oracle label, the continuation's own choice, both branch
-//! values), as CSV or NumPy `.npz`. Arguments become a `replan_run::DatasetJob`.
+//! `replan dataset`: a strategy's decisions as labelled examples for imitation learning (per
+//! decision: observation, label; for the hindsight oracle also the continuation's own choice
+//! and both branch values), as CSV or NumPy `.npz`. Arguments become a `replan_run::DatasetJob`.
 
 use std::path::PathBuf;
 
@@ -18,8 +18,9 @@ use crate::output::{Bars, print_text};
 pub struct DatasetArgs {
     #[command(flatten)]
     pub env: EnvArgs,
-    /// An oracle strategy: `oracle[:continue=P][:horizon=H]` [default: oracle, continued by
-    /// time-based].
+    /// The labelling strategy: `oracle[:continue=P][:horizon=H]` (with branch values), or any
+    /// other strategy, e.g. `lookahead:belief=tracked` (its actions; values NaN) [default:
+    /// oracle, continued by time-based].
     #[arg(long, default_value = "oracle")]
     pub strategy: String,
     /// Episodes, 1 to 1000000; seeds run from --seed to --seed + episodes - 1 [default: 100].

@@ -288,3 +288,55 @@ pub fn oracle_dataset(
     )?;
     Ok(episodes.into_iter().flatten().collect())
 }
+
+/// Plays `policy`'s episodes of `seeds` and returns every decision with its observation and the
+/// action taken (in seed then decision order), for imitating a strategy that is not the oracle
+/// (a lookahead, a rule). Branch values are not known: they are NaN, their ends `horizon`.
+///
+/// # Errors
+/// The first error in seed order.
+pub fn policy_dataset(
+    cell: &Cell<'_>,
+    policy: &PolicyFactory<'_>,
+    seeds: &[u64],
+    pool: &rayon::ThreadPool,
+    on_episode: &(dyn Fn() + Sync),
+) -> Result<Vec<LabelledDecision>, ForkError> {
+    let unknown = BranchValue {
+        end: replan_pomdp::BranchEnd::Horizon,
+        value: f64::NAN,
+        togo_m: f64::NAN,
+        end_control_step: 0,
+        end_decision: 0,
+    };
+    let episodes = par_episodes(
+        cell,
+        seeds,
+        pool,
+        &|| Ok(policy()),
+        &|env, p, seed| {
+            p.reset(seed);
+            env.try_reset(seed)?;
+            let mut out = Vec::new();
+            while !env.is_done() {
+                let obs = *env.observation();
+                let decision = env.info().decisions;
+                let a = p.act(&env.policy_context());
+                out.push(LabelledDecision {
+                    seed,
+                    decision,
+                    obs,
+                    decision_info: OracleDecision {
+                        action: a,
+                        continuation_action: a,
+                        values: [unknown; 2],
+                    },
+                });
+                env.step_action(a);
+            }
+            Ok(out)
+        },
+        on_episode,
+    )?;
+    Ok(episodes.into_iter().flatten().collect())
+}

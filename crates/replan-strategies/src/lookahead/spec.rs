@@ -109,7 +109,7 @@ pub const DEFAULT_MODEL: TrackModel = TrackModel::Ctrv;
 pub const DEFAULT_SAMPLES: u32 = 1;
 pub const DEFAULT_RISK: Risk = Risk::Mean;
 pub const DEFAULT_MEMORY_S: f64 = 2.0;
-pub const DEFAULT_HORIZON_S: Option<f64> = Some(4.0);
+pub const DEFAULT_HORIZON_S: Option<f64> = Some(8.0);
 pub const DEFAULT_EVERY: u32 = 1;
 
 /// The keys of the name, in canonical order.

@@ -27,6 +27,10 @@ pub struct TrackerConfig {
     pub window_s: f64,
     /// Below this speed (m/s) a track is taken as static.
     pub static_speed: f64,
+    /// The robot's lidar: rays over the full turn (both ends at -pi and pi) and range, metres;
+    /// a track whose predicted place the rays see through is dropped.
+    pub lidar_rays: usize,
+    pub lidar_range_m: f64,
 }
 
 impl Default for TrackerConfig {
@@ -39,6 +43,8 @@ impl Default for TrackerConfig {
             memory_s: 2.0,
             window_s: 1.0,
             static_speed: 0.1,
+            lidar_rays: 200,
+            lidar_range_m: 10.0,
         }
     }
 }
@@ -210,7 +216,15 @@ impl Tracker {
             tr.refit();
         }
         let memory = self.cfg.memory_s;
-        self.tracks.retain(|tr| t - tr.last_seen <= memory + 1e-9);
+        let free = RayFree::new(hits, map, robot, &self.cfg);
+        let r_fit = detections.first().map_or(self.cfg.radius_m, |d| d.radius);
+        let mut k = 0;
+        self.tracks.retain(|tr| {
+            let keep = updated[k]
+                || (t - tr.last_seen <= memory + 1e-9 && !free.sees_through(tr.predict(t), r_fit));
+            k += 1;
+            keep
+        });
         for (di, d) in detections.iter().enumerate() {
             if !taken[di] {
                 let mut tr = Track {
@@ -228,6 +242,67 @@ impl Tracker {
             }
         }
     }
+}
+
+/// The free range along each lidar ray of one scan (any hit, static or not, ends a ray).
+struct RayFree {
+    robot: Vec2,
+    step: f64,
+    range: f64,
+    /// Distance to the nearest hit per ray direction (`range` when none).
+    reach: Vec<f64>,
+}
+
+impl RayFree {
+    fn new(hits: &[Cell], map: &OccupancyGrid, robot: Vec2, cfg: &TrackerConfig) -> Self {
+        // linspace(-pi, pi, n) repeats its first direction at the end: n - 1 directions.
+        let dirs = cfg.lidar_rays.saturating_sub(1).max(1);
+        let step = std::f64::consts::TAU / dirs as f64;
+        let mut reach = vec![cfg.lidar_range_m; dirs];
+        for c in hits {
+            let d = map.geom.cell_center(*c) - robot;
+            let k = ray_index(libm::atan2(d.y, d.x), step, dirs);
+            reach[k] = reach[k].min(d.length());
+        }
+        Self {
+            robot,
+            step,
+            range: cfg.lidar_range_m,
+            reach,
+        }
+    }
+
+    /// True when the rays towards the middle of a disk of radius `r` at `c` pass its near rim
+    /// (at least two of them, none stopped short of it): the obstacle is not there.
+    fn sees_through(&self, c: Vec2, r: f64) -> bool {
+        let d = c - self.robot;
+        let dist = d.length();
+        if dist <= r || dist - r >= self.range - 0.3 {
+            return false;
+        }
+        let half = 0.7 * libm::asin((r / dist).min(1.0));
+        let bearing = libm::atan2(d.y, d.x);
+        let n = self.reach.len();
+        let span = (half / self.step).floor() as i64;
+        let centre = ray_index(bearing, self.step, n) as i64;
+        let mut through = 0;
+        for o in -span..=span {
+            let k = (centre + o).rem_euclid(n as i64) as usize;
+            let reach = self.reach[k];
+            if reach < dist - r - 0.3 {
+                return false; // something nearer hides it
+            }
+            if reach > dist - 0.5 * r {
+                through += 1;
+            }
+        }
+        through >= 2
+    }
+}
+
+fn ray_index(angle: f64, step: f64, dirs: usize) -> usize {
+    let k = ((angle + std::f64::consts::PI) / step).round() as i64;
+    k.rem_euclid(dirs as i64) as usize
 }
 
 /// Fewer hits than this make a short arc: the circle fit is left out (see [`Detection`]).
