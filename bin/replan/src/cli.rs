@@ -35,7 +35,7 @@ pub enum Command {
     Scenarios(cmd::scenarios::ScenariosArgs),
     /// Regret of every decision of a strategy: fork the episode, play both actions, compare.
     Counterfactual(cmd::counterfactual::CounterfactualArgs),
-    /// The hindsight oracle's decisions as a labelled CSV (observation, label, branch values).
+    /// A strategy's decisions as a labelled dataset (observation, label; the oracle's with branch values).
     Dataset(cmd::dataset::DatasetArgs),
     /// Our results beside the paper's Table I, II or III.
     Compare(cmd::compare::CompareArgs),

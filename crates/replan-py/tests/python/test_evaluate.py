@@ -98,3 +98,20 @@ def test_nav2_strategies_and_numpy_streams_equal_the_cli(tmp_path):
     numpy = replan.evaluate("no-replan", rng="numpy", seeds=SEEDS)
     assert numpy.summary == cli_eval("no-replan", tmp_path / "numpy", "--rng", "numpy")
     assert numpy.episodes != replan.evaluate("no-replan", seeds=SEEDS).episodes
+
+
+def test_lookahead_strategies_equal_the_cli(tmp_path):
+    # a lookahead rung is a strategy string like any other: same episodes as `replan eval`
+    name = "lookahead:belief=tracked:horizon=1.0:every=4"
+    seeds = range(3)
+    py = replan.evaluate(name, seeds=seeds, map=9)
+    assert [s["strategy"] for s in py.summary] == ["lookahead:belief=tracked:horizon=1:every=4"]
+    out = subprocess.run(
+        [
+            str(replan_binary()), "--quiet", "eval", "--map", "9", "--strategy", name,
+            "--seed", "0", "--episodes", "3", "--out", str(tmp_path / "out"), "--json",
+        ],
+        capture_output=True, text=True,
+    )
+    assert out.returncode == 0, out.stderr
+    assert py.summary == json.loads(out.stdout)["results"]
