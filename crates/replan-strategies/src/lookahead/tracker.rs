@@ -99,6 +99,10 @@ impl Track {
                 let turn =
                     nav_world::math::wrap_angle(libm::atan2(v2.y, v2.x) - libm::atan2(v1.y, v1.x));
                 self.omega = (turn / (t2 - t1)).clamp(-1.0, 1.0);
+                // The slope is the velocity at the window's mean time; a turning obstacle has
+                // turned on since.
+                let lag = self.last_seen - mid_time(self.history.iter());
+                self.vel = nav_world::math::rotate(self.vel, self.omega * lag);
             }
         }
     }
