@@ -101,6 +101,18 @@ fn obstacle_of(
     }
 }
 
+/// A true obstacle moved by `model` from its true current state (position, world velocity,
+/// turn rate): the visible rung with a stated model in place of the true one.
+pub fn restated(o: &Obstacle, model: TrackModel, static_speed: f64) -> Obstacle {
+    let vel = match o.model {
+        MotionModel::SocialForce => o.vel,
+        MotionModel::PointMass | MotionModel::ReactiveStop => {
+            nav_world::math::rotate(o.target_vel, o.yaw)
+        }
+    };
+    obstacle_of(o.pos, vel, o.omega, model, o.radius, static_speed)
+}
+
 /// The believed obstacles at time `t`: each track extrapolated from its last sighting.
 pub fn tracked_world(
     tracks: &[Track],

@@ -17,8 +17,8 @@ use replan_pomdp::{
     play_branch_until,
 };
 
-use super::belief::{Sightings, sampled_world, seen_by_scan, tracked_world};
-use super::spec::{Belief, LookaheadSpec, Risk};
+use super::belief::{Sightings, restated, sampled_world, seen_by_scan, tracked_world};
+use super::spec::{Belief, DEFAULT_MODEL, LookaheadSpec, Risk};
 use super::tracker::{Tracker, TrackerConfig};
 
 /// The random stream of the sampled futures (`nav_world::rng::stream` numbers are taken up to
@@ -107,15 +107,22 @@ impl Lookahead {
         let cfg = self.tracker.config();
         match self.spec.belief {
             Belief::Truth => vec![None],
-            Belief::Visible => vec![Some(self.sightings.remembered(
-                t,
-                self.spec.memory_s,
-                access.true_obstacles(),
-            ))],
+            Belief::Visible => {
+                let seen = self
+                    .sightings
+                    .remembered(t, self.spec.memory_s, access.true_obstacles());
+                vec![Some(match self.spec.model {
+                    None => seen,
+                    Some(m) => seen
+                        .iter()
+                        .map(|o| restated(o, m, cfg.static_speed))
+                        .collect(),
+                })]
+            }
             Belief::Tracked if self.spec.samples == 1 => vec![Some(tracked_world(
                 self.tracker.tracks(),
                 t,
-                self.spec.model,
+                self.spec.model.unwrap_or(DEFAULT_MODEL),
                 cfg.radius_m,
                 cfg.static_speed,
             ))],
@@ -129,7 +136,7 @@ impl Lookahead {
                         Some(sampled_world(
                             self.tracker.tracks(),
                             t,
-                            self.spec.model,
+                            self.spec.model.unwrap_or(DEFAULT_MODEL),
                             cfg.radius_m,
                             cfg.static_speed,
                             &mut rng,

@@ -3,7 +3,9 @@
 //! (`continue=stuck-based:stuck_time=5`). Keys (docs/metrics.md §6):
 //!
 //! - `belief=truth|visible|tracked`: what the predicted world holds (required);
-//! - `model=cv|ctrv|social-force`: how tracked obstacles move (tracked only);
+//! - `model=cv|ctrv|social-force`: how tracked obstacles move (tracked), or the model that
+//!   replaces the true one for the obstacles in view (visible: separates model error from state
+//!   error);
 //! - `samples=K`, `risk=mean|worst`: K sampled futures of the estimate, scored by their mean or
 //!   their worst (tracked only);
 //! - `memory=T`: seconds an obstacle out of sight stays in the belief (visible, tracked);
@@ -90,7 +92,9 @@ impl Risk {
 #[derive(Debug, Clone, PartialEq, serde::Serialize)]
 pub struct LookaheadSpec {
     pub belief: Belief,
-    pub model: TrackModel,
+    /// How believed obstacles move: always set for `tracked`; for `visible`, `None` keeps the
+    /// true model; never set for `truth`.
+    pub model: Option<TrackModel>,
     /// Sampled futures per action, >= 1.
     pub samples: u32,
     pub risk: Risk,
@@ -177,7 +181,7 @@ impl LookaheadSpec {
     fn parse_options<'a>(parts: impl Iterator<Item = &'a str>) -> Result<LookaheadSpec, SpecError> {
         let mut spec = LookaheadSpec {
             belief: Belief::Tracked,
-            model: DEFAULT_MODEL,
+            model: None,
             samples: DEFAULT_SAMPLES,
             risk: DEFAULT_RISK,
             memory_s: DEFAULT_MEMORY_S,
@@ -207,7 +211,9 @@ impl LookaheadSpec {
             seen.push(key);
             match key {
                 "belief" => spec.belief = pick(key, value, &Belief::ALL, Belief::name)?,
-                "model" => spec.model = pick(key, value, &TrackModel::ALL, TrackModel::name)?,
+                "model" => {
+                    spec.model = Some(pick(key, value, &TrackModel::ALL, TrackModel::name)?);
+                }
                 "risk" => spec.risk = pick(key, value, &Risk::ALL, Risk::name)?,
                 "samples" => spec.samples = count(key, value, MAX_SAMPLES)?,
                 "every" => spec.every = count(key, value, MAX_EVERY)?,
@@ -246,8 +252,14 @@ impl LookaheadSpec {
                 Belief::ALL.map(Belief::name).join(", ")
             )));
         }
+        if spec.belief == Belief::Tracked && spec.model.is_none() {
+            spec.model = Some(DEFAULT_MODEL);
+        }
+        if spec.belief == Belief::Truth && spec.model.is_some() {
+            return Err(bad("model= applies to belief=visible or tracked only"));
+        }
         if spec.belief != Belief::Tracked {
-            for key in ["model", "samples", "risk"] {
+            for key in ["samples", "risk"] {
                 if seen.contains(&key) {
                     return Err(bad(format!(
                         "{key}= applies to belief=tracked only (belief={})",
@@ -276,10 +288,13 @@ fn is_key(part: &str) -> bool {
 impl fmt::Display for LookaheadSpec {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         write!(f, "lookahead:belief={}", self.belief.name())?;
-        if self.belief == Belief::Tracked {
-            if self.model != DEFAULT_MODEL {
-                write!(f, ":model={}", self.model.name())?;
+        match self.model {
+            Some(m) if self.belief != Belief::Tracked || m != DEFAULT_MODEL => {
+                write!(f, ":model={}", m.name())?;
             }
+            _ => {}
+        }
+        if self.belief == Belief::Tracked {
             if self.samples != DEFAULT_SAMPLES {
                 write!(f, ":samples={}", self.samples)?;
             }
@@ -329,6 +344,7 @@ mod tests {
         for name in [
             "lookahead:belief=truth:horizon=end",
             "lookahead:belief=visible:memory=0:horizon=2.5",
+            "lookahead:belief=visible:model=ctrv",
             "lookahead:belief=tracked:model=cv:samples=8:risk=worst:every=5",
             "lookahead:belief=tracked:model=social-force:continue=stuck-based:stuck_time=5",
         ] {
@@ -357,7 +373,8 @@ mod tests {
         assert!(err("lookahead:belief=tracked:every=0").contains("every=\"0\""));
         assert!(err("lookahead:belief=tracked:every=-2").contains("every"));
         assert!(err("lookahead:belief=tracked:memory=-1").contains("memory"));
-        assert!(err("lookahead:belief=truth:model=cv").contains("belief=tracked only"));
+        assert!(err("lookahead:belief=truth:model=cv").contains("visible or tracked only"));
+        assert!(err("lookahead:belief=visible:samples=2").contains("belief=tracked only"));
         assert!(err("lookahead:belief=truth:memory=1").contains("visible or tracked"));
         assert!(err("lookahead:belief=tracked:belief=truth").contains("given twice"));
         assert!(err("lookahead:belief=tracked:depth=2").contains("unknown option \"depth\""));

@@ -530,11 +530,34 @@ mod tests {
             memory_s: 0.5,
             ..TrackerConfig::default()
         });
-        let hits = rim_hits(&map, Vec2::new(12.0, 9.0), robot);
+        // Its near rim at the lidar's range: an empty scan neither confirms nor denies it.
+        let hits = rim_hits(&map, Vec2::new(16.4, 5.0), robot);
         tracker.update(0.0, robot, &hits, &map);
         tracker.update(0.4, robot, &[], &map);
         assert_eq!(tracker.tracks().len(), 1);
         tracker.update(0.7, robot, &[], &map);
+        assert!(tracker.tracks().is_empty());
+    }
+
+    #[test]
+    fn a_track_the_rays_see_through_is_dropped_at_once() {
+        let mut map = free_map();
+        let robot = Vec2::new(5.0, 5.0);
+        let mut tracker = Tracker::new(TrackerConfig {
+            memory_s: 5.0,
+            ..TrackerConfig::default()
+        });
+        let c = Vec2::new(12.0, 5.0);
+        tracker.update(0.0, robot, &rim_hits(&map, c, robot), &map);
+        // A wall of the static map 2 m in front of it hides it: kept.
+        let wall: Vec<Cell> = (40..=60).map(|j| Cell::new(70, j)).collect();
+        for c in &wall {
+            map.set(*c, occ::OCCUPIED);
+        }
+        tracker.update(0.1, robot, &wall, &map);
+        assert_eq!(tracker.tracks().len(), 1);
+        // Nothing in the way and nothing hit: the rays pass where it should be.
+        tracker.update(0.2, robot, &[], &map);
         assert!(tracker.tracks().is_empty());
     }
 
