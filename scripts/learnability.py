@@ -84,7 +84,7 @@ class Runner:
                 "--episodes", str(episodes), "--out", str(out)]
         if model:
             argv += ["--model", str(model)]
-        self.run(f"dataset {strategy} s{seed} n{episodes}", argv, out)
+        self.run(f"dataset {strategy} s{seed} n{episodes} ({out.parent.name})", argv, out)
         return load_dataset(out)
 
     def eval(self, strategies, seed, episodes, model, out):
@@ -247,6 +247,14 @@ def wilson(k, n):
     return (100 * max(0.0, c - h), 100 * min(1.0, c + h))
 
 
+def sign_test(a, b):
+    """Exact two-sided McNemar (sign) test on the discordant pairs a, b."""
+    n = a + b
+    if n == 0:
+        return 1.0
+    return min(1.0, 2 * sum(math.comb(n, i) for i in range(min(a, b) + 1)) / 2 ** n)
+
+
 def episode_bootstrap(correct, seed, reps, rng):
     """95 % percentile interval of the accuracy, resampling whole test episodes."""
     _, ep = np.unique(seed, return_inverse=True)
@@ -307,6 +315,10 @@ def study(teacher, args, runner, out):
     if has_values:
         base["test_ties"] = float(np.mean(gap == 0))
         base["majority_wacc"] = float(np.sum(gap * (yte == majority)) / np.sum(gap))
+        base["always_keep_wacc"] = float(np.sum(gap * (yte == 0)) / np.sum(gap))
+        base["always_replan_wacc"] = float(np.sum(gap * (yte == 1)) / np.sum(gap))
+        base["nontie_decisions"] = int(np.sum(gap > 0))
+        base["nontie_majority_acc"] = float(np.mean((yte == majority)[gap > 0]))
     # Validation split: whole training episodes.
     rng = np.random.default_rng(args.np_seed)
     seeds = np.unique(tr["seed"])
@@ -338,6 +350,7 @@ def study(teacher, args, runner, out):
         r["pred_replan_share"] = float(np.mean(pred))
         if has_values:
             r["wacc"] = float(np.sum(gap * correct) / np.sum(gap))
+            r["nontie_acc"] = float(np.mean(correct[gap > 0]))
         log(f"  k={k}: acc {r['acc']:.3f} (majority {r['majority_acc']:.3f}), "
             f"epochs {info['epochs']} (best {info['best_epoch']}), {info['train_s']} s")
         if k == 0:
@@ -372,9 +385,16 @@ def as_trigger(teacher, p, mu, sd, pred, te, args, runner, tdir):
         s = res[name]
         k, n = sum(s.values()), len(s)
         r[key] = {"successes": k, "episodes": n, "sr": 100 * k / n, "wilson": wilson(k, n)}
-    cls, tea = res["dqn"], res[pick(res, teacher)]
+    cls, tea, tb = res["dqn"], res[pick(res, teacher)], res["time-based"]
     r["paired_cls_only"] = sum(cls[s] and not tea[s] for s in cls)
     r["paired_teacher_only"] = sum(tea[s] and not cls[s] for s in cls)
+    r["paired_p"] = sign_test(r["paired_cls_only"], r["paired_teacher_only"])
+    r["paired_cls_vs_time"] = [sum(cls[s] and not tb[s] for s in cls),
+                               sum(tb[s] and not cls[s] for s in cls)]
+    r["paired_cls_vs_time_p"] = sign_test(*r["paired_cls_vs_time"])
+    r["paired_teacher_vs_time"] = [sum(tea[s] and not tb[s] for s in cls),
+                                   sum(tb[s] and not tea[s] for s in cls)]
+    r["paired_teacher_vs_time_p"] = sign_test(*r["paired_teacher_vs_time"])
     log(f"  SR: mlp {r['sr_cls']['sr']:.1f}, {teacher} {r['sr_teacher']['sr']:.1f}, "
         f"time-based {r['sr_time']['sr']:.1f}; replan agrees with numpy on "
         f"{r['replan_agree']:.4f} of {r['replan_decisions']} decisions")
@@ -391,13 +411,14 @@ def fmt_sr(d):
 def markdown(rows, args):
     lines = [
         "| teacher | k | train dec. (ep.) | test dec. (ep.) | test replan share | majority "
-        "| teacher's previous | test acc. [95 % CI] | weighted acc. (majority) | MLP trigger SR [95 %] "
-        "| teacher SR [95 %] | time-based SR [95 %] |",
+        "| teacher's previous | test acc. [95 % CI] | weighted acc. (always keep, always replan) "
+        "| MLP trigger SR [95 %] | teacher SR [95 %] | time-based SR [95 %] |",
         "|:--|--:|--:|--:|--:|--:|--:|--:|--:|--:|--:|--:|",
     ]
     for r in rows:
         lo, hi = r["acc_ci"]
-        w = f"{100 * r['wacc']:.1f} ({100 * r['majority_wacc']:.1f})" if "wacc" in r else "–"
+        w = (f"{100 * r['wacc']:.1f} (keep {100 * r['always_keep_wacc']:.1f}, replan "
+             f"{100 * r['always_replan_wacc']:.1f})" if "wacc" in r else "–")
         sr = [fmt_sr(r[k]) if k in r else "–" for k in ("sr_cls", "sr_teacher", "sr_time")]
         lines.append(
             f"| {r['teacher']} | {r['k']} | {r['train_decisions']} ({r['train_episodes']}) "
@@ -406,21 +427,34 @@ def markdown(rows, args):
             f"| {100 * r['acc']:.1f} [{100 * lo:.1f}, {100 * hi:.1f}] "
             f"| {w} | {sr[0]} | {sr[1]} | {sr[2]} |")
     lines.append("")
+    last_train, last_test = args.train_seed + args.train - 1, args.test_seed + args.test - 1
     lines.append(
-        f"Map {args.map}, dijkstra + dwa. Training seeds {args.train_seed}..{args.train_seed + args.train - 1}"
-        f" ({round(args.val_frac * 100)} % of the episodes held out for early stopping), test seeds "
-        f"{args.test_seed}..{args.test_seed + args.test - 1}. Accuracies in %, the interval a "
-        f"percentile bootstrap over test episodes; majority: the training set's majority class; "
-        f"teacher's previous: the teacher's own previous decision in the episode (not an "
-        f"observation-only predictor, a measure of how persistent the labels are); weighted: each decision weighs "
+        f"Map {args.map}, dijkstra + dwa. Training seeds {args.train_seed}..{last_train} "
+        f"({round(args.val_frac * 100)} % of the episodes held out for early stopping), test "
+        f"seeds {args.test_seed}..{last_test}. Accuracies in %, the interval a percentile "
+        f"bootstrap over test episodes; majority: the training set's majority class; teacher's "
+        f"previous: the teacher's own previous decision in the episode (not an observation-only "
+        f"predictor, a measure of how persistent the labels are); weighted: each decision weighs "
         f"|keep_value - replan_value| (ties 0). SR: success rate in % on the test seeds, Wilson "
         f"interval; the MLP trigger is the k = 0 net loaded as `--strategy dqn`.")
     extra = []
     for r in rows:
+        if "nontie_acc" in r:
+            extra.append(
+                f"- {r['teacher']}, k = {r['k']}: {100 * r['test_ties']:.1f} % of the test "
+                f"decisions are ties (keep_value = replan_value, label = the continuation's "
+                f"choice); on the {r['nontie_decisions']} others the accuracy is "
+                f"{100 * r['nontie_acc']:.1f} % (majority {100 * r['nontie_majority_acc']:.1f} %).")
+    for r in rows:
         if "sr_cls" in r:
             extra.append(
-                f"- {r['teacher']}: paired on the {r['sr_cls']['episodes']} test seeds, MLP-only "
-                f"successes {r['paired_cls_only']}, teacher-only {r['paired_teacher_only']}; the "
+                f"- {r['teacher']}: paired on the {r['sr_cls']['episodes']} test seeds, successes "
+                f"MLP-only / teacher-only {r['paired_cls_only']} / {r['paired_teacher_only']} "
+                f"(exact McNemar p = {r['paired_p']:.2g}), MLP-only / time-based-only "
+                f"{r['paired_cls_vs_time'][0]} / {r['paired_cls_vs_time'][1]} "
+                f"(p = {r['paired_cls_vs_time_p']:.2g}), teacher-only / time-based-only "
+                f"{r['paired_teacher_vs_time'][0]} / {r['paired_teacher_vs_time'][1]} "
+                f"(p = {r['paired_teacher_vs_time_p']:.2g}); the "
                 f"trigger replans at {100 * r['trigger_replan_share']:.1f} % of its "
                 f"{r['replan_decisions']} decisions (the teacher's labels: "
                 f"{100 * r['test_replan_share']:.1f} %); replan's decisions equal numpy's argmax "

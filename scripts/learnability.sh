@@ -4,14 +4,15 @@
 # belief=visible and belief=tracked on held-out seeds, with an MLP of the DQN's shape, and the
 # success rate of that MLP used as a trigger (`--strategy dqn`) beside time-based and the teacher.
 #
-#   scripts/learnability.sh [REPLAN_BINARY] [OUT_DIR] [N_TRAIN] [N_TEST] [extra learnability.py flags]
+#   scripts/learnability.sh [REPLAN_BINARY] [OUT_DIR] [N_TRAIN] [N_TEST] [learnability.py flags]
 #
 # Defaults: target/release/replan (built if missing), runs/learnability, 200 training episodes
 # (seeds 1000..) and 100 test episodes (seeds 2000..) per teacher; map 16, dijkstra + dwa, one
 # thread throughout. Needs numpy: if python3 lacks it, a venv is made under /tmp
 # (REPLAN_LEARN_VENV) with a pinned numpy. Prints the Markdown table; OUT_DIR gets table.md,
 # results.json, the datasets, the models and the eval folders (reused on a rerun: delete
-# OUT_DIR, or pass --fresh, to recompute). About 12 minutes of one core with the defaults.
+# OUT_DIR, or pass --fresh, to recompute). With the defaults: about 12 CPU minutes, 17 min
+# wall on a loaded 2-core host.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bin="${1:-target/release/replan}"

@@ -3,7 +3,7 @@
 //! stated motion model (rung 3), optionally sampled from the estimates' uncertainty.
 
 use nav_agents::{MotionModel, Obstacle};
-use nav_world::rng::{SimRng, normal};
+use nav_world::rng::{SimRng, normal, uniform01};
 use nav_world::{Cell, GridGeometry, OccupancyGrid, Vec2, occ};
 
 use super::spec::TrackModel;
@@ -89,6 +89,19 @@ fn obstacle_of(
         TrackModel::Ctrv => {
             Obstacle::new(pos, heading, forward, omega, radius, MotionModel::PointMass)
         }
+        TrackModel::ReactiveStop => Obstacle::new(
+            pos,
+            heading,
+            forward,
+            omega,
+            radius,
+            MotionModel::ReactiveStop,
+        ),
+        // Resolved per sampled world (`sampled_world`); unresolved it is the likelier reading of
+        // a moving obstacle that does not react, a constant turn.
+        TrackModel::Mixed => {
+            Obstacle::new(pos, heading, forward, omega, radius, MotionModel::PointMass)
+        }
         TrackModel::SocialForce => Obstacle {
             pos,
             yaw: heading,
@@ -132,26 +145,39 @@ const POS_SD_M: f64 = 0.05;
 /// Spread of a sampled turn rate, rad/s (the scenarios' rates are uniform in [-1, 1]).
 const OMEGA_SD: f64 = 0.3;
 
-/// One sampled world: every track's position, velocity and turn rate drawn around its estimate.
+/// One sampled world: with `perturb`, every track's position, velocity and turn rate drawn
+/// around its estimate; with `model = mixed`, each track's model drawn from the two moving ones.
 pub fn sampled_world(
     tracks: &[Track],
     t: f64,
     model: TrackModel,
     radius: f64,
     static_speed: f64,
+    perturb: bool,
     rng: &mut SimRng,
 ) -> Vec<Obstacle> {
     tracks
         .iter()
         .map(|tr| {
             let p = tr.predict(t);
-            let pos = Vec2::new(normal(rng, p.x, POS_SD_M), normal(rng, p.y, POS_SD_M));
-            let vel = Vec2::new(
-                normal(rng, tr.vel.x, tr.vel_sd),
-                normal(rng, tr.vel.y, tr.vel_sd),
-            );
-            let omega = normal(rng, tr.omega, OMEGA_SD).clamp(-1.0, 1.0);
-            obstacle_of(pos, vel, omega, model, radius, static_speed)
+            let (pos, vel, omega) = if perturb {
+                (
+                    Vec2::new(normal(rng, p.x, POS_SD_M), normal(rng, p.y, POS_SD_M)),
+                    Vec2::new(
+                        normal(rng, tr.vel.x, tr.vel_sd),
+                        normal(rng, tr.vel.y, tr.vel_sd),
+                    ),
+                    normal(rng, tr.omega, OMEGA_SD).clamp(-1.0, 1.0),
+                )
+            } else {
+                (p, tr.vel, tr.omega)
+            };
+            let m = match model {
+                TrackModel::Mixed if uniform01(rng) < 0.5 => TrackModel::SocialForce,
+                TrackModel::Mixed => TrackModel::ReactiveStop,
+                m => m,
+            };
+            obstacle_of(pos, vel, omega, m, radius, static_speed)
         })
         .collect()
 }

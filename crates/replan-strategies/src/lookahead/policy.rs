@@ -18,7 +18,7 @@ use replan_pomdp::{
 };
 
 use super::belief::{Sightings, restated, sampled_world, seen_by_scan, tracked_world};
-use super::spec::{Belief, DEFAULT_MODEL, LookaheadSpec, Risk};
+use super::spec::{Belief, DEFAULT_MODEL, LookaheadSpec, Risk, TrackModel};
 use super::tracker::{Tracker, TrackerConfig};
 
 /// The random stream of the sampled futures (`nav_world::rng::stream` numbers are taken up to
@@ -108,9 +108,9 @@ impl Lookahead {
         match self.spec.belief {
             Belief::Truth => vec![None],
             Belief::Visible => {
-                let seen = self
-                    .sightings
-                    .remembered(t, self.spec.memory_s, access.true_obstacles());
+                let seen =
+                    self.sightings
+                        .remembered(t, self.spec.memory_s, access.true_obstacles());
                 vec![Some(match self.spec.model {
                     None => seen,
                     Some(m) => seen
@@ -119,13 +119,17 @@ impl Lookahead {
                         .collect(),
                 })]
             }
-            Belief::Tracked if self.spec.samples == 1 => vec![Some(tracked_world(
-                self.tracker.tracks(),
-                t,
-                self.spec.model.unwrap_or(DEFAULT_MODEL),
-                cfg.radius_m,
-                cfg.static_speed,
-            ))],
+            Belief::Tracked
+                if self.spec.samples == 1 && self.spec.model != Some(TrackModel::Mixed) =>
+            {
+                vec![Some(tracked_world(
+                    self.tracker.tracks(),
+                    t,
+                    self.spec.model.unwrap_or(DEFAULT_MODEL),
+                    cfg.radius_m,
+                    cfg.static_speed,
+                ))]
+            }
             Belief::Tracked => {
                 let mut rng: SimRng = rng_from_u64(mix(
                     self.seed,
@@ -139,6 +143,7 @@ impl Lookahead {
                             self.spec.model.unwrap_or(DEFAULT_MODEL),
                             cfg.radius_m,
                             cfg.static_speed,
+                            self.spec.samples > 1,
                             &mut rng,
                         ))
                     })

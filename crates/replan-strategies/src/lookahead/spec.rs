@@ -3,7 +3,7 @@
 //! (`continue=stuck-based:stuck_time=5`). Keys (docs/metrics.md §6):
 //!
 //! - `belief=truth|visible|tracked`: what the predicted world holds (required);
-//! - `model=cv|ctrv|social-force`: how tracked obstacles move (tracked), or the model that
+//! - `model=cv|ctrv|social-force|reactive-stop|mixed`: how tracked obstacles move (tracked), or the model that
 //!   replaces the true one for the obstacles in view (visible: separates model error from state
 //!   error);
 //! - `samples=K`, `risk=mean|worst`: K sampled futures of the estimate, scored by their mean or
@@ -55,16 +55,30 @@ pub enum TrackModel {
     /// The social-force model (docs/original-behaviour.md §3.3) from the estimated state: it
     /// relaxes towards its constant-turn target and is pushed by the robot.
     SocialForce,
+    /// The reactive-stop model (docs/original-behaviour.md §3.4): constant turn, frozen while its
+    /// short prediction nears the robot.
+    ReactiveStop,
+    /// Each moving track is social-force or reactive-stop (the scenarios' two moving models),
+    /// drawn anew in every sampled world: the lookahead averages over which one it is.
+    Mixed,
 }
 
 impl TrackModel {
-    pub const ALL: [TrackModel; 3] = [TrackModel::Cv, TrackModel::Ctrv, TrackModel::SocialForce];
+    pub const ALL: [TrackModel; 5] = [
+        TrackModel::Cv,
+        TrackModel::Ctrv,
+        TrackModel::SocialForce,
+        TrackModel::ReactiveStop,
+        TrackModel::Mixed,
+    ];
 
     pub fn name(self) -> &'static str {
         match self {
             TrackModel::Cv => "cv",
             TrackModel::Ctrv => "ctrv",
             TrackModel::SocialForce => "social-force",
+            TrackModel::ReactiveStop => "reactive-stop",
+            TrackModel::Mixed => "mixed",
         }
     }
 }
@@ -367,7 +381,10 @@ mod tests {
         assert!(
             err("lookahead:belief=psychic").contains("expected one of truth, visible, tracked")
         );
-        assert!(err("lookahead:belief=tracked:model=kalman").contains("cv, ctrv, social-force"));
+        assert!(
+            err("lookahead:belief=tracked:model=kalman")
+                .contains("cv, ctrv, social-force, reactive-stop, mixed")
+        );
         assert!(err("lookahead:belief=tracked:samples=0").contains("samples=\"0\""));
         assert!(err("lookahead:belief=tracked:horizon=-1").contains("horizon=\"-1\""));
         assert!(err("lookahead:belief=tracked:every=0").contains("every=\"0\""));
