@@ -86,7 +86,7 @@ fn the_tracked_rung_never_reads_the_hidden_state() {
             "seed {seed}: rung 3 changed its mind on a scrambled world"
         );
         let (differ, _) = scrambled_twin(
-            "lookahead:belief=tracked:model=social-force:samples=3:horizon=2",
+            "lookahead:belief=tracked:model=ctrv:samples=3:horizon=2",
             seed,
             30,
         );

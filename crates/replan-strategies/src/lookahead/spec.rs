@@ -123,7 +123,7 @@ pub struct LookaheadSpec {
 }
 
 /// The defaults, chosen by the measurements in docs/findings.md ("The ladder").
-pub const DEFAULT_MODEL: TrackModel = TrackModel::Ctrv;
+pub const DEFAULT_MODEL: TrackModel = TrackModel::SocialForce;
 pub const DEFAULT_SAMPLES: u32 = 1;
 pub const DEFAULT_RISK: Risk = Risk::Mean;
 pub const DEFAULT_MEMORY_S: f64 = 2.0;
@@ -360,7 +360,7 @@ mod tests {
             "lookahead:belief=visible:memory=0:horizon=2.5",
             "lookahead:belief=visible:model=ctrv",
             "lookahead:belief=tracked:model=cv:samples=8:risk=worst:every=5",
-            "lookahead:belief=tracked:model=social-force:continue=stuck-based:stuck_time=5",
+            "lookahead:belief=tracked:model=ctrv:continue=stuck-based:stuck_time=5",
         ] {
             let s = parse(name);
             assert_eq!(s.to_string(), name);
