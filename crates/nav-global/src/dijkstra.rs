@@ -19,6 +19,7 @@ use crate::planner::{GlobalPlanner, Plan};
 use crate::tie_break::{TieBreak, TiePick};
 
 mod incremental;
+mod repair_queue;
 use incremental::Incremental;
 
 const MASKED: u8 = 1;

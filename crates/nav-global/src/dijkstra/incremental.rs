@@ -15,11 +15,9 @@
 //! HUGE at masked cells); every inconsistent cell (`g != rhs`) has a heap entry with its key
 //! `min(g, rhs)` (stale entries are skipped on pop); masked non-goal cells hold `g = HUGE`.
 
-use std::cmp::Reverse;
-use std::collections::BinaryHeap;
-
 use nav_world::{BlockedGrid, Cell, GridGeometry};
 
+use super::repair_queue::{Lane, RepairQueue};
 use super::{CLOSED, CUT, Field, MASKED, OFFSETS};
 
 /// Incremental state kept beside a [`Field`] (whose `values` are the g-values).
@@ -30,7 +28,7 @@ pub(crate) struct Incremental {
     /// The blocked grid the state was last brought up to date with.
     prev: Vec<u8>,
     rhs: Vec<f32>,
-    heap: BinaryHeap<Reverse<u64>>,
+    heap: RepairQueue,
     /// Scratch: cells to re-examine, and the call number that last listed each cell.
     touched: Vec<usize>,
     listed: Vec<u32>,
@@ -44,7 +42,7 @@ impl Incremental {
             goal: 0,
             prev: Vec::new(),
             rhs: Vec::new(),
-            heap: BinaryHeap::new(),
+            heap: RepairQueue::new(),
             touched: Vec::new(),
             listed: Vec::new(),
             epoch: 0,
@@ -83,7 +81,7 @@ impl Incremental {
                 } else if v < huge && k != kg {
                     self.rhs[k] = v;
                     f.values[k] = huge;
-                    self.push(v, k);
+                    self.push(v, k, Lane::Heap);
                 }
                 f.mask[k] = st & MASKED;
             }
@@ -99,11 +97,20 @@ impl Incremental {
             let pw = f.pw as isize;
             for u in expand {
                 for &(di, dj) in OFFSETS.iter() {
-                    self.update_vertex(f, (u as isize + di as isize + dj as isize * pw) as usize);
+                    let x = (u as isize + di as isize + dj as isize * pw) as usize;
+                    self.update_vertex(f, x, Lane::Heap, f32::NAN);
                 }
             }
             return;
         }
+        // Drop stale keys (a cell no longer inconsistent at that key): every later change that
+        // makes a cell inconsistent queues its key again, so only skipped pops are saved.
+        let (values, rhs) = (&f.values, &self.rhs);
+        self.heap.retain(|top| {
+            let u = (top & 0xFFFF_FFFF) as usize;
+            let (g, r) = (values[u], rhs[u]);
+            g != r && f32::from_bits((top >> 32) as u32) == g.min(r)
+        });
         self.apply_changes(f, map);
         self.repair(f, stop_at);
     }
@@ -156,8 +163,8 @@ impl Incremental {
                 } else {
                     f.mask[k] &= !MASKED;
                 }
-                for jj in j.saturating_sub(2)..(j + 3).min(h) {
-                    for ii in i.saturating_sub(2)..(i + 3).min(w) {
+                for jj in j.saturating_sub(1)..(j + 2).min(h) {
+                    for ii in i.saturating_sub(1)..(i + 2).min(w) {
                         let x = (jj + 1) * pw + ii + 1;
                         if self.listed[x] != epoch {
                             self.listed[x] = epoch;
@@ -169,7 +176,7 @@ impl Incremental {
         }
         let touched = std::mem::take(&mut self.touched);
         for &x in &touched {
-            self.update_vertex(f, x);
+            self.update_vertex(f, x, Lane::Heap, f32::NAN);
         }
         self.touched = touched;
     }
@@ -186,53 +193,62 @@ impl Incremental {
 
     /// Queues cell `k` with `key` (non-negative, so its bits order as the floats).
     #[inline]
-    fn push(&mut self, key: f32, k: usize) {
+    fn push(&mut self, key: f32, k: usize, lane: Lane) {
         self.heap
-            .push(Reverse(((key.to_bits() as u64) << 32) | k as u64));
+            .push(((key.to_bits() as u64) << 32) | k as u64, lane);
     }
 
     /// Recomputes `rhs(x)` from its in-edges and queues `x` if inconsistent.
-    fn update_vertex(&mut self, f: &Field, x: usize) {
+    fn update_vertex(&mut self, f: &Field, x: usize, lane: Lane, sorted_key: f32) {
         if x == self.goal {
             return;
         }
         let huge = f.huge;
         let mut best = huge;
         if f.mask[x] & MASKED == 0 {
+            // The 3 x 3 block around x as three row windows (rows j - 1, j, j + 1; columns
+            // i - 1, i, i + 1): one bounds check per row instead of one per cell.
             let pw = f.pw;
+            let row = |k: usize| -> ([f32; 3], [u8; 3]) {
+                let v: [f32; 3] = f.values[k - 1..k + 2].try_into().expect("3 cells");
+                let m: [u8; 3] = f.mask[k - 1..k + 2].try_into().expect("3 cells");
+                (v, m)
+            };
+            let ((vd, md), (vm, mm), (vu, mu)) = (row(x - pw), row(x), row(x + pw));
             // In-neighbours x - offset in OFFSETS order. Only the goal expands while masked, and
             // every other masked cell holds HUGE, so a finite g already means "expands".
-            let us = [
-                x - pw,
-                x - 1,
-                x + pw,
-                x + 1,
-                x - pw - 1,
-                x + pw - 1,
-                x - pw + 1,
-                x + pw + 1,
+            let gs = [vd[1], vm[0], vu[1], vm[2], vd[0], vu[0], vd[2], vu[2]];
+            // Corner cutting restricts the diagonals 5..7 only: the two orthogonal cells of u it
+            // checks (CUT) are x's own orthogonal neighbours (in-neighbours 0..4).
+            let free = |b: u8| b & MASKED == 0;
+            let ok = [
+                true,
+                true,
+                true,
+                true,
+                true,
+                free(mu[1]) && free(mm[0]),
+                free(md[1]) && free(mm[2]),
+                free(mu[1]) && free(mm[2]),
             ];
+            // branch-free: the same minimum as skipping the excluded in-edges
             for n in 0..8 {
-                let u = us[n];
-                let gu = f.values[u];
-                if gu == huge {
-                    continue;
-                }
-                debug_assert!(f.mask[u] & MASKED == 0 || u == self.goal);
-                // corner cutting only restricts the diagonals 5..7
-                if n >= 5 && Self::orth(f, u) & CUT[n] != 0 {
-                    continue;
-                }
-                let c = gu + f.edge[n];
-                if c < best {
-                    best = c;
-                }
+                let gu = gs[n];
+                let c = if gu != huge && ok[n] {
+                    gu + f.edge[n]
+                } else {
+                    f32::INFINITY
+                };
+                best = if c < best { c } else { best };
             }
         }
         self.rhs[x] = best;
         let g = f.values[x];
         if g != best {
-            self.push(g.min(best), x);
+            let key = g.min(best);
+            // only the sorted sequence may enter a lane: one larger key would block it
+            let lane = if key == sorted_key { lane } else { Lane::Heap };
+            self.push(key, x, lane);
         }
     }
 
@@ -255,7 +271,7 @@ impl Incremental {
         let huge = f.huge;
         let pw = f.pw as isize;
         let d: [isize; 8] = OFFSETS.map(|(di, dj)| di as isize + dj as isize * pw);
-        while let Some(&Reverse(top)) = self.heap.peek() {
+        while let Some(top) = self.heap.peek() {
             let (key, u) = (
                 f32::from_bits((top >> 32) as u32),
                 (top & 0xFFFF_FFFF) as usize,
@@ -287,8 +303,11 @@ impl Incremental {
                     if c < self.rhs[s] {
                         self.rhs[s] = c;
                         let gs = f.values[s];
-                        if gs != c {
-                            self.push(gs.min(c), s);
+                        // c is the settled cost plus this edge: sorted per edge kind
+                        if c < gs {
+                            self.push(c, s, if n < 4 { Lane::Orth } else { Lane::Diag });
+                        } else if gs != c {
+                            self.push(gs, s, Lane::Heap);
                         }
                     }
                 }
@@ -299,7 +318,7 @@ impl Incremental {
                 // all eight, without their duplicate queue entries.
                 f.values[u] = huge;
                 if rhs != huge {
-                    self.push(rhs, u);
+                    self.push(rhs, u, Lane::Heap);
                 }
                 let orth = Self::orth(f, u);
                 for n in 0..8 {
@@ -307,8 +326,11 @@ impl Incremental {
                     if f.mask[s] & MASKED != 0 || s == self.goal || orth & CUT[n] != 0 {
                         continue;
                     }
-                    if self.rhs[s] == g + f.edge[n] {
-                        self.update_vertex(f, s);
+                    let via_u = g + f.edge[n];
+                    if self.rhs[s] == via_u {
+                        // its key is mostly its old value g + edge: sorted per edge kind
+                        let lane = if n < 4 { Lane::Orth } else { Lane::Diag };
+                        self.update_vertex(f, s, lane, via_u);
                     }
                 }
             }
