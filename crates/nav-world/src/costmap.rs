@@ -90,6 +90,9 @@ pub struct Costmap {
     scratch: Vec<u32>,
     /// Band disk as rows: (dj, half width in i).
     rows: Vec<(i32, i32)>,
+    /// Per row, the lanes of a `LANES`-cell window from column ci - r (r the largest half
+    /// width) that the row covers: all-ones lanes, the others zero.
+    row_lanes: Vec<[u16; LANES]>,
 }
 
 impl Costmap {
@@ -97,6 +100,11 @@ impl Costmap {
     pub fn new(layer: Arc<StaticLayer>) -> Self {
         let n = layer.grid.geom.len();
         let rows = disk_rows(layer.band_max_d2);
+        let r = rows.iter().map(|&(_, hw)| hw).max().unwrap_or(0);
+        let row_lanes = rows
+            .iter()
+            .map(|&(_, hw)| std::array::from_fn(|x| ((x as i32 - r).abs() <= hw) as u16 * u16::MAX))
+            .collect();
         Self {
             grid: layer.inflated.clone(),
             cover: vec![0; n],
@@ -104,6 +112,7 @@ impl Costmap {
             hits: Vec::new(),
             scratch: Vec::new(),
             rows,
+            row_lanes,
             layer,
         }
     }
@@ -167,6 +176,34 @@ impl Costmap {
         let (ci, cj) = ((k % g.width) as i32, (k / g.width) as i32);
         let stat = &self.layer.inflated.cells;
         let delta = if add { 1u16 } else { u16::MAX };
+        // A disk clear of the borders (and a window that fits in the storage): every row is one
+        // window from column ci - r with its own lanes, no clipping.
+        let (r, rj) = (
+            self.rows.iter().map(|&(_, hw)| hw).max().unwrap_or(0),
+            self.rows.last().map_or(0, |&(dj, _)| dj),
+        );
+        let last = ((cj + rj) as usize * g.width + (ci - r).max(0) as usize) + LANES;
+        if 2 * r < LANES as i32
+            && ci >= r
+            && ci + r < w
+            && cj >= rj
+            && cj + rj < h
+            && last <= self.cover.len()
+        {
+            for (&(dj, _), lanes) in self.rows.iter().zip(&self.row_lanes) {
+                let start = (cj + dj) as usize * g.width + (ci - r) as usize;
+                stamp_window(
+                    &mut self.cover,
+                    &mut self.grid.cells,
+                    stat,
+                    &self.hit_state,
+                    start,
+                    lanes,
+                    delta,
+                );
+            }
+            return;
+        }
         for &(dj, hw) in &self.rows {
             let j = cj + dj;
             if j < 0 || j >= h {
@@ -202,6 +239,33 @@ impl Costmap {
     }
 }
 
+/// Width of the fixed windows a disk row is stamped with.
+const LANES: usize = 32;
+
+/// Adds `delta & lanes[x]` to the counter of cell `start + x` for x < LANES and refreshes the
+/// outputs (unchanged where the lane is zero).
+#[inline]
+fn stamp_window(
+    cover: &mut [u16],
+    out: &mut [u8],
+    st: &[u8],
+    hs: &[u8],
+    start: usize,
+    lanes: &[u16; LANES],
+    delta: u16,
+) {
+    let window = start..start + LANES;
+    let cover: &mut [u16; LANES] = (&mut cover[window.clone()]).try_into().unwrap();
+    let out: &mut [u8; LANES] = (&mut out[window.clone()]).try_into().unwrap();
+    let st: &[u8; LANES] = st[window.clone()].try_into().unwrap();
+    let hs: &[u8; LANES] = hs[window].try_into().unwrap();
+    for x in 0..LANES {
+        let c = cover[x].wrapping_add(delta & lanes[x]);
+        cover[x] = c;
+        out[x] = st[x].max(hs[x]).max((c != 0) as u8);
+    }
+}
+
 /// Adds `delta` to the counters of cells `start..start + n` and refreshes their output.
 /// Every cell's output is always max(static, hit flag, counter != 0), so a row is done as
 /// one fixed window of `LANES` cells (the compiler keeps it in vector registers) whose
@@ -216,7 +280,6 @@ fn stamp_row(
     n: usize,
     delta: u16,
 ) {
-    const LANES: usize = 32;
     // ONES[LANES - n..][..LANES] is all-ones in its first n lanes
     const ONES: [u16; 2 * LANES] = {
         let mut m = [0; 2 * LANES];
@@ -227,18 +290,9 @@ fn stamp_row(
         }
         m
     };
-    let window = start..start + LANES;
-    if n <= LANES && window.end <= cover.len() {
+    if n <= LANES && start + LANES <= cover.len() {
         let lanes: &[u16; LANES] = ONES[LANES - n..2 * LANES - n].try_into().unwrap();
-        let cover: &mut [u16; LANES] = (&mut cover[window.clone()]).try_into().unwrap();
-        let out: &mut [u8; LANES] = (&mut out[window.clone()]).try_into().unwrap();
-        let st: &[u8; LANES] = st[window.clone()].try_into().unwrap();
-        let hs: &[u8; LANES] = hs[window].try_into().unwrap();
-        for x in 0..LANES {
-            let c = cover[x].wrapping_add(delta & lanes[x]);
-            cover[x] = c;
-            out[x] = st[x].max(hs[x]).max((c != 0) as u8);
-        }
+        stamp_window(cover, out, st, hs, start, lanes, delta);
         return;
     }
     let cells = start..start + n;
