@@ -10,10 +10,6 @@ use crate::math::{Pose, Vec2, to_robot_frame, wrap_angle};
 use crate::ray_table::{self, RayTable, TableKey};
 use crate::world::MergedMap;
 
-/// Most disks and rays the disk masks (`Lidar::disk_masks`) handle.
-const MAX_DISKS: usize = 64;
-const MAX_RAYS: usize = 256;
-
 /// Ray directions and range of the original's simulated lidar.
 #[derive(Debug, Clone)]
 pub struct Lidar {
@@ -119,15 +115,6 @@ impl Lidar {
         // cells lie within m unit moves of it: each ray skips its first isqrt(clear - 1).
         let clear = observer_clearance(map, o);
         let skip = clear.saturating_sub(1).isqrt() as usize;
-        // Rays no disk can reach see only the static map, whose distance field bounds how far
-        // they may jump (below); the others test every cell.
-        let n_rays = self.dirs.len();
-        let masks = if n_rays <= MAX_RAYS && map.centres().len() <= MAX_DISKS && n_rays >= 2 {
-            self.disk_masks(map, o, key.range_d2)
-        } else {
-            [u64::MAX; MAX_RAYS]
-        };
-        let static_d2 = &map.layer().dist.d2;
         for (k, &(di, dj)) in self.dirs.iter().enumerate() {
             let total = max_inc(oi, di, w).min(max_inc(oj, dj, h)).saturating_sub(2);
             if total == 0 {
@@ -151,13 +138,6 @@ impl Lidar {
             let skip = skip.min(end);
             let a = ones_below(ray.bits, skip) as i64;
             let mut idx = base + a * ray.sign_i + (skip as i64 - a) * ray.sign_j * w;
-            if masks[k] == 0 {
-                let steps = (sj, dij);
-                if let Some(hit) = static_ray(cells, static_d2, ray.bits, skip..end, idx, steps) {
-                    hits.push(Cell::new(hit % g.width, hit / g.width));
-                }
-                continue;
-            }
             'cells: for word in skip / 64..end.div_ceil(64) {
                 let pattern = ray.bits[word];
                 let from = (64 * word).max(skip);
@@ -175,13 +155,26 @@ impl Lidar {
         sort_cells(hits);
     }
 
-    /// For each ray, the disks (bit b: `map.centres()[b]`) that one of its tested cells may lie
-    /// in: a disk's bit is clear only if no tested cell of the ray, up to the range, is painted
-    /// by it. The caller checks n_rays <= MAX_RAYS and at most MAX_DISKS disks.
-    fn disk_masks(&self, map: &MergedMap, o: Cell, range_d2: i64) -> [u64; MAX_RAYS] {
+    /// The first wave's `scan`: exact skip-ahead over free stretches, used without a table.
+    ///
+    /// Where the distance to the nearest occupied cell of
+    pub(crate) fn scan_skip_ahead(&self, map: &MergedMap, pos: Vec2, hits: &mut Vec<Cell>) {
+        const MAX_DISKS: usize = 64;
+        const MAX_RAYS: usize = 256;
         let n_rays = self.dirs.len();
         let centres = map.centres();
+        if n_rays > MAX_RAYS || centres.len() > MAX_DISKS || n_rays < 2 {
+            return self.scan_plain(map, pos, hits);
+        }
+        hits.clear();
+        let g = map.geom();
+        let o = g.world_to_cell(pos);
+        let range_d2 = self.range_d2(g.resolution);
+        let cells = map.cells();
+        let static_d2 = &map.layer().dist.d2;
+        let (w, h) = (g.width as i64, g.height as i64);
         let (oi, oj) = (o.i as i64, o.j as i64);
+
         // Disk geometry: painted cells lie within rho = sqrt(r^2 - 1) of the centre cell.
         let r = map.radius_px() as i64;
         let rho = ((r * r - 1).max(0) as f64).sqrt();
@@ -213,30 +206,6 @@ impl Lidar {
                 }
             }
         }
-        masks
-    }
-
-    /// The first wave's `scan`: exact skip-ahead over free stretches, used without a table.
-    ///
-    /// Where the distance to the nearest occupied cell of
-    pub(crate) fn scan_skip_ahead(&self, map: &MergedMap, pos: Vec2, hits: &mut Vec<Cell>) {
-        let n_rays = self.dirs.len();
-        let centres = map.centres();
-        if n_rays > MAX_RAYS || centres.len() > MAX_DISKS || n_rays < 2 {
-            return self.scan_plain(map, pos, hits);
-        }
-        hits.clear();
-        let g = map.geom();
-        let o = g.world_to_cell(pos);
-        let range_d2 = self.range_d2(g.resolution);
-        let cells = map.cells();
-        let static_d2 = &map.layer().dist.d2;
-        let (w, h) = (g.width as i64, g.height as i64);
-        let (oi, oj) = (o.i as i64, o.j as i64);
-
-        let r = map.radius_px() as i64;
-        let rho = ((r * r - 1).max(0) as f64).sqrt();
-        let masks = self.disk_masks(map, o, range_d2);
         // Half an ulp of the largest coordinate bounds the rounding per addition.
         let half_ulp = {
             let m = (w.max(h) as f32).max(1.0);
@@ -426,75 +395,6 @@ fn sort_cells(hits: &mut Vec<Cell>) {
     }
 }
 
-/// The first occupied cell among one ray's tested cells `cells_range` (bit t of `bits` is the
-/// move onto cell t + 1; `idx` is cell `cells_range.start`, known free) on a map that equals
-/// the static one along the ray. Each cell bounds a jump: the next m cells lie within m unit
-/// moves of it, so all are free while m^2 < d2, its squared distance to the nearest static
-/// obstacle cell. `(sj, dij)`: index step per move, plus `dij` on an i move.
-#[inline]
-fn static_ray(
-    cells: &[u8],
-    static_d2: &[u32],
-    bits: &[u64],
-    cells_range: std::ops::Range<usize>,
-    mut idx: i64,
-    (sj, dij): (i64, i64),
-) -> Option<usize> {
-    let (mut t, end) = (cells_range.start, cells_range.end);
-    while t < end {
-        let d2 = static_d2[idx as usize] as usize;
-        let m = JUMP.get(d2).map_or(JUMP_MAX, |&m| m as usize);
-        if m >= 2 {
-            let m = m.min(end - t);
-            idx += m as i64 * sj + ones_between(bits, t, t + m) as i64 * dij;
-            t += m;
-            continue;
-        }
-        idx += sj + ((bits[t / 64] >> (t % 64)) & 1) as i64 * dij;
-        t += 1;
-        if cells[idx as usize] != 0 {
-            return Some(idx as usize);
-        }
-    }
-    None
-}
-
-/// Jumps longer than this are cut (a ray has at most a few hundred cells).
-const JUMP_MAX: usize = 63;
-/// JUMP[d2] = floor(sqrt(d2 - 1)), the longest jump with m^2 < d2, for d2 up to where it
-/// reaches JUMP_MAX (a table: a square root per cell costs more than the jump saves).
-const JUMP: [u8; (JUMP_MAX + 1) * (JUMP_MAX + 1) + 1] = {
-    let mut t = [0u8; (JUMP_MAX + 1) * (JUMP_MAX + 1) + 1];
-    let mut d2 = 1;
-    while d2 < t.len() {
-        let mut m = t[d2 - 1];
-        while ((m as usize + 1) * (m as usize + 1)) < d2 {
-            m += 1;
-        }
-        t[d2] = m;
-        d2 += 1;
-    }
-    t
-};
-
-/// Number of set bits among bits `a..b` of `bits` (LSB first).
-#[inline]
-fn ones_between(bits: &[u64], a: usize, b: usize) -> u32 {
-    let (wa, wb) = (a / 64, b / 64);
-    let lo = !0u64 << (a % 64);
-    if wa == wb {
-        return (bits[wa] & lo & ((1u64 << (b % 64)) - 1)).count_ones();
-    }
-    let mut n = (bits[wa] & lo).count_ones();
-    for w in &bits[wa + 1..wb] {
-        n += w.count_ones();
-    }
-    if !b.is_multiple_of(64) {
-        n += (bits[wb] & ((1u64 << (b % 64)) - 1)).count_ones();
-    }
-    n
-}
-
 /// Number of set bits among the first `n` bits of `bits` (LSB first).
 #[inline]
 fn ones_below(bits: &[u64], n: usize) -> u32 {
@@ -660,25 +560,6 @@ mod tests {
             assert_eq!(hits.len(), n, "{p:?}");
             assert!(hits.windows(2).all(|w| w[0] < w[1]));
             assert!(hits.iter().all(|&c| m.is_occupied(c)));
-        }
-    }
-
-    #[test]
-    fn jump_table_is_the_longest_jump_below_the_clearance() {
-        for (d2, &m) in JUMP.iter().enumerate() {
-            let m = m as usize;
-            assert!(
-                d2 == 0 && m == 0 || m * m < d2 && (m + 1) * (m + 1) >= d2,
-                "{d2} {m}"
-            );
-        }
-        assert_eq!(JUMP[JUMP.len() - 1] as usize, JUMP_MAX);
-        for (a, b) in [(0, 0), (3, 70), (64, 128), (5, 190), (63, 64), (100, 100)] {
-            let bits = [0xF0F0_1234_5678_9ABCu64, u64::MAX, 0x8000_0000_0000_0001];
-            let want = (a..b)
-                .filter(|&t| (bits[t / 64] >> (t % 64)) & 1 == 1)
-                .count();
-            assert_eq!(ones_between(&bits, a, b) as usize, want, "{a}..{b}");
         }
     }
 
