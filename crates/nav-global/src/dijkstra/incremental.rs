@@ -20,6 +20,9 @@ use nav_world::{BlockedGrid, Cell, GridGeometry};
 use super::repair_queue::{Lane, RepairQueue};
 use super::{CLOSED, CUT, Field, MASKED, OFFSETS};
 
+/// No queued key known (not the bits of a non-negative finite key).
+const NONE: u32 = u32::MAX;
+
 /// Incremental state kept beside a [`Field`] (whose `values` are the g-values).
 #[derive(Clone)]
 pub(crate) struct Incremental {
@@ -29,6 +32,9 @@ pub(crate) struct Incremental {
     prev: Vec<u8>,
     rhs: Vec<f32>,
     heap: RepairQueue,
+    /// Per cell, the key bits of a queued, not yet popped entry (`NONE`: none known), so an
+    /// identical entry is not queued twice: the copy would only pop as stale.
+    queued: Vec<u32>,
     /// Scratch: cells to re-examine, and the call number that last listed each cell.
     touched: Vec<usize>,
     listed: Vec<u32>,
@@ -43,6 +49,7 @@ impl Incremental {
             prev: Vec::new(),
             rhs: Vec::new(),
             heap: RepairQueue::new(),
+            queued: Vec::new(),
             touched: Vec::new(),
             listed: Vec::new(),
             epoch: 0,
@@ -72,6 +79,8 @@ impl Incremental {
             self.rhs.clear();
             self.rhs.resize(f.values.len(), f.huge);
             self.heap.clear();
+            self.queued.clear();
+            self.queued.resize(f.values.len(), NONE);
             let huge = f.huge;
             for k in 0..f.values.len() {
                 let st = f.mask[k];
@@ -105,11 +114,15 @@ impl Incremental {
         }
         // Drop stale keys (a cell no longer inconsistent at that key): every later change that
         // makes a cell inconsistent queues its key again, so only skipped pops are saved.
-        let (values, rhs) = (&f.values, &self.rhs);
+        let (values, rhs, queued) = (&f.values, &self.rhs, &mut self.queued);
         self.heap.retain(|top| {
             let u = (top & 0xFFFF_FFFF) as usize;
             let (g, r) = (values[u], rhs[u]);
-            g != r && f32::from_bits((top >> 32) as u32) == g.min(r)
+            let keep = g != r && f32::from_bits((top >> 32) as u32) == g.min(r);
+            if !keep && queued[u] == (top >> 32) as u32 {
+                queued[u] = NONE;
+            }
+            keep
         });
         self.apply_changes(f, map);
         self.repair(f, stop_at);
@@ -194,8 +207,22 @@ impl Incremental {
     /// Queues cell `k` with `key` (non-negative, so its bits order as the floats).
     #[inline]
     fn push(&mut self, key: f32, k: usize, lane: Lane) {
-        self.heap
-            .push(((key.to_bits() as u64) << 32) | k as u64, lane);
+        let bits = key.to_bits();
+        if self.queued[k] == bits {
+            return;
+        }
+        self.queued[k] = bits;
+        self.heap.push(((bits as u64) << 32) | k as u64, lane);
+    }
+
+    /// Pops the smallest entry, which `peek` returned as `top`.
+    #[inline]
+    fn pop(&mut self, top: u64) {
+        self.heap.pop();
+        let u = (top & 0xFFFF_FFFF) as usize;
+        if self.queued[u] == (top >> 32) as u32 {
+            self.queued[u] = NONE;
+        }
     }
 
     /// Recomputes `rhs(x)` from its in-edges and queues `x` if inconsistent.
@@ -278,7 +305,7 @@ impl Incremental {
             );
             let (g, rhs) = (f.values[u], self.rhs[u]);
             if g == rhs || key != g.min(rhs) {
-                self.heap.pop(); // stale
+                self.pop(top); // stale
                 continue;
             }
             if let Some(w) = &watch {
@@ -289,7 +316,7 @@ impl Incremental {
                     return;
                 }
             }
-            self.heap.pop();
+            self.pop(top);
             if g > rhs {
                 // overconsistent: settle, then offer the new value to the successors
                 f.values[u] = rhs;
