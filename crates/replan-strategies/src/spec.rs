@@ -695,6 +695,14 @@ mod tests {
             if n.starts_with("bt") {
                 continue;
             }
+            if n.starts_with("lookahead") {
+                for b in ["truth", "visible", "tracked"] {
+                    let name = format!("lookahead:belief={b}");
+                    let s: StrategySpec = name.parse().unwrap();
+                    assert_eq!(s.build().unwrap().name(), name);
+                }
+                continue;
+            }
             let s: StrategySpec = n.parse().unwrap();
             assert_eq!(s.build().unwrap().name(), n);
         }
