@@ -4,7 +4,10 @@
 
 use std::sync::Arc;
 
-use nav_agents::{MapRef, MotionModel, ObstacleSpec, Scenario};
+mod common;
+
+use common::blocked_corridor;
+use nav_agents::Scenario;
 use nav_world::{StaticLayer, pillar_map};
 use replan_eval::{Cell, run_cell, run_oracle_cell};
 use replan_pomdp::{EnvConfig, ReplanEnv, ReplanPolicy};
@@ -58,29 +61,6 @@ fn lookahead_episodes_do_not_depend_on_the_thread_count() {
     let records =
         |v: &[replan_eval::EpisodeRun]| v.iter().map(|r| r.record.clone()).collect::<Vec<_>>();
     assert_eq!(records(&one), records(&two));
-}
-
-/// The 4-pillar floor's middle corridor, blocked at x = 13 by a static obstacle 12 m from the
-/// start: beyond the 10 m lidar at first.
-fn blocked_corridor() -> Scenario {
-    Scenario {
-        name: "blocked_corridor".into(),
-        map: MapRef::Pillars(4),
-        start_candidates: vec![[1.0, 12.45, 0.0]],
-        goal_candidates: vec![[24.0, 12.45]],
-        min_path_length_ratio: 0.5,
-        obstacles: ObstacleSpec {
-            count: 1,
-            radius_m: 1.5,
-            x: [13.0, 13.0],
-            y: [12.45, 12.45],
-            yaw: [0.0, 0.0],
-            vx: [0.0, 0.0],
-            vy: [0.0, 0.0],
-            omega: [0.0, 0.0],
-            models: vec![MotionModel::PointMass],
-        },
-    }
 }
 
 fn look(name: &str) -> Lookahead {
