@@ -177,6 +177,7 @@ fn the_tracker_follows_the_true_obstacles() {
     let mut pos_err = Vec::new();
     let mut vel_err = Vec::new();
     let mut well_seen = Vec::new();
+    let mut kinds = std::collections::BTreeMap::new();
     for seed in 0..6u64 {
         env.try_reset(seed).unwrap();
         let mut tracker = Tracker::new(TrackerConfig::default());
@@ -210,6 +211,11 @@ fn the_tracker_follows_the_true_obstacles() {
                     panic!("seed {seed}: a seen obstacle has no track");
                 };
                 pos_err.push((t.pos - o.pos).length());
+                if let Some(k) = t.kind {
+                    *kinds
+                        .entry((format!("{:?}", o.model), format!("{k:?}")))
+                        .or_insert(0u32) += 1;
+                }
                 let c = env.simulator().merged().geom().world_to_cell(o.pos);
                 let r2 = (radius * radius) as i64;
                 let own_hits = ctx
@@ -239,6 +245,19 @@ fn the_tracker_follows_the_true_obstacles() {
             n += 1;
         }
     }
+    // model=auto's identification: of the sightings of identified tracks, the share whose read
+    // model is the obstacle's true one.
+    let identified: u32 = kinds.values().sum();
+    let right: u32 = kinds
+        .iter()
+        .filter(|((t, r), _)| t == r)
+        .map(|(_, n)| *n)
+        .sum();
+    eprintln!("identified (true, read): {kinds:?}");
+    assert!(
+        identified >= 50 && right * 10 >= identified * 9,
+        "{kinds:?}"
+    );
     pos_err.sort_by(f64::total_cmp);
     vel_err.sort_by(f64::total_cmp);
     well_seen.sort_by(f64::total_cmp);

@@ -102,7 +102,8 @@ fn obstacle_of(
         TrackModel::Mixed => {
             Obstacle::new(pos, heading, forward, omega, radius, MotionModel::PointMass)
         }
-        TrackModel::SocialForce => Obstacle {
+        // Auto is resolved per track (`track_obstacle`); unidentified it is social-force.
+        TrackModel::SocialForce | TrackModel::Auto => Obstacle {
             pos,
             yaw: heading,
             target_vel: forward,
@@ -126,6 +127,43 @@ pub fn restated(o: &Obstacle, model: TrackModel, static_speed: f64) -> Obstacle 
     obstacle_of(o.pos, vel, o.omega, model, o.radius, static_speed)
 }
 
+/// A track as an obstacle; `model = auto` takes the model the track revealed (a frozen
+/// reactive-stop obstacle keeps its cruise velocity, to resume when the robot leaves).
+fn track_obstacle(
+    tr: &Track,
+    pos: Vec2,
+    vel: Vec2,
+    omega: f64,
+    model: TrackModel,
+    radius: f64,
+    static_speed: f64,
+) -> Obstacle {
+    if model != TrackModel::Auto {
+        return obstacle_of(pos, vel, omega, model, radius, static_speed);
+    }
+    match (tr.kind, tr.cruise) {
+        (Some(MotionModel::ReactiveStop), Some((v, w))) => {
+            let heading = libm::atan2(v.y, v.x);
+            Obstacle::new(
+                pos,
+                heading,
+                Vec2::new(v.length(), 0.0),
+                w,
+                radius,
+                MotionModel::ReactiveStop,
+            )
+        }
+        _ => obstacle_of(
+            pos,
+            vel,
+            omega,
+            TrackModel::SocialForce,
+            radius,
+            static_speed,
+        ),
+    }
+}
+
 /// The believed obstacles at time `t`: each track extrapolated from its last sighting.
 pub fn tracked_world(
     tracks: &[Track],
@@ -136,7 +174,17 @@ pub fn tracked_world(
 ) -> Vec<Obstacle> {
     tracks
         .iter()
-        .map(|tr| obstacle_of(tr.predict(t), tr.vel, tr.omega, model, radius, static_speed))
+        .map(|tr| {
+            track_obstacle(
+                tr,
+                tr.predict(t),
+                tr.vel,
+                tr.omega,
+                model,
+                radius,
+                static_speed,
+            )
+        })
         .collect()
 }
 
@@ -177,7 +225,7 @@ pub fn sampled_world(
                 TrackModel::Mixed => TrackModel::ReactiveStop,
                 m => m,
             };
-            obstacle_of(pos, vel, omega, m, radius, static_speed)
+            track_obstacle(tr, pos, vel, omega, m, radius, static_speed)
         })
         .collect()
 }

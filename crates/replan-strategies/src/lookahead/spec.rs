@@ -61,15 +61,19 @@ pub enum TrackModel {
     /// Each moving track is social-force or reactive-stop (the scenarios' two moving models),
     /// drawn anew in every sampled world: the lookahead averages over which one it is.
     Mixed,
+    /// Each track's model as its behaviour near the robot revealed it (a frozen reactive-stop,
+    /// a pushed social-force); a moving track not yet identified is social-force.
+    Auto,
 }
 
 impl TrackModel {
-    pub const ALL: [TrackModel; 5] = [
+    pub const ALL: [TrackModel; 6] = [
         TrackModel::Cv,
         TrackModel::Ctrv,
         TrackModel::SocialForce,
         TrackModel::ReactiveStop,
         TrackModel::Mixed,
+        TrackModel::Auto,
     ];
 
     pub fn name(self) -> &'static str {
@@ -79,6 +83,7 @@ impl TrackModel {
             TrackModel::SocialForce => "social-force",
             TrackModel::ReactiveStop => "reactive-stop",
             TrackModel::Mixed => "mixed",
+            TrackModel::Auto => "auto",
         }
     }
 }
@@ -383,7 +388,7 @@ mod tests {
         );
         assert!(
             err("lookahead:belief=tracked:model=kalman")
-                .contains("cv, ctrv, social-force, reactive-stop, mixed")
+                .contains("cv, ctrv, social-force, reactive-stop, mixed, auto")
         );
         assert!(err("lookahead:belief=tracked:samples=0").contains("samples=\"0\""));
         assert!(err("lookahead:belief=tracked:horizon=-1").contains("horizon=\"-1\""));

@@ -63,6 +63,11 @@ pub struct Track {
     pub vel_sd: f64,
     /// Time of the last detection, seconds.
     pub last_seen: f64,
+    /// The motion model its behaviour near the robot revealed: a reactive-stop obstacle freezes
+    /// within reach of the robot, a social-force one keeps moving (and is pushed).
+    pub kind: Option<nav_agents::MotionModel>,
+    /// Velocity and turn rate when it last moved (a frozen reactive-stop obstacle resumes them).
+    pub cruise: Option<(Vec2, f64)>,
     history: VecDeque<(f64, Vec2)>,
 }
 
@@ -75,6 +80,25 @@ impl Track {
     /// Detections in the velocity window.
     pub fn detections(&self) -> usize {
         self.history.len()
+    }
+
+    /// Reads the model off its behaviour at `robot`'s distance (docs/original-behaviour.md §3.4:
+    /// a reactive-stop obstacle stops while its 0.3 s prediction is within 2.5 m of the robot).
+    fn identify(&mut self, robot: Vec2) {
+        use nav_agents::MotionModel;
+        let speed = self.vel.length();
+        let d = (self.pos - robot).length();
+        if self.history.len() >= 3 && speed >= 0.3 {
+            self.cruise = Some((self.vel, self.omega));
+        }
+        if self.history.len() < 3 || self.cruise.is_none() {
+            return;
+        }
+        if d < 2.7 && speed < 0.08 {
+            self.kind = Some(MotionModel::ReactiveStop);
+        } else if d < 2.4 && speed >= 0.3 {
+            self.kind = Some(MotionModel::SocialForce);
+        }
     }
 
     fn refit(&mut self) {
@@ -218,6 +242,7 @@ impl Tracker {
                 tr.history.pop_front();
             }
             tr.refit();
+            tr.identify(robot);
         }
         let memory = self.cfg.memory_s;
         let free = RayFree::new(hits, map, robot, &self.cfg);
@@ -238,6 +263,8 @@ impl Tracker {
                     omega: 0.0,
                     vel_sd: 0.5,
                     last_seen: t,
+                    kind: None,
+                    cruise: None,
                     history: VecDeque::from([(t, d.centre)]),
                 };
                 tr.refit();
