@@ -44,7 +44,6 @@ pub struct Lookahead {
     sightings: Sightings,
     seed: u64,
     last_look: Option<u32>,
-    looks: u64,
     last: Option<LookaheadDecision>,
 }
 
@@ -64,7 +63,6 @@ impl Lookahead {
             sightings: Sightings::default(),
             seed: 0,
             last_look: None,
-            looks: 0,
             last: None,
         })
     }
@@ -204,7 +202,6 @@ impl ReplanPolicy for Lookahead {
         self.sightings.reset();
         self.seed = seed;
         self.last_look = None;
-        self.looks = 0;
         self.last = None;
     }
 
@@ -222,7 +219,6 @@ impl ReplanPolicy for Lookahead {
             return p;
         }
         self.last_look = Some(ctx.step_count);
-        self.looks += 1;
         let worlds = self.worlds(ctx, &access);
         let mut scores = [Vec::new(), Vec::new()];
         for world in &worlds {
@@ -264,7 +260,6 @@ impl ReplanPolicy for Lookahead {
             sightings: self.sightings.clone(),
             seed: self.seed,
             last_look: self.last_look,
-            looks: self.looks,
             last: self.last,
         }))
     }
