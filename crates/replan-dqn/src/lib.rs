@@ -12,6 +12,7 @@ mod checkpoint;
 mod config;
 mod error;
 mod gemm;
+mod history;
 mod init;
 mod learner;
 mod learner_candle;
@@ -36,6 +37,7 @@ pub use crate::checkpoint::{
 };
 pub use crate::config::{DqnConfig, IsWeights, LearnerKind, MAX_BUFFER, MAX_ENVS, ReplayKind};
 pub use crate::error::DqnError;
+pub use crate::history::{HistoryEnv, MAX_HISTORY, ObsHistory, history_of_input, pomdp_input_dim};
 pub use crate::init::pytorch_default_init;
 pub use crate::learner::{Learner, LossConfig, PriorityError, StepResult};
 pub use crate::mlp_infer::{Dense, QMlp};

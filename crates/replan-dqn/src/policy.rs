@@ -12,6 +12,7 @@ use crate::checkpoint::{
     self, CheckpointMeta, META_FILE, MODEL_FILE, SafetensorsSource, mlp_from_source,
 };
 use crate::error::DqnError;
+use crate::history::{MAX_HISTORY, ObsHistory, history_of_input};
 use crate::mlp_infer::QMlp;
 use crate::params::ONLINE_PREFIX;
 use crate::sb3::load_sb3;
@@ -70,19 +71,35 @@ fn model_file(path: &Path) -> PathBuf {
     }
 }
 
-/// Greedy DQN replanning policy.
+/// Greedy DQN replanning policy. A network of `62 (k + 1)` inputs reads the current and the
+/// `k` previous observations of the episode ([`crate::history`]).
 #[derive(Debug, Clone)]
 pub struct DqnPolicy {
     net: QMlp,
     format: Option<ModelFormat>,
     meta: Option<CheckpointMeta>,
+    history: ObsHistory,
+}
+
+/// The history of a network's input width, or the error naming what is expected.
+fn history_of(net: &QMlp, path: &Path) -> Result<usize, DqnError> {
+    history_of_input(net.in_dim(), OBS_DIM).ok_or_else(|| DqnError::WrongShape {
+        path: path.to_path_buf(),
+        name: "the first layer's weight".into(),
+        expected: format!(
+            "[_, 62 (k + 1)] for an observation of 62 values and a history of k <= {MAX_HISTORY}"
+        ),
+        found: vec![net.layers()[0].out_dim, net.in_dim()],
+    })
 }
 
 impl DqnPolicy {
-    /// Loads a policy; the network must map 62 observations to 2 actions.
+    /// Loads a policy; the network must map `62 (k + 1)` inputs (k >= 0 observations of
+    /// history) to 2 actions.
     pub fn load(path: &Path) -> Result<Self, DqnError> {
-        let (net, format) = load_qmlp(path, Some(OBS_DIM), Some(2))?;
+        let (net, format) = load_qmlp(path, None, Some(2))?;
         let file = model_file(path);
+        let k = history_of(&net, &file)?;
         let meta_path = file.parent().unwrap_or(Path::new(".")).join(META_FILE);
         let meta = if format == ModelFormat::Safetensors && meta_path.is_file() {
             Some(checkpoint::read_meta(&meta_path)?)
@@ -93,26 +110,34 @@ impl DqnPolicy {
             net,
             format: Some(format),
             meta,
+            history: ObsHistory::new(OBS_DIM, k),
         })
     }
 
-    /// A policy from an in-memory network (62 inputs, 2 outputs).
+    /// A policy from an in-memory network (`62 (k + 1)` inputs, 2 outputs).
     pub fn from_qmlp(net: QMlp) -> Result<Self, DqnError> {
-        if net.in_dim() != OBS_DIM || net.out_dim() != 2 {
+        let k = history_of_input(net.in_dim(), OBS_DIM);
+        let Some(k) = k.filter(|_| net.out_dim() == 2) else {
             return Err(DqnError::Config {
                 field: "net",
                 detail: format!(
-                    "expected 62 inputs and 2 outputs, found {} and {}",
+                    "expected 62 (k + 1) inputs (k <= {MAX_HISTORY}) and 2 outputs, found {} and {}",
                     net.in_dim(),
                     net.out_dim()
                 ),
             });
-        }
+        };
         Ok(DqnPolicy {
             net,
             format: None,
             meta: None,
+            history: ObsHistory::new(OBS_DIM, k),
         })
+    }
+
+    /// The number of previous observations the network reads (0: the paper's network).
+    pub fn history(&self) -> usize {
+        self.history.k()
     }
 
     /// The network.
@@ -130,10 +155,24 @@ impl DqnPolicy {
         self.meta.as_ref()
     }
 
-    /// Q(s, keep), Q(s, replan).
-    pub fn q_values(&self, obs: &[f32; OBS_DIM]) -> [f32; 2] {
+    /// Q(s, keep), Q(s, replan) of a network input (`62 (k + 1)` values: see
+    /// [`DqnPolicy::history`]).
+    ///
+    /// # Panics
+    /// When `input` is not the network's input width.
+    pub fn q_values(&self, input: &[f32]) -> [f32; 2] {
+        assert_eq!(input.len(), self.net.in_dim(), "network input width");
         let mut q = [0f32; 2];
-        self.net.q_values_into(obs, &mut q);
+        self.net.q_values_into(input, &mut q);
+        q
+    }
+
+    /// Takes in the episode's next observation and returns Q(s, keep), Q(s, replan) of the
+    /// stacked input (what [`ReplanPolicy::act`] decides on).
+    pub fn observe(&mut self, obs: &[f32; OBS_DIM]) -> [f32; 2] {
+        let input = self.history.push(obs);
+        let mut q = [0f32; 2];
+        self.net.q_values_into(input, &mut q);
         q
     }
 }
@@ -143,10 +182,16 @@ impl ReplanPolicy for DqnPolicy {
         "dqn".into()
     }
 
-    fn reset(&mut self, _seed: u64) {}
+    fn reset(&mut self, _seed: u64) {
+        self.history.reset();
+    }
 
     fn act(&mut self, ctx: &PolicyContext<'_>) -> Action {
-        Action::from_index(self.net.act(ctx.obs))
+        if self.history.k() == 0 {
+            return Action::from_index(self.net.act(ctx.obs));
+        }
+        let input = self.history.push(ctx.obs);
+        Action::from_index(self.net.act(input))
     }
     fn box_clone(&self) -> Option<Box<dyn ReplanPolicy>> {
         Some(Box::new(self.clone()))
