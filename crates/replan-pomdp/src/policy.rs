@@ -97,4 +97,10 @@ pub trait ReplanPolicy: Send {
     fn box_clone(&self) -> Option<Box<dyn ReplanPolicy>> {
         None
     }
+    /// The values of (keep, replan) behind the last [`ReplanPolicy::act`], for a strategy
+    /// that scores both actions (a lookahead); `None` for the others, and when the last
+    /// decision was not scored. Imitation weighs a decision by their difference.
+    fn branch_values(&self) -> Option<[f64; 2]> {
+        None
+    }
 }

@@ -263,4 +263,8 @@ impl ReplanPolicy for Lookahead {
             last: self.last,
         }))
     }
+
+    fn branch_values(&self) -> Option<[f64; 2]> {
+        self.last.map(|d| d.scores)
+    }
 }
