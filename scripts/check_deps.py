@@ -12,7 +12,7 @@ LAYER = {
     "replan-pomdp": 2,
     "replan-strategies": 3,
     "replan-dqn": 3, "replan-eval": 4,
-    "replan-figures": 5,
+    "replan-figures": 5, "replan-imitate": 5,
     "replan-run": 6,
     "replan": 7,
     # the Python bindings sit beside the binary: they may use every library, nothing uses them

@@ -41,6 +41,8 @@ pub enum Command {
     Compare(cmd::compare::CompareArgs),
     /// Train the DQN replanner (prioritized replay with the Q-value-difference priority).
     Train(cmd::train::TrainArgs),
+    /// Distil a teacher (a lookahead, the oracle) into a DQN-shaped trigger by DAgger.
+    Imitate(cmd::imitate::ImitateArgs),
     /// Run an experiment (or one --shard K/N of it), skipping jobs already done.
     Sweep(cmd::sweep::SweepArgs),
     /// Merge a sweep folder's job results and print the paper's table.
@@ -83,6 +85,7 @@ pub fn run() -> anyhow::Result<()> {
         Command::Tune(a) => cmd::tune::run(a, &common),
         Command::Counterfactual(a) => cmd::counterfactual::run(a, &common),
         Command::Dataset(a) => cmd::dataset::run(a, &common),
+        Command::Imitate(a) => cmd::imitate::run(a, &common),
     }
 }
 

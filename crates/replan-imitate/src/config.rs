@@ -111,7 +111,9 @@ impl ImitateConfig {
                 format!("expected one or more hidden widths of 1 to {MAX_WIDTH}"),
             ));
         }
-        if !(self.learning_rate.is_finite() && self.learning_rate > 0.0 && self.learning_rate <= 1.0)
+        if !(self.learning_rate.is_finite()
+            && self.learning_rate > 0.0
+            && self.learning_rate <= 1.0)
         {
             return Err(bad("learning_rate", "expected a number in (0, 1]"));
         }
@@ -129,7 +131,11 @@ impl ImitateConfig {
 
     /// The teacher's share of the decisions of iteration `i`.
     pub fn beta_at(&self, i: u32) -> f64 {
-        if i == 0 { 1.0 } else { self.beta.powi(i as i32) }
+        if i == 0 {
+            1.0
+        } else {
+            self.beta.powi(i as i32)
+        }
     }
 
     /// The student's layer sizes, input first.
@@ -149,17 +155,50 @@ mod tests {
     fn defaults_validate_and_bad_fields_are_named() {
         ImitateConfig::default().validate().unwrap();
         let cases: [(&str, ImitateConfig); 5] = [
-            ("iterations", ImitateConfig { iterations: 0, ..Default::default() }),
-            ("beta", ImitateConfig { beta: 1.5, ..Default::default() }),
-            ("history", ImitateConfig { history: 99, ..Default::default() }),
-            ("net_arch", ImitateConfig { net_arch: vec![100_000], ..Default::default() }),
-            ("learning_rate", ImitateConfig { learning_rate: f64::NAN, ..Default::default() }),
+            (
+                "iterations",
+                ImitateConfig {
+                    iterations: 0,
+                    ..Default::default()
+                },
+            ),
+            (
+                "beta",
+                ImitateConfig {
+                    beta: 1.5,
+                    ..Default::default()
+                },
+            ),
+            (
+                "history",
+                ImitateConfig {
+                    history: 99,
+                    ..Default::default()
+                },
+            ),
+            (
+                "net_arch",
+                ImitateConfig {
+                    net_arch: vec![100_000],
+                    ..Default::default()
+                },
+            ),
+            (
+                "learning_rate",
+                ImitateConfig {
+                    learning_rate: f64::NAN,
+                    ..Default::default()
+                },
+            ),
         ];
         for (field, c) in cases {
             let e = c.validate().unwrap_err().to_string();
             assert!(e.contains(&format!("`{field}`")), "{e}");
         }
-        let c = ImitateConfig { beta: 0.5, ..Default::default() };
+        let c = ImitateConfig {
+            beta: 0.5,
+            ..Default::default()
+        };
         assert_eq!(c.beta_at(0), 1.0);
         assert_eq!(c.beta_at(2), 0.25);
         assert_eq!(c.dims(), vec![248, 128, 128, 2]);

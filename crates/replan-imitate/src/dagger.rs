@@ -244,7 +244,8 @@ impl Dagger<'_> {
         } else {
             None
         };
-        let stopped = |s: &Option<Arc<AtomicBool>>| s.as_ref().is_some_and(|f| f.load(Ordering::SeqCst));
+        let stopped =
+            |s: &Option<Arc<AtomicBool>>| s.as_ref().is_some_and(|f| f.load(Ordering::SeqCst));
         for i in state.iterations_done..cfg.iterations {
             let ti = Instant::now();
             let beta = cfg.beta_at(i);
@@ -253,7 +254,8 @@ impl Dagger<'_> {
                 _ => None,
             };
             progress.iteration_started(i, cfg.episodes_per_iteration);
-            let Some(played) = self.play_iteration(i, beta, driver.as_ref(), pool, &stop, progress)?
+            let Some(played) =
+                self.play_iteration(i, beta, driver.as_ref(), pool, &stop, progress)?
             else {
                 return Ok(self.report(DaggerStatus::Stopped, state, out, t0));
             };
@@ -281,7 +283,10 @@ impl Dagger<'_> {
                 let fit_idx: Vec<usize> = (0..rows.len())
                     .filter(|&r| !is_validation(cfg, rows.episode[r]))
                     .collect();
-                let st = Standardise::fit(&inputs_of(&rows, &fit_idx, cfg.history), OBS_DIM * (cfg.history + 1));
+                let st = Standardise::fit(
+                    &inputs_of(&rows, &fit_idx, cfg.history),
+                    OBS_DIM * (cfg.history + 1),
+                );
                 state.mean = st.mean;
                 state.inv_std = st.inv_std;
             }
@@ -336,7 +341,13 @@ impl Dagger<'_> {
         Ok(self.report(DaggerStatus::Finished, state, out, t0))
     }
 
-    fn report(&self, status: DaggerStatus, state: RunState, out: &Path, t0: Instant) -> DaggerReport {
+    fn report(
+        &self,
+        status: DaggerStatus,
+        state: RunState,
+        out: &Path,
+        t0: Instant,
+    ) -> DaggerReport {
         DaggerReport {
             status,
             state,
@@ -350,7 +361,9 @@ impl Dagger<'_> {
         let mismatch = |what: &str, theirs: String, ours: String| {
             Err(ImitateError::state(
                 &path,
-                format!("was made with {what} {theirs}, this run has {ours}; resume with the same settings or start a new --out"),
+                format!(
+                    "was made with {what} {theirs}, this run has {ours}; resume with the same settings or start a new --out"
+                ),
             ))
         };
         if s.teacher != self.teacher_name {
@@ -405,9 +418,20 @@ impl Dagger<'_> {
                             detail: m.clone(),
                         })?;
                         let key = mix(cfg.seed, &[u64::from(i), u64::from(j)]);
-                        let seed = mix(cfg.seed, &[streams::EPISODE_SEED, u64::from(i), u64::from(j)]);
+                        let seed = mix(
+                            cfg.seed,
+                            &[streams::EPISODE_SEED, u64::from(i), u64::from(j)],
+                        );
                         let student = student.as_mut().map(|s| s as &mut dyn ReplanPolicy);
-                        let r = play(env, teacher.as_mut(), student, beta, seed, key, &cell.map_label);
+                        let r = play(
+                            env,
+                            teacher.as_mut(),
+                            student,
+                            beta,
+                            seed,
+                            key,
+                            &cell.map_label,
+                        );
                         progress.episode_done();
                         match r {
                             Ok(p) => Ok(Some(Some(p))),
@@ -463,7 +487,10 @@ impl Dagger<'_> {
             }
             let order = shuffled(
                 idx.len(),
-                mix(cfg.seed, &[streams::SHUFFLE, u64::from(i), u64::from(epoch)]),
+                mix(
+                    cfg.seed,
+                    &[streams::SHUFFLE, u64::from(i), u64::from(epoch)],
+                ),
             );
             let (mut loss, mut correct) = (0f64, 0usize);
             for chunk in order.chunks(cfg.batch_size) {

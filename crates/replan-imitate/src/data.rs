@@ -132,8 +132,8 @@ impl Rows {
             let t = st
                 .tensor(name)
                 .map_err(|_| ImitateError::state(path, format!("missing tensor `{name}`")))?;
-            let shape_ok = t.shape().first().is_some()
-                && t.shape().iter().skip(1).product::<usize>() == width;
+            let shape_ok =
+                t.shape().first().is_some() && t.shape().iter().skip(1).product::<usize>() == width;
             if t.dtype() != dt || !shape_ok {
                 return Err(ImitateError::state(
                     path,
@@ -206,7 +206,11 @@ mod tests {
     fn history_stacks_within_episodes_and_bytes_round_trip() {
         let mut rows = Rows::default();
         rows.push_episode(0, 0, &[decision(1.0, 0), decision(2.0, 1)]);
-        rows.push_episode(1, 1, &[decision(5.0, 1), decision(6.0, 0), decision(7.0, 0)]);
+        rows.push_episode(
+            1,
+            1,
+            &[decision(5.0, 1), decision(6.0, 0), decision(7.0, 0)],
+        );
         let mut x = vec![0f32; 3 * OBS_DIM];
         rows.input_into(1, 2, &mut x);
         assert_eq!((x[0], x[OBS_DIM], x[2 * OBS_DIM]), (2.0, 1.0, 1.0));

@@ -101,7 +101,12 @@ fn the_student_reaches_a_rule_of_the_observation_on_its_own_states() {
         ..config()
     };
     let report = run(&sc, &cfg, dir.path(), false, 2, None, &Quiet);
-    let agreement: Vec<f64> = report.state.curve.iter().filter_map(|r| r.agreement).collect();
+    let agreement: Vec<f64> = report
+        .state
+        .curve
+        .iter()
+        .filter_map(|r| r.agreement)
+        .collect();
     eprintln!("agreement per iteration: {agreement:?}");
     assert_eq!(report.status, DaggerStatus::Finished);
     let first = &report.state.curve[0];
@@ -113,7 +118,10 @@ fn the_student_reaches_a_rule_of_the_observation_on_its_own_states() {
     // and 95 % where the goal is more than 10 cm off the heading line (below; measured 95.6 %).
     let last = report.state.curve.last().unwrap();
     assert!(last.val_acc.unwrap() >= 0.9, "held-out accuracy {last:?}");
-    assert!(last.agreement.unwrap() >= 0.85, "agreement on the student's own states {last:?}");
+    assert!(
+        last.agreement.unwrap() >= 0.85,
+        "agreement on the student's own states {last:?}"
+    );
     // The written model decides as the teacher on fresh episodes it drives itself.
     let mut student = DqnPolicy::load(dir.path()).unwrap();
     assert_eq!(student.history(), 1);
@@ -137,8 +145,14 @@ fn the_student_reaches_a_rule_of_the_observation_on_its_own_states() {
         }
     }
     assert!(agree as f64 / n as f64 >= 0.9, "{agree} / {n}");
-    assert!(clear > n / 2, "{clear} of {n} decisions clear of the boundary");
-    assert!(agree_clear as f64 / clear as f64 >= 0.95, "{agree_clear} / {clear}");
+    assert!(
+        clear > n / 2,
+        "{clear} of {n} decisions clear of the boundary"
+    );
+    assert!(
+        agree_clear as f64 / clear as f64 >= 0.95,
+        "{agree_clear} / {clear}"
+    );
 }
 
 #[test]
@@ -168,7 +182,11 @@ fn each_iteration_holds_the_states_its_driver_visits() {
         let mut k = 0;
         while !env.is_done() {
             let r = mine[k];
-            assert_eq!(&rows.obs[r * 62..(r + 1) * 62], env.observation(), "episode {ep} step {k}");
+            assert_eq!(
+                &rows.obs[r * 62..(r + 1) * 62],
+                env.observation(),
+                "episode {ep} step {k}"
+            );
             let a = student.act(&env.policy_context());
             assert_eq!(a.index() as u8, rows.taken[r]);
             env.step_action(a);
@@ -211,8 +229,16 @@ fn a_stopped_run_resumes_to_the_same_bytes_on_any_thread_count() {
     assert_eq!(read_state(parts.path()).unwrap().iterations_done, 1);
     let second = run(&sc, &cfg, parts.path(), true, 2, None, &Quiet);
     assert_eq!(second.status, DaggerStatus::Finished);
-    for f in ["model.safetensors", DATASET_FILE, "iterations/02/student.safetensors"] {
-        assert_eq!(bytes(&whole.path().join(f)), bytes(&parts.path().join(f)), "{f}");
+    for f in [
+        "model.safetensors",
+        DATASET_FILE,
+        "iterations/02/student.safetensors",
+    ] {
+        assert_eq!(
+            bytes(&whole.path().join(f)),
+            bytes(&parts.path().join(f)),
+            "{f}"
+        );
     }
     // A resume with other settings is refused, naming the state file.
     let other = ImitateConfig { epochs: 3, ..cfg };

@@ -1,0 +1,160 @@
+//! `replan imitate`: a learned trigger distilled from a teacher by DAgger (docs/imitation.md).
+//! Flags replace the `--config` file's keys, which replace the defaults. SIGINT or SIGTERM stop
+//! after the current episode or epoch, keeping the last whole iteration (exit 130 / 143);
+//! `--resume` with the same flags continues it to the same bytes. The run itself is
+//! `replan_run::ImitateJob`.
+
+use std::path::PathBuf;
+
+use anyhow::Result;
+use clap::Args;
+use replan_imitate::{DaggerStatus, ImitateConfig, Loss};
+use replan_run::ImitateJob;
+
+use super::Common;
+use super::env_args::EnvArgs;
+use super::threads::env_pool;
+use crate::failure::{Stopped, bad_input, job_error};
+use crate::output::{Bars, print_text};
+use crate::signals::StopSignals;
+
+#[derive(Debug, Args)]
+pub struct ImitateArgs {
+    #[command(flatten)]
+    pub env: EnvArgs,
+    /// The teacher that labels every visited decision: `lookahead:belief=tracked` (deployable),
+    /// `oracle[:continue=P]` (hindsight), any lookahead, rule or Nav2 trigger.
+    #[arg(long)]
+    pub teacher: String,
+    /// DAgger iterations; iteration 0 is the teacher's own episodes [default: 6].
+    #[arg(long)]
+    pub iterations: Option<u32>,
+    /// Episodes per iteration [default: 40].
+    #[arg(long)]
+    pub episodes_per_iteration: Option<u32>,
+    /// The teacher drives a decision of iteration i with probability beta^i [default: 0.5].
+    #[arg(long)]
+    pub beta: Option<f64>,
+    /// ce (the teacher's action) or regret (cost-sensitive: weighted by |value(keep) -
+    /// value(replan)|) [default: ce].
+    #[arg(long)]
+    pub loss: Option<String>,
+    /// Previous observations in the student's input [default: 3].
+    #[arg(long)]
+    pub history: Option<usize>,
+    /// Passes over the aggregated data per iteration [default: 8].
+    #[arg(long)]
+    pub epochs: Option<u32>,
+    /// Run seed (episode seeds, mixture, split, weights, shuffles) [default: 0].
+    #[arg(long)]
+    pub seed: Option<u64>,
+    /// An ImitateConfig TOML (keys as in docs/imitation.md); flags replace its keys.
+    #[arg(long)]
+    pub config: Option<PathBuf>,
+    /// Output folder: model.safetensors (loads as `--strategy dqn --model DIR`),
+    /// iterations.csv, dataset.safetensors, imitate.json, iterations/NN/.
+    #[arg(long)]
+    pub out: PathBuf,
+    /// Replace an existing imitation folder.
+    #[arg(long, conflicts_with = "resume")]
+    pub force: bool,
+    /// Continue the stopped or killed run in --out (the same flags as it was started with).
+    #[arg(long)]
+    pub resume: bool,
+}
+
+impl ImitateArgs {
+    fn config(&self) -> Result<ImitateConfig> {
+        let mut c = match &self.config {
+            None => ImitateConfig::default(),
+            Some(p) => {
+                let text = std::fs::read_to_string(p)
+                    .map_err(|e| bad_input(format!("--config {}: {e}", p.display())))?;
+                toml::from_str(&text).map_err(|e| {
+                    let msg = e.message().replace('\n', " ");
+                    bad_input(format!("--config {}: {msg}", p.display()))
+                })?
+            }
+        };
+        if let Some(v) = self.iterations {
+            c.iterations = v;
+        }
+        if let Some(v) = self.episodes_per_iteration {
+            c.episodes_per_iteration = v;
+        }
+        if let Some(v) = self.beta {
+            c.beta = v;
+        }
+        if let Some(v) = &self.loss {
+            c.loss = match v.as_str() {
+                "ce" => Loss::Ce,
+                "regret" => Loss::Regret,
+                _ => return Err(bad_input(format!("--loss {v}: expected ce or regret"))),
+            };
+        }
+        if let Some(v) = self.history {
+            c.history = v;
+        }
+        if let Some(v) = self.epochs {
+            c.epochs = v;
+        }
+        if let Some(v) = self.seed {
+            c.seed = v;
+        }
+        c.validate().map_err(|e| {
+            // The field is a flag when it was given as one.
+            let text = e.to_string();
+            bad_input(match &self.config {
+                Some(p) => format!("{} ({})", text, p.display()),
+                None => text,
+            })
+        })?;
+        Ok(c)
+    }
+}
+
+pub fn run(a: ImitateArgs, common: &Common) -> Result<()> {
+    let signals = StopSignals::install()?;
+    let config = a.config()?;
+    let mut settings = replan_run::Settings::default();
+    let env = replan_run::single_env(&a.env.layer()?, &mut settings).map_err(job_error)?;
+    let job = ImitateJob {
+        env,
+        teacher: a.teacher.clone(),
+        config,
+    };
+    let pool = env_pool(common.threads)?;
+    let reporter = Bars::new(common.quiet);
+    let report = job
+        .run(
+            &a.out,
+            a.force,
+            a.resume,
+            &pool,
+            Some(signals.flag()),
+            &reporter,
+        )
+        .map_err(job_error)?;
+    let s = &report.state;
+    let rows = s.curve.last().map_or(0, |r| r.rows);
+    match report.status {
+        DaggerStatus::Finished => print_text(&format!(
+            "imitation of {} finished: {} iterations, {rows} decisions in {:.1} s; model in {} (use --strategy dqn --model {})",
+            s.teacher,
+            s.iterations_done,
+            report.wall_s,
+            report.model.display(),
+            a.out.display()
+        )),
+        DaggerStatus::Stopped => {
+            let (name, code) = signals.seen();
+            Err(anyhow::Error::new(Stopped {
+                code,
+                message: format!(
+                    "imitation stopped by {name} after {} of {} iterations; continue with the same command and --resume",
+                    s.iterations_done, s.config.iterations
+                ),
+            }))
+        }
+    }
+}

@@ -1,0 +1,230 @@
+//! `replan imitate`: DAgger from a teacher strategy on one environment (docs/imitation.md).
+//! Everything is resolved and checked before anything is written; the run itself is
+//! [`replan_imitate::Dagger`].
+
+use std::path::{Path, PathBuf};
+use std::sync::Arc;
+use std::sync::atomic::AtomicBool;
+
+use replan_eval::Cell;
+use replan_imitate::{
+    CURVES_FILE, DATASET_FILE, Dagger, DaggerProgress, DaggerReport, ImitateConfig, ImitateError,
+    IterationRow, Loss, STATE_FILE,
+};
+use replan_pomdp::{EnvSpec, SettingError};
+use replan_strategies::DEFAULT_CONTINUATION;
+
+use crate::eval_job::{StrategyRow, row_factory};
+use crate::job::{JobError, Reporter};
+use crate::rows::one_strategy_row;
+
+/// What `replan imitate` runs.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ImitateJob {
+    pub env: EnvSpec,
+    /// The teacher as given: `oracle[:continue=P]`, a lookahead, a rule, a Nav2 trigger.
+    pub teacher: String,
+    pub config: ImitateConfig,
+}
+
+/// The teacher that labels: its canonical name and the row that builds it. The oracle is its
+/// lookahead twin `lookahead:belief=truth:horizon=end` (the same decisions and values, tested
+/// in replan-eval's lookahead tests), which can be asked on any visited state.
+fn teacher_row(arg: &str) -> Result<(String, StrategyRow), JobError> {
+    let row = one_strategy_row(arg, "teacher", None)?;
+    if row.label == "dqn" {
+        return Err(SettingError::new(
+            "teacher",
+            arg,
+            "a DQN cannot teach here (expected oracle, a lookahead or a rule)",
+        )
+        .into());
+    }
+    let Some(oracle) = &row.oracle else {
+        return Ok((row.label.clone(), row));
+    };
+    if oracle.horizon.is_some() {
+        return Err(SettingError::new(
+            "teacher",
+            arg,
+            "an oracle with a horizon cannot teach (use lookahead:belief=truth:horizon=S)",
+        )
+        .into());
+    }
+    let p = if oracle.continuation.is_empty() {
+        DEFAULT_CONTINUATION
+    } else {
+        &oracle.continuation
+    };
+    let twin = format!("lookahead:belief=truth:horizon=end:continue={p}");
+    let twin_row = one_strategy_row(&twin, "teacher", None)?;
+    Ok((row.label.clone(), twin_row))
+}
+
+/// The teacher's progress as the reporter's phases.
+struct Phases<'a> {
+    reporter: &'a dyn Reporter,
+    iterations: u32,
+}
+
+impl DaggerProgress for Phases<'_> {
+    fn iteration_started(&self, iteration: u32, episodes: u32) {
+        self.reporter.begin(
+            u64::from(episodes),
+            &format!("DAgger iteration {}/{}", iteration + 1, self.iterations),
+        );
+    }
+    fn episode_done(&self) {
+        self.reporter.tick();
+    }
+    fn iteration_done(&self, row: &IterationRow) {
+        self.reporter.end();
+        let opt = |v: Option<f64>| v.map_or("-".to_string(), |v| format!("{:.1} %", 100.0 * v));
+        self.reporter.line(&format!(
+            "iteration {}: beta {:.3}, {} decisions ({} in all), driven SR {:.1} %, agreement {}, held-out accuracy {}, {:.1} s",
+            row.iteration,
+            row.beta,
+            row.decisions,
+            row.rows,
+            row.drive_sr,
+            opt(row.agreement),
+            opt(row.val_acc),
+            row.wall_s
+        ));
+    }
+}
+
+fn imitate_error(e: ImitateError) -> JobError {
+    match e {
+        ImitateError::Config { .. } | ImitateError::State { .. } => JobError::Input(e.to_string()),
+        e => JobError::Failed(e.to_string()),
+    }
+}
+
+impl ImitateJob {
+    /// Checks the config and the teacher (a regret loss needs branch values).
+    ///
+    /// # Errors
+    /// [`JobError::Input`] / [`JobError::Setting`] naming the field.
+    pub fn validate(&self) -> Result<(String, StrategyRow), JobError> {
+        self.config.validate().map_err(imitate_error)?;
+        let (name, row) = teacher_row(&self.teacher)?;
+        if self.config.loss == Loss::Regret && !row.label.starts_with("lookahead") {
+            return Err(SettingError::new(
+                "loss",
+                "regret",
+                format!(
+                    "needs a teacher that scores both actions (oracle or lookahead:...), not {name}"
+                ),
+            )
+            .into());
+        }
+        Ok((name, row))
+    }
+
+    /// Runs the job into `out`: a new folder (an existing one only with `force`, and only an
+    /// imitation folder), or with `resume` the stopped run there.
+    ///
+    /// # Errors
+    /// Bad input before anything is written; environment and I/O errors while running.
+    pub fn run(
+        &self,
+        out: &Path,
+        force: bool,
+        resume: bool,
+        pool: &rayon::ThreadPool,
+        stop: Option<Arc<AtomicBool>>,
+        reporter: &dyn Reporter,
+    ) -> Result<DaggerReport, JobError> {
+        let (name, row) = self.validate()?;
+        let resume_asked = resume;
+        let env = self.env.resolve()?;
+        drop(env.build()?);
+        let state = out.join(STATE_FILE);
+        // A run killed before its first iteration was recorded leaves only files of its own:
+        // resuming it starts it afresh.
+        let resume = resume && state.is_file();
+        if resume_asked && !resume && !only_run_files(out) {
+            return Err(JobError::Input(format!(
+                "⟨out⟩ {}: no imitation run to resume (no {STATE_FILE})",
+                out.display()
+            )));
+        }
+        if !resume && !resume_asked && out.exists() {
+            let empty = out
+                .read_dir()
+                .map(|mut d| d.next().is_none())
+                .unwrap_or(false);
+            if !empty && !force {
+                return Err(JobError::Input(format!(
+                    "⟨out⟩ {}: exists (pass ⟨force⟩ to overwrite, ⟨resume⟩ to continue)",
+                    out.display()
+                )));
+            }
+            if !empty && !state.is_file() {
+                return Err(JobError::Input(format!(
+                    "⟨out⟩ {}: not an imitation folder (no {STATE_FILE}); not overwritten",
+                    out.display()
+                )));
+            }
+            if !empty {
+                std::fs::remove_dir_all(out)
+                    .map_err(|e| JobError::Failed(format!("{}: {e}", out.display())))?;
+            }
+        }
+        check_writable(out)?;
+        let factory = row_factory(&row, reporter)?;
+        let dagger = Dagger {
+            cell: Cell {
+                map_label: env.label.clone(),
+                scenario: &env.scenario,
+                layer: env.layer.clone(),
+                env: env.config.clone(),
+                strategy: "imitate".into(),
+            },
+            teacher: &*factory,
+            teacher_name: name,
+            env_name: format!(
+                "map {}, {} + {}",
+                env.label, env.config.global, env.config.local
+            ),
+            config: self.config.clone(),
+        };
+        let progress = Phases {
+            reporter,
+            iterations: self.config.iterations,
+        };
+        dagger
+            .run(out, resume, pool, stop, &progress)
+            .map_err(imitate_error)
+    }
+}
+
+/// Whether `out` is a folder holding nothing but what a run writes before its first commit.
+fn only_run_files(out: &Path) -> bool {
+    const OURS: [&str; 4] = [
+        "iterations",
+        DATASET_FILE,
+        CURVES_FILE,
+        replan_dqn::MODEL_FILE,
+    ];
+    let Ok(entries) = out.read_dir() else {
+        return false;
+    };
+    entries.flatten().all(|e| {
+        let name = e.file_name();
+        let name = name.to_string_lossy();
+        OURS.contains(&name.as_ref()) || name.starts_with('.')
+    })
+}
+
+/// Creates `out` and checks a file can be written there, before any episode is played.
+fn check_writable(out: &Path) -> Result<(), JobError> {
+    let fail = |p: &Path, e: std::io::Error| {
+        JobError::Input(format!("⟨out⟩ {}: cannot write there: {e}", p.display()))
+    };
+    std::fs::create_dir_all(out).map_err(|e| fail(out, e))?;
+    let probe: PathBuf = out.join(".write-probe");
+    std::fs::write(&probe, b"").map_err(|e| fail(out, e))?;
+    std::fs::remove_file(&probe).map_err(|e| fail(out, e))
+}
