@@ -62,9 +62,11 @@ pub struct IterationRow {
     /// The share of decisions where the driving student agreed with the teacher (none when
     /// the teacher drove alone).
     pub agreement: Option<f64>,
-    /// The last epoch's weighted loss and accuracy on the fitted rows.
+    /// The kept epoch's weighted loss and accuracy on the fitted rows (during that epoch).
     pub train_loss: f64,
     pub train_acc: f64,
+    /// The epoch kept (0-based): the one of least held-out loss, else the last.
+    pub best_epoch: u32,
     /// Accuracy (and regret-weighted accuracy) on the held-out episodes' rows (none without
     /// held-out rows, or without branch values).
     pub val_acc: Option<f64>,
@@ -304,7 +306,7 @@ impl Dagger<'_> {
                 ),
             };
             s.reset_optimizer();
-            let Some((train_loss, train_acc)) = self.fit(&mut s, &rows, i, &stop) else {
+            let Some((train_loss, train_acc, best_epoch)) = self.fit(&mut s, &rows, i, &stop) else {
                 return Ok(self.report(DaggerStatus::Stopped, state, out, t0));
             };
             let (val_acc, val_weighted_acc) = self.validate_on(&s, &rows);
@@ -323,6 +325,7 @@ impl Dagger<'_> {
                 agreement: (asked > 0).then(|| agreed as f64 / asked as f64),
                 train_loss,
                 train_acc,
+                best_epoch,
                 val_acc,
                 val_weighted_acc,
                 wall_s: ti.elapsed().as_secs_f64(),
@@ -452,11 +455,12 @@ impl Dagger<'_> {
         Ok(Some(out))
     }
 
-    /// The rows fitted and their weights.
-    fn fit_rows(&self, rows: &Rows) -> (Vec<usize>, Vec<f32>) {
+    /// The rows of the fitted (or, with `held_out`, the held-out) episodes and their loss
+    /// weights, normalised to a mean of 1 over those rows.
+    fn weighted_rows(&self, rows: &Rows, held_out: bool) -> (Vec<usize>, Vec<f32>) {
         let cfg = &self.config;
         let idx: Vec<usize> = (0..rows.len())
-            .filter(|&r| !is_validation(cfg, rows.episode[r]))
+            .filter(|&r| is_validation(cfg, rows.episode[r]) == held_out)
             .collect();
         let raw: Vec<f64> = match cfg.loss {
             Loss::Ce => vec![1.0; idx.len()],
@@ -470,27 +474,29 @@ impl Dagger<'_> {
         (idx, w)
     }
 
-    /// `epochs` passes over the fitted rows; `None` when stopped.
+    /// Up to `epochs` passes over the fitted rows, keeping the epoch of least held-out loss
+    /// (early stopping; the last epoch without held-out rows); `None` when stopped.
     fn fit(
         &self,
         s: &mut Student,
         rows: &Rows,
         i: u32,
         stop: &Option<Arc<AtomicBool>>,
-    ) -> Option<(f64, f64)> {
+    ) -> Option<(f64, f64, u32)> {
         let cfg = &self.config;
-        let (idx, w) = self.fit_rows(rows);
-        let mut last = (0.0, 0.0);
+        let (idx, w) = self.weighted_rows(rows, false);
+        let (vidx, vw) = self.weighted_rows(rows, true);
+        let val_inputs = inputs_of(rows, &vidx, cfg.history);
+        let val_labels: Vec<u8> = vidx.iter().map(|&r| rows.label[r]).collect();
+        let mut best: Option<(f64, Vec<replan_dqn::Dense>, (f64, f64, u32))> = None;
+        let mut last = (0.0, 0.0, 0);
         for epoch in 0..cfg.epochs {
             if stop.as_ref().is_some_and(|f| f.load(Ordering::SeqCst)) {
                 return None;
             }
             let order = shuffled(
                 idx.len(),
-                mix(
-                    cfg.seed,
-                    &[streams::SHUFFLE, u64::from(i), u64::from(epoch)],
-                ),
+                mix(cfg.seed, &[streams::SHUFFLE, u64::from(i), u64::from(epoch)]),
             );
             let (mut loss, mut correct) = (0f64, 0usize);
             for chunk in order.chunks(cfg.batch_size) {
@@ -507,9 +513,26 @@ impl Dagger<'_> {
                 correct += c;
             }
             let n = idx.len().max(1) as f64;
-            last = (loss / n, correct as f64 / n);
+            last = (loss / n, correct as f64 / n, epoch);
+            if vidx.is_empty() {
+                continue;
+            }
+            let (vl, _) = s.loss(&Batch {
+                inputs: &val_inputs,
+                labels: &val_labels,
+                weights: &vw,
+            });
+            if best.as_ref().is_none_or(|(b, _, _)| vl < *b) {
+                best = Some((vl, s.layers().to_vec(), last));
+            }
         }
-        Some(last)
+        match best {
+            Some((_, layers, kept)) => {
+                s.restore(layers);
+                Some(kept)
+            }
+            None => Some(last),
+        }
     }
 
     /// Accuracy and regret-weighted accuracy on the held-out rows.
@@ -576,12 +599,12 @@ impl Dagger<'_> {
 /// `iterations.csv`.
 pub fn curves_csv(curve: &[IterationRow]) -> String {
     let mut s = String::from(
-        "iteration,beta,episodes,skipped,decisions,rows,teacher_replan_share,drive_sr,drive_cr,agreement,train_loss,train_acc,val_acc,val_weighted_acc,wall_s\n",
+        "iteration,beta,episodes,skipped,decisions,rows,teacher_replan_share,drive_sr,drive_cr,agreement,train_loss,train_acc,best_epoch,val_acc,val_weighted_acc,wall_s\n",
     );
     let opt = |v: Option<f64>| v.map(|v| format!("{v:.6}")).unwrap_or_default();
     for r in curve {
         s.push_str(&format!(
-            "{},{:.6},{},{},{},{},{:.6},{:.3},{:.3},{},{:.6},{:.6},{},{},{:.3}\n",
+            "{},{:.6},{},{},{},{},{:.6},{:.3},{:.3},{},{:.6},{:.6},{},{},{},{:.3}\n",
             r.iteration,
             r.beta,
             r.episodes,
@@ -594,6 +617,7 @@ pub fn curves_csv(curve: &[IterationRow]) -> String {
             opt(r.agreement),
             r.train_loss,
             r.train_acc,
+            r.best_epoch,
             opt(r.val_acc),
             opt(r.val_weighted_acc),
             r.wall_s

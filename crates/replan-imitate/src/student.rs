@@ -107,6 +107,35 @@ fn forward_layer(x: &[f32], din: usize, wt: &[f32], bias: &[f32], out: &mut [f32
     }
 }
 
+/// The weighted cross-entropy of `logits` (`[n, 2]`), the count of correct argmax decisions,
+/// and the gradient at the logits (`None` when the batch weighs nothing).
+#[inline(always)]
+fn loss_and_gradient(logits: &[f32], batch: &Batch<'_>) -> (f64, usize, Option<Vec<f32>>) {
+    let n = batch.labels.len();
+    let total_w: f64 = batch.weights.iter().map(|&w| f64::from(w)).sum();
+    let mut correct = 0;
+    let mut loss = 0f64;
+    let mut d = vec![0f32; n * 2];
+    for b in 0..n {
+        let (z0, z1) = (logits[2 * b], logits[2 * b + 1]);
+        let p1 = p_replan(z0, z1);
+        let y = usize::from(batch.labels[b] == 1);
+        correct += usize::from(usize::from(z1 > z0) == y);
+        if total_w <= 0.0 {
+            continue;
+        }
+        // Weights come normalised to a mean of 1 over the data, so a batch weighs as much
+        // as its decisions matter, not as much as any other batch.
+        let w = f64::from(batch.weights[b]) / n as f64;
+        let py = if y == 1 { p1 } else { 1.0 - p1 };
+        loss -= w * py.max(1e-300).ln();
+        let g1 = (p1 - y as f64) * w;
+        d[2 * b] = (-g1) as f32;
+        d[2 * b + 1] = g1 as f32;
+    }
+    (loss, correct, (total_w > 0.0).then_some(d))
+}
+
 /// The softmax probability of class 1 from two logits, in f64.
 fn p_replan(z0: f32, z1: f32) -> f64 {
     1.0 / (1.0 + libm::exp(f64::from(z0) - f64::from(z1)))
@@ -153,6 +182,22 @@ impl Student {
         &self.layers
     }
 
+    /// Puts back layers taken from [`Student::layers`] (the best epoch's).
+    ///
+    /// # Panics
+    /// When their shapes differ from the student's.
+    pub fn restore(&mut self, layers: Vec<Dense>) {
+        assert!(
+            layers.len() == self.layers.len()
+                && layers
+                    .iter()
+                    .zip(&self.layers)
+                    .all(|(a, b)| a.in_dim == b.in_dim && a.out_dim == b.out_dim),
+            "restored layers of another shape"
+        );
+        self.layers = layers;
+    }
+
     /// Input width.
     pub fn in_dim(&self) -> usize {
         self.layers[0].in_dim
@@ -184,14 +229,21 @@ impl Student {
         arch.dispatch(|| self.step_inner(batch))
     }
 
+    /// The weighted loss and correct count of `batch` without a step (held-out data).
+    pub fn loss(&self, batch: &Batch<'_>) -> (f64, usize) {
+        let arch = pulp::Arch::new();
+        arch.dispatch(|| {
+            let s = self.forward(batch.inputs, batch.labels.len());
+            let (loss, correct, _) = loss_and_gradient(s.acts.last().expect("logits"), batch);
+            (loss, correct)
+        })
+    }
+
+    /// Every layer's input and the logits of `n` raw inputs.
     #[inline(always)]
-    fn step_inner(&mut self, batch: &Batch<'_>) -> (f64, usize) {
-        let n = batch.labels.len();
-        let dims: Vec<usize> = std::iter::once(self.in_dim())
-            .chain(self.layers.iter().map(|l| l.out_dim))
-            .collect();
+    fn forward(&self, inputs: &[f32], n: usize) -> Scratch {
         let mut s = Scratch::default();
-        let mut x0 = batch.inputs.to_vec();
+        let mut x0 = inputs.to_vec();
         self.standardise.apply(&mut x0);
         s.acts.push(x0);
         for l in &self.layers {
@@ -206,34 +258,20 @@ impl Student {
         let last = self.layers.len() - 1;
         for (k, l) in self.layers.iter().enumerate() {
             let mut out = vec![0f32; n * l.out_dim];
-            forward_layer(&s.acts[k], dims[k], &s.wt[k], &l.bias, &mut out, k < last);
+            forward_layer(&s.acts[k], l.in_dim, &s.wt[k], &l.bias, &mut out, k < last);
             s.acts.push(out);
         }
-        let logits = &s.acts[last + 1];
-        let total_w: f64 = batch.weights.iter().map(|&w| f64::from(w)).sum();
-        let mut correct = 0;
-        let mut loss = 0f64;
-        let mut d = vec![0f32; n * 2];
-        for b in 0..n {
-            let (z0, z1) = (logits[2 * b], logits[2 * b + 1]);
-            let p1 = p_replan(z0, z1);
-            let y = usize::from(batch.labels[b] == 1);
-            correct += usize::from(usize::from(z1 > z0) == y);
-            if total_w <= 0.0 {
-                continue;
-            }
-            // Weights come normalised to a mean of 1 over the data, so a batch weighs as much
-            // as its decisions matter, not as much as any other batch.
-            let w = f64::from(batch.weights[b]) / n as f64;
-            let py = if y == 1 { p1 } else { 1.0 - p1 };
-            loss -= w * py.max(1e-300).ln();
-            let g1 = (p1 - y as f64) * w;
-            d[2 * b] = (-g1) as f32;
-            d[2 * b + 1] = g1 as f32;
-        }
-        if total_w <= 0.0 {
-            return (0.0, correct);
-        }
+        s
+    }
+
+    #[inline(always)]
+    fn step_inner(&mut self, batch: &Batch<'_>) -> (f64, usize) {
+        let n = batch.labels.len();
+        let s = self.forward(batch.inputs, n);
+        let (loss, correct, d) = loss_and_gradient(s.acts.last().expect("logits"), batch);
+        let Some(d) = d else {
+            return (loss, correct);
+        };
         // Backward, last layer first.
         let mut grads: Vec<Vec<f32>> = Vec::with_capacity(2 * self.layers.len());
         let mut delta = d;
