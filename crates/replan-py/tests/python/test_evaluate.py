@@ -115,3 +115,29 @@ def test_lookahead_strategies_equal_the_cli(tmp_path):
     )
     assert out.returncode == 0, out.stderr
     assert py.summary == json.loads(out.stdout)["results"]
+
+
+def test_a_distilled_trigger_loads_as_a_dqn_model_and_equals_the_cli(tmp_path):
+    # `replan imitate` writes a DQN-shaped student with a history of 2 observations; Python's
+    # evaluate reads it as a dqn model and plays the same episodes as `replan eval`.
+    run = tmp_path / "dagger"
+    made = subprocess.run(
+        [
+            str(replan_binary()), "--quiet", "imitate", "--map", "9", "--teacher", "distance-based",
+            "--iterations", "2", "--episodes-per-iteration", "3", "--epochs", "2",
+            "--history", "2", "--out", str(run),
+        ],
+        capture_output=True, text=True,
+    )
+    assert made.returncode == 0, made.stderr
+    py = replan.evaluate(model=str(run), seeds=range(3), map=9)
+    out = subprocess.run(
+        [
+            str(replan_binary()), "--quiet", "eval", "--map", "9", "--strategy", "dqn",
+            "--model", str(run), "--seed", "0", "--episodes", "3",
+            "--out", str(tmp_path / "eval"), "--json",
+        ],
+        capture_output=True, text=True,
+    )
+    assert out.returncode == 0, out.stderr
+    assert py.summary == json.loads(out.stdout)["results"]
