@@ -1,7 +1,7 @@
 //! Benches (divan): one gradient step (batch 128, 62-128-128-2) with the host kernel and with
 //! the candle reference (single-threaded candle is its intended setting: run with
 //! RAYON_NUM_THREADS=1; `examples/learner_ab.rs` alternates the two step by step), one QMlp
-//! decision, one PER sample of 128, and the replay part of a periodic checkpoint (a full 100k-transition buffer encoded and
+//! decision (62 inputs, and a history-3 student's 248), one PER sample of 128, and the replay part of a periodic checkpoint (a full 100k-transition buffer encoded and
 //! written atomically). Each bench asserts its output so a broken build cannot report a fast
 //! time.
 
@@ -9,7 +9,7 @@ use divan::Bencher;
 use nav_world::rng::{stream_rng, uniform};
 use replan_dqn::{
     Adam, IsWeights, Learner, LearnerKind, LossConfig, PerConfig, PerReplay, PriorityError, Replay,
-    VecTransition, encode_replay, pytorch_default_init,
+    ObsHistory, VecTransition, encode_replay, pytorch_default_init,
 };
 
 fn main() {
@@ -83,6 +83,21 @@ fn qmlp_decision(b: Bencher<'_, '_>) {
     let expect = m.act(&obs);
     b.bench_local(|| {
         let a = m.act(divan::black_box(&obs));
+        assert_eq!(a, expect);
+        a
+    });
+}
+
+/// A decision of a history-3 student (`replan imitate`'s default, 248-128-128-2): the window's
+/// shift and the forward pass, as `DqnPolicy::act` does them.
+#[divan::bench(sample_count = 1000)]
+fn qmlp_decision_history3(b: Bencher<'_, '_>) {
+    let m = pytorch_default_init(&[248, 128, 128, 2], 0);
+    let obs: Vec<f32> = (0..62).map(|k| 3.0 * (0.37 * k as f32).sin()).collect();
+    let mut h = ObsHistory::new(62, 3);
+    let expect = m.act(h.push(&obs));
+    b.bench_local(|| {
+        let a = m.act(h.push(divan::black_box(&obs)));
         assert_eq!(a, expect);
         a
     });
