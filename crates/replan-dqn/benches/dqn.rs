@@ -8,8 +8,8 @@
 use divan::Bencher;
 use nav_world::rng::{stream_rng, uniform};
 use replan_dqn::{
-    Adam, IsWeights, Learner, LearnerKind, LossConfig, PerConfig, PerReplay, PriorityError, Replay,
-    ObsHistory, VecTransition, encode_replay, pytorch_default_init,
+    Adam, IsWeights, Learner, LearnerKind, LossConfig, ObsHistory, PerConfig, PerReplay,
+    PriorityError, Replay, VecTransition, encode_replay, pytorch_default_init,
 };
 
 fn main() {

@@ -306,7 +306,8 @@ impl Dagger<'_> {
                 ),
             };
             s.reset_optimizer();
-            let Some((train_loss, train_acc, best_epoch)) = self.fit(&mut s, &rows, i, &stop) else {
+            let Some((train_loss, train_acc, best_epoch)) = self.fit(&mut s, &rows, i, &stop)
+            else {
                 return Ok(self.report(DaggerStatus::Stopped, state, out, t0));
             };
             let (val_acc, val_weighted_acc) = self.validate_on(&s, &rows);
@@ -488,7 +489,9 @@ impl Dagger<'_> {
         let (vidx, vw) = self.weighted_rows(rows, true);
         let val_inputs = inputs_of(rows, &vidx, cfg.history);
         let val_labels: Vec<u8> = vidx.iter().map(|&r| rows.label[r]).collect();
-        let mut best: Option<(f64, Vec<replan_dqn::Dense>, (f64, f64, u32))> = None;
+        // (held-out loss, the layers, what the epoch reports)
+        type Kept = (f64, Vec<replan_dqn::Dense>, (f64, f64, u32));
+        let mut best: Option<Kept> = None;
         let mut last = (0.0, 0.0, 0);
         for epoch in 0..cfg.epochs {
             if stop.as_ref().is_some_and(|f| f.load(Ordering::SeqCst)) {
@@ -496,7 +499,10 @@ impl Dagger<'_> {
             }
             let order = shuffled(
                 idx.len(),
-                mix(cfg.seed, &[streams::SHUFFLE, u64::from(i), u64::from(epoch)]),
+                mix(
+                    cfg.seed,
+                    &[streams::SHUFFLE, u64::from(i), u64::from(epoch)],
+                ),
             );
             let (mut loss, mut correct) = (0f64, 0usize);
             for chunk in order.chunks(cfg.batch_size) {

@@ -133,7 +133,7 @@ impl Rows {
                 .tensor(name)
                 .map_err(|_| ImitateError::state(path, format!("missing tensor `{name}`")))?;
             let shape_ok =
-                t.shape().first().is_some() && t.shape().iter().skip(1).product::<usize>() == width;
+                !t.shape().is_empty() && t.shape().iter().skip(1).product::<usize>() == width;
             if t.dtype() != dt || !shape_ok {
                 return Err(ImitateError::state(
                     path,
