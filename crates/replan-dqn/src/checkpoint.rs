@@ -252,15 +252,52 @@ impl TensorSource for SafetensorsSource<'_> {
     }
 }
 
+/// The input widths a loader accepts.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum InputWidth {
+    Any,
+    Exactly(usize),
+    /// `d (k + 1)`: observations of `d` values with a history of `k <= MAX_HISTORY`.
+    Stacked(usize),
+}
+
+impl InputWidth {
+    fn accepts(self, w: usize) -> bool {
+        match self {
+            InputWidth::Any => true,
+            InputWidth::Exactly(i) => w == i,
+            InputWidth::Stacked(d) => crate::history::history_of_input(w, d).is_some(),
+        }
+    }
+
+    fn describe(self) -> String {
+        match self {
+            InputWidth::Any => "[out, in]".into(),
+            InputWidth::Exactly(i) => format!("[_, {i}]"),
+            InputWidth::Stacked(d) => format!(
+                "[_, {d} (k + 1)] (k <= {} previous observations)",
+                crate::history::MAX_HISTORY
+            ),
+        }
+    }
+}
+
+impl From<Option<usize>> for InputWidth {
+    fn from(v: Option<usize>) -> Self {
+        v.map_or(InputWidth::Any, InputWidth::Exactly)
+    }
+}
+
 /// Builds an MLP from `prefix.{0,2,4..}.{weight,bias}`: layers are read while a weight exists;
 /// a missing bias, a broken chain, or (when given) the wrong input/output size is an error.
 pub(crate) fn mlp_from_source(
     src: &dyn TensorSource,
     path: &Path,
     prefix: &str,
-    expect_in: Option<usize>,
+    expect_in: impl Into<InputWidth>,
     expect_out: Option<usize>,
 ) -> Result<QMlp, DqnError> {
+    let expect_in = expect_in.into();
     let mut layers: Vec<Dense> = Vec::new();
     loop {
         let k = layers.len();
@@ -277,18 +314,14 @@ pub(crate) fn mlp_from_source(
         let want_in = if k == 0 {
             expect_in
         } else {
-            Some(layers[k - 1].out_dim)
+            InputWidth::Exactly(layers[k - 1].out_dim)
         };
-        let ok = ws.len() == 2 && want_in.is_none_or(|i| ws[1] == i);
+        let ok = ws.len() == 2 && want_in.accepts(ws[1]);
         if !ok {
-            let expected = match want_in {
-                Some(i) => format!("[_, {i}]"),
-                None => "[out, in]".into(),
-            };
             return Err(DqnError::WrongShape {
                 path: path.to_path_buf(),
                 name: wname,
-                expected,
+                expected: want_in.describe(),
                 found: ws,
             });
         }
@@ -336,7 +369,7 @@ pub(crate) fn mlp_from_source(
 pub(crate) fn online_and_target(
     src: &dyn TensorSource,
     path: &Path,
-    expect_in: Option<usize>,
+    expect_in: InputWidth,
     expect_out: Option<usize>,
 ) -> Result<(QMlp, Option<QMlp>), DqnError> {
     let online = mlp_from_source(src, path, ONLINE_PREFIX, expect_in, expect_out)?;
@@ -357,7 +390,7 @@ pub(crate) fn online_and_target(
 pub(crate) fn read_model(path: &Path) -> Result<(QMlp, Option<QMlp>), DqnError> {
     let bytes = read_file(path)?;
     let src = SafetensorsSource::new(path, &bytes)?;
-    online_and_target(&src, path, None, None)
+    online_and_target(&src, path, InputWidth::Any, None)
 }
 
 /// Reads optimizer.safetensors into an Adam for `online`'s parameters.

@@ -30,6 +30,7 @@ mod schedule;
 mod trainer;
 
 pub use crate::adam::Adam;
+pub use crate::checkpoint::InputWidth;
 pub use crate::checkpoint::{
     CheckpointMeta, Counters, EnvResume, EpisodeStat, META_FILE, MODEL_FILE, OPTIMIZER_FILE,
     REPLAY_FILE, ResumeState, RunMeta, STATE_DIR_PREFIX, read_meta, remove_stale_states,
@@ -42,7 +43,7 @@ pub use crate::init::pytorch_default_init;
 pub use crate::learner::{Learner, LossConfig, PriorityError, StepResult};
 pub use crate::mlp_infer::{Dense, QMlp};
 pub use crate::pickle::write_state_dict;
-pub use crate::policy::{DqnPolicy, ModelFormat, load_qmlp};
+pub use crate::policy::{DqnPolicy, ModelFormat, load_qmlp, load_qmlp_width};
 pub use crate::progress::ProgressInfo;
 pub use crate::replay::codec::{decode as decode_replay, encode as encode_replay};
 pub use crate::replay::{Batch, PerConfig, PerReplay, Replay, VecTransition};

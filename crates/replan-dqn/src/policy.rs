@@ -9,7 +9,7 @@ use std::path::{Path, PathBuf};
 use replan_pomdp::{Action, OBS_DIM, PolicyContext, ReplanPolicy};
 
 use crate::checkpoint::{
-    self, CheckpointMeta, META_FILE, MODEL_FILE, SafetensorsSource, mlp_from_source,
+    self, CheckpointMeta, InputWidth, META_FILE, MODEL_FILE, SafetensorsSource, mlp_from_source,
 };
 use crate::error::DqnError;
 use crate::history::{MAX_HISTORY, ObsHistory, history_of_input};
@@ -43,6 +43,15 @@ pub(crate) fn sniff_format(bytes: &[u8]) -> Option<ModelFormat> {
 pub fn load_qmlp(
     path: &Path,
     expect_in: Option<usize>,
+    expect_out: Option<usize>,
+) -> Result<(QMlp, ModelFormat), DqnError> {
+    load_qmlp_width(path, expect_in.into(), expect_out)
+}
+
+/// [`load_qmlp`] with any accepted input width (a history model's `62 (k + 1)`).
+pub fn load_qmlp_width(
+    path: &Path,
+    expect_in: InputWidth,
     expect_out: Option<usize>,
 ) -> Result<(QMlp, ModelFormat), DqnError> {
     let file = model_file(path);
@@ -97,7 +106,7 @@ impl DqnPolicy {
     /// Loads a policy; the network must map `62 (k + 1)` inputs (k >= 0 observations of
     /// history) to 2 actions.
     pub fn load(path: &Path) -> Result<Self, DqnError> {
-        let (net, format) = load_qmlp(path, None, Some(2))?;
+        let (net, format) = load_qmlp_width(path, InputWidth::Stacked(OBS_DIM), Some(2))?;
         let file = model_file(path);
         let k = history_of(&net, &file)?;
         let meta_path = file.parent().unwrap_or(Path::new(".")).join(META_FILE);

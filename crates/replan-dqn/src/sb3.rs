@@ -105,7 +105,7 @@ impl TensorSource for PthSource {
 pub(crate) fn load_sb3(
     path: &Path,
     bytes: &[u8],
-    expect_in: Option<usize>,
+    expect_in: crate::checkpoint::InputWidth,
     expect_out: Option<usize>,
 ) -> Result<Sb3Model, DqnError> {
     let mut outer = zip::ZipArchive::new(Cursor::new(bytes)).map_err(|e| bad_zip(path, e))?;
