@@ -13,11 +13,15 @@ LAYER = {
     "replan-strategies": 3,
     "replan-dqn": 3, "replan-eval": 4,
     "replan-figures": 5,
+    # policy export to ONNX: reads replan-dqn's networks; only the binary uses it
+    "replan-onnx": 4,
     "replan-run": 6,
     "replan": 7,
     # the Python bindings sit beside the binary: they may use every library, nothing uses them
     "replan-py": 7,
 }
+# crates that only the named crates may use (besides the layer rule)
+ONLY_USED_BY = {"replan-onnx": {"replan"}}
 meta = json.loads(subprocess.check_output(
     ["cargo", "metadata", "--format-version", "1", "--no-deps", "--locked"]))
 bad = []
@@ -30,6 +34,8 @@ for pkg in meta["packages"]:
         d = dep["name"]
         if d in LAYER and dep.get("kind") != "dev" and LAYER[d] >= LAYER[name]:
             bad.append(f"{name} -> {d}: dependencies must point down (layers {LAYER[name]} -> {LAYER[d]})")
+        if d in ONLY_USED_BY and dep.get("kind") != "dev" and name not in ONLY_USED_BY[d]:
+            bad.append(f"{name} -> {d}: only {', '.join(sorted(ONLY_USED_BY[d]))} may depend on {d}")
 for b in bad:
     print("check_deps:", b, file=sys.stderr)
 if bad:

@@ -49,6 +49,8 @@ pub enum Command {
     Render(cmd::render::RenderArgs),
     /// Draw the training curves of a DQN run (success rate, SGT, loss, epsilon) as PNG and SVG.
     Plot(cmd::plot::PlotArgs),
+    /// Export a trained policy (--model) as an ONNX file (input obs, output q; docs/onnx.md).
+    Export(cmd::export::ExportArgs),
     /// Tune a Nav2 trigger's parameters over maps (a sweep), with the Pareto front and a BT snippet.
     Tune(cmd::tune::TuneArgs),
 }
@@ -83,6 +85,7 @@ pub fn run() -> anyhow::Result<()> {
         Command::Tune(a) => cmd::tune::run(a, &common),
         Command::Counterfactual(a) => cmd::counterfactual::run(a, &common),
         Command::Dataset(a) => cmd::dataset::run(a, &common),
+        Command::Export(a) => cmd::export::run(a),
     }
 }
 

@@ -6,6 +6,7 @@ pub mod dataset;
 pub mod drive;
 pub mod env_args;
 pub mod eval;
+pub mod export;
 pub mod map;
 pub mod plan;
 pub mod plot;
