@@ -19,7 +19,7 @@ cargo clippy --workspace --all-targets --features replan-py/python --locked -- -
 step "python: venv and build tools"
 python3 -m venv --clear "$venv"
 export PATH="$(cd "$venv" && pwd)/bin:$PATH"   # maturin's PEP 517 hook runs `maturin` from PATH
-pip install -q maturin gymnasium numpy pytest
+pip install -q maturin gymnasium numpy pytest onnx onnxruntime   # onnx, onnxruntime: test_onnx.py
 step "python: the release CLI (built by crosscheck.sh; pytest compares with it)"
 cargo build --locked --release -q -p replan
 step "python: pip install ./crates/replan-py"

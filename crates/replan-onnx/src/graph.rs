@@ -8,7 +8,8 @@ use crate::export::Source;
 use crate::onnx::{
     AttributeProto, GraphProto, ModelProto, NodeProto, OperatorSetIdProto, StringStringEntryProto,
     TensorProto, TensorShapeProto, TypeProto, ValueInfoProto, attribute_proto::AttributeType,
-    tensor_proto::DataType, tensor_shape_proto::dimension, type_proto,
+    tensor_proto::DataType, tensor_shape_proto::Dimension, tensor_shape_proto::dimension,
+    type_proto,
 };
 
 /// The opset of the default (`ai.onnx`) domain the graph uses: `Gemm`-13 and `Relu`-13 (at
@@ -154,7 +155,10 @@ fn tensor(name: &str, dims: &[usize], values: &[f32]) -> TensorProto {
 
 /// A float32 tensor of shape `(N, width)`.
 fn value_info(name: &str, width: usize) -> ValueInfoProto {
-    let dim = |value| tensor_shape_proto_dim(value);
+    let dim = |value| Dimension {
+        value: Some(value),
+        ..Default::default()
+    };
     ValueInfoProto {
         name: name.into(),
         r#type: Some(TypeProto {
@@ -169,13 +173,6 @@ fn value_info(name: &str, width: usize) -> ValueInfoProto {
             })),
             ..Default::default()
         }),
-        ..Default::default()
-    }
-}
-
-fn tensor_shape_proto_dim(value: dimension::Value) -> crate::onnx::tensor_shape_proto::Dimension {
-    crate::onnx::tensor_shape_proto::Dimension {
-        value: Some(value),
         ..Default::default()
     }
 }

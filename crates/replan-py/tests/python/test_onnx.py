@@ -9,6 +9,7 @@ same weights within 1e-5. The SB3 model's Q-values are also checked against the 
 PyTorch outputs the shared data holds (expected-q-values.json).
 """
 
+import hashlib
 import json
 import os
 import subprocess
@@ -92,13 +93,14 @@ def onnx_q(path: Path, x):
 def check_graph(m: onnx.ModelProto, in_dim: int, k: int, source: str):
     assert [i.name for i in m.graph.input] == ["obs"]
     assert [o.name for o in m.graph.output] == ["q"]
-    dims = lambda v: [d.dim_param or d.dim_value for d in v.type.tensor_type.shape.dim]
+    def dims(v):
+        return [d.dim_param or d.dim_value for d in v.type.tensor_type.shape.dim]
+
     assert dims(m.graph.input[0]) == ["N", in_dim]
     assert dims(m.graph.output[0]) == ["N", 2]
     meta = {p.key: p.value for p in m.metadata_props}
     assert meta["history"] == str(k) and meta["obs_dim"] == "62"
     assert meta["source_file"] == Path(source).name
-    import hashlib
     assert meta["source_sha256"] == hashlib.sha256(Path(source).read_bytes()).hexdigest()
     assert meta["producer"].startswith("replan ")
 
