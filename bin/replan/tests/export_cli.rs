@@ -110,6 +110,8 @@ fn bad_export_inputs_are_one_line_errors_and_write_nothing() {
     );
     // An --out that is a folder, in a missing folder, or where nothing can be written.
     bad(&export(&good, d), &["--out", "is a folder"]);
+    let force = ["export", "--model", p(&good), "--out", p(&good), "--force"];
+    bad(&replan(&force), &["--out", "is the model file"]);
     bad(
         &export(&good, &d.join("no/such/x.onnx")),
         &["--out", "x.onnx", "cannot write"],

@@ -24,6 +24,9 @@ pub enum OnnxError {
     /// `--out` names a folder.
     #[error("⟨out⟩ {}: is a folder (expected the path of the .onnx file to write)", path.display())]
     OutIsDir { path: PathBuf },
+    /// `--out` is the model file itself.
+    #[error("⟨out⟩ {}: is the model file (expected another path for the .onnx file)", path.display())]
+    OutIsModel { path: PathBuf },
     /// `--out` exists and may not be replaced.
     #[error("⟨out⟩ {}: exists (pass ⟨force⟩ to overwrite)", path.display())]
     OutExists { path: PathBuf },

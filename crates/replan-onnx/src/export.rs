@@ -38,6 +38,24 @@ pub struct Exported {
     pub source: Source,
 }
 
+impl std::fmt::Display for Exported {
+    /// One line: the model, its shape and digest, and what was written.
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(
+            f,
+            "{} (history k = {}, input {}, {} layers, sha256 {}) as ONNX opset {}, IR {} ({} bytes)",
+            self.model_file.display(),
+            self.history,
+            self.in_dim,
+            self.layers,
+            &self.source.sha256[..12.min(self.source.sha256.len())],
+            crate::graph::OPSET,
+            crate::graph::IR_VERSION,
+            self.bytes
+        )
+    }
+}
+
 /// The [`Source`] of a model file's bytes.
 pub fn source_of(file: &Path, bytes: &[u8], format: ModelFormat) -> Source {
     Source {
@@ -88,12 +106,15 @@ pub fn export(model: &Path, out: &Path, force: bool) -> Result<Exported, OnnxErr
     if !model.exists() {
         return Err(OnnxError::MissingModel { path: model.into() });
     }
-    let policy = DqnPolicy::load(model)?;
     let file = if model.is_dir() {
         model.join(MODEL_FILE)
     } else {
         model.to_path_buf()
     };
+    if same_file(&file, out) {
+        return Err(OnnxError::OutIsModel { path: out.into() });
+    }
+    let policy = DqnPolicy::load(model)?;
     // Read again for the digest: the loader takes a path. A file replaced in between is a
     // race the caller made; the digest is then of the newer bytes.
     let bytes = std::fs::read(&file).map_err(|source| {
@@ -117,4 +138,12 @@ pub fn export(model: &Path, out: &Path, force: bool) -> Result<Exported, OnnxErr
         bytes: onnx.len(),
         source,
     })
+}
+
+/// Whether two paths name one existing file.
+fn same_file(a: &Path, b: &Path) -> bool {
+    match (a.canonicalize(), b.canonicalize()) {
+        (Ok(a), Ok(b)) => a == b,
+        _ => false,
+    }
 }

@@ -148,6 +148,8 @@ fn bad_models_and_outputs_are_errors_before_anything_is_written() {
     let (model, _) = model_file(dir.path(), &[62, 8, 2], 3);
     let e = err(&model, dir.path());
     assert!(e.starts_with("⟨out⟩ ") && e.contains("is a folder"), "{e}");
+    let e = export(&model, &model, true).unwrap_err().to_string();
+    assert!(e.contains("is the model file"), "{e}");
     let e = err(&model, &dir.path().join("no/such/folder/p.onnx"));
     assert!(e.contains("cannot write"), "{e}");
     assert!(!out.exists());
