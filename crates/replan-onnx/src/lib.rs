@@ -1,6 +1,7 @@
 //! replan-onnx: a trained replanning policy (any network `replan_dqn` loads as a
 //! [`QMlp`](replan_dqn::QMlp)) as an ONNX model, for runtimes outside this workspace
-//! (onnxruntime in a Nav2 behaviour-tree condition node, Python, ...). docs/onnx.md describes the graph and how to feed it.
+//! (onnxruntime in a Nav2 behaviour-tree condition node, Python, ...). docs/onnx.md describes
+//! the graph and how to feed it.
 //!
 //! The graph maps one float32 input `obs` of shape `(N, 62 (k + 1))` (N a symbolic batch
 //! dimension; the current and the `k` previous observations, newest first) to one float32
