@@ -32,6 +32,7 @@ fn filled_per() -> PerReplay {
             rewards: &vec![0.5; envs],
             dones: &vec![false; envs],
             timeouts: &vec![false; envs],
+            discounts: None,
         });
     }
     let mut rng = stream_rng(2, 2);
@@ -54,6 +55,7 @@ fn gradient_step(b: Bencher<'_, '_>, kind: LearnerKind) {
         gamma: 0.99,
         max_grad_norm: 10.0,
         is_weights: IsWeights::Scalar,
+        double_q: false,
     };
     b.bench_local(|| {
         let r = learner

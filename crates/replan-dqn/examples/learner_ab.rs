@@ -30,6 +30,7 @@ fn batches() -> Vec<Batch> {
             rewards: &vec![0.5; envs],
             dones: &vec![false; envs],
             timeouts: &vec![false; envs],
+            discounts: None,
         });
     }
     let mut rng = stream_rng(3, 3);
@@ -62,6 +63,7 @@ fn main() {
         gamma: 0.99,
         max_grad_norm: 10.0,
         is_weights: IsWeights::Scalar,
+        double_q: false,
     };
     let prio = Some(PriorityError::QDiff);
     let bs = batches();

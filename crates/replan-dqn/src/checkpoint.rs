@@ -26,6 +26,7 @@ use crate::mlp_infer::{Dense, QMlp};
 use crate::params::{
     ONLINE_PREFIX, TARGET_PREFIX, dims_of, param_name, param_values, sorted_params,
 };
+use crate::replay::PendingStep;
 
 /// File names inside a checkpoint directory.
 pub const MODEL_FILE: &str = "model.safetensors";
@@ -102,6 +103,10 @@ pub struct ResumeState {
     pub last_loss: Option<f64>,
     pub ep_buffer: VecDeque<EpisodeStat>,
     pub envs: Vec<EnvResume>,
+    /// n-step replay (`n_step > 1`): the vector steps whose windows are still open, oldest
+    /// first (absent for 1-step runs and in older checkpoints).
+    #[serde(default, skip_serializing_if = "VecDeque::is_empty")]
+    pub n_step_pending: VecDeque<PendingStep>,
 }
 
 /// Contents of checkpoint.json.

@@ -4,6 +4,7 @@
 use serde::{Deserialize, Serialize};
 
 use crate::error::DqnError;
+use crate::history::MAX_HISTORY;
 
 /// Which replay buffer the trainer uses (CLI names `per-q`, `per-td`, `uniform`).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
@@ -146,6 +147,36 @@ pub struct DqnConfig {
     /// Gradient-step kernel (default host; same results as candle bit for bit).
     #[serde(skip_serializing_if = "LearnerKind::is_default")]
     pub learner: LearnerKind,
+    /// Double DQN (van Hasselt et al. 2016): the TD target evaluates the target network at the
+    /// online network's greedy action, y = r + gamma^n (1 - done) Q_target(s', argmax_a
+    /// Q_online(s', a)), instead of max_a Q_target(s', a) (default false, the paper's DQN).
+    /// An extension, not a fidelity option; costs one more forward pass per gradient step.
+    #[serde(skip_serializing_if = "is_false")]
+    pub double_q: bool,
+    /// n-step returns: each stored transition carries R = sum_{i<n} gamma^i r_{t+i} and
+    /// bootstraps from s_{t+n} with gamma^n; a window that meets its episode's end stops there
+    /// (terminated: no bootstrap; truncated: bootstraps from the last observation with gamma^k,
+    /// k the steps taken, as the 1-step target treats `truncated`) (default 1, the paper's).
+    #[serde(skip_serializing_if = "is_one")]
+    pub n_step: usize,
+    /// Observation history: the network reads [o_t, o_{t-1}, .., o_{t-k}] (`HistoryEnv`), so
+    /// the model's input width is obs_dim (k + 1) and `DqnPolicy` reads it as a history model
+    /// (default 0, the paper's network; at most `MAX_HISTORY`).
+    #[serde(skip_serializing_if = "is_zero")]
+    pub history: usize,
+}
+
+// serde's skip_serializing_if takes a reference
+fn is_false(b: &bool) -> bool {
+    !*b
+}
+
+fn is_one(n: &usize) -> bool {
+    *n == 1
+}
+
+fn is_zero(n: &usize) -> bool {
+    *n == 0
 }
 
 impl Default for DqnConfig {
@@ -181,12 +212,18 @@ impl Default for DqnConfig {
             stats_window: 100,
             threads: 0,
             learner: LearnerKind::Host,
+            double_q: false,
+            n_step: 1,
+            history: 0,
         }
     }
 }
 
 /// Largest accepted `n_envs`: each environment holds its own costmaps and planners.
 pub const MAX_ENVS: usize = 1024;
+/// Largest accepted `n_step` (the pending windows of a resumable checkpoint hold n_step - 1
+/// vector steps).
+pub const MAX_N_STEP: usize = 100;
 /// Largest accepted `buffer_size` (about 5 GB of observations at 62 values per transition).
 pub const MAX_BUFFER: usize = 10_000_000;
 
@@ -239,6 +276,12 @@ impl DqnConfig {
         }
         if self.per_eps.is_nan() || self.per_eps <= 0.0 {
             return bad("per_eps", "must be > 0");
+        }
+        if self.n_step == 0 || self.n_step > MAX_N_STEP {
+            return bad("n_step", &format!("must be between 1 and {MAX_N_STEP}"));
+        }
+        if self.history > MAX_HISTORY {
+            return bad("history", &format!("must be <= {MAX_HISTORY}"));
         }
         if self.log_interval == 0 {
             return bad("log_interval", "must be >= 1");

@@ -127,6 +127,7 @@ impl Learner {
             || [&batch.rewards, &batch.dones, &batch.weights]
                 .iter()
                 .any(|v| v.len() != batch.n)
+            || !(batch.discounts.is_empty() || batch.discounts.len() == batch.n)
             || (priorities == Some(PriorityError::QDiff) && n_out != 2)
         {
             return Err(DqnError::Shape(format!(
@@ -180,6 +181,7 @@ mod tests {
     use super::*;
     use crate::config::IsWeights;
     use crate::init::pytorch_default_init;
+    use crate::mlp_infer::Dense;
     use nav_world::rng::{below, stream_rng, uniform};
 
     fn batch(seed: u64, n: usize, d: usize) -> Batch {
@@ -208,6 +210,7 @@ mod tests {
             dones: (0..n)
                 .map(|_| if below(&mut rng2, 5) == 0 { 1.0 } else { 0.0 })
                 .collect(),
+            discounts: Vec::new(),
             weights,
             tree_idx: vec![0; n],
             slots: vec![(0, 0); n],
@@ -233,6 +236,24 @@ mod tests {
     /// Host and candle learners from the same start, stepped on the same batches: loss,
     /// priorities, parameters and Adam moments equal bit for bit after every step.
     fn host_equals_candle(dims: &[usize], n: usize, mode: IsWeights, prio: Option<PriorityError>) {
+        host_equals_candle_with(dims, n, mode, prio, Controls::default());
+    }
+
+    /// The RL controls a batch or a loss can carry (`DqnConfig::double_q`, `n_step`).
+    #[derive(Debug, Clone, Copy, Default)]
+    struct Controls {
+        double_q: bool,
+        /// Per-sample discounts as an n-step batch has them (gamma^k, k in 1..=3).
+        discounts: bool,
+    }
+
+    fn host_equals_candle_with(
+        dims: &[usize],
+        n: usize,
+        mode: IsWeights,
+        prio: Option<PriorityError>,
+        ctl: Controls,
+    ) {
         let m = pytorch_default_init(dims, 5);
         let t = pytorch_default_init(dims, 6);
         let adam = Adam::new(1e-3, 0.9, 0.999, 1e-8, &Learner::param_sizes(&m));
@@ -245,11 +266,17 @@ mod tests {
                 gamma: 0.99,
                 max_grad_norm: if step % 3 == 0 { 0.05 } else { 10.0 },
                 is_weights: mode,
+                double_q: ctl.double_q,
             };
-            let b = batch(step, n, dims[0]);
+            let mut b = batch(step, n, dims[0]);
+            if ctl.discounts {
+                b.discounts = (0..n)
+                    .map(|i| 0.99f64.powi(1 + (i % 3) as i32) as f32)
+                    .collect();
+            }
             let h = host.step(&b, loss, prio).unwrap();
             let c = cand.step(&b, loss, prio).unwrap();
-            let ctx = format!("{dims:?} n={n} {mode:?} {prio:?} step {step}");
+            let ctx = format!("{dims:?} n={n} {mode:?} {prio:?} {ctl:?} step {step}");
             assert_eq!(
                 h.loss.to_bits(),
                 c.loss.to_bits(),
@@ -306,6 +333,115 @@ mod tests {
     }
 
     #[test]
+    fn host_kernel_equals_candle_bit_for_bit_with_double_q_and_n_step_discounts() {
+        for ctl in [
+            Controls {
+                double_q: true,
+                discounts: false,
+            },
+            Controls {
+                double_q: false,
+                discounts: true,
+            },
+            Controls {
+                double_q: true,
+                discounts: true,
+            },
+        ] {
+            let dims = [62, 128, 128, 2];
+            host_equals_candle_with(
+                &dims,
+                128,
+                IsWeights::Scalar,
+                Some(PriorityError::QDiff),
+                ctl,
+            );
+            host_equals_candle_with(
+                &dims,
+                37,
+                IsWeights::PerSample,
+                Some(PriorityError::Td),
+                ctl,
+            );
+            host_equals_candle_with(&[8, 32, 32, 2], 5, IsWeights::Scalar, None, ctl);
+            // three actions: the greedy action is not just the larger of two
+            host_equals_candle_with(
+                &[3, 20, 3],
+                16,
+                IsWeights::Scalar,
+                Some(PriorityError::Td),
+                ctl,
+            );
+        }
+    }
+
+    /// Two samples, a linear network whose Q values are set by hand: the Double DQN target
+    /// takes the target network's value at the online network's greedy action, the plain one
+    /// the target network's maximum; per-sample (n-step) discounts replace gamma; a terminal
+    /// sample does not bootstrap. The TD priority |Q(s, a) - y| shows y (Q(s, 0) = 0).
+    #[test]
+    fn double_q_target_on_a_hand_computed_example() {
+        // Q(x) = W x + b, 2 inputs (the second always 0), 2 actions
+        let net = |w: [f32; 2], b: [f32; 2]| {
+            QMlp::new(vec![Dense {
+                in_dim: 2,
+                out_dim: 2,
+                weight: vec![w[0], 0.0, w[1], 0.0],
+                bias: b.to_vec(),
+            }])
+            .unwrap()
+        };
+        // online: Q(s) = (0, 0) at s = 0; Q(s') = (1, 3) at s' = 1: greedy action 1
+        let online = net([1.0, 3.0], [0.0, 0.0]);
+        // target: Q(s') = (5, 2): max 5, 2 at the greedy action
+        let target = net([4.0, 1.0], [1.0, 1.0]);
+        let adam = Adam::new(1e-3, 0.9, 0.999, 1e-8, &Learner::param_sizes(&online));
+        let b = Batch {
+            n: 2,
+            obs_dim: 2,
+            obs: vec![0.0; 4],
+            next_obs: vec![1.0, 0.0, 1.0, 0.0],
+            actions: vec![0, 0],
+            rewards: vec![1.0, 1.0],
+            // the second sample terminal: y = r
+            dones: vec![0.0, 1.0],
+            discounts: Vec::new(),
+            weights: vec![1.0, 1.0],
+            tree_idx: vec![0, 0],
+            slots: vec![(0, 0); 2],
+        };
+        assert!(GradKernel::supports(&[2, 2], 2));
+        for kind in [LearnerKind::Host, LearnerKind::Candle] {
+            for (double_q, q_next) in [(false, 5.0), (true, 2.0)] {
+                let loss = LossConfig {
+                    gamma: 0.5,
+                    max_grad_norm: 10.0,
+                    is_weights: IsWeights::PerSample,
+                    double_q,
+                };
+                let y = 1.0 + 0.5 * q_next;
+                let mut l =
+                    Learner::with_kind(online.clone(), target.clone(), adam.clone(), kind).unwrap();
+                let r = l.step(&b, loss, Some(PriorityError::Td)).unwrap();
+                assert_eq!(
+                    r.priority_errors,
+                    vec![y, 1.0],
+                    "{kind:?} double_q {double_q}"
+                );
+                assert_eq!(r.loss, ((y * y + 1.0) / 2.0) as f32);
+                // n-step discounts replace gamma: 0.25 on the first sample
+                let mut bn = b.clone();
+                bn.discounts = vec![0.25, 0.125];
+                let mut l =
+                    Learner::with_kind(online.clone(), target.clone(), adam.clone(), kind).unwrap();
+                let r = l.step(&bn, loss, Some(PriorityError::Td)).unwrap();
+                let yn = 1.0 + 0.25 * q_next;
+                assert_eq!(r.priority_errors, vec![yn, 1.0], "{kind:?} n-step");
+            }
+        }
+    }
+
+    #[test]
     fn shapes_outside_the_host_kernel_fall_back_to_candle() {
         // batch 1 (gemm's gemv) and a 600-wide layer (depth blocking) are stepped by candle
         assert!(!GradKernel::supports(&[62, 128, 128, 2], 1));
@@ -317,6 +453,7 @@ mod tests {
             gamma: 0.9,
             max_grad_norm: 10.0,
             is_weights: IsWeights::Scalar,
+            double_q: false,
         };
         let mut host = Learner::new(m.clone(), m.clone(), adam.clone()).unwrap();
         let mut cand = Learner::with_kind(m.clone(), m, adam, LearnerKind::Candle).unwrap();
@@ -360,6 +497,7 @@ mod tests {
                 gamma: 0.0,
                 max_grad_norm: 10.0,
                 is_weights: mode,
+                double_q: false,
             };
             let got = f64::from(l.step(&b, loss, None).unwrap().loss);
             assert!(
@@ -378,6 +516,7 @@ mod tests {
             gamma: 0.99,
             max_grad_norm: 10.0,
             is_weights: IsWeights::Scalar,
+            double_q: false,
         };
         let run = || {
             let mut l = Learner::new(m.clone(), m.clone(), adam.clone()).unwrap();

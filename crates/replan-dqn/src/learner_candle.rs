@@ -84,9 +84,30 @@ impl CandleNets {
         let not_done = Tensor::from_slice(&not_done, n, dev)?;
         let w = Tensor::from_slice(&batch.weights, n, dev)?;
 
-        // y = r + (1 - done (1 - timeout)) gamma max_a Q_target(s', a), no gradient
-        let next_q = self.target.forward(&next_obs)?.max(D::Minus1)?.detach();
-        let y = (rewards + (not_done * next_q)?.affine(loss.gamma, 0.0)?)?.detach();
+        // y = r + (1 - done (1 - timeout)) gamma max_a Q_target(s', a), no gradient; Double
+        // DQN takes Q_target at argmax_a Q_online(s', a); an n-step batch has a discount per
+        // sample instead of gamma
+        let next_q = if loss.double_q {
+            let greedy = self
+                .online
+                .forward(&next_obs)?
+                .detach()
+                .argmax_keepdim(D::Minus1)?;
+            self.target
+                .forward(&next_obs)?
+                .gather(&greedy, 1)?
+                .squeeze(1)?
+                .detach()
+        } else {
+            self.target.forward(&next_obs)?.max(D::Minus1)?.detach()
+        };
+        let bootstrap = if batch.discounts.is_empty() {
+            (not_done * next_q)?.affine(loss.gamma, 0.0)?
+        } else {
+            let g = Tensor::from_slice(&batch.discounts, n, dev)?;
+            ((not_done * next_q)? * g)?.affine(1.0, 0.0)?
+        };
+        let y = (rewards + bootstrap)?.detach();
 
         let q_all = self.online.forward(&obs)?;
         let q = q_all.gather(&actions, 1)?.squeeze(1)?;

@@ -35,7 +35,9 @@ pub use crate::checkpoint::{
     REPLAY_FILE, ResumeState, RunMeta, STATE_DIR_PREFIX, read_meta, remove_stale_states,
     write_model,
 };
-pub use crate::config::{DqnConfig, IsWeights, LearnerKind, MAX_BUFFER, MAX_ENVS, ReplayKind};
+pub use crate::config::{
+    DqnConfig, IsWeights, LearnerKind, MAX_BUFFER, MAX_ENVS, MAX_N_STEP, ReplayKind,
+};
 pub use crate::error::DqnError;
 pub use crate::history::{HistoryEnv, MAX_HISTORY, ObsHistory, history_of_input, pomdp_input_dim};
 pub use crate::init::pytorch_default_init;
@@ -45,5 +47,7 @@ pub use crate::pickle::write_state_dict;
 pub use crate::policy::{DqnPolicy, ModelFormat, load_qmlp};
 pub use crate::progress::ProgressInfo;
 pub use crate::replay::codec::{decode as decode_replay, encode as encode_replay};
-pub use crate::replay::{Batch, PerConfig, PerReplay, Replay, VecTransition};
+pub use crate::replay::{
+    Batch, NStepTransition, NStepWindow, PendingStep, PerConfig, PerReplay, Replay, VecTransition,
+};
 pub use crate::trainer::{RunControl, RunStatus, Trainer, build_pool, episode_seed};

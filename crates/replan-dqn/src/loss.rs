@@ -15,9 +15,12 @@ pub enum PriorityError {
 /// Loss settings of a gradient step.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct LossConfig {
+    /// Discount of the bootstrap, used where the batch carries no per-sample discounts.
     pub gamma: f64,
     pub max_grad_norm: f64,
     pub is_weights: IsWeights,
+    /// Double DQN: bootstrap from Q_target(s', argmax_a Q_online(s', a)) (`DqnConfig::double_q`).
+    pub double_q: bool,
 }
 
 /// Outcome of one gradient step.

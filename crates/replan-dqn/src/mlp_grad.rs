@@ -3,7 +3,9 @@
 //! SIMD-enabled pass. Every float operation is the one candle's autograd performs, in the same
 //! order (`learner_candle.rs`; products in [`crate::gemm`], `sum_all` in
 //! [`crate::gemm::candle_sum`]), so both learners give the same bits:
-//! - forward: `pre = round(A W^T) + b`, `h = max(pre, 0)`; target `y = r + (nd * max_a Q') * gamma`;
+//! - forward: `pre = round(A W^T) + b`, `h = max(pre, 0)`; target `y = r + (nd * max_a Q') * gamma`
+//!   (Double DQN: `Q'` at the online network's first greedy action on s', candle's `argmax`;
+//!   per-sample discounts `g_i` of an n-step batch: `((nd * Q') * g_i) * 1 + 0`);
 //! - loss (`IsWeights::Scalar`): `mean(w) * (sum(e^2) * (1/n))`; gradient at Q(s, a)
 //!   `2 (e * (mean(w) * (1/n)))`; (`PerSample`): `sum(e^2 w) * (1/n)`, `2 (e * ((1/n) w))`;
 //! - backward: bias gradients summed over the batch left to right from 0, weight gradients
@@ -49,6 +51,8 @@ pub(crate) struct GradKernel {
     dh: Vec<f32>,
     /// Weight-gradient scratch, `[dims[l + 1], pad[l]]` at most.
     dw: Vec<f32>,
+    /// Double DQN: the online network's greedy action on s' per sample.
+    greedy: Vec<u32>,
     /// Per-sample scratch: Q(s, a), TD targets, errors, squared errors.
     q: Vec<f32>,
     y: Vec<f32>,
@@ -160,6 +164,7 @@ impl GradKernel {
         for v in [&mut self.q, &mut self.y, &mut self.e, &mut self.sq] {
             *v = vec![0.0; n];
         }
+        self.greedy = vec![0; n];
     }
 
     /// Forward of `obs` (`[n, dims[0]]` row-major) through `m`: `pre` and `act` of every layer.
@@ -223,18 +228,43 @@ impl GradKernel {
         let layers = self.dims.len() - 1;
         let n_out = self.dims[layers];
 
-        // y = r + (1 - done) gamma max_a Q_target(s', a)
+        if loss.double_q {
+            // the online network's greedy action on s': candle's argmax keeps the first of equal
+            // maxima (it replaces only on `best < v`)
+            self.forward(simd, online, &batch.next_obs);
+            let qo = &self.pre[layers - 1];
+            for i in 0..n {
+                let (mut best, mut arg) = (qo[i], 0);
+                for a in 1..n_out {
+                    let v = qo[a * bp + i];
+                    if best < v {
+                        (best, arg) = (v, a as u32);
+                    }
+                }
+                self.greedy[i] = arg;
+            }
+        }
+        // y = r + (1 - done) gamma max_a Q_target(s', a), or at the greedy action (Double DQN)
         self.forward(simd, target, &batch.next_obs);
         let gamma = loss.gamma as f32;
         {
             let qt = &self.pre[layers - 1];
             for i in 0..n {
-                let mut best = qt[i];
-                for a in 1..n_out {
-                    best = best.max(qt[a * bp + i]);
-                }
+                let best = if loss.double_q {
+                    qt[self.greedy[i] as usize * bp + i]
+                } else {
+                    let mut best = qt[i];
+                    for a in 1..n_out {
+                        best = best.max(qt[a * bp + i]);
+                    }
+                    best
+                };
                 let not_done = 1.0 - batch.dones[i];
-                self.y[i] = batch.rewards[i] + ((not_done * best) * gamma + 0.0);
+                self.y[i] = if batch.discounts.is_empty() {
+                    batch.rewards[i] + ((not_done * best) * gamma + 0.0)
+                } else {
+                    batch.rewards[i] + (((not_done * best) * batch.discounts[i]) * 1.0 + 0.0)
+                };
             }
         }
 

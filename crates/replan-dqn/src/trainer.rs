@@ -37,11 +37,14 @@ use crate::checkpoint::{
 };
 use crate::config::{DqnConfig, ReplayKind};
 use crate::error::DqnError;
+use crate::history::HistoryEnv;
 use crate::init::pytorch_default_init;
 use crate::learner::{Learner, LossConfig, PriorityError};
 use crate::mlp_infer::QMlp;
 use crate::progress::{ProgressInfo, ProgressWriter};
-use crate::replay::{PerConfig, PerReplay, Replay, UniformReplay, VecTransition, codec};
+use crate::replay::{
+    NStepWindow, PerConfig, PerReplay, Replay, UniformReplay, VecTransition, codec,
+};
 use crate::schedule::Schedule;
 
 /// Seed of episode `episode` (0-based count) of env `env_index`.
@@ -74,7 +77,9 @@ pub struct RunControl<'a> {
 }
 
 struct Slot<E> {
-    env: E,
+    /// The env with the configured observation history (`DqnConfig::history`; k = 0 passes
+    /// observations through unchanged).
+    env: HistoryEnv<E>,
     index: usize,
     episode: u64,
     seed: u64,
@@ -149,6 +154,8 @@ pub struct Trainer<E: Env> {
     num_actions: usize,
     learner: Learner,
     replay: Replay,
+    /// The open n-step windows (`DqnConfig::n_step > 1`).
+    n_step: Option<NStepWindow>,
     explore_rng: SimRng,
     replay_rng: SimRng,
     counters: Counters,
@@ -180,7 +187,7 @@ impl<E: Env> Trainer<E> {
         let seed = cfg.seed;
         let mut slots: Vec<Slot<E>> = (0..cfg.n_envs)
             .map(|i| Slot {
-                env: factory(i),
+                env: HistoryEnv::new(factory(i), cfg.history),
                 index: i,
                 episode: 0,
                 seed: episode_seed(seed, i, 0),
@@ -223,7 +230,11 @@ impl<E: Env> Trainer<E> {
             &Learner::param_sizes(&online),
         );
         let learner = Learner::with_kind(online.clone(), online, adam, cfg.learner)?;
-        let replay = new_replay(&cfg, obs_dim);
+        let mut replay = new_replay(&cfg, obs_dim);
+        let n_step = (cfg.n_step > 1).then(|| {
+            replay.enable_discounts(cfg.gamma.powi(cfg.n_step as i32) as f32);
+            NStepWindow::new(cfg.n_step, cfg.gamma, cfg.n_envs, obs_dim)
+        });
         let schedule = Schedule::new(&cfg);
         let epsilon = schedule.epsilon(0);
         let progress = match out_dir {
@@ -242,6 +253,7 @@ impl<E: Env> Trainer<E> {
             num_actions,
             learner,
             replay,
+            n_step,
             explore_rng: stream_rng(seed, stream::EXPLORATION),
             replay_rng: stream_rng(seed, stream::REPLAY),
             counters: Counters::default(),
@@ -301,7 +313,7 @@ impl<E: Env> Trainer<E> {
             .iter()
             .enumerate()
             .map(|(i, r)| Slot {
-                env: factory(i),
+                env: HistoryEnv::new(factory(i), cfg.history),
                 index: i,
                 episode: r.episode,
                 seed: r.seed,
@@ -330,6 +342,21 @@ impl<E: Env> Trainer<E> {
                 return Err(DqnError::NonDeterministicEnv { env: s.index });
             }
         }
+        let n_step = if cfg.n_step > 1 {
+            let w = NStepWindow::with_pending(
+                cfg.n_step,
+                cfg.gamma,
+                cfg.n_envs,
+                meta.obs_dim,
+                rs.n_step_pending.clone(),
+            )
+            .map_err(|d| bad(&d))?;
+            Some(w)
+        } else if rs.n_step_pending.is_empty() {
+            None
+        } else {
+            return Err(bad("pending n-step transitions in a 1-step run"));
+        };
         let parse = |s: &str| s.parse::<u128>().map_err(|_| bad("bad RNG word position"));
         let mut explore_rng = stream_rng(seed, stream::EXPLORATION);
         explore_rng.set_word_pos(parse(&rs.exploration_word_pos)?);
@@ -347,6 +374,7 @@ impl<E: Env> Trainer<E> {
             num_actions: meta.num_actions,
             learner: Learner::with_kind(online, target, adam, cfg.learner)?,
             replay,
+            n_step,
             explore_rng,
             replay_rng,
             counters: meta.counters,
@@ -460,14 +488,23 @@ impl<E: Env> Trainer<E> {
         let rewards: Vec<f32> = outs.iter().map(|o| o.reward).collect();
         let dones: Vec<bool> = outs.iter().map(|o| o.done).collect();
         let timeouts: Vec<bool> = outs.iter().map(|o| o.timeout).collect();
-        self.replay.add(&VecTransition {
+        let step = VecTransition {
             obs: &obs,
             next_obs: &next_obs,
             actions: &actions,
             rewards: &rewards,
             dones: &dones,
             timeouts: &timeouts,
-        });
+            discounts: None,
+        };
+        match &mut self.n_step {
+            None => self.replay.add(&step),
+            Some(w) => {
+                if let Some(closed) = w.push(&step) {
+                    self.replay.add(&closed.as_transition());
+                }
+            }
+        }
         for o in &outs {
             if let Some(e) = o.finished {
                 self.counters.episodes += 1;
@@ -499,6 +536,7 @@ impl<E: Env> Trainer<E> {
             gamma: self.cfg.gamma,
             max_grad_norm: self.cfg.max_grad_norm,
             is_weights: self.cfg.is_weights,
+            double_q: self.cfg.double_q,
         };
         let prio = match self.cfg.replay {
             ReplayKind::PerQ => Some(PriorityError::QDiff),
@@ -630,6 +668,11 @@ impl<E: Env> Trainer<E> {
                     obs: s.obs.clone(),
                 })
                 .collect(),
+            n_step_pending: self
+                .n_step
+                .as_ref()
+                .map(|w| w.pending().clone())
+                .unwrap_or_default(),
         });
         let meta = CheckpointMeta {
             format: FORMAT.to_string(),

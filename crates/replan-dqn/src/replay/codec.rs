@@ -3,7 +3,9 @@
 //! Layout: magic `RPLNRB01`, kind u8 (0 uniform, 1 PER), slots, n_envs, obs_dim, pos (u64),
 //! full u8, then for the filled slots: obs, next_obs (f32), actions (u32), rewards, dones,
 //! timeouts (f32); PER adds alpha, beta0, beta_increment, eps (f64), off_by_one u8, beta,
-//! max_priority (f64), the tree nodes (f64), payloads, write, n_entries (u64).
+//! max_priority (f64), the tree nodes (f64), payloads, write, n_entries (u64). An n-step
+//! buffer (per-transition discounts) appends the tag `DISC` and the discounts of every slot
+//! (f32, slots x n_envs); a 1-step buffer's snapshot is unchanged.
 
 use super::Replay;
 use super::per::{PerConfig, PerReplay};
@@ -12,6 +14,7 @@ use super::sum_tree::SumTree;
 use super::uniform::UniformReplay;
 
 const MAGIC: &[u8; 8] = b"RPLNRB01";
+const DISCOUNTS_TAG: &[u8; 4] = b"DISC";
 
 struct W(Vec<u8>);
 impl W {
@@ -146,6 +149,14 @@ pub fn encode(replay: &Replay) -> Vec<u8> {
             w.u64(n_entries as u64);
         }
     }
+    let storage = match replay {
+        Replay::Uniform(u) => &u.storage,
+        Replay::Per(p) => &p.storage,
+    };
+    if !storage.discounts.is_empty() {
+        w.0.extend_from_slice(DISCOUNTS_TAG);
+        w.f32s(&storage.discounts);
+    }
     w.0
 }
 
@@ -155,7 +166,7 @@ pub fn decode(bytes: &[u8]) -> Result<Replay, String> {
     if r.take(8)? != MAGIC {
         return Err("not a replay snapshot (bad magic)".into());
     }
-    let out = match r.u8()? {
+    let mut out = match r.u8()? {
         0 => Replay::Uniform(UniformReplay {
             storage: read_storage(&mut r)?,
         }),
@@ -192,6 +203,16 @@ pub fn decode(bytes: &[u8]) -> Result<Replay, String> {
         }
         k => return Err(format!("unknown replay kind {k}")),
     };
+    if r.0.starts_with(DISCOUNTS_TAG) {
+        r.take(DISCOUNTS_TAG.len())?;
+        let storage = match &mut out {
+            Replay::Uniform(u) => &mut u.storage,
+            Replay::Per(p) => &mut p.storage,
+        };
+        let mut d = vec![0.0; storage.slots * storage.n_envs];
+        r.f32s_into(&mut d)?;
+        storage.discounts = d;
+    }
     if !r.0.is_empty() {
         return Err("trailing bytes after replay snapshot".into());
     }
@@ -221,6 +242,7 @@ mod tests {
                     rewards: &[0.5, 0.25],
                     dones: &[true, false],
                     timeouts: &[true, false],
+                    discounts: None,
                 });
             }
             let mut rng = stream_rng(0, 0);
@@ -231,6 +253,24 @@ mod tests {
             let back = decode(&encode(&r)).unwrap();
             assert_eq!(back, r);
             assert!(decode(&encode(&r)[..20]).is_err());
+            // an n-step buffer keeps its discounts; a 1-step snapshot is a prefix of its bytes
+            let plain = encode(&r);
+            let mut n = r.clone();
+            n.enable_discounts(0.81);
+            let o = vec![1.0; 6];
+            n.add(&VecTransition {
+                obs: &o,
+                next_obs: &o,
+                actions: &[0, 1],
+                rewards: &[1.0, 0.0],
+                dones: &[false, true],
+                timeouts: &[false, true],
+                discounts: Some(&[0.729, 0.9]),
+            });
+            let bytes = encode(&n);
+            assert_eq!(decode(&bytes).unwrap(), n);
+            assert!(bytes.len() > plain.len() + 4 * 10);
+            assert!(decode(&bytes[..bytes.len() - 4]).is_err());
         }
     }
 }

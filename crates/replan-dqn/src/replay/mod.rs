@@ -2,6 +2,7 @@
 //! binary snapshot format for resumable checkpoints.
 
 pub(crate) mod codec;
+pub(crate) mod nstep;
 pub(crate) mod per;
 pub(crate) mod storage;
 pub(crate) mod sum_tree;
@@ -9,6 +10,7 @@ pub(crate) mod uniform;
 
 use nav_world::rng::SimRng;
 
+pub use nstep::{NStepTransition, NStepWindow, PendingStep};
 pub use per::{PerConfig, PerReplay};
 pub use storage::{Batch, VecTransition};
 pub(crate) use uniform::UniformReplay;
@@ -34,6 +36,14 @@ impl Replay {
         match self {
             Replay::Uniform(r) => r.sample(n, rng),
             Replay::Per(r) => Some(r.sample(n, rng)),
+        }
+    }
+
+    /// Keeps a bootstrap discount per transition (n-step replay); `fill` for unwritten slots.
+    pub fn enable_discounts(&mut self, fill: f32) {
+        match self {
+            Replay::Uniform(r) => r.storage.enable_discounts(fill),
+            Replay::Per(r) => r.storage.enable_discounts(fill),
         }
     }
 

@@ -150,6 +150,7 @@ mod tests {
             rewards: &vec![val; e],
             dones: &vec![false; e],
             timeouts: &vec![false; e],
+            discounts: None,
         });
     }
 

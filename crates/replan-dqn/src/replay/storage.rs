@@ -14,6 +14,9 @@ pub struct VecTransition<'a> {
     pub dones: &'a [bool],
     /// truncated (the original's TimeLimit.truncated).
     pub timeouts: &'a [bool],
+    /// Discount of each transition's bootstrap (n-step returns: gamma^k for a window of k
+    /// steps); `None` for 1-step transitions, whose discount is the loss's gamma.
+    pub discounts: Option<&'a [f32]>,
 }
 
 /// A sampled mini-batch (row-major host arrays).
@@ -27,6 +30,8 @@ pub struct Batch {
     pub rewards: Vec<f32>,
     /// done * (1 - timeout): 1 only where the TD target must not bootstrap.
     pub dones: Vec<f32>,
+    /// Discount of each sample's bootstrap (n-step replay); empty: the loss's gamma for all.
+    pub discounts: Vec<f32>,
     /// Importance weights (all 1 for uniform replay).
     pub weights: Vec<f32>,
     /// Sum-tree indices of the samples (PER only).
@@ -46,6 +51,8 @@ pub(crate) struct Storage {
     pub rewards: Vec<f32>,
     pub dones: Vec<f32>,
     pub timeouts: Vec<f32>,
+    /// Per-transition bootstrap discounts (n-step replay only; empty otherwise).
+    pub discounts: Vec<f32>,
     pub pos: usize,
     pub full: bool,
 }
@@ -63,6 +70,7 @@ impl Storage {
             rewards: vec![0.0; n],
             dones: vec![0.0; n],
             timeouts: vec![0.0; n],
+            discounts: Vec::new(),
             pos: 0,
             full: false,
         }
@@ -83,12 +91,27 @@ impl Storage {
             self.dones[base + i] = f32::from(u8::from(t.dones[i]));
             self.timeouts[base + i] = f32::from(u8::from(t.timeouts[i]));
         }
+        if let Some(g) = t.discounts {
+            assert_eq!(g.len(), e, "discounts batch size");
+            if self.discounts.is_empty() {
+                self.discounts = vec![0.0; self.slots * e];
+            }
+            self.discounts[base..base + e].copy_from_slice(g);
+        }
         self.pos += 1;
         if self.pos == self.slots {
             self.full = true;
             self.pos = 0;
         }
         slot
+    }
+
+    /// Keeps a bootstrap discount per transition from now on (n-step replay), `fill` in the
+    /// slots not yet written (which the PER's off-by-one leaf can sample).
+    pub(crate) fn enable_discounts(&mut self, fill: f32) {
+        if self.discounts.is_empty() {
+            self.discounts = vec![fill; self.slots * self.n_envs];
+        }
     }
 
     /// Transitions stored.
@@ -105,6 +128,7 @@ impl Storage {
             actions: Vec::with_capacity(n),
             rewards: Vec::with_capacity(n),
             dones: Vec::with_capacity(n),
+            discounts: Vec::new(),
             weights: Vec::with_capacity(n),
             tree_idx: Vec::new(),
             slots: Vec::with_capacity(n),
@@ -121,6 +145,9 @@ impl Storage {
         b.actions.push(self.actions[k]);
         b.rewards.push(self.rewards[k]);
         b.dones.push(self.dones[k] * (1.0 - self.timeouts[k]));
+        if !self.discounts.is_empty() {
+            b.discounts.push(self.discounts[k]);
+        }
         b.slots.push((slot, env));
         b.n += 1;
     }

@@ -1,5 +1,6 @@
 //! Integration tests of replan-dqn (one test binary).
 
 mod chain_env;
+mod controls;
 mod models;
 mod training;
