@@ -469,6 +469,50 @@ mod tests {
         );
     }
 
+    /// The trainer part of the key of a default configuration: the RL controls (`double_q`,
+    /// `n_step`, `history`), like `learner`, are serialised only when set, so the key of every
+    /// training cached before they existed is unchanged; set, each one changes the key.
+    #[test]
+    fn the_default_trainer_key_is_pinned_and_the_rl_controls_enter_it_when_set() {
+        let default = crate::dqn::cache_config(&replan_dqn::DqnConfig::default()).unwrap();
+        let key = |trainer: Value| cache_key(&TrainingKey { trainer, ..base() }).unwrap();
+        let mut text = String::new();
+        write_sorted(&default, &mut text);
+        assert_eq!(text, PINNED_DEFAULT_TRAINER);
+        assert_eq!(key(default.clone()).as_str(), PINNED_DEFAULT_KEY);
+        for c in [
+            replan_dqn::DqnConfig {
+                double_q: true,
+                ..Default::default()
+            },
+            replan_dqn::DqnConfig {
+                n_step: 3,
+                ..Default::default()
+            },
+            replan_dqn::DqnConfig {
+                history: 2,
+                ..Default::default()
+            },
+        ] {
+            let v = crate::dqn::cache_config(&c).unwrap();
+            assert_ne!(key(v), key(default.clone()), "{c:?}");
+        }
+    }
+
+    /// The fields of `DqnConfig` before the RL controls, at their defaults (`threads` and
+    /// `learner` left out by `cache_config`).
+    const PINNED_DEFAULT_TRAINER: &str = "{\"adam_beta1\":0.9,\"adam_beta2\":0.999,\"adam_eps\":1e-8,\"batch_size\":128,\
+     \"buffer_size\":100000,\"exploration_final_eps\":0.05,\
+     \"exploration_fraction\":0.1,\"exploration_initial_eps\":1.0,\"gamma\":0.99,\
+     \"gradient_steps\":-1,\"is_weights\":\"scalar\",\"learning_rate\":0.0001,\
+     \"learning_starts\":4000,\"log_interval\":1000,\"max_grad_norm\":10.0,\
+     \"n_envs\":20,\"net_arch\":[128,128],\"per_alpha\":0.6,\"per_beta0\":0.4,\
+     \"per_beta_increment\":0.00001,\"per_eps\":1e-6,\"per_off_by_one\":true,\
+     \"replay\":\"per-q\",\"seed\":0,\"stats_window\":100,\
+     \"target_update_interval\":3000,\"total_timesteps\":100000,\"train_freq\":2}";
+    const PINNED_DEFAULT_KEY: &str =
+        "a95575a24961cc2e8e24fb56859585d8c6bf506092da1973578fa9215b51076a";
+
     #[test]
     fn store_lookup_and_failed_fill() {
         let tmp = tempfile::tempdir().unwrap();

@@ -235,7 +235,7 @@ impl TrainSettings {
         let value = table_of(&self.trainer)
             .ok()
             .and_then(|t| t.get(field).map(show))
-            .unwrap_or_default();
+            .unwrap_or_else(|| "(default)".to_owned());
         match self.source_of(field) {
             Source::Flag => {
                 let setting = self
@@ -298,11 +298,13 @@ impl TrainSettings {
                 .filter(move |(_, s)| s.kind() == want)
                 .map(|(k, _)| k)
         };
+        // a field absent from a table is at its default (`learner`, `double_q`, `n_step` and
+        // `history` are written only when set, which keeps earlier runs' files unchanged)
         given("flag").chain(given("file")).find_map(|k| {
-            let (a, b) = (mine.get(k)?, theirs.get(k)?);
+            let (a, b) = (mine.get(k), theirs.get(k));
             (a != b).then(|| Contradiction {
                 given: self.origin(k),
-                saved: format!("{k} = {}", show(b)),
+                saved: format!("{k} = {}", b.map_or_else(|| "(default)".to_owned(), show)),
             })
         })
     }
@@ -311,8 +313,18 @@ impl TrainSettings {
 /// Parses a trainer configuration TOML; also returns the keys it sets.
 fn read_config(p: &Path) -> Result<(DqnConfig, Vec<String>), String> {
     let text = std::fs::read_to_string(p).map_err(|e| format!("⟨config⟩ {}: {e}", p.display()))?;
-    let cfg = toml::from_str::<DqnConfig>(&text)
-        .map_err(|e| format!("{}: {}", p.display(), e.message().trim()))?;
+    let cfg = toml::from_str::<DqnConfig>(&text).map_err(|e| {
+        // a value of the wrong type: name its key too (the message names only the type)
+        let key = e
+            .span()
+            .and_then(|s| text.get(..s.start))
+            .and_then(|before| before.rsplit('\n').next())
+            .and_then(|line| line.split_once('='))
+            .map(|(k, _)| k.trim())
+            .filter(|k| !k.is_empty());
+        let key = key.map(|k| format!("{k}: ")).unwrap_or_default();
+        format!("{}: {key}{}", p.display(), e.message().trim())
+    })?;
     let keys = text
         .parse::<toml::Table>()
         .map_err(|e| format!("{}: {}", p.display(), e.message().trim()))?
@@ -450,5 +462,47 @@ mod tests {
             cli(&c.to_string()),
             "--seed 2 contradicts the saved run (seed = 1)"
         );
+        // the RL controls are left out of a table at their defaults, and still contradict
+        let (_d, flags) = flags_with_config("n_step = 3\n");
+        let c = S::resolve(&flags)
+            .unwrap()
+            .trainer_contradiction(&DqnConfig::default())
+            .unwrap();
+        assert!(
+            c.to_string()
+                .ends_with("c.toml: n_step = 3 contradicts the saved run (n_step = (default))"),
+            "{c}"
+        );
+        let saved = DqnConfig {
+            history: 2,
+            ..DqnConfig::default()
+        };
+        let (_d, flags) = flags_with_config("history = 0\n");
+        let c = S::resolve(&flags).unwrap().trainer_contradiction(&saved);
+        assert!(c.unwrap().to_string().contains("(history = 2)"));
+    }
+
+    #[test]
+    fn the_rl_controls_are_validated_naming_the_file_and_field() {
+        for (text, want) in [
+            (
+                "n_step = 0\n",
+                "c.toml: n_step = 0: must be between 1 and 100",
+            ),
+            ("history = 40\n", "c.toml: history = 40: must be <= 32"),
+        ] {
+            let (_d, flags) = flags_with_config(text);
+            let e = S::resolve(&flags).unwrap().validate(check).unwrap_err();
+            assert!(e.ends_with(want), "{e}");
+            assert_eq!(e.lines().count(), 1);
+        }
+        let (_d, flags) = flags_with_config("double_q = 1\n");
+        let e = S::resolve(&flags).unwrap_err();
+        assert!(e.contains("c.toml: double_q: invalid type"), "{e}");
+        let (_d, flags) = flags_with_config("double_q = true\nn_step = 3\nhistory = 3\n");
+        let s = S::resolve(&flags).unwrap();
+        s.validate(check).unwrap();
+        assert!(s.trainer.double_q && s.trainer.n_step == 3 && s.trainer.history == 3);
+        assert_eq!(s.provenance()["dqn.n_step"].as_str(), Some("file"));
     }
 }
