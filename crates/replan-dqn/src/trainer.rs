@@ -19,6 +19,11 @@
 //! bit-identical to an uninterrupted one if (and only if) each `Env` is a deterministic
 //! function of `reset(seed)` and the actions since; otherwise resuming fails with
 //! `NonDeterministicEnv` instead of silently diverging.
+//!
+//! The RL controls: the observation history (`history`) lives in each slot's `HistoryEnv`, so
+//! replaying the episode's actions rebuilds it; the open n-step windows (`n_step`: the last
+//! n - 1 vector steps, which may reach into an episode that has ended) cannot be replayed and
+//! are saved in the checkpoint as they are (`ResumeState::n_step_pending`).
 
 use std::collections::VecDeque;
 use std::path::{Path, PathBuf};
