@@ -18,6 +18,63 @@ use crate::eval_job::{StrategyRow, row_factory};
 use crate::job::{JobError, Reporter};
 use crate::rows::one_strategy_row;
 
+/// The settings a front end was given; unset ones come from the `config` file, else the
+/// defaults.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct ImitateFlags {
+    pub iterations: Option<u32>,
+    pub episodes_per_iteration: Option<u32>,
+    pub beta: Option<f64>,
+    /// `ce` or `regret`.
+    pub loss: Option<String>,
+    pub history: Option<usize>,
+    pub epochs: Option<u32>,
+    pub seed: Option<u64>,
+    /// An `ImitateConfig` TOML.
+    pub config: Option<PathBuf>,
+}
+
+impl ImitateFlags {
+    /// Defaults < the config file < the settings given, checked.
+    ///
+    /// # Errors
+    /// One line naming the file or the setting and what is expected.
+    pub fn resolve(&self) -> Result<ImitateConfig, JobError> {
+        let mut c = match &self.config {
+            None => ImitateConfig::default(),
+            Some(p) => {
+                let text = std::fs::read_to_string(p)
+                    .map_err(|e| JobError::Input(format!("⟨config⟩ {}: {e}", p.display())))?;
+                toml::from_str(&text).map_err(|e| {
+                    let msg = e.message().replace('\n', " ");
+                    JobError::Input(format!("⟨config⟩ {}: {msg}", p.display()))
+                })?
+            }
+        };
+        let set = |dst: &mut u32, v: Option<u32>| *dst = v.unwrap_or(*dst);
+        set(&mut c.iterations, self.iterations);
+        set(&mut c.episodes_per_iteration, self.episodes_per_iteration);
+        set(&mut c.epochs, self.epochs);
+        c.beta = self.beta.unwrap_or(c.beta);
+        c.history = self.history.unwrap_or(c.history);
+        c.seed = self.seed.unwrap_or(c.seed);
+        if let Some(v) = &self.loss {
+            c.loss = match v.as_str() {
+                "ce" => Loss::Ce,
+                "regret" => Loss::Regret,
+                _ => return Err(SettingError::new("loss", v, "expected ce or regret").into()),
+            };
+        }
+        c.validate().map_err(|e| {
+            JobError::Input(match &self.config {
+                Some(p) => format!("{e} ({})", p.display()),
+                None => e.to_string(),
+            })
+        })?;
+        Ok(c)
+    }
+}
+
 /// What `replan imitate` runs.
 #[derive(Debug, Clone, PartialEq)]
 pub struct ImitateJob {

@@ -8,13 +8,13 @@ use std::path::PathBuf;
 
 use anyhow::Result;
 use clap::Args;
-use replan_imitate::{DaggerStatus, ImitateConfig, Loss};
-use replan_run::ImitateJob;
+use replan_imitate::DaggerStatus;
+use replan_run::{ImitateFlags, ImitateJob};
 
 use super::Common;
 use super::env_args::EnvArgs;
 use super::threads::env_pool;
-use crate::failure::{Stopped, bad_input, job_error};
+use crate::failure::{Stopped, job_error};
 use crate::output::{Bars, print_text};
 use crate::signals::StopSignals;
 
@@ -64,58 +64,23 @@ pub struct ImitateArgs {
 }
 
 impl ImitateArgs {
-    fn config(&self) -> Result<ImitateConfig> {
-        let mut c = match &self.config {
-            None => ImitateConfig::default(),
-            Some(p) => {
-                let text = std::fs::read_to_string(p)
-                    .map_err(|e| bad_input(format!("--config {}: {e}", p.display())))?;
-                toml::from_str(&text).map_err(|e| {
-                    let msg = e.message().replace('\n', " ");
-                    bad_input(format!("--config {}: {msg}", p.display()))
-                })?
-            }
-        };
-        if let Some(v) = self.iterations {
-            c.iterations = v;
+    fn flags(&self) -> ImitateFlags {
+        ImitateFlags {
+            iterations: self.iterations,
+            episodes_per_iteration: self.episodes_per_iteration,
+            beta: self.beta,
+            loss: self.loss.clone(),
+            history: self.history,
+            epochs: self.epochs,
+            seed: self.seed,
+            config: self.config.clone(),
         }
-        if let Some(v) = self.episodes_per_iteration {
-            c.episodes_per_iteration = v;
-        }
-        if let Some(v) = self.beta {
-            c.beta = v;
-        }
-        if let Some(v) = &self.loss {
-            c.loss = match v.as_str() {
-                "ce" => Loss::Ce,
-                "regret" => Loss::Regret,
-                _ => return Err(bad_input(format!("--loss {v}: expected ce or regret"))),
-            };
-        }
-        if let Some(v) = self.history {
-            c.history = v;
-        }
-        if let Some(v) = self.epochs {
-            c.epochs = v;
-        }
-        if let Some(v) = self.seed {
-            c.seed = v;
-        }
-        c.validate().map_err(|e| {
-            // The field is a flag when it was given as one.
-            let text = e.to_string();
-            bad_input(match &self.config {
-                Some(p) => format!("{} ({})", text, p.display()),
-                None => text,
-            })
-        })?;
-        Ok(c)
     }
 }
 
 pub fn run(a: ImitateArgs, common: &Common) -> Result<()> {
     let signals = StopSignals::install()?;
-    let config = a.config()?;
+    let config = a.flags().resolve().map_err(job_error)?;
     let mut settings = replan_run::Settings::default();
     let env = replan_run::single_env(&a.env.layer()?, &mut settings).map_err(job_error)?;
     let job = ImitateJob {
