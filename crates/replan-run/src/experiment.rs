@@ -51,6 +51,7 @@ use replan_pomdp::{EnvSpec, Preset, RngSource, map_label};
 use replan_strategies::RULE_STRATEGIES;
 
 use replan_eval::SeedGroup;
+use replan_imitate::ImitateConfig;
 
 /// Errors of experiment files. Every message names the file and the field at fault.
 #[derive(Debug, thiserror::Error)]
@@ -261,6 +262,91 @@ impl DqnEntry {
     }
 }
 
+/// Imitation settings of an `imitate` strategy entry: the teacher, one run per seed, and any
+/// further `ImitateConfig` field (its `seed` is each of `seeds`). Written as one flat table:
+/// `{ teacher = "lookahead:belief=tracked", seeds = [0, 1], iterations = 6, loss = "ce" }`.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ImitateSpec {
+    /// The teacher strategy as written (`oracle`, a lookahead, a rule, a Nav2 trigger).
+    pub teacher: String,
+    /// Run seeds; one student per seed (default `[0]`).
+    pub seeds: Vec<u64>,
+    /// DAgger's settings (the crate's defaults for fields not given); `seed` is set per job.
+    pub config: ImitateConfig,
+}
+
+impl Serialize for ImitateSpec {
+    fn serialize<S: serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        use serde::ser::Error as _;
+        let mut t = toml::Table::try_from(&self.config).map_err(S::Error::custom)?;
+        t.remove("seed");
+        t.insert("teacher".into(), toml::Value::String(self.teacher.clone()));
+        let seeds = self
+            .seeds
+            .iter()
+            .map(|&x| i64::try_from(x).map(toml::Value::Integer))
+            .collect::<Result<Vec<_>, _>>()
+            .map_err(S::Error::custom)?;
+        t.insert("seeds".into(), toml::Value::Array(seeds));
+        t.serialize(s)
+    }
+}
+
+impl<'de> Deserialize<'de> for ImitateSpec {
+    fn deserialize<D: Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        let mut t = toml::Table::deserialize(d)?;
+        let msg = |e: toml::de::Error| e.message().trim().to_owned();
+        let teacher = match t.remove("teacher") {
+            Some(toml::Value::String(s)) => s,
+            Some(_) => {
+                return Err(de::Error::custom(
+                    "imitate.teacher: expected a strategy string",
+                ));
+            }
+            None => return Err(de::Error::custom("imitate: missing field `teacher`")),
+        };
+        let seeds = match t.remove("seeds") {
+            None => default_train_seeds(),
+            Some(v) => Vec::<u64>::deserialize(v)
+                .map_err(|e| de::Error::custom(format!("imitate.seeds: {}", msg(e))))?,
+        };
+        if t.contains_key("seed") {
+            return Err(de::Error::custom(
+                "imitate.seed: set `seeds` (one run per seed) instead",
+            ));
+        }
+        let config = ImitateConfig::deserialize(toml::Value::Table(t))
+            .map_err(|e| de::Error::custom(format!("imitate: {}", msg(e))))?;
+        Ok(ImitateSpec {
+            teacher,
+            seeds,
+            config,
+        })
+    }
+}
+
+/// An imitation strategy entry: DAgger distils `imitate.teacher` into a student per (map,
+/// planner pair, run seed), which is then evaluated as a DQN model.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ImitateEntry {
+    /// Row label (default `imitate`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub label: Option<String>,
+    /// The imitation settings.
+    pub imitate: ImitateSpec,
+    /// Evaluation episodes of this entry's rows (default: the experiment's `episodes`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub episodes: Option<u64>,
+}
+
+impl ImitateEntry {
+    /// The row label before any per-seed suffix.
+    pub fn base_label(&self) -> String {
+        self.label.clone().unwrap_or_else(|| "imitate".to_owned())
+    }
+}
+
 /// A strategy with parameters in table form: `{ strategy = "nav2-rate", hz = 2.0 }` (see
 /// `replan_strategies::StrategySpec`), with an optional row `label`.
 #[derive(Debug, Clone, PartialEq, Serialize)]
@@ -281,6 +367,8 @@ pub enum StrategySpec {
     Rule(String),
     /// A DQN: a model file or a training specification.
     Dqn(DqnEntry),
+    /// A student distilled from a teacher by DAgger, then evaluated.
+    Imitate(ImitateEntry),
     /// A strategy with parameters as a table.
     Param(ParamEntry),
 }
@@ -298,7 +386,7 @@ impl<'de> Deserialize<'de> for StrategySpec {
         impl<'de> Visitor<'de> for V {
             type Value = StrategySpec;
             fn expecting(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-                f.write_str("a rule strategy name or a table {model = \"PATH\"} or {train = {...}}")
+                f.write_str("a rule strategy name or a table {model = \"PATH\"}, {train = {...}} or {imitate = {...}}")
             }
             fn visit_str<E: de::Error>(self, v: &str) -> Result<StrategySpec, E> {
                 Ok(StrategySpec::Rule(v.to_owned()))
@@ -316,6 +404,11 @@ impl<'de> Deserialize<'de> for StrategySpec {
                         replan_strategies::StrategySpec::deserialize(toml::Value::Table(t))
                             .map_err(msg)?;
                     return Ok(StrategySpec::Param(ParamEntry { strategy, label }));
+                }
+                if t.contains_key("imitate") {
+                    return ImitateEntry::deserialize(toml::Value::Table(t))
+                        .map(StrategySpec::Imitate)
+                        .map_err(msg);
                 }
                 DqnEntry::deserialize(toml::Value::Table(t))
                     .map(StrategySpec::Dqn)
@@ -366,7 +459,7 @@ pub enum PolicySpec {
     Rule(String),
     /// A model file, as written in the experiment (may contain `${SHARED}`).
     Model(String),
-    /// The model of a training job of the same sweep, by job id.
+    /// The model of a training or imitation job of the same sweep, by job id.
     Trained(String),
 }
 
@@ -379,6 +472,27 @@ pub struct TrainJobSpec {
     pub seed: u64,
     /// The training settings (its `seeds` list is the entry's, not only this job's seed).
     pub train: TrainSpec,
+}
+
+/// An imitation job: one DAgger run on one map and planner pair with one seed.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct ImitateJobSpec {
+    /// The environment (map as written in the experiment, planners, preset).
+    pub env: EnvSpec,
+    /// Run seed (`ImitateConfig::seed`).
+    pub seed: u64,
+    /// The entry's settings (its `seeds` list is the entry's, not only this job's seed).
+    pub imitate: ImitateSpec,
+}
+
+impl ImitateJobSpec {
+    /// The run's configuration: the entry's, with this job's seed.
+    pub fn config(&self) -> ImitateConfig {
+        ImitateConfig {
+            seed: self.seed,
+            ..self.imitate.config.clone()
+        }
+    }
 }
 
 /// An evaluation job: one (map, planner pair, strategy) cell over the experiment's seeds.
@@ -410,6 +524,8 @@ impl EvalJobSpec {
 pub enum JobKind {
     /// Train a model into the job folder (`model.safetensors`).
     Train(TrainJobSpec),
+    /// Distil a teacher into a student in the job folder (`model.safetensors`, `iterations.csv`).
+    Imitate(ImitateJobSpec),
     /// Evaluate a policy into the job folder (`episodes.csv` ...).
     Eval(EvalJobSpec),
 }
@@ -431,7 +547,7 @@ impl Job {
         serde_json::to_string(self).unwrap_or_default()
     }
 
-    /// The training job this job needs, if any.
+    /// The training or imitation job this job needs, if any.
     pub fn needs(&self) -> Option<&str> {
         match &self.kind {
             JobKind::Eval(EvalJobSpec {
@@ -629,7 +745,88 @@ impl Experiment {
                 }
             }
             StrategySpec::Dqn(d) => self.validate_dqn(&field, d)?,
+            StrategySpec::Imitate(m) => self.validate_imitate(&field, m)?,
         }
+        Ok(())
+    }
+
+    /// An entry's own `episodes`.
+    fn validate_entry_episodes(&self, field: &str, episodes: Option<u64>) -> ExperimentResult<()> {
+        if let Some(n) = episodes
+            && (n == 0 || n > MAX_CELL_EPISODES)
+        {
+            return Err(self.invalid(
+                format!("{field}.episodes"),
+                format!("{n}: expected 1 to {MAX_CELL_EPISODES}"),
+            ));
+        }
+        if let Some(n) = episodes
+            && self
+                .file
+                .seed0
+                .checked_add(n)
+                .is_none_or(|end| self.file.rng == RngSource::NumPy && end > 1 << 32)
+        {
+            return Err(self.invalid(
+                format!("{field}.episodes"),
+                "seed0 + episodes is beyond the episode seed range",
+            ));
+        }
+        Ok(())
+    }
+
+    /// An entry's own `label`.
+    fn validate_label(&self, field: &str, label: Option<&String>) -> ExperimentResult<()> {
+        if let Some(l) = label
+            && !is_folder_safe(l)
+        {
+            return Err(self.invalid(
+                format!("{field}.label"),
+                format!("{l:?}: expected letters, digits, '-', '_' or '.'"),
+            ));
+        }
+        Ok(())
+    }
+
+    /// An `imitate` entry: its label, episodes, seeds, config ranges and teacher.
+    fn validate_imitate(&self, field: &str, m: &ImitateEntry) -> ExperimentResult<()> {
+        self.validate_entry_episodes(field, m.episodes)?;
+        self.validate_label(field, m.label.as_ref())?;
+        let mf = |k: &str| format!("{field}.imitate.{k}");
+        let spec = &m.imitate;
+        if spec.seeds.is_empty() {
+            return Err(self.invalid(mf("seeds"), "expected at least one seed"));
+        }
+        if let Some(dup) = spec
+            .seeds
+            .iter()
+            .enumerate()
+            .find(|(k, s)| spec.seeds[..*k].contains(s))
+        {
+            return Err(self.invalid(mf("seeds"), format!("seed {} listed twice", dup.1)));
+        }
+        if let Err(e) = spec.config.validate() {
+            return Err(match e {
+                replan_imitate::ImitateError::Config { field: f, detail } => {
+                    self.invalid(mf(f), detail)
+                }
+                e => self.invalid(format!("{field}.imitate"), e.to_string()),
+            });
+        }
+        if let Ok(t) = spec.teacher.parse::<replan_strategies::StrategySpec>() {
+            self.check_tree_file(&mf("teacher"), &t)?;
+        }
+        let teacher = self.resolve_strategy(&spec.teacher);
+        crate::imitate_job::check_teacher(&teacher, &spec.config).map_err(|e| match e {
+            crate::JobError::Setting(se) if se.setting == "teacher" => {
+                self.invalid(mf("teacher"), format!("{:?}: {}", spec.teacher, se.problem))
+            }
+            crate::JobError::Setting(se) => self.invalid(
+                mf(se.setting),
+                format!("{}: {}", se.value.unwrap_or_default(), se.problem),
+            ),
+            e => self.invalid(mf("teacher"), e.to_string()),
+        })?;
         Ok(())
     }
 
@@ -647,34 +844,8 @@ impl Experiment {
             }
             _ => {}
         }
-        if let Some(n) = d.episodes
-            && (n == 0 || n > MAX_CELL_EPISODES)
-        {
-            return Err(self.invalid(
-                format!("{field}.episodes"),
-                format!("{n}: expected 1 to {MAX_CELL_EPISODES}"),
-            ));
-        }
-        if let Some(n) = d.episodes
-            && self
-                .file
-                .seed0
-                .checked_add(n)
-                .is_none_or(|end| self.file.rng == RngSource::NumPy && end > 1 << 32)
-        {
-            return Err(self.invalid(
-                format!("{field}.episodes"),
-                "seed0 + episodes is beyond the episode seed range",
-            ));
-        }
-        if let Some(l) = &d.label
-            && !is_folder_safe(l)
-        {
-            return Err(self.invalid(
-                format!("{field}.label"),
-                format!("{l:?}: expected letters, digits, '-', '_' or '.'"),
-            ));
-        }
+        self.validate_entry_episodes(field, d.episodes)?;
+        self.validate_label(field, d.label.as_ref())?;
         if let Some(t) = &d.train {
             self.validate_train(field, t)?;
         }
@@ -792,38 +963,39 @@ impl Experiment {
                     }
                     _ => out.push(d.base_label()),
                 },
+                StrategySpec::Imitate(m) if m.imitate.seeds.len() > 1 => {
+                    let base = m.base_label();
+                    out.extend(m.imitate.seeds.iter().map(|s| format!("{base}-t{s}")));
+                }
+                StrategySpec::Imitate(m) => out.push(m.base_label()),
             }
         }
         out
     }
 
-    /// The train entries with more than one seed, in table order: each one's base label and its
-    /// `(training seed, row label)` list (`replan table` aggregates them into one row).
+    /// The train and imitate entries with more than one seed, in table order: each one's base
+    /// label and its `(training seed, row label)` list (`replan table` aggregates them into one
+    /// row).
     pub fn seed_groups(&self) -> Vec<SeedGroup> {
         self.file
             .strategies
             .iter()
             .filter_map(|s| match s {
-                StrategySpec::Dqn(d) => d.train.as_ref().map(|t| (d, t)),
+                StrategySpec::Dqn(d) => d.train.as_ref().map(|t| (d.base_label(), &t.seeds)),
+                StrategySpec::Imitate(m) => Some((m.base_label(), &m.imitate.seeds)),
                 _ => None,
             })
-            .filter(|(_, t)| t.seeds.len() > 1)
-            .map(|(d, t)| {
-                let base = d.base_label();
-                SeedGroup {
-                    members: t
-                        .seeds
-                        .iter()
-                        .map(|&s| (s, format!("{base}-t{s}")))
-                        .collect(),
-                    base,
-                }
+            .filter(|(_, seeds)| seeds.len() > 1)
+            .map(|(base, seeds)| SeedGroup {
+                members: seeds.iter().map(|&s| (s, format!("{base}-t{s}"))).collect(),
+                base,
             })
             .collect()
     }
 
-    /// The deterministic job list: every training job (map, planner pair, entry, seed order),
-    /// then every evaluation job (map, planner pair, row order). Depends only on the file.
+    /// The deterministic job list: every training and imitation job (map, planner pair, entry,
+    /// seed order), then every evaluation job (map, planner pair, row order). Depends only on
+    /// the file.
     pub fn jobs(&self) -> Vec<Job> {
         let f = &self.file;
         let mut train = Vec::new();
@@ -899,6 +1071,28 @@ impl Experiment {
                                 }
                             }
                         }
+                        StrategySpec::Imitate(m) => {
+                            let episodes = m.episodes.unwrap_or(f.episodes);
+                            let base = m.base_label();
+                            let seeds = &m.imitate.seeds;
+                            for &seed in seeds {
+                                let label = if seeds.len() > 1 {
+                                    format!("{base}-t{seed}")
+                                } else {
+                                    base.clone()
+                                };
+                                let id = format!("{}-s{seed}", cell("imitate", &base));
+                                train.push(Job {
+                                    id: id.clone(),
+                                    kind: JobKind::Imitate(ImitateJobSpec {
+                                        env: env.clone(),
+                                        seed,
+                                        imitate: m.imitate.clone(),
+                                    }),
+                                });
+                                eval.push(eval_n(label, PolicySpec::Trained(id), episodes));
+                            }
+                        }
                     }
                 }
             }
@@ -967,12 +1161,26 @@ impl Experiment {
             )
     }
 
+    /// `strategies[i].imitate` of the entry with these imitation settings (for messages).
+    pub fn imitate_field(&self, imitate: &ImitateSpec) -> String {
+        self.file
+            .strategies
+            .iter()
+            .position(|s| matches!(s, StrategySpec::Imitate(m) if &m.imitate == imitate))
+            .map_or_else(
+                || "strategies".to_owned(),
+                |i| format!("strategies[{i}].imitate"),
+            )
+    }
+
     /// Overrides the episodes per cell (`--episodes N`).
     pub fn set_episodes(&mut self, episodes: u64) {
         self.file.episodes = episodes;
         for s in &mut self.file.strategies {
-            if let StrategySpec::Dqn(d) = s {
-                d.episodes = None;
+            match s {
+                StrategySpec::Dqn(d) => d.episodes = None,
+                StrategySpec::Imitate(m) => m.episodes = None,
+                _ => {}
             }
         }
     }
@@ -1101,7 +1309,7 @@ episodes = 6
         );
         match &e.jobs()[1].kind {
             JobKind::Eval(s) => assert_eq!(s.seeds(), (0..6).collect::<Vec<u64>>()),
-            JobKind::Train(_) => panic!("eval expected"),
+            _ => panic!("eval expected"),
         }
     }
 
@@ -1122,7 +1330,7 @@ seed0 = 2
                 .into_iter()
                 .filter_map(|j| match j.kind {
                     JobKind::Eval(s) => Some((s.strategy.clone(), s.seeds())),
-                    JobKind::Train(_) => None,
+                    _ => None,
                 })
                 .collect()
         };
@@ -1205,8 +1413,150 @@ seed0 = 10
         }
         match &ev.kind {
             JobKind::Eval(s) => assert_eq!(s.seeds(), vec![10, 11]),
-            JobKind::Train(_) => panic!(),
+            _ => panic!(),
         }
+    }
+
+    const IMITATE: &str = r#"
+name = "im"
+maps = [9]
+strategies = ["time-based", { imitate = { teacher = "distance-based", seeds = [0, 1], iterations = 2, episodes_per_iteration = 3, history = 1 }, label = "dagger", episodes = 4 }]
+episodes = 5
+"#;
+
+    #[test]
+    fn imitate_entries_expand_to_imitation_jobs_before_their_evaluations() {
+        let e = parse(IMITATE).unwrap();
+        let jobs = e.jobs();
+        let ids: Vec<&str> = jobs.iter().map(|j| j.id.as_str()).collect();
+        assert_eq!(
+            ids,
+            [
+                "imitate-9-dijkstra-dwa-dagger-s0",
+                "imitate-9-dijkstra-dwa-dagger-s1",
+                "eval-9-dijkstra-dwa-time-based",
+                "eval-9-dijkstra-dwa-dagger-t0",
+                "eval-9-dijkstra-dwa-dagger-t1",
+            ]
+        );
+        match &jobs[1].kind {
+            JobKind::Imitate(m) => {
+                assert_eq!(m.seed, 1);
+                assert_eq!(m.imitate.teacher, "distance-based");
+                let c = m.config();
+                assert_eq!(
+                    (c.seed, c.iterations, c.episodes_per_iteration, c.history),
+                    (1, 2, 3, 1)
+                );
+                // Fields not given are the crate's defaults.
+                assert_eq!(c.epochs, ImitateConfig::default().epochs);
+            }
+            _ => panic!("imitation expected"),
+        }
+        assert_eq!(jobs[4].needs(), Some("imitate-9-dijkstra-dwa-dagger-s1"));
+        match &jobs[4].kind {
+            JobKind::Eval(s) => assert_eq!(s.seeds(), vec![0, 1, 2, 3]),
+            _ => panic!("eval expected"),
+        }
+        assert_eq!(e.labels(), ["time-based", "dagger-t0", "dagger-t1"]);
+        assert_eq!(
+            e.seed_groups(),
+            [SeedGroup {
+                base: "dagger".into(),
+                members: vec![(0, "dagger-t0".into()), (1, "dagger-t1".into())],
+            }]
+        );
+        // The resolved copy reads back to the same jobs; one seed is one row without suffix.
+        let back = parse(&e.to_toml()).unwrap();
+        assert_eq!(back.file, e.file);
+        assert_eq!(back.jobs(), jobs);
+        let one = parse(
+            "name = \"x\"\nmaps = [9]\nstrategies = [{ imitate = { teacher = \"oracle\" } }]\n",
+        )
+        .unwrap();
+        assert_eq!(one.labels(), ["imitate"]);
+        assert_eq!(one.jobs()[0].id, "imitate-9-dijkstra-dwa-imitate-s0");
+    }
+
+    #[test]
+    fn bad_imitate_fields_are_one_line_naming_file_and_field() {
+        let bad = |body: &str| {
+            err(&format!(
+                "name = \"x\"\nmaps = [9]\nstrategies = [{body}]\n"
+            ))
+        };
+        let cases = [
+            (
+                "{ imitate = { teacher = \"distance-based\", iterations = 0 } }",
+                "exp.toml: strategies[0].imitate.iterations: expected 1 to",
+            ),
+            (
+                "{ imitate = { teacher = \"distance-based\", beta = 2.0 } }",
+                "exp.toml: strategies[0].imitate.beta:",
+            ),
+            (
+                "{ imitate = { teacher = \"tim-based\" } }",
+                "exp.toml: strategies[0].imitate.teacher: \"tim-based\":",
+            ),
+            (
+                "{ imitate = { teacher = \"dqn\" } }",
+                "exp.toml: strategies[0].imitate.teacher:",
+            ),
+            (
+                "{ imitate = { teacher = \"distance-based\", loss = \"regret\" } }",
+                "exp.toml: strategies[0].imitate.loss: regret: needs a teacher",
+            ),
+            (
+                "{ imitate = { teacher = \"distance-based\", seeds = [] } }",
+                "exp.toml: strategies[0].imitate.seeds:",
+            ),
+            (
+                "{ imitate = { teacher = \"distance-based\" }, label = \"a b\" }",
+                "exp.toml: strategies[0].label:",
+            ),
+            (
+                "{ imitate = { teacher = \"distance-based\" }, episodes = 0 }",
+                "exp.toml: strategies[0].episodes:",
+            ),
+        ];
+        for (body, expected) in cases {
+            let m = bad(body);
+            assert!(m.starts_with(expected), "{body}\n -> {m}");
+            assert!(!m.contains('\n'), "{m}");
+        }
+        // Schema errors: the line, then the field.
+        for (body, needle) in [
+            (
+                "{ imitate = { teacher = \"distance-based\", iteration = 2 } }",
+                "imitate: unknown field `iteration`",
+            ),
+            (
+                "{ imitate = { iterations = 2 } }",
+                "imitate: missing field `teacher`",
+            ),
+            (
+                "{ imitate = { teacher = \"distance-based\", seed = 2 } }",
+                "imitate.seed: set `seeds`",
+            ),
+            (
+                "{ imitate = { teacher = \"distance-based\" }, train = {} }",
+                "unknown field `train`",
+            ),
+        ] {
+            let m = bad(body);
+            assert!(
+                m.starts_with("exp.toml:3:") && m.contains(needle),
+                "{body}\n -> {m}"
+            );
+            assert!(!m.contains('\n'), "{m}");
+        }
+        let m = err(
+            "name = \"x\"\nmaps = [9]\nstrategies = [{ imitate = { teacher = \"distance-based\" } }, { imitate = { teacher = \"time-based\" } }]\n",
+        );
+        assert!(
+            m.starts_with("exp.toml: strategies: label \"imitate\" appears twice"),
+            "{m}"
+        );
     }
 
     #[test]
@@ -1228,7 +1578,7 @@ strategies = ["stuck-based", { model = "m.safetensors", label = "mine" }, { trai
         assert_eq!(back.jobs(), e.jobs());
         match &back.jobs()[0].kind {
             JobKind::Train(t) => assert_eq!(t.train.timesteps, 77),
-            JobKind::Eval(_) => panic!(),
+            _ => panic!(),
         }
     }
 
@@ -1445,7 +1795,7 @@ strategies = ["time-based", "nav2-rate:hz=2.0", { strategy = "nav2-path-expiring
                     PolicySpec::Rule("nav2-path-expiring:seconds=4".into())
                 )
             }
-            JobKind::Train(_) => panic!(),
+            _ => panic!(),
         }
         let back = parse(&e.to_toml()).unwrap();
         assert_eq!(back.file, e.file);

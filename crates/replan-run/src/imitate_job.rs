@@ -1,6 +1,8 @@
 //! `replan imitate`: DAgger from a teacher strategy on one environment (docs/imitation.md).
 //! Everything is resolved and checked before anything is written; the run itself is
-//! [`replan_imitate::Dagger`].
+//! [`replan_imitate::Dagger`]. With a cache ([`ImitateJob::run_cached`]) a run equal to one
+//! already made (same teacher, environment and config) is copied from it
+//! ([`crate::train_cache`]: which files an entry keeps).
 
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
@@ -8,8 +10,8 @@ use std::sync::atomic::AtomicBool;
 
 use replan_eval::Cell;
 use replan_imitate::{
-    CURVES_FILE, DATASET_FILE, Dagger, DaggerProgress, DaggerReport, ImitateConfig, ImitateError,
-    IterationRow, Loss, STATE_FILE,
+    CURVES_FILE, DATASET_FILE, Dagger, DaggerProgress, DaggerReport, DaggerStatus, ImitateConfig,
+    ImitateError, IterationRow, Loss, RunState, STATE_FILE, read_state,
 };
 use replan_pomdp::{EnvSpec, SettingError};
 use replan_strategies::DEFAULT_CONTINUATION;
@@ -17,6 +19,7 @@ use replan_strategies::DEFAULT_CONTINUATION;
 use crate::eval_job::{StrategyRow, row_factory};
 use crate::job::{JobError, Reporter};
 use crate::rows::one_strategy_row;
+use crate::train_cache::{TrainCache, imitation_key};
 
 /// What `replan imitate` runs.
 #[derive(Debug, Clone, PartialEq)]
@@ -59,6 +62,53 @@ fn teacher_row(arg: &str) -> Result<(String, StrategyRow), JobError> {
     let twin = format!("lookahead:belief=truth:horizon=end:continue={p}");
     let twin_row = one_strategy_row(&twin, "teacher", None)?;
     Ok((row.label.clone(), twin_row))
+}
+
+/// How an imitation job ended: run now (and stored in the cache when it finished and a cache
+/// is in use), or copied from the cache.
+#[derive(Debug, Clone)]
+pub enum Imitated {
+    /// Run now (finished or stopped).
+    Ran(DaggerReport),
+    /// Copied from this cache entry: a finished run.
+    Reused {
+        /// The copied run (its state as stored; `wall_s` is 0).
+        report: DaggerReport,
+        /// The entry.
+        entry: PathBuf,
+    },
+}
+
+impl Imitated {
+    /// The run's report, run or copied.
+    pub fn report(&self) -> &DaggerReport {
+        match self {
+            Imitated::Ran(r) | Imitated::Reused { report: r, .. } => r,
+        }
+    }
+}
+
+/// Checks an imitation's config and teacher (a regret loss needs branch values): the teacher's
+/// canonical name and its row.
+///
+/// # Errors
+/// [`JobError::Input`] / [`JobError::Setting`] naming the field.
+pub(crate) fn check_teacher(
+    teacher: &str,
+    config: &ImitateConfig,
+) -> Result<(String, StrategyRow), JobError> {
+    let (name, row) = teacher_row(teacher)?;
+    if config.loss == Loss::Regret && !row.label.starts_with("lookahead") {
+        return Err(SettingError::new(
+            "loss",
+            "regret",
+            format!(
+                "needs a teacher that scores both actions (oracle or lookahead:...), not {name}"
+            ),
+        )
+        .into());
+    }
+    Ok((name, row))
 }
 
 /// The teacher's progress as the reporter's phases.
@@ -108,18 +158,7 @@ impl ImitateJob {
     /// [`JobError::Input`] / [`JobError::Setting`] naming the field.
     pub fn validate(&self) -> Result<(String, StrategyRow), JobError> {
         self.config.validate().map_err(imitate_error)?;
-        let (name, row) = teacher_row(&self.teacher)?;
-        if self.config.loss == Loss::Regret && !row.label.starts_with("lookahead") {
-            return Err(SettingError::new(
-                "loss",
-                "regret",
-                format!(
-                    "needs a teacher that scores both actions (oracle or lookahead:...), not {name}"
-                ),
-            )
-            .into());
-        }
-        Ok((name, row))
+        check_teacher(&self.teacher, &self.config)
     }
 
     /// Runs the job into `out`: a new folder (an existing one only with `force`, and only an
@@ -136,6 +175,34 @@ impl ImitateJob {
         stop: Option<Arc<AtomicBool>>,
         reporter: &dyn Reporter,
     ) -> Result<DaggerReport, JobError> {
+        let how = RunHow {
+            force,
+            resume,
+            cache: None,
+        };
+        self.run_cached(out, how, pool, stop, reporter)
+            .map(|r| r.report().clone())
+    }
+
+    /// [`ImitateJob::run`] through the cache `how.cache`: a run equal to a cached one is copied
+    /// (into a new folder, or over a stopped run of the same settings when resuming); a run that
+    /// finishes is stored. A finished run resumed has nothing to do.
+    ///
+    /// # Errors
+    /// As [`ImitateJob::run`]; a broken cache entry.
+    pub fn run_cached(
+        &self,
+        out: &Path,
+        how: RunHow<'_>,
+        pool: &rayon::ThreadPool,
+        stop: Option<Arc<AtomicBool>>,
+        reporter: &dyn Reporter,
+    ) -> Result<Imitated, JobError> {
+        let RunHow {
+            force,
+            resume,
+            cache,
+        } = how;
         let (name, row) = self.validate()?;
         let resume_asked = resume;
         let env = self.env.resolve()?;
@@ -173,6 +240,42 @@ impl ImitateJob {
             }
         }
         check_writable(out)?;
+        // The stopped run's own settings, when it has them: only then may a copy replace it,
+        // and a finished one is the answer as it is.
+        let same_run =
+            resume && read_state(out).is_ok_and(|s| s.teacher == name && s.config == self.config);
+        if same_run
+            && let Ok(s) = read_state(out)
+            && s.finished
+        {
+            return Ok(Imitated::Ran(finished_report(out, s)));
+        }
+        let key = match cache {
+            Some(c) => Some((
+                c,
+                imitation_key(&env, &name, &self.config)
+                    .map_err(|e| JobError::Failed(format!("imitation cache key: {e}")))?,
+            )),
+            None => None,
+        };
+        if let Some((c, (k, _))) = &key
+            && (!resume || same_run)
+            && let Some(entry) = c.lookup_imitation(k)
+        {
+            // Whatever a stopped run of these settings left is replaced by the whole run.
+            if out.read_dir().is_ok_and(|mut d| d.next().is_some()) {
+                std::fs::remove_dir_all(out)
+                    .map_err(|e| JobError::Failed(format!("{}: {e}", out.display())))?;
+                check_writable(out)?;
+            }
+            c.restore_imitation(&entry, out)?;
+            let state = read_state(out)
+                .map_err(|e| JobError::Failed(format!("cache entry {}: {e}", entry.display())))?;
+            return Ok(Imitated::Reused {
+                report: finished_report(out, state),
+                entry,
+            });
+        }
         let factory = row_factory(&row, reporter)?;
         let dagger = Dagger {
             cell: Cell {
@@ -194,9 +297,40 @@ impl ImitateJob {
             reporter,
             iterations: self.config.iterations,
         };
-        dagger
+        let report = dagger
             .run(out, resume, pool, stop, &progress)
-            .map_err(imitate_error)
+            .map_err(imitate_error)?;
+        if let Some((c, (k, text))) = &key
+            && report.status == DaggerStatus::Finished
+            && let Err(e) = c.store_imitation(k, text, out)
+        {
+            reporter.note(&format!(
+                "replan: warning: imitation cache not written: {e}"
+            ));
+        }
+        Ok(Imitated::Ran(report))
+    }
+}
+
+/// How [`ImitateJob::run_cached`] treats the output folder and the cache.
+#[derive(Debug, Clone, Copy, Default)]
+pub struct RunHow<'a> {
+    /// Replace an existing imitation folder.
+    pub force: bool,
+    /// Continue the stopped run in the folder (a folder with only a run's files, or none,
+    /// starts afresh).
+    pub resume: bool,
+    /// The cache (`None`: always run, store nothing).
+    pub cache: Option<&'a TrainCache>,
+}
+
+/// The report of a finished run read from its folder.
+fn finished_report(out: &Path, state: RunState) -> DaggerReport {
+    DaggerReport {
+        status: DaggerStatus::Finished,
+        state,
+        model: out.join(replan_dqn::MODEL_FILE),
+        wall_s: 0.0,
     }
 }
 

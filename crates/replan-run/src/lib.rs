@@ -41,7 +41,7 @@ pub use crate::eval_request::{
     DEFAULT_EPISODES, DEFAULT_STRATEGY, EvalRequest, default_out, single_env,
 };
 pub use crate::headroom_table::{HeadroomRow, headroom_rows, render_headroom};
-pub use crate::imitate_job::ImitateJob;
+pub use crate::imitate_job::{ImitateJob, Imitated, RunHow};
 pub use crate::job::{
     BoxedFactory, ConfigFault, JobError, MODEL_FILE, Reporter, SavedCheckpoint, Silent, TrainJob,
     TrainReport, TrainRun, named_policy, policy_factory, rule_factory,

@@ -7,6 +7,7 @@
 //! jobs/<job-id>/           one folder per finished job: episodes.csv ... or model.safetensors ...
 //! jobs/<job-id>/done.json  the done marker: {id, fingerprint}, written atomically last
 //! jobs/.partial-<id>-...   a job being run (or left by a killed run: ignored, safe to delete)
+//! jobs/.resume-<id>/       an imitation job being run, or stopped: the next run resumes it
 //! table.md, table.tex      written by a sweep once every evaluation job is done
 //! ```
 //!
@@ -15,7 +16,10 @@
 //! killed job leaves only a partial folder, and a rerun runs exactly the jobs without a marker
 //! (a killed training restarts from scratch). Two processes running the same job (e.g. shards
 //! on a shared file system) produce the same bytes; the first rename wins, the other discards
-//! its copy.
+//! its copy. An imitation job is the exception: it runs in `jobs/.resume-<id>/`, a folder named
+//! by the job alone, and a killed one is resumed there from its last whole iteration (to the
+//! bytes of an uninterrupted run) by the next run of its shard; so one shard must not run in
+//! two processes at once.
 //!
 //! Sharding (`K/N`, 1-based): the job at index `i` of [`Experiment::jobs`] belongs to shard
 //! `i % N + 1`, except that an evaluation of a model trained in the sweep belongs to the shard of
@@ -328,6 +332,32 @@ impl SweepDir {
             path: dir.clone(),
             source,
         })?;
+        Ok(PartialJob {
+            dir,
+            target: self.job_dir(&job.id),
+            marker: DoneMarker {
+                id: job.id.clone(),
+                fingerprint: job.fingerprint(),
+            },
+        })
+    }
+}
+
+impl SweepDir {
+    /// Starts or continues `job` in its resumable folder `jobs/.resume-<id>/` (an imitation
+    /// job: what a killed run left there is kept, for the job to resume).
+    ///
+    /// # Errors
+    /// I/O errors naming the folder.
+    pub fn begin_resumable(&self, job: &Job) -> SweepResult<PartialJob> {
+        let dir = self.root.join(JOBS_DIR).join(format!(".resume-{}", job.id));
+        fs::create_dir_all(&dir).map_err(|source| Error::Io {
+            action: "create folder",
+            path: dir.clone(),
+            source,
+        })?;
+        // A marker left by a commit killed before its rename: the job is rerun or resumed.
+        let _ = fs::remove_file(dir.join(DONE_FILE));
         Ok(PartialJob {
             dir,
             target: self.job_dir(&job.id),

@@ -9,7 +9,8 @@ use replan_pomdp::{EnvSpec, ResolvedEnv};
 use serde::Serialize;
 
 use crate::eval_job::{PreparedCell, check_seed_range, run_cells, write_results};
-use crate::experiment::{EvalJobSpec, Experiment, Job, JobKind, PolicySpec};
+use crate::experiment::{EvalJobSpec, Experiment, ImitateJobSpec, Job, JobKind, PolicySpec};
+use crate::imitate_job::{ImitateJob, Imitated, RunHow};
 use crate::job::{BoxedFactory, JobError, Reporter, TrainJob, policy_factory, rule_factory};
 use crate::settings::{Settings, Source};
 use crate::sweep::{Commit, Shard, SweepDir, merge, plan_shard};
@@ -75,6 +76,8 @@ struct ResolvedSweep<'a> {
 enum Work {
     /// The job and its transitions.
     Train(Box<TrainJob>, u64),
+    /// An imitation job (resolved, checked) and its episodes.
+    Imitate(Box<ImitateJob>, u64),
     Eval(Box<EvalWork>),
 }
 
@@ -240,6 +243,7 @@ impl Work {
     fn units(&self) -> u64 {
         match self {
             Work::Train(_, timesteps) => *timesteps,
+            Work::Imitate(_, episodes) => episodes * EPISODE_UNITS,
             Work::Eval(e) => e.spec.episodes * EPISODE_UNITS,
         }
     }
@@ -251,8 +255,13 @@ impl Work {
                 PolicySpec::Trained(id) => Some(id),
                 _ => None,
             },
-            Work::Train(..) => None,
+            Work::Train(..) | Work::Imitate(..) => None,
         }
+    }
+
+    /// A job that makes a model (a training or an imitation), which evaluations may wait for.
+    fn makes_model(&self) -> bool {
+        matches!(self, Work::Train(..) | Work::Imitate(..))
     }
 }
 
@@ -306,7 +315,7 @@ fn run_parallel(
     let workers = workers.unwrap_or(threads).clamp(1, works.len().max(1));
     let training = works
         .iter()
-        .filter(|(_, w)| matches!(w, Work::Train(..)))
+        .filter(|(_, w)| w.makes_model())
         .map(|(i, _)| ctx.jobs[*i].id.clone())
         .collect();
     let queue = std::sync::Mutex::new(Queue {
@@ -360,7 +369,7 @@ fn worker(
                 // complete early, so an interrupted sweep has whole cells to show.
                 let startable = |slot: &Option<(usize, Work)>, eval: bool| {
                     slot.as_ref().is_some_and(|(_, w)| match w {
-                        Work::Train(..) => !eval,
+                        Work::Train(..) | Work::Imitate(..) => !eval,
                         Work::Eval(_) => {
                             w.needs().is_none_or(|t| !q.training.iter().any(|x| x == t))
                         }
@@ -414,9 +423,49 @@ fn run_one(
     pool: &rayon::ThreadPool,
     threads: Option<usize>,
 ) -> Result<String, JobError> {
-    let partial = ctx.dir.begin(job)?;
+    let partial = match &work {
+        Work::Imitate(..) => ctx.dir.begin_resumable(job)?,
+        _ => ctx.dir.begin(job)?,
+    };
     let ticks = JobTicks(ctx.reporter);
     let what = match work {
+        Work::Imitate(ij, _) => {
+            let lines = Prefixed {
+                inner: &ticks,
+                id: &job.id,
+            };
+            let how = RunHow {
+                force: false,
+                resume: true,
+                cache: ctx.cache,
+            };
+            let done = ij.run_cached(partial.path(), how, pool, None, &lines)?;
+            let state = &done.report().state;
+            if !state.finished {
+                return Err(JobError::Failed(format!(
+                    "imitation job {} stopped before its end",
+                    job.id
+                )));
+            }
+            let rows = state.curve.last().map_or(0, |r| r.rows);
+            match done {
+                Imitated::Ran(_) => {
+                    format!("{} iterations, {rows} decisions", state.iterations_done)
+                }
+                Imitated::Reused { .. } => {
+                    // Its episodes, for the bar.
+                    ticks.advance(
+                        u64::from(state.config.iterations)
+                            * u64::from(state.config.episodes_per_iteration)
+                            * EPISODE_UNITS,
+                    );
+                    format!(
+                        "{} iterations, {rows} decisions (from the training cache)",
+                        state.iterations_done
+                    )
+                }
+            }
+        }
         Work::Train(tj, _) => {
             let how = JobRun {
                 cache: ctx.cache,
@@ -451,6 +500,54 @@ fn run_one(
     Ok(format!("{what}{note}"))
 }
 
+/// An imitation job's iteration lines, prefixed with its id.
+struct Prefixed<'a> {
+    inner: &'a dyn Reporter,
+    id: &'a str,
+}
+
+impl Reporter for Prefixed<'_> {
+    fn tick(&self) {
+        self.inner.tick();
+    }
+    fn advance(&self, n: u64) {
+        self.inner.advance(n);
+    }
+    fn line(&self, text: &str) {
+        self.inner.line(&format!("{}: {text}", self.id));
+    }
+    fn note(&self, text: &str) {
+        self.inner.note(text);
+    }
+}
+
+/// An imitation job of the sweep, resolved and checked (the map relative to the experiment's
+/// folder, a tree teacher too).
+fn prepare_imitate(exp: &Experiment, job: &Job, m: &ImitateJobSpec) -> Result<Work, JobError> {
+    let env = m.env.relative_to(&exp.base_dir).resolve()?;
+    drop(env.build()?);
+    let spec = EnvSpec {
+        map: Some(env.map.source.clone()),
+        ..m.env.relative_to(&exp.base_dir)
+    };
+    let ij = ImitateJob {
+        env: spec,
+        teacher: exp.resolve_strategy(&m.imitate.teacher),
+        config: m.config(),
+    };
+    ij.validate().map_err(|e| {
+        JobError::Input(format!(
+            "{}: {} (job {}): {e}",
+            exp.path.display(),
+            exp.imitate_field(&m.imitate),
+            job.id
+        ))
+    })?;
+    let episodes =
+        u64::from(m.imitate.config.iterations) * u64::from(m.imitate.config.episodes_per_iteration);
+    Ok(Work::Imitate(Box::new(ij), episodes))
+}
+
 fn prepare(
     exp: &Experiment,
     job: &Job,
@@ -458,6 +555,7 @@ fn prepare(
     reporter: &dyn Reporter,
 ) -> Result<Work, JobError> {
     match &job.kind {
+        JobKind::Imitate(m) => prepare_imitate(exp, job, m),
         JobKind::Train(t) => {
             let env = t.env.relative_to(&exp.base_dir).resolve()?;
             let field = format!(

@@ -8,6 +8,16 @@
 //! writers of one key the first rename wins while the second discards its copy (both wrote the same
 //! training, so either copy is the answer). Root: `REPLAN_CACHE` if set (`off`: no cache), else
 //! `$XDG_CACHE_HOME/replan`, else `$HOME/.cache/replan`.
+//!
+//! Imitation runs (`replan imitate`, a sweep's `imitate` entries) share the cache in their own
+//! folder, `ROOT/imitate/KEY/`: their key is a [`TrainingKey`] whose `trainer` is
+//! `{format, teacher, imitate}` ([`imitation_key`]: the run folder's format version, the
+//! teacher's canonical name, the whole `ImitateConfig`), so it never equals a DQN's. An entry
+//! keeps [`IMITATE_FILES`]: the student (`model.safetensors`), the curves (`iterations.csv`) and
+//! the state (`imitate.json`, marked finished). It leaves out `dataset.safetensors` (it grows
+//! with every decision of every iteration, tens of MB for a long run, and only a run that goes
+//! on needs it) and the per-iteration checkpoints `iterations/NN/`: a copied folder is a
+//! finished run, which `--resume` leaves as it is.
 
 use std::fs;
 use std::path::{Path, PathBuf};
@@ -32,6 +42,35 @@ pub const BEHAVIOUR_VERSION: u32 = 1;
 pub const KEY_FILE: &str = "cache-key.json";
 /// File inside each entry holding the run's [`TrainReport`].
 pub const REPORT_FILE: &str = "train-report.json";
+/// Folder (under the root) of the DQN trainings' entries.
+const TRAIN_DIR: &str = "train";
+/// Folder (under the root) of the imitation runs' entries.
+pub const IMITATE_DIR: &str = "imitate";
+/// The files of an imitation run folder kept in its entry (see the module docs).
+pub const IMITATE_FILES: [&str; 3] = [
+    replan_dqn::MODEL_FILE,
+    replan_imitate::CURVES_FILE,
+    replan_imitate::STATE_FILE,
+];
+
+/// The key of an imitation run (and its canonical text): the environment as for a training,
+/// and as `trainer` the run folder's format, the teacher's canonical name and the config.
+///
+/// # Errors
+/// A configuration that does not serialise.
+pub fn imitation_key(
+    env: &ResolvedEnv,
+    teacher: &str,
+    config: &replan_imitate::ImitateConfig,
+) -> std::result::Result<(CacheKey, String), serde_json::Error> {
+    let trainer = serde_json::json!({
+        "format": replan_imitate::FORMAT,
+        "teacher": teacher,
+        "imitate": serde_json::to_value(config)?,
+    });
+    let text = canonical_text(&TrainingKey::of(env, trainer)?)?;
+    Ok((key_of_text(&text), text))
+}
 
 /// Everything that decides a trained model. The typed configurations of the crates that own them
 /// are passed as their serde serialisation.
@@ -194,13 +233,46 @@ impl TrainCache {
 
     /// Where the entry of `key` lives (whether or not it exists).
     pub fn entry_dir(&self, key: &CacheKey) -> PathBuf {
-        self.root.join("train").join(key.as_str())
+        self.root.join(TRAIN_DIR).join(key.as_str())
     }
 
     /// The folder of a complete entry, if there is one.
     pub fn lookup(&self, key: &CacheKey) -> Option<PathBuf> {
-        let dir = self.entry_dir(key);
-        dir.join(KEY_FILE).is_file().then_some(dir)
+        lookup_in(&self.root.join(TRAIN_DIR), key)
+    }
+
+    /// The folder of a complete imitation entry, if there is one.
+    pub fn lookup_imitation(&self, key: &CacheKey) -> Option<PathBuf> {
+        lookup_in(&self.root.join(IMITATE_DIR), key)
+    }
+
+    /// Stores the finished imitation run in `run_dir` (its [`IMITATE_FILES`]).
+    ///
+    /// # Errors
+    /// A file that cannot be copied or written.
+    pub fn store_imitation(
+        &self,
+        key: &CacheKey,
+        key_text: &str,
+        run_dir: &Path,
+    ) -> Result<PathBuf> {
+        self.store_in(IMITATE_DIR, key, key_text, |tmp| {
+            for f in IMITATE_FILES {
+                copy(&run_dir.join(f), &tmp.join(f))?;
+            }
+            Ok(())
+        })
+    }
+
+    /// Copies the [`IMITATE_FILES`] of the imitation entry `entry` into `run_dir`.
+    ///
+    /// # Errors
+    /// An entry missing a file (it names the file).
+    pub fn restore_imitation(&self, entry: &Path, run_dir: &Path) -> Result<()> {
+        for f in IMITATE_FILES {
+            copy(&entry.join(f), &run_dir.join(f))?;
+        }
+        Ok(())
     }
 
     /// Stores an entry: `fill` writes the model files into an empty temporary folder, then the
@@ -212,12 +284,23 @@ impl TrainCache {
         key_text: &str,
         fill: impl FnOnce(&Path) -> Result<()>,
     ) -> Result<PathBuf> {
+        self.store_in(TRAIN_DIR, key, key_text, fill)
+    }
+
+    /// [`TrainCache::store`] into the folder `kind` of the root.
+    fn store_in(
+        &self,
+        kind: &str,
+        key: &CacheKey,
+        key_text: &str,
+        fill: impl FnOnce(&Path) -> Result<()>,
+    ) -> Result<PathBuf> {
         static COUNTER: AtomicU64 = AtomicU64::new(0);
-        let dest = self.entry_dir(key);
-        if let Some(d) = self.lookup(key) {
+        let parent = self.root.join(kind);
+        let dest = parent.join(key.as_str());
+        if let Some(d) = lookup_in(&parent, key) {
             return Ok(d);
         }
-        let parent = self.root.join("train");
         fs::create_dir_all(&parent).map_err(|e| io("create folder", &parent, e))?;
         let n = COUNTER.fetch_add(1, Ordering::Relaxed);
         let nanos = std::time::SystemTime::now()
@@ -242,7 +325,7 @@ impl TrainCache {
             Err(e) => {
                 let _ = fs::remove_dir_all(&tmp);
                 // a non-empty destination: another writer's complete entry
-                if self.lookup(key).is_some() {
+                if lookup_in(&parent, key).is_some() {
                     Ok(dest)
                 } else {
                     Err(io("rename into", &dest, e))
@@ -296,6 +379,12 @@ impl TrainCache {
         }
         Ok(report)
     }
+}
+
+/// The complete entry of `key` in the folder `parent`, if there is one.
+fn lookup_in(parent: &Path, key: &CacheKey) -> Option<PathBuf> {
+    let dir = parent.join(key.as_str());
+    dir.join(KEY_FILE).is_file().then_some(dir)
 }
 
 fn copy(from: &Path, to: &Path) -> Result<()> {
