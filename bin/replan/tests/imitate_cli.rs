@@ -212,3 +212,42 @@ fn killed_and_stopped_runs_resume_to_the_uninterrupted_bytes() {
         assert!(e.contains("imitate.json"), "{e}");
     }
 }
+
+#[test]
+fn a_second_identical_imitation_is_copied_from_the_cache() {
+    let dir = tempfile::tempdir().unwrap();
+    let cache = dir.path().join("cache");
+    let run = |name: &str, extra: &[&str]| {
+        let out = dir.path().join(name);
+        let o = Command::new(env!("CARGO_BIN_EXE_replan"))
+            .env("REPLAN_CACHE", &cache)
+            .env_remove("RAYON_NUM_THREADS")
+            .args(args(
+                out.to_str().unwrap(),
+                &[&["--iterations", "2"], extra].concat(),
+            ))
+            .output()
+            .expect("run replan");
+        assert!(o.status.success(), "{}", stderr(&o));
+        (String::from_utf8_lossy(&o.stdout).into_owned(), out)
+    };
+    let (log, a) = run("a", &[]);
+    assert!(log.contains("finished"), "{log}");
+    let (log, b) = run("b", &[]);
+    assert!(
+        log.contains("the same imitation of distance-based is in the cache"),
+        "{log}"
+    );
+    for f in ["model.safetensors", "iterations.csv", "imitate.json"] {
+        assert!(read(&a.join(f)) == read(&b.join(f)), "{f} differs");
+    }
+    // A copy is a finished run: resuming it has nothing to do.
+    let (log, _) = run("b", &["--resume"]);
+    assert!(log.contains("finished: 2 iterations"), "{log}");
+    // --no-cache runs; another seed is another run.
+    let (log, c) = run("c", &["--no-cache"]);
+    assert!(!log.contains("in the cache"), "{log}");
+    assert!(read(&a.join("model.safetensors")) == read(&c.join("model.safetensors")));
+    let (log, _) = run("d", &["--seed", "12"]);
+    assert!(!log.contains("in the cache"), "{log}");
+}

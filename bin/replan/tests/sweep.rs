@@ -646,3 +646,182 @@ fn the_training_cache_reuses_a_model_across_folders_and_experiments() {
     let o = replan_env(&["--quiet", "train", "--resume", s(&b)], &env);
     assert!(ok(o).contains("training already finished"));
 }
+
+const IMITATED: &str = r#"
+name = "im"
+maps = [9]
+strategies = ["time-based", { imitate = { teacher = "distance-based", seeds = [0, 1], iterations = 2, episodes_per_iteration = 3, epochs = 2, history = 1 }, label = "dagger" }]
+episodes = 3
+"#;
+
+/// Every file of a job folder but the wall-clock ones (`wall_s` of the curves and the state).
+fn job_bytes(dir: &Path) -> Vec<(String, Vec<u8>)> {
+    let mut out = Vec::new();
+    for name in ["model.safetensors", "dataset.safetensors"] {
+        out.push((name.to_owned(), fs::read(dir.join(name)).unwrap()));
+    }
+    out
+}
+
+#[test]
+fn imitation_entries_run_first_resume_hit_the_cache_and_aggregate_over_seeds() {
+    let tmp = tempfile::tempdir().unwrap();
+    let cache = tmp.path().join("cache");
+    let exp = write(tmp.path(), "im.toml", IMITATED);
+    let sweep = |name: &str, cache_env: &str| {
+        let out = tmp.path().join(name);
+        let args = [
+            "--quiet",
+            "sweep",
+            "--experiment",
+            s(&exp),
+            "--out",
+            s(&out),
+        ];
+        let log = ok(replan_env(&args, &[("REPLAN_CACHE", cache_env)]));
+        (out, log)
+    };
+    let (first, log) = sweep("first", s(&cache));
+    let at = |needle: &str| {
+        log.find(needle)
+            .unwrap_or_else(|| panic!("{needle}: {log}"))
+    };
+    // Both imitations finish before the evaluations of their students.
+    assert!(
+        at("imitate-9-dijkstra-dwa-dagger-s1: 2 iterations") < at("eval-9-dijkstra-dwa-dagger-t1")
+    );
+    assert!(!log.contains("training cache"), "{log}");
+    let job = first.join("jobs/imitate-9-dijkstra-dwa-dagger-s0");
+    for f in [
+        "model.safetensors",
+        "iterations.csv",
+        "imitate.json",
+        "done.json",
+    ] {
+        assert!(job.join(f).is_file(), "{f}");
+    }
+    let md = ok(replan(&["table", s(&first)]));
+    assert!(
+        md.contains("| dagger | 2 |")
+            && md.contains("| time-based |  |")
+            && !md.contains("dagger-t0"),
+        "{md}"
+    );
+    let per_seed = ok(replan(&["table", s(&first), "--per-seed"]));
+    assert!(
+        per_seed.contains("| dagger-t0 |") && per_seed.contains("| dagger-t1 |"),
+        "{per_seed}"
+    );
+    // A rerun has nothing to do.
+    let again = ok(replan_env(
+        &[
+            "--quiet",
+            "sweep",
+            "--experiment",
+            s(&exp),
+            "--out",
+            s(&first),
+        ],
+        &[("REPLAN_CACHE", s(&cache))],
+    ));
+    assert!(again.contains("0 jobs to run, 5 already done"), "{again}");
+
+    // Another folder: both students come from the cache, with the same bytes and rows.
+    let (second, log) = sweep("second", s(&cache));
+    assert_eq!(log.matches("(from the training cache)").count(), 2, "{log}");
+    let model = |out: &Path, seed: u32| {
+        fs::read(out.join(format!(
+            "jobs/imitate-9-dijkstra-dwa-dagger-s{seed}/model.safetensors"
+        )))
+        .unwrap()
+    };
+    for seed in [0, 1] {
+        assert!(model(&first, seed) == model(&second, seed));
+    }
+    let rows = |out: &Path| {
+        fs::read_to_string(out.join("jobs/eval-9-dijkstra-dwa-dagger-t1/episodes.csv")).unwrap()
+    };
+    assert_eq!(rows(&first), rows(&second));
+
+    // A sweep killed in an imitation job's second iteration resumes it: the job's folder as a
+    // kill leaves it (iteration 0 recorded, more files written), no cache.
+    let third = tmp.path().join("third");
+    copy_tree(&first, &third);
+    let id = "imitate-9-dijkstra-dwa-dagger-s1";
+    let stopped = third.join(format!("jobs/.resume-{id}"));
+    fs::rename(third.join("jobs").join(id), &stopped).unwrap();
+    fs::remove_file(stopped.join("done.json")).unwrap();
+    let state_file = stopped.join("imitate.json");
+    let mut state: serde_json::Value =
+        serde_json::from_str(&fs::read_to_string(&state_file).unwrap()).unwrap();
+    state["iterations_done"] = 1.into();
+    state["finished"] = false.into();
+    state["curve"].as_array_mut().unwrap().truncate(1);
+    fs::write(&state_file, serde_json::to_string(&state).unwrap()).unwrap();
+    fs::remove_dir_all(third.join("jobs/eval-9-dijkstra-dwa-dagger-t1")).unwrap();
+    let log = ok(replan_env(
+        &[
+            "--quiet",
+            "sweep",
+            "--experiment",
+            s(&exp),
+            "--out",
+            s(&third),
+        ],
+        &[("REPLAN_CACHE", "off")],
+    ));
+    assert!(
+        log.contains("2 jobs to run") && log.contains(&format!("{id}: iteration 1:")),
+        "{log}"
+    );
+    assert!(
+        !log.contains(&format!("{id}: iteration 0:")),
+        "restarted instead of resumed: {log}"
+    );
+    assert!(!stopped.exists());
+    assert!(job_bytes(&first.join("jobs").join(id)) == job_bytes(&third.join("jobs").join(id)));
+    assert_eq!(rows(&first), rows(&third));
+
+    // replan plot on the imitation folder: its curves as PNG and SVG.
+    let plots = tmp.path().join("plots");
+    let o = ok(replan(&["plot", s(&job), "--out", s(&plots)]));
+    assert!(o.contains("2 iterations of"), "{o}");
+    for f in ["imitation_curves.png", "imitation_curves.svg"] {
+        assert!(fs::metadata(plots.join(f)).unwrap().len() > 100, "{f}");
+    }
+}
+
+#[test]
+fn bad_imitate_entries_exit_2_naming_file_and_field() {
+    let tmp = tempfile::tempdir().unwrap();
+    let out = tmp.path().join("out");
+    for (body, needles) in [
+        (
+            "{ imitate = { teacher = \"distance-based\", iterations = 0 } }",
+            &[
+                "e.toml",
+                "strategies[0].imitate.iterations",
+                "expected 1 to 1000",
+            ][..],
+        ),
+        (
+            "{ imitate = { teacher = \"distance-based\", iteratons = 2 } }",
+            &["e.toml:3:", "imitate: unknown field `iteratons`"][..],
+        ),
+        (
+            "{ imitate = { teacher = \"nope\" } }",
+            &["e.toml", "strategies[0].imitate.teacher", "\"nope\""][..],
+        ),
+    ] {
+        let exp = write(
+            tmp.path(),
+            "e.toml",
+            &format!("name = \"e\"\nmaps = [9]\nstrategies = [{body}]\n"),
+        );
+        bad(
+            replan(&["sweep", "--experiment", s(&exp), "--out", s(&out)]),
+            needles,
+        );
+        assert!(!out.exists());
+    }
+}

@@ -13,7 +13,10 @@
 //!
 //! Training curves ([`write_training_curves`]) come from `progress.csv` ([`read_progress_csv`]);
 //! their titles and axis labels use a system font found at run time ([`chart_font`]), and the
-//! curves are drawn without text when there is none.
+//! curves are drawn without text when there is none. An imitation run's curves
+//! ([`write_imitation_curves`]: held-out accuracy, agreement, driven SR / CR and train loss
+//! against the DAgger iteration) come from its `iterations.csv` ([`read_iterations_csv`]) and
+//! are drawn the same way.
 
 mod curves;
 mod episode_png;
@@ -21,6 +24,7 @@ mod episode_svg;
 mod font;
 mod gif;
 mod glyphs;
+mod imitation_curves;
 mod legend;
 mod pareto;
 mod progress;
@@ -39,6 +43,10 @@ pub use self::episode_png::{episode_png, episode_rgb};
 pub use self::episode_svg::episode_svg;
 pub use self::font::{FONT_CANDIDATES, chart_font};
 pub use self::gif::episode_gif;
+pub use self::imitation_curves::{
+    IMITATION_CURVES_STEM, IterationPoint, imitation_curves_png, imitation_curves_svg,
+    read_iterations_csv, write_imitation_curves,
+};
 pub use self::pareto::{
     PARETO_SIZE_PX, PARETO_STEM, ParetoSeries, pareto_front, pareto_png, pareto_svg, write_pareto,
 };

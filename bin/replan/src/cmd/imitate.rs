@@ -9,7 +9,7 @@ use std::path::PathBuf;
 use anyhow::Result;
 use clap::Args;
 use replan_imitate::{DaggerStatus, ImitateConfig, Loss};
-use replan_run::ImitateJob;
+use replan_run::{ImitateJob, Imitated, RunHow};
 
 use super::Common;
 use super::env_args::EnvArgs;
@@ -61,6 +61,10 @@ pub struct ImitateArgs {
     /// Continue the stopped or killed run in --out (the same flags as it was started with).
     #[arg(long)]
     pub resume: bool,
+    /// Run even if the same imitation is in the training cache (`REPLAN_CACHE`, else
+    /// `~/.cache/replan`), and do not store this one.
+    #[arg(long)]
+    pub no_cache: bool,
 }
 
 impl ImitateArgs {
@@ -125,16 +129,28 @@ pub fn run(a: ImitateArgs, common: &Common) -> Result<()> {
     };
     let pool = env_pool(common.threads)?;
     let reporter = Bars::new(common.quiet);
-    let report = job
-        .run(
-            &a.out,
-            a.force,
-            a.resume,
-            &pool,
-            Some(signals.flag()),
-            &reporter,
-        )
+    let cache = super::train::train_cache(a.no_cache);
+    let how = RunHow {
+        force: a.force,
+        resume: a.resume,
+        cache: cache.as_ref(),
+    };
+    let done = job
+        .run_cached(&a.out, how, &pool, Some(signals.flag()), &reporter)
         .map_err(job_error)?;
+    let report = match done {
+        Imitated::Ran(r) => r,
+        Imitated::Reused { report, entry } => {
+            let s = &report.state;
+            return print_text(&format!(
+                "the same imitation of {} is in the cache ({}): {} iterations; model copied to {} (--no-cache to run again)",
+                s.teacher,
+                entry.display(),
+                s.iterations_done,
+                report.model.display()
+            ));
+        }
+    };
     let s = &report.state;
     let rows = s.curve.last().map_or(0, |r| r.rows);
     match report.status {
