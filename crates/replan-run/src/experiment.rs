@@ -11,6 +11,7 @@
 //!     "bt:trees/my_tree.xml",                          # a Nav2 behaviour tree (relative to this file)
 //!     { model = "${SHARED}/when2replan/trained_model/DijkstraxDWA/16pillar.zip" },
 //!     { train = { seeds = [0], timesteps = 100000, replay = "per-q" }, label = "dqn" },
+//!     { imitate = { teacher = "lookahead:belief=tracked", seeds = [0, 1], iterations = 6 }, label = "dagger" },
 //! ]
 //! episodes = 100                       # evaluation episodes per cell (default 100)
 //! seed0 = 0                            # first evaluation seed (default 0): seeds seed0 .. seed0+episodes-1
@@ -36,6 +37,23 @@
 //! set its own `episodes` (e.g. 500 per trained model beside 1000 per rule); its seeds start at
 //! `seed0` as well, so they pair with the rules' first episodes. `--episodes` overrides every
 //! cell, these too.
+//!
+//! An `imitate` entry distils a teacher into a student by DAgger (`replan imitate`,
+//! `replan_imitate`) per (map, planner pair, run seed) and evaluates the student as a DQN
+//! model; its imitation jobs run before the evaluations that use their models, exactly like
+//! training jobs (same shard, skipped when done, through the training cache), and a killed one
+//! resumes from its last whole iteration ([`crate::sweep`]). Its fields: `teacher` (required:
+//! `oracle[:continue=P]`, a lookahead such as `lookahead:belief=tracked`, a rule or a Nav2
+//! trigger; not a DQN), `seeds` (default `[0]`; each is the run's `seed`, so `seed` itself is
+//! not accepted) and any further `ImitateConfig` field with the crate's defaults
+//! (`iterations` 6, `episodes_per_iteration` 40, `beta` 0.5, `loss` `ce` or `regret` (needs an
+//! oracle or lookahead teacher), `history` 3, `net_arch` [128, 128], `learning_rate`,
+//! `batch_size`, `epochs`, `validation`). Beside `imitate`, the entry takes `label` (default
+//! `imitate`) and `episodes`, as a `train` entry; several seeds are rows `<label>-t<seed>`
+//! that `replan table` aggregates into one row `<label>`, training seeds as a table dimension.
+//! Every field is checked when the file is loaded (ranges, an unknown key, the teacher's name),
+//! in one line naming the file and the field, e.g. `exp.toml: strategies[2].imitate.iterations:
+//! expected 1 to 1000`.
 
 use std::fmt;
 use std::path::{Path, PathBuf};

@@ -559,6 +559,69 @@ mod tests {
     }
 
     #[test]
+    fn imitation_keys_cover_teacher_and_config_and_live_apart() {
+        use replan_imitate::ImitateConfig;
+        let env = replan_pomdp::EnvSpec {
+            map: Some(MapRef::Pillars(9)),
+            ..replan_pomdp::EnvSpec::default()
+        }
+        .resolve()
+        .unwrap();
+        let c = ImitateConfig::default();
+        let (k0, text) = imitation_key(&env, "lookahead:belief=tracked", &c).unwrap();
+        assert!(text.contains("\"format\":\"replan-imitate/1\""), "{text}");
+        assert_eq!(
+            k0,
+            imitation_key(&env, "lookahead:belief=tracked", &c)
+                .unwrap()
+                .0
+        );
+        let others = [
+            imitation_key(&env, "oracle", &c).unwrap().0,
+            imitation_key(
+                &env,
+                "lookahead:belief=tracked",
+                &ImitateConfig {
+                    seed: 1,
+                    ..c.clone()
+                },
+            )
+            .unwrap()
+            .0,
+            imitation_key(
+                &env,
+                "lookahead:belief=tracked",
+                &ImitateConfig {
+                    history: 0,
+                    ..c.clone()
+                },
+            )
+            .unwrap()
+            .0,
+        ];
+        assert!(others.iter().all(|k| *k != k0));
+        // An imitation entry is not a training entry of the same key, and back.
+        let tmp = tempfile::tempdir().unwrap();
+        let cache = TrainCache::at(tmp.path());
+        let run = tmp.path().join("run");
+        fs::create_dir(&run).unwrap();
+        for f in IMITATE_FILES {
+            fs::write(run.join(f), f).unwrap();
+        }
+        let entry = cache.store_imitation(&k0, &text, &run).unwrap();
+        assert_eq!(entry, tmp.path().join(IMITATE_DIR).join(k0.as_str()));
+        assert_eq!(cache.lookup(&k0), None);
+        assert_eq!(cache.lookup_imitation(&k0), Some(entry.clone()));
+        let back = tmp.path().join("back");
+        fs::create_dir(&back).unwrap();
+        cache.restore_imitation(&entry, &back).unwrap();
+        assert_eq!(
+            fs::read_to_string(back.join("imitate.json")).unwrap(),
+            "imitate.json"
+        );
+    }
+
+    #[test]
     fn store_lookup_and_failed_fill() {
         let tmp = tempfile::tempdir().unwrap();
         let cache = TrainCache::at(tmp.path());
