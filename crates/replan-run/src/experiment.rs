@@ -1497,6 +1497,23 @@ episodes = 5
     }
 
     #[test]
+    fn the_imitation_example_experiment_loads() {
+        let p =
+            Path::new(env!("CARGO_MANIFEST_DIR")).join("../../experiments/imitation/dagger16.toml");
+        let e = Experiment::load(&p).unwrap();
+        let jobs = e.jobs();
+        // Ten imitations, then time-based, the teacher and the ten students.
+        assert_eq!(jobs.len(), 10 + 12);
+        assert!(
+            jobs[..10]
+                .iter()
+                .all(|j| matches!(j.kind, JobKind::Imitate(_)))
+        );
+        assert_eq!(e.seed_groups()[0].base, "dagger");
+        assert_eq!(e.seed_groups()[0].members.len(), 10);
+    }
+
+    #[test]
     fn bad_imitate_fields_are_one_line_naming_file_and_field() {
         let bad = |body: &str| {
             err(&format!(
