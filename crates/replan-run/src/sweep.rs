@@ -531,7 +531,8 @@ mod tests {
 name = "x"
 maps = [9, 16]
 planners = [["dijkstra", "dwa"], ["prm", "dwa"]]
-strategies = ["no-replan", "time-based", { train = { seeds = [0, 1] } }, { model = "m.zip", label = "sb3" }]
+strategies = ["no-replan", "time-based", { train = { seeds = [0, 1] } }, { model = "m.zip", label = "sb3" },
+              { imitate = { teacher = "distance-based", seeds = [3, 4] } }]
 episodes = 4
 "#;
 
@@ -586,6 +587,14 @@ episodes = 4
             }
             assert_eq!(seen.len(), jobs.len(), "n = {n}");
         }
+        // Imitation jobs are model-making jobs like trainings: their students' evaluations
+        // follow them (checked above); here they are.
+        assert!(
+            jobs.iter()
+                .filter(|j| matches!(j.kind, JobKind::Imitate(_)))
+                .count()
+                == 8
+        );
         // Plain modulo for jobs without a training dependency.
         let plan = plan_shard(&jobs, Shard { k: 2, n: 3 }, &|_| Ok(false)).unwrap();
         assert!(
