@@ -242,8 +242,13 @@ impl ImitateJob {
         check_writable(out)?;
         // The stopped run's own settings, when it has them: only then may a copy replace it,
         // and a finished one is the answer as it is.
-        let same_run =
-            resume && read_state(out).is_ok_and(|s| s.teacher == name && s.config == self.config);
+        let env_name = format!(
+            "map {}, {} + {}",
+            env.label, env.config.global, env.config.local
+        );
+        let same_run = resume
+            && read_state(out)
+                .is_ok_and(|s| s.teacher == name && s.env == env_name && s.config == self.config);
         if same_run
             && let Ok(s) = read_state(out)
             && s.finished
@@ -287,10 +292,7 @@ impl ImitateJob {
             },
             teacher: &*factory,
             teacher_name: name,
-            env_name: format!(
-                "map {}, {} + {}",
-                env.label, env.config.global, env.config.local
-            ),
+            env_name,
             config: self.config.clone(),
         };
         let progress = Phases {
