@@ -81,7 +81,7 @@ fn model_file(path: &Path) -> PathBuf {
 }
 
 /// Greedy DQN replanning policy. A network of `62 (k + 1)` inputs reads the current and the
-/// `k` previous observations of the episode ([`crate::history`]).
+/// `k` previous observations of the episode ([`ObsHistory`](crate::ObsHistory)).
 #[derive(Debug, Clone)]
 pub struct DqnPolicy {
     net: QMlp,
