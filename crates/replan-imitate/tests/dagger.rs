@@ -61,6 +61,27 @@ fn config() -> ImitateConfig {
     }
 }
 
+/// The DAgger run of `cfg` on 9 pillars with the goal-left teacher.
+fn dagger<'a>(
+    sc: &'a Scenario,
+    cfg: &ImitateConfig,
+    teacher: &'a replan_eval::PolicyFactory<'a>,
+) -> Dagger<'a> {
+    Dagger {
+        cell: Cell {
+            map_label: "9".into(),
+            scenario: sc,
+            layer: Arc::new(StaticLayer::new(pillar_map(9).unwrap())),
+            env: EnvConfig::default(),
+            strategy: "imitate".into(),
+        },
+        teacher,
+        teacher_name: "goal-left".into(),
+        env_name: "map 9, dijkstra + dwa".into(),
+        config: cfg.clone(),
+    }
+}
+
 fn run(
     sc: &Scenario,
     cfg: &ImitateConfig,
@@ -71,20 +92,9 @@ fn run(
     progress: &dyn DaggerProgress,
 ) -> replan_imitate::DaggerReport {
     let teacher = || Box::new(GoalLeft) as Box<dyn ReplanPolicy>;
-    let d = Dagger {
-        cell: Cell {
-            map_label: "9".into(),
-            scenario: sc,
-            layer: Arc::new(StaticLayer::new(pillar_map(9).unwrap())),
-            env: EnvConfig::default(),
-            strategy: "imitate".into(),
-        },
-        teacher: &teacher,
-        teacher_name: "goal-left".into(),
-        env_name: "map 9, dijkstra + dwa".into(),
-        config: cfg.clone(),
-    };
-    d.run(out, resume, &pool(threads), stop, progress).unwrap()
+    dagger(sc, cfg, &teacher)
+        .run(out, resume, &pool(threads), stop, progress)
+        .unwrap()
 }
 
 fn bytes(p: &Path) -> Vec<u8> {
@@ -243,20 +253,7 @@ fn a_stopped_run_resumes_to_the_same_bytes_on_any_thread_count() {
     // A resume with other settings is refused, naming the state file.
     let other = ImitateConfig { epochs: 3, ..cfg };
     let teacher = || Box::new(GoalLeft) as Box<dyn ReplanPolicy>;
-    let d = Dagger {
-        cell: Cell {
-            map_label: "9".into(),
-            scenario: &sc,
-            layer: Arc::new(StaticLayer::new(pillar_map(9).unwrap())),
-            env: EnvConfig::default(),
-            strategy: "imitate".into(),
-        },
-        teacher: &teacher,
-        teacher_name: "goal-left".into(),
-        env_name: "map 9, dijkstra + dwa".into(),
-        config: other,
-    };
-    let e = d
+    let e = dagger(&sc, &other, &teacher)
         .run(parts.path(), true, &pool(1), None, &Quiet)
         .unwrap_err()
         .to_string();
