@@ -3,11 +3,16 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 export CARGO_TERM_COLOR=never
-step() { printf '\n== %s\n' "$*"; }
+start=$SECONDS
+step() { printf '\n== %s (%d s so far)\n' "$*" "$((SECONDS - start))"; }
 
 step "fmt";    cargo fmt --all --check
+# The README's two commands, in its order: the quick start's build (dev profile), then the tests,
+# which reuse every dependency it built; the step times are the README's cost figures.
+step "build (the README's quick start: cargo run -p replan)"; cargo build -p replan --locked
+step "test (the README's test command)"; cargo test --workspace --locked
+step "target/ after the README's two commands: $(du -sh "${CARGO_TARGET_DIR:-target}" | cut -f1)"
 step "clippy"; cargo clippy --workspace --all-targets --locked -- -D warnings
-step "test";   cargo test --workspace --locked
 step "doc";    RUSTDOCFLAGS="-D warnings" cargo doc --workspace --no-deps --locked
 step "crate dependencies point down"; python3 scripts/check_deps.py
 # The CLI and the wheel resolve shared dependencies with equal features through the generated

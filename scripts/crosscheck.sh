@@ -7,12 +7,22 @@
 #      vectors, and the original's accepted scenarios of seeds 0-199 on 9, 16 and 25 pillars.
 #   5. every shipped Nav2 behaviour tree in ../shared/nav2-bt imports, and the distance tree
 #      gives the same episodes byte for byte as nav2-distance:distance=1.0.
-# Fails when the data is missing. Usage: scripts/crosscheck.sh [SHARED_DIR] (default ../shared).
+# The data is the original project's when2replan repository (its maps, scenario files, SB3
+# models and NumPy test vectors, see docs/original-behaviour.md) and Nav2's shipped behaviour
+# trees; a clone of this repository does not have it. Location:
+# the first argument, else $REPLAN_SHARED, else ../shared. Where it is absent every check is
+# skipped with one line saying so (exit 0), so a user's clone passes its own CI; a partial
+# copy (some files missing) fails.
+# Usage: scripts/crosscheck.sh [DATA_DIR]
 set -euo pipefail
 cd "$(dirname "$0")/.."
-shared="${1:-../shared}"
+shared="${1:-${REPLAN_SHARED:-../shared}}"
+if [ ! -d "$shared/when2replan" ] && [ ! -d "$shared/nav2-bt" ]; then
+  echo "crosscheck: skipped: no reference data at $shared (when2replan/ and nav2-bt/: the original project's maps, models and NumPy vectors, and Nav2's shipped trees; give DATA_DIR or set REPLAN_SHARED)"
+  exit 0
+fi
 if [ ! -d "$shared/when2replan/maps" ] || [ ! -f "$shared/when2replan/expected-q-values.json" ]; then
-  echo "crosscheck: reference data not found under $shared/when2replan" >&2
+  echo "crosscheck: reference data incomplete under $shared/when2replan (maps/ or expected-q-values.json missing)" >&2
   exit 1
 fi
 shared="$(cd "$shared" && pwd)"

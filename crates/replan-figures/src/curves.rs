@@ -40,8 +40,9 @@ impl Curve {
     /// Panel title.
     pub fn title(self) -> &'static str {
         match self {
-            Curve::SuccessRate => "success rate",
-            Curve::EpisodeReward => "episode reward mean (SGT)",
+            // Both are means over the last `stats_window` finished episodes, as SB3 logs them.
+            Curve::SuccessRate => "success rate (rolling window of episodes)",
+            Curve::EpisodeReward => "episode reward mean (SGT, rolling window)",
             Curve::Loss => "loss",
             Curve::Epsilon => "epsilon",
         }

@@ -37,16 +37,17 @@ pub(crate) fn background(
     let (w, h) = (size.0 as usize, size.1 as usize);
     let geom = layer.grid.geom;
     let mut buf = vec![0u8; w * h * 3];
-    // Pixel centre -> world -> cell, clipped to the grid.
+    // Pixel centre -> world -> cell; the margin around the grid is OUTSIDE.
     let res = geom.res();
     for py in 0..h {
         for px in 0..w {
-            let x = (px as f64 + 0.5) / view.scale;
-            let y = (view.height_px - (py as f64 + 0.5)) / view.scale;
-            let i = ((x / res) as usize).min(geom.width - 1);
-            let j = ((y / res) as usize).min(geom.height - 1);
-            let c = Cell::new(i, j);
-            let colour = if layer.grid.is_obstacle(c) {
+            let p = view.world((px as f64 + 0.5, py as f64 + 0.5));
+            let (x, y) = ((p.x - geom.origin.x) / res, (p.y - geom.origin.y) / res);
+            let inside = x >= 0.0 && y >= 0.0 && x < geom.width as f64 && y < geom.height as f64;
+            let c = Cell::new(x.max(0.0) as usize, y.max(0.0) as usize);
+            let colour = if !inside {
+                palette::OUTSIDE
+            } else if layer.grid.is_obstacle(c) {
                 palette::PILLAR
             } else if show_band && layer.inflated.cells[geom.idx(c)] == blocked::BAND {
                 palette::BAND

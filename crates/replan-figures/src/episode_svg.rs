@@ -173,6 +173,21 @@ pub fn episode_svg(fig: &EpisodeFigure<'_>, opts: &FigureConfig) -> String {
         h + caption_h,
         hex(palette::BACKGROUND)
     );
+    // The margin around the floor, then the floor itself.
+    let _ = writeln!(
+        o,
+        "<rect class=\"outside\" x=\"0\" y=\"0\" width=\"{w:.2}\" height=\"{h:.2}\" fill=\"{}\"/>",
+        hex(palette::OUTSIDE)
+    );
+    let (fx0, fy1) = view.px(geom.origin);
+    let (fx1, fy0) = view.px(geom.origin + geom.extent_m());
+    let _ = writeln!(
+        o,
+        "<rect class=\"floor\" x=\"{fx0:.2}\" y=\"{fy0:.2}\" width=\"{:.2}\" height=\"{:.2}\" fill=\"{}\"/>",
+        fx1 - fx0,
+        fy1 - fy0,
+        hex(palette::BACKGROUND)
+    );
 
     svg_map(&mut o, fig, opts, &view);
     svg_obstacles(&mut o, trace, &view);

@@ -3,7 +3,7 @@
 //! cells, and both the SVG writer and the raster renderer draw from it, so the two formats
 //! show the same caption, legend and scale.
 
-use super::glyphs::{GLYPH_H, GLYPH_W};
+use super::glyphs::{GLYPH_CAP, GLYPH_W};
 use super::scene::{Rgb, palette};
 
 /// How a legend swatch is drawn.
@@ -114,7 +114,7 @@ impl Metrics {
     }
     /// Height of a capital letter, in pixels.
     pub(crate) fn cap(&self) -> f64 {
-        (GLYPH_H * self.k) as f64
+        (GLYPH_CAP * self.k) as f64
     }
     pub(crate) fn text_width(&self, s: &str) -> f64 {
         s.chars().count() as f64 * self.advance()

@@ -12,12 +12,15 @@ pub(crate) type Rgb = (u8, u8, u8);
 pub(crate) mod palette {
     use super::Rgb;
     pub(crate) const BACKGROUND: Rgb = (255, 255, 255);
+    /// Around the floor (the figure's margin).
+    pub(crate) const OUTSIDE: Rgb = (236, 236, 236);
     pub(crate) const BAND: Rgb = (222, 222, 222);
     pub(crate) const PILLAR: Rgb = (60, 60, 60);
     pub(crate) const STATIC_OBSTACLE: Rgb = (150, 110, 80);
     pub(crate) const MOVING_OBSTACLE: Rgb = (230, 140, 30);
     pub(crate) const ROBOT: Rgb = (30, 90, 200);
-    pub(crate) const PATH: Rgb = (40, 160, 70);
+    // Earlier paths pale and thin, the final one dark and thick: told apart at a glance.
+    pub(crate) const PATH: Rgb = (150, 205, 160);
     pub(crate) const PATH_CURRENT: Rgb = (0, 110, 30);
     pub(crate) const REPLAN: Rgb = (210, 30, 40);
     pub(crate) const START: Rgb = (30, 90, 200);
@@ -29,9 +32,15 @@ pub(crate) fn hex(c: Rgb) -> String {
     format!("#{:02x}{:02x}{:02x}", c.0, c.1, c.2)
 }
 
+/// Space drawn around the floor, metres: an obstacle ring (radius 1.5 m) centred on the edge
+/// stays whole.
+pub(crate) const MARGIN_M: f64 = 2.0;
+
 /// Maps world metres to image pixels: x to the right, y up in the world and down in the image.
+/// The view is the floor plus [`MARGIN_M`] on every side.
 #[derive(Debug, Clone, Copy)]
 pub(crate) struct View {
+    /// World point at the image's bottom-left corner (the floor's origin less the margin).
     origin: Vec2,
     height_m: f64,
     /// Pixels per metre.
@@ -41,22 +50,34 @@ pub(crate) struct View {
 }
 
 impl View {
-    /// A view of the whole floor of `geom` at `scale` pixels per metre.
+    /// A view of the whole floor of `geom` and its margin at `scale` pixels per metre.
     pub(crate) fn new(geom: &GridGeometry, scale: f64) -> Self {
         let ext = geom.extent_m();
+        let m = MARGIN_M;
         Self {
-            origin: geom.origin,
-            height_m: ext.y,
+            origin: Vec2::new(geom.origin.x - m, geom.origin.y - m),
+            height_m: ext.y + 2.0 * m,
             scale,
-            width_px: ext.x * scale,
-            height_px: ext.y * scale,
+            width_px: (ext.x + 2.0 * m) * scale,
+            height_px: (ext.y + 2.0 * m) * scale,
         }
     }
 
     /// A view whose larger side is `size_px` pixels.
     pub(crate) fn fit(geom: &GridGeometry, size_px: u32) -> Self {
         let ext = geom.extent_m();
-        Self::new(geom, f64::from(size_px) / ext.x.max(ext.y))
+        Self::new(
+            geom,
+            f64::from(size_px) / (ext.x.max(ext.y) + 2.0 * MARGIN_M),
+        )
+    }
+
+    /// The world point at fractional pixel (`x`, `y`).
+    pub(crate) fn world(&self, (x, y): (f64, f64)) -> Vec2 {
+        Vec2::new(
+            self.origin.x + x / self.scale,
+            self.origin.y + self.height_m - y / self.scale,
+        )
     }
 
     /// Pixel coordinates (fractional) of a world point.
@@ -239,14 +260,20 @@ mod tests {
     }
 
     #[test]
-    fn view_flips_y_and_scales() {
+    fn view_flips_y_scales_and_keeps_a_margin() {
         let geom = GridGeometry::floor_25m();
         let v = View::fit(&geom, 250);
         let ext = geom.extent_m();
+        let m = MARGIN_M * v.scale;
         let (x, y) = v.px(geom.origin);
-        assert_eq!((x, y), (0.0, ext.y * v.scale));
+        assert!((x - m).abs() < 1e-9 && (y - (ext.y * v.scale + m)).abs() < 1e-9);
         let (x, y) = v.px(geom.origin + ext);
-        assert!((x - 250.0).abs() < 1e-9 && y.abs() < 1e-9);
+        assert!((x - (250.0 - m)).abs() < 1e-9 && (y - m).abs() < 1e-9);
+        // An obstacle ring of radius 1.5 m centred on the floor's corner stays in the image.
+        let (x, y) = v.px(geom.origin);
+        assert!(x - 1.5 * v.scale >= 0.0 && y + 1.5 * v.scale <= v.height_px);
+        let back = v.world(v.px(Vec2::new(3.25, 7.5)));
+        assert!((back.x - 3.25).abs() < 1e-9 && (back.y - 7.5).abs() < 1e-9);
     }
 
     #[test]

@@ -235,8 +235,9 @@ fn svg_and_png_carry_the_same_caption_legend_and_scale_bar() {
             .to_rgb8()
     };
     let img = decode(episode_png(&fig, &opts).expect("png"));
-    // 400 px for 25 m: 16 px per metre, so the 5 m bar is the longest black run, 80 px.
-    assert_eq!(longest_black_run(&img, 400), 80);
+    // 400 px for 25 m and a 2 m margin on each side: 400 / 29 px per metre, so the 5 m bar is
+    // the longest black run, 69 px.
+    assert_eq!(longest_black_run(&img, 400), 69);
     // Text: black pixels in the caption line right under the map, none above it.
     let ink = |y0: u32, y1: u32| {
         (y0..y1)
@@ -252,7 +253,7 @@ fn svg_and_png_carry_the_same_caption_legend_and_scale_bar() {
         [222, 222, 222],
         [150, 110, 80],
         [230, 140, 30],
-        [40, 160, 70],
+        [150, 205, 160],
         [0, 110, 30],
         [30, 90, 200],
         [210, 30, 40],

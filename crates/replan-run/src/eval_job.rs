@@ -88,6 +88,20 @@ impl EvalReport {
     pub fn table(&self) -> Table {
         Table::new(&self.summaries)
     }
+
+    /// How the episodes divide over the table's rows, for the closing line: "5 rows x 20
+    /// episodes = 100 episodes" (the table's header counts one row's episodes, this line all).
+    pub fn episodes_line(&self) -> String {
+        let rows = self.summaries.len();
+        let per = self.summaries.first().map(|s| s.episodes);
+        match per {
+            Some(per) if rows > 1 && self.summaries.iter().all(|s| s.episodes == per) => {
+                format!("{rows} rows x {per} episodes = {} episodes", self.episodes)
+            }
+            _ if rows > 1 => format!("{} episodes over {rows} rows", self.episodes),
+            _ => format!("{} episodes", self.episodes),
+        }
+    }
 }
 
 /// The factory of a row's policy (an oracle row's continuation), model paths as given on the

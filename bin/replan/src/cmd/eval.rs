@@ -113,12 +113,13 @@ pub fn run(a: EvalArgs, common: &Common) -> Result<()> {
         })
     } else {
         let (total, wall, steps) = (report.episodes, report.wall_s, report.control_steps);
+        let runs = report.episodes_line();
         print_text(&report.table().to_string_in(TableFormat::Markdown))?;
         if !report.replanning.is_empty() {
             print_text(&replanning_table(&report.replanning))?;
         }
         print_text(&format!(
-            "\n{total} episodes in {wall:.1} s ({:.1} episodes/s, {:.1} us per control step over {steps} steps); results in {}",
+            "\n{runs} in {wall:.1} s ({:.1} episodes/s, {:.1} us per control step over {steps} steps); results in {}",
             total as f64 / wall,
             wall * 1e6 / steps.max(1) as f64 * pool.current_num_threads() as f64,
             out.display()

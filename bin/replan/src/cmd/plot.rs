@@ -85,7 +85,7 @@ pub fn run(a: PlotArgs, _common: &Common) -> Result<()> {
         " (no system font found: curves without text)"
     };
     print_text(&format!(
-        "{} rows of {} up to {} transitions -> {}{note}",
+        "{} rows of {} up to {} transitions -> {}{note}\nsuccess rate and reward are rolling means over the last stats_window finished episodes (the DQN config's, 100 by default)",
         report.rows,
         report.progress,
         report.last_total_timesteps,

@@ -448,7 +448,7 @@ pub fn render_comparison(
     // Writing into a String cannot fail.
     let _ = writeln!(
         out,
-        "| Map | Planners | Method | SR [%] | CR [%] | SGT | SPL | NR |"
+        "| Map | Planners | Method | SR [%] | CR [%] | SGT | SPL | NR per 100 episodes |"
     );
     let _ = writeln!(out, "|:--|:--|:--|--:|--:|--:|--:|--:|");
     let (mut inside, mut total) = (0usize, 0usize);
@@ -517,7 +517,8 @@ pub fn render_comparison(
     let _ = writeln!(
         out,
         "\nCells: ours [95 % interval] / paper, and whether the paper's value lies inside our interval \
-         ({inside} of {total} paper values inside). NR is the total over the episodes (the paper's 100)."
+         ({inside} of {total} paper values inside). NR is per 100 episodes, 100 x our mean per episode, as the paper counts \
+         it over its 100 trials (`replan eval` prints the total over its own episodes)."
     );
     out
 }
@@ -648,13 +649,13 @@ mod tests {
         let relabel = [("dqn-orig".to_owned(), "dqn".to_owned())];
         let s = render_comparison(&[summary(), dqn, other], I, &relabel);
         let expected = "\
-| Map | Planners | Method | SR [%] | CR [%] | SGT | SPL | NR |
+| Map | Planners | Method | SR [%] | CR [%] | SGT | SPL | NR per 100 episodes |
 |:--|:--|:--|--:|--:|--:|--:|--:|
 | 16 | dijkstra + dwa | time-based | 66.0 [56.3, 74.5] / 70.0 in | 12.0 [7.0, 19.8] / 10.0 in | 0.520 [0.500, 0.537] / 0.538 **out** | 0.600 [0.550, 0.650] / 0.615 in | 2900 [2750, 3050] / 3076 **out** |
 | 16 | dijkstra + dwa | dqn-orig | 66.0 [56.3, 74.5] / 77.0 **out** | 12.0 [7.0, 19.8] / 4.0 **out** | 0.520 [0.500, 0.537] / 0.563 **out** | 0.600 [0.550, 0.650] / 0.668 **out** | 2900 [2750, 3050] / 2577 **out** |
 | office | dijkstra + dwa | time-based | (no paper row) |
 
-Cells: ours [95 % interval] / paper, and whether the paper's value lies inside our interval (3 of 10 paper values inside). NR is the total over the episodes (the paper's 100).
+Cells: ours [95 % interval] / paper, and whether the paper's value lies inside our interval (3 of 10 paper values inside). NR is per 100 episodes, 100 x our mean per episode, as the paper counts it over its 100 trials (`replan eval` prints the total over its own episodes).
 ";
         assert_eq!(s, expected);
         assert_eq!(variant_of("dqn-per-td-t3"), "per-td-error");

@@ -67,7 +67,10 @@ mod tests {
         let md = t.to_string_in(TableFormat::Markdown);
         assert!(md.contains("| Strategy | Seeds | SR [%] ↑ |"), "{md}");
         assert!(md.contains("\n|:--|--:|--:|"), "{md}");
-        assert!(md.contains("| time-based |  | **100.0** ["), "{md}");
+        assert!(
+            md.contains("| time-based |  | 100.0 [51.0, 100.0] |"),
+            "{md}"
+        ); // intervals overlap: no bold
         assert!(md.contains("| dqn | 3 | 66.7 ["), "{md}");
         // SD of 75, 25, 100 % is 38.2; NR totals 8, 16, 24
         assert!(

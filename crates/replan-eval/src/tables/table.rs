@@ -4,7 +4,8 @@
 //! Every cell is `point [lo, hi]` with the 95 % interval. SR and CR are percent with one decimal,
 //! SGT and SPL three decimals, NR the total over the block's episodes with no decimals. The best
 //! point value of each column within a block (higher SR, SGT, SPL; lower CR, NR), compared at
-//! the printed precision, is bold; ties are all bold; a block of one row has no bold.
+//! the printed precision, is bold where its 95 % interval overlaps no other row's (ties are all
+//! bold, or none); a block of one row has no bold.
 //! Renderers write into `fmt::Write` (or `io::Write` through [`Table::write_io`]) and never print.
 //!
 //! Training seeds (`crate::metrics::seeds`, cells in `seed_cells.rs`): a table built by [`Table::with_spreads`] may hold rows
@@ -84,8 +85,22 @@ impl Block {
                 let better = if col.higher_is_better { b > a } else { b < a };
                 if better { b } else { a }
             });
-            for (r, v) in printed.iter().enumerate() {
-                best[r][c] = Some(*v) == target;
+            let shown: Vec<[f64; 3]> = self.rows.iter().map(|s| def.shown(s)).collect();
+            let tied: Vec<usize> = (0..printed.len())
+                .filter(|&r| Some(printed[r]) == target)
+                .collect();
+            // Bold only where the intervals separate the best from every other row: the best
+            // point alone says nothing when the intervals overlap (`--paired` tests a pair).
+            let separated = tied.len() < shown.len()
+                && tied.iter().all(|&t| {
+                    (0..shown.len())
+                        .filter(|r| !tied.contains(r))
+                        .all(|r| intervals_disjoint(shown[t], shown[r]))
+                });
+            if separated {
+                for &r in &tied {
+                    best[r][c] = true;
+                }
             }
         }
         best
@@ -98,6 +113,11 @@ impl Block {
             .zip(&self.spreads)
             .filter_map(|(s, p)| p.as_ref().map(|p| (s, p)))
     }
+}
+
+/// `[point, lo, hi]` intervals that do not overlap.
+fn intervals_disjoint(a: [f64; 3], b: [f64; 3]) -> bool {
+    a[1] > b[2] || b[1] > a[2]
 }
 
 /// `v` rounded to `decimals` exactly as it is printed.
@@ -546,10 +566,14 @@ fn csv_spread(out: &mut dyn fmt::Write, spread: Option<&SeedSpread>) -> fmt::Res
     Ok(())
 }
 
-const NOTE: &str = "Point estimate [95 % interval]. SR, CR: percent, Wilson interval. \
-SGT (the code's: OT/clip(AT, OT, 4 OT), time-outs included), SGT alpha=4,beta=8 (the paper's \
-formula, successes only), SPL: means with percentile bootstrap intervals. NR: replans summed over \
-the episodes, bootstrap interval. Best per column in bold.";
+const NOTE: &str = "Point estimate [95 % interval]. SR: success rate, CR: collision rate \
+(percent of episodes, Wilson interval; the rest timed out). SGT: success-weighted goal time, the \
+code's OT/clip(AT, OT, 4 OT) with OT the optimal and AT the actual time, time-outs included; \
+SGT alpha=4,beta=8: the paper's formula of it, successes only. SPL: success weighted by path \
+length (optimal over driven). SGT and SPL are means with percentile bootstrap intervals. NR: \
+number of replans, summed over the episodes of the row, bootstrap interval. Bold: the best of a \
+column where its interval overlaps no other row's (overlapping intervals can still differ: \
+`replan table DIR --paired A,B` tests a pair on common seeds).";
 
 const SEED_NOTE: &str = "Rows with Seeds: mean over training seeds of the per-seed means, \
 two-stage bootstrap interval (seeds, then episodes within each); NR: the per-seed total (mean \
@@ -649,8 +673,8 @@ mod tests {
 
 | Strategy | SR [%] ↑ | CR [%] ↓ | SGT ↑ | SGT α=4,β=8 ↑ | SPL ↑ | NR ↓ |
 |:--|--:|--:|--:|--:|--:|--:|
-| stuck-based | 64.0 [54.6, 73.8] | 13.0 [8.5, 20.1] | 0.493 [0.462, 0.522] | 0.123 [0.113, 0.133] | **0.605** [0.555, 0.655] | **739** [665, 813] |
-| dqn | **77.0** [67.6, 86.8] | **4.0** [-0.5, 11.1] | **0.563** [0.532, 0.592] | **0.141** [0.131, 0.151] | **0.605** [0.555, 0.655] | 2577 [2319, 2835] |
+| stuck-based | 64.0 [54.6, 73.8] | 13.0 [8.5, 20.1] | 0.493 [0.462, 0.522] | 0.123 [0.113, 0.133] | 0.605 [0.555, 0.655] | **739** [665, 813] |
+| dqn | 77.0 [67.6, 86.8] | 4.0 [-0.5, 11.1] | **0.563** [0.532, 0.592] | 0.141 [0.131, 0.151] | 0.605 [0.555, 0.655] | 2577 [2319, 2835] |
 ";
         assert_eq!(got, format!("{expected}\n{NOTE}\n"));
     }
@@ -669,8 +693,8 @@ mod tests {
 Strategy & SR [\\%]$\\uparrow$ & CR [\\%]$\\downarrow$ & SGT$\\uparrow$ & SGT$_{{\\alpha=4,\\beta=8}}\\uparrow$ & SPL$\\uparrow$ & NR$\\downarrow$ \\\\
 \\midrule
 \\multicolumn{{7}}{{l}}{{\\emph{{Map 16, dijkstra + dwa (100 episodes)}}}} \\\\
-stuck-based & 64.0 [54.6, 73.8] & 13.0 [8.5, 20.1] & 0.493 [0.462, 0.522] & 0.123 [0.113, 0.133] & \\textbf{{0.605}} [0.555, 0.655] & \\textbf{{739}} [665, 813] \\\\
-dqn & \\textbf{{77.0}} [67.6, 86.8] & \\textbf{{4.0}} [-0.5, 11.1] & \\textbf{{0.563}} [0.532, 0.592] & \\textbf{{0.141}} [0.131, 0.151] & \\textbf{{0.605}} [0.555, 0.655] & 2577 [2319, 2835] \\\\
+stuck-based & 64.0 [54.6, 73.8] & 13.0 [8.5, 20.1] & 0.493 [0.462, 0.522] & 0.123 [0.113, 0.133] & 0.605 [0.555, 0.655] & \\textbf{{739}} [665, 813] \\\\
+dqn & 77.0 [67.6, 86.8] & 4.0 [-0.5, 11.1] & \\textbf{{0.563}} [0.532, 0.592] & 0.141 [0.131, 0.151] & 0.605 [0.555, 0.655] & 2577 [2319, 2835] \\\\
 \\bottomrule
 \\end{{tabular}}
 \\end{{table}}
@@ -686,8 +710,8 @@ dqn & \\textbf{{77.0}} [67.6, 86.8] & \\textbf{{4.0}} [-0.5, 11.1] & \\textbf{{0
         let got = Table::new(&two_rows()).to_string_in(TableFormat::Csv);
         let expected = "\
 map,global,local,strategy,episodes,sr,sr_lo,sr_hi,cr,cr_lo,cr_hi,sgt,sgt_lo,sgt_hi,sgt_paper,sgt_paper_lo,sgt_paper_hi,spl,spl_lo,spl_hi,nr,nr_lo,nr_hi,best
-16,dijkstra,dwa,stuck-based,100,64.0,54.6,73.8,13.0,8.5,20.1,0.493,0.462,0.522,0.123,0.113,0.133,0.605,0.555,0.655,739,665,813,spl nr
-16,dijkstra,dwa,dqn,100,77.0,67.6,86.8,4.0,-0.5,11.1,0.563,0.532,0.592,0.141,0.131,0.151,0.605,0.555,0.655,2577,2319,2835,sr cr sgt sgt_paper spl
+16,dijkstra,dwa,stuck-based,100,64.0,54.6,73.8,13.0,8.5,20.1,0.493,0.462,0.522,0.123,0.113,0.133,0.605,0.555,0.655,739,665,813,nr
+16,dijkstra,dwa,dqn,100,77.0,67.6,86.8,4.0,-0.5,11.1,0.563,0.532,0.592,0.141,0.131,0.151,0.605,0.555,0.655,2577,2319,2835,sgt
 ";
         assert_eq!(got, expected);
     }
@@ -735,19 +759,28 @@ map,global,local,strategy,episodes,sr,sr_lo,sr_hi,cr,cr_lo,cr_hi,sgt,sgt_lo,sgt_
     }
 
     #[test]
-    fn best_compares_printed_values() {
-        // 0.5004 and 0.4996 both print as 0.500: a tie, both bold; 0.499 is not.
-        let rows = vec![
+    fn best_compares_printed_values_and_needs_separated_intervals() {
+        // 0.5004 and 0.4996 both print as 0.500: a tie. Against 0.499 (intervals overlapping)
+        // nothing is bold; against 0.400 (intervals apart) both tied rows are.
+        let near = vec![
             row("a", 10.0, 1.0, 0.5004, 0.1, 5),
             row("b", 10.0, 1.0, 0.4996, 0.1, 5),
             row("c", 10.0, 1.0, 0.499, 0.1, 5),
         ];
-        let best = Table::new(&rows).blocks[0].best();
+        let best = Table::new(&near).blocks[0].best();
+        assert!(best.iter().all(|b| !b[2]), "{best:?}");
+        // A column where every row ties has no best.
+        assert!(best.iter().all(|b| !b[0] && !b[1] && !b[5]), "{best:?}");
+        let apart = vec![
+            row("a", 10.0, 1.0, 0.5004, 0.1, 5),
+            row("b", 10.0, 1.0, 0.4996, 0.1, 5),
+            row("c", 10.0, 1.0, 0.400, 0.1, 5),
+        ];
+        let best = Table::new(&apart).blocks[0].best();
         assert_eq!(
             best.iter().map(|b| b[2]).collect::<Vec<_>>(),
             [true, true, false]
         );
-        assert!(best.iter().all(|b| b[0] && b[1] && b[5]));
     }
 
     #[test]
