@@ -14,6 +14,7 @@ use replan_pomdp::ReplanPolicy;
 use replan_strategies::{OracleSpec, StrategySpec, parse_strategy_list, spec_setting_error};
 
 use crate::error::{ArgError, Result};
+use crate::progress::EpisodeCounter;
 use crate::spec::ResolvedEnv;
 
 /// One evaluated strategy: its label in the tables and a factory of one policy per worker.
@@ -99,7 +100,7 @@ pub fn model_candidate(path: &Path) -> Result<Candidate<'static>, ArgError> {
 }
 
 /// Runs every candidate on every map over `seeds` (on `threads` workers, default all cores)
-/// and summarises like `replan eval`.
+/// and summarises like `replan eval`; `progress` draws an episode counter on stderr.
 ///
 /// # Errors
 /// [`ArgError`] for no seeds, no candidates or `threads` = 0; the first environment error.
@@ -108,6 +109,7 @@ pub fn evaluate(
     candidates: &[Candidate<'_>],
     seeds: &[u64],
     threads: Option<usize>,
+    progress: bool,
 ) -> Result<EvalOutput> {
     if seeds.is_empty() {
         return Err(ArgError::new("seeds", "expected at least one seed").into());
@@ -134,6 +136,8 @@ pub fn evaluate(
         .build()
         .map_err(|e| ArgError::new("threads", e))?;
     let mut records = Vec::with_capacity(envs.len() * candidates.len() * seeds.len());
+    let total = (envs.len() * candidates.len() * seeds.len()) as u64;
+    let counter = EpisodeCounter::new(total, progress);
     for env in envs {
         for c in candidates {
             let cell = Cell {
@@ -143,10 +147,12 @@ pub fn evaluate(
                 env: env.config.clone(),
                 strategy: c.label.clone(),
             };
-            let runs = run_cell(&cell, c.factory.as_ref(), seeds, &pool, &|| {})?;
+            let runs = run_cell(&cell, c.factory.as_ref(), seeds, &pool, &|| counter.tick());
+            let runs = runs.inspect_err(|_| counter.finish())?;
             records.extend(runs.into_iter().map(|r| r.record));
         }
     }
+    counter.finish();
     let records = records_as_written(&records)?;
     let order = SummaryConfig {
         strategy_order: candidates.iter().map(|c| c.label.clone()).collect(),
@@ -203,14 +209,14 @@ mod tests {
         let env = EnvArgs::default().resolve().unwrap();
         let c = rule_candidates(&["time-based".to_string()]).unwrap();
         let seeds = [0, 1, 2, 3];
-        let a = evaluate(std::slice::from_ref(&env), &c, &seeds, Some(1)).unwrap();
-        let b = evaluate(std::slice::from_ref(&env), &c, &seeds, Some(2)).unwrap();
+        let a = evaluate(std::slice::from_ref(&env), &c, &seeds, Some(1), false).unwrap();
+        let b = evaluate(std::slice::from_ref(&env), &c, &seeds, Some(2), true).unwrap();
         assert_eq!(a, b);
         assert_eq!(a.records.len(), 4);
         assert_eq!(a.summaries.len(), 1);
         assert!(a.table_markdown.contains("time-based"));
         assert!(
-            matches!(evaluate(&[env], &c, &[], None), Err(crate::Error::Arg(e)) if e.arg == "seeds")
+            matches!(evaluate(&[env], &c, &[], None, false), Err(crate::Error::Arg(e)) if e.arg == "seeds")
         );
     }
 }

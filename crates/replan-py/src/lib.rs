@@ -11,6 +11,7 @@
 pub mod env;
 pub mod error;
 pub mod eval;
+pub mod progress;
 pub mod seeds;
 pub mod spec;
 pub mod vector;

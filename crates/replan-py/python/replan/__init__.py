@@ -215,13 +215,15 @@ def evaluate(
     seeds: Optional[Iterable[int]] = None,
     threads: Optional[int] = None,
     policy_name: str = "python",
+    progress: Optional[bool] = None,
 ) -> EvalResult:
     """``replan eval`` from Python: each strategy (names as ``replan eval --strategy`` takes
     them: ``"all"``, rule names, ``"nav2-rate:hz=2"``, ``"bt:tree.xml"``; a DQN ``model`` file
     labelled ``dqn``; and ``policy``, a callable obs -> 0/1 or a dict of them by label) runs
     the episodes of ``seeds`` on every map; the same seeds give the same numbers as the CLI.
     With neither a policy nor a model, ``strategy`` defaults to ``"all"``; ``seeds`` to
-    ``range(100)``; the environment keywords left at ``None`` to the CLI's defaults."""
+    ``range(100)``; the environment keywords left at ``None`` to the CLI's defaults.
+    ``progress`` draws an episode counter on stderr (default: when stderr is a terminal)."""
     summary, episodes, table = _core.evaluate(
         strategy,
         policy=policy,
@@ -235,6 +237,7 @@ def evaluate(
         seeds=seeds,
         threads=threads,
         policy_name=policy_name,
+        progress=progress,
     )
     return EvalResult(json.loads(summary), json.loads(episodes), table)
 

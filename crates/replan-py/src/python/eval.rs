@@ -123,7 +123,7 @@ fn callable_candidates(
 /// Returns (summaries JSON, episode records JSON, Markdown table); `replan.evaluate` decodes
 /// the JSON into lists of dicts.
 #[pyfunction]
-#[pyo3(signature = (strategy=None, *, policy=None, model=None, map=None, global_planner=None, local_planner=None, preset=None, rng=None, scenario=None, seeds=None, threads=None, policy_name="python"))]
+#[pyo3(signature = (strategy=None, *, policy=None, model=None, map=None, global_planner=None, local_planner=None, preset=None, rng=None, scenario=None, seeds=None, threads=None, policy_name="python", progress=None))]
 #[allow(clippy::too_many_arguments)]
 pub fn evaluate(
     py: Python<'_>,
@@ -139,7 +139,10 @@ pub fn evaluate(
     seeds: Option<&Bound<'_, PyAny>>,
     threads: Option<&Bound<'_, PyAny>>,
     policy_name: &str,
+    progress: Option<bool>,
 ) -> PyResult<(String, String, String)> {
+    // By default the counter shows where a person watches: stderr on a terminal.
+    let progress = progress.unwrap_or_else(|| std::io::IsTerminal::is_terminal(&std::io::stderr()));
     let policy = policy.filter(|p| !p.is_none());
     let threads = opt_count_arg("threads", threads).map_err(to_py)?;
     let maps = match map {
@@ -197,7 +200,7 @@ pub fn evaluate(
             .map(|x| seed_arg("seeds", &x?).map_err(to_py))
             .collect::<PyResult<_>>()?,
     };
-    let out = py.detach(|| run_evaluation(&envs, &candidates, &seeds, threads));
+    let out = py.detach(|| run_evaluation(&envs, &candidates, &seeds, threads, progress));
     if let Some(e) = error.lock().ok().and_then(|mut e| e.take()) {
         return Err(e);
     }
