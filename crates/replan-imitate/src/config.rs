@@ -56,6 +56,16 @@ pub struct ImitateConfig {
     pub validation: f64,
     /// Seeds the episode seeds, the mixture, the split, the initial weights and the shuffles.
     pub seed: u64,
+    /// Episodes on which each iteration's student is scored after the last iteration, the
+    /// best SR returned as `model.safetensors` (ties: the later); 0 returns the last
+    /// iteration's student. The episodes are seeds [`crate::SELECTION_SEED`].. (disjoint from
+    /// the evaluation seeds 0..). Not written when 0, so earlier runs keep their cache keys.
+    #[serde(skip_serializing_if = "is_zero")]
+    pub select_episodes: u32,
+}
+
+fn is_zero(v: &u32) -> bool {
+    *v == 0
 }
 
 impl Default for ImitateConfig {
@@ -72,6 +82,7 @@ impl Default for ImitateConfig {
             epochs: 8,
             validation: 0.1,
             seed: 0,
+            select_episodes: 0,
         }
     }
 }
@@ -125,6 +136,9 @@ impl ImitateConfig {
         }
         if !(0.0..=0.5).contains(&self.validation) {
             return Err(bad("validation", "expected a share in [0, 0.5]"));
+        }
+        if self.select_episodes > 100_000 {
+            return Err(bad("select_episodes", "expected 0 to 100000"));
         }
         Ok(())
     }

@@ -26,6 +26,7 @@ use crate::config::{ImitateConfig, Loss};
 use crate::data::Rows;
 use crate::error::ImitateError;
 use crate::rollout::{Played, play};
+use crate::select::{best_iteration, selection_sr};
 use crate::student::{Batch, Standardise, Student};
 
 /// Random streams of a run (beside [`crate::rollout::MIXTURE_STREAM`]).
@@ -90,6 +91,12 @@ pub struct RunState {
     pub mean: Vec<f32>,
     pub inv_std: Vec<f32>,
     pub curve: Vec<IterationRow>,
+    /// With `select_episodes`: the iteration whose student is `model.safetensors`, and every
+    /// iteration's SR on the selection episodes (absent otherwise).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub selected: Option<u32>,
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub selection_sr: Vec<f64>,
 }
 
 /// What a caller sees of the run's progress.
@@ -223,6 +230,8 @@ impl Dagger<'_> {
                 mean: Vec::new(),
                 inv_std: Vec::new(),
                 curve: Vec::new(),
+                selected: None,
+                selection_sr: Vec::new(),
             }
         };
         let mut rows = if state.iterations_done > 0 {
@@ -337,6 +346,23 @@ impl Dagger<'_> {
             if stopped(&stop) && i + 1 < cfg.iterations {
                 return Ok(self.report(DaggerStatus::Stopped, state, out, t0));
             }
+        }
+        if cfg.select_episodes > 0 && state.selected.is_none() {
+            let mut srs = Vec::with_capacity(cfg.iterations as usize);
+            for i in 0..cfg.iterations {
+                if stopped(&stop) {
+                    return Ok(self.report(DaggerStatus::Stopped, state, out, t0));
+                }
+                let model = iteration_dir(out, i).join(replan_dqn::MODEL_FILE);
+                srs.push(selection_sr(&self.cell, &model, cfg.select_episodes, pool)?);
+            }
+            let best = best_iteration(&srs).unwrap_or(0) as u32;
+            let from = iteration_dir(out, best).join(replan_dqn::MODEL_FILE);
+            let bytes = std::fs::read(&from).map_err(|e| ImitateError::io(&from, e))?;
+            write_atomic(&out.join(replan_dqn::MODEL_FILE), &bytes)?;
+            state.selected = Some(best);
+            state.selection_sr = srs;
+            self.write_state(out, &state)?;
         }
         if !state.finished {
             state.finished = true;

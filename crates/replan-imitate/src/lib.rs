@@ -14,6 +14,7 @@ mod dagger;
 mod data;
 mod error;
 mod rollout;
+mod select;
 mod student;
 
 pub use crate::config::{ImitateConfig, Loss, MAX_WIDTH};
@@ -24,4 +25,5 @@ pub use crate::dagger::{
 pub use crate::data::{Decision, Rows};
 pub use crate::error::ImitateError;
 pub use crate::rollout::{MIXTURE_STREAM, Played, play};
+pub use crate::select::SELECTION_SEED;
 pub use crate::student::{Batch, Standardise, Student};

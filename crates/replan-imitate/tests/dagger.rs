@@ -259,3 +259,51 @@ fn a_stopped_run_resumes_to_the_same_bytes_on_any_thread_count() {
         .to_string();
     assert!(e.contains("imitate.json") && e.contains("config"), "{e}");
 }
+
+#[test]
+fn selection_returns_the_best_scoring_iteration_and_says_which() {
+    let sc = Scenario::builtin_for_pillars(9).unwrap();
+    let cfg = ImitateConfig {
+        select_episodes: 6,
+        ..config()
+    };
+    let out = tempfile::tempdir().unwrap();
+    let r = run(&sc, &cfg, out.path(), false, 2, None, &Quiet);
+    assert_eq!(r.status, DaggerStatus::Finished);
+    let s = read_state(out.path()).unwrap();
+    assert_eq!(s.selection_sr.len(), cfg.iterations as usize);
+    let best = s.selected.expect("selected") as usize;
+    // The best score, ties to the later iteration.
+    let top = s.selection_sr.iter().copied().fold(f64::MIN, f64::max);
+    assert_eq!(s.selection_sr[best], top);
+    assert!(s.selection_sr[best + 1..].iter().all(|&v| v < top));
+    // The returned model is that iteration's student, byte for byte.
+    assert_eq!(
+        bytes(&out.path().join("model.safetensors")),
+        bytes(
+            &out.path()
+                .join(format!("iterations/{best:02}/model.safetensors"))
+        )
+    );
+    // Each score is that student's SR over seeds SELECTION_SEED.. as `replan eval` plays them.
+    let student = DqnPolicy::load(&out.path().join(format!("iterations/{best:02}"))).unwrap();
+    let teacher = || Box::new(GoalLeft) as Box<dyn ReplanPolicy>;
+    let d = dagger(&sc, &cfg, &teacher);
+    let seeds: Vec<u64> = (0..6).map(|k| replan_imitate::SELECTION_SEED + k).collect();
+    let f = move || Box::new(student.clone()) as Box<dyn ReplanPolicy>;
+    let runs = replan_eval::run_cell(&d.cell, &f, &seeds, &pool(1), &|| {}).unwrap();
+    let wins = runs
+        .iter()
+        .filter(|r| r.record.outcome == replan_eval::Outcome::Success)
+        .count();
+    assert_eq!(s.selection_sr[best], 100.0 * wins as f64 / 6.0);
+    // Without selection the state has no such fields and the model is the last iteration's.
+    let plain = tempfile::tempdir().unwrap();
+    run(&sc, &config(), plain.path(), false, 1, None, &Quiet);
+    let text = std::fs::read_to_string(plain.path().join("imitate.json")).unwrap();
+    assert!(!text.contains("select"), "{text}");
+    assert_eq!(
+        bytes(&plain.path().join("model.safetensors")),
+        bytes(&plain.path().join("iterations/02/model.safetensors"))
+    );
+}

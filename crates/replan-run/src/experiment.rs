@@ -48,7 +48,7 @@
 //! not accepted) and any further `ImitateConfig` field with the crate's defaults
 //! (`iterations` 6, `episodes_per_iteration` 40, `beta` 0.5, `loss` `ce` or `regret` (needs an
 //! oracle or lookahead teacher), `history` 3, `net_arch` [128, 128], `learning_rate`,
-//! `batch_size`, `epochs`, `validation`). Beside `imitate`, the entry takes `label` (default
+//! `batch_size`, `epochs`, `validation`, `select_episodes` 0). Beside `imitate`, the entry takes `label` (default
 //! `imitate`) and `episodes`, as a `train` entry; several seeds are rows `<label>-t<seed>`
 //! that `replan table` aggregates into one row `<label>`, training seeds as a table dimension.
 //! Every field is checked when the file is loaded (ranges, an unknown key, the teacher's name),

@@ -33,6 +33,8 @@ pub struct ImitateFlags {
     pub history: Option<usize>,
     pub epochs: Option<u32>,
     pub seed: Option<u64>,
+    /// Score each iteration's student on this many held-out episodes and return the best.
+    pub select_episodes: Option<u32>,
     /// An `ImitateConfig` TOML.
     pub config: Option<PathBuf>,
 }
@@ -58,6 +60,7 @@ impl ImitateFlags {
         set(&mut c.iterations, self.iterations);
         set(&mut c.episodes_per_iteration, self.episodes_per_iteration);
         set(&mut c.epochs, self.epochs);
+        set(&mut c.select_episodes, self.select_episodes);
         c.beta = self.beta.unwrap_or(c.beta);
         c.history = self.history.unwrap_or(c.history);
         c.seed = self.seed.unwrap_or(c.seed);

@@ -517,7 +517,8 @@ mod tests {
     #[test]
     fn the_golden_table_is_pinned_beside_the_behaviour_version() {
         // experiments/golden/table.md changes exactly when the simulator's behaviour does: then
-        // cached models are stale too. Bump BEHAVIOUR_VERSION and update both lines here.
+        // cached models are stale too. Bump BEHAVIOUR_VERSION and update both lines here (a
+        // change of the table's wording alone, as in the note under it, updates the hash only).
         let golden = include_bytes!("../../../experiments/golden/table.md");
         let hex: String = Sha256::digest(golden)
             .iter()
@@ -527,7 +528,7 @@ mod tests {
             (BEHAVIOUR_VERSION, hex.as_str()),
             (
                 1,
-                "890f98ef2f8bb7e02bd8f0177474b485c4f78e0a92ad863df2664cd40facf687"
+                "2435c0aa68c5f03f91fba538e336b8d4b2f8434315207c491d326adeef6445c1"
             )
         );
     }

@@ -48,6 +48,10 @@ pub struct ImitateArgs {
     /// Run seed (episode seeds, mixture, split, weights, shuffles) [default: 0].
     #[arg(long)]
     pub seed: Option<u64>,
+    /// Score every iteration's student alone on N held-out episodes (seeds 100000..) and
+    /// return the best instead of the last [default: 0, the last].
+    #[arg(long, value_name = "N")]
+    pub select_episodes: Option<u32>,
     /// An ImitateConfig TOML (keys as in docs/imitation.md); flags replace its keys.
     #[arg(long)]
     pub config: Option<PathBuf>,
@@ -77,6 +81,7 @@ impl ImitateArgs {
             history: self.history,
             epochs: self.epochs,
             seed: self.seed,
+            select_episodes: self.select_episodes,
             config: self.config.clone(),
         }
     }
@@ -118,9 +123,13 @@ pub fn run(a: ImitateArgs, common: &Common) -> Result<()> {
     };
     let s = &report.state;
     let rows = s.curve.last().map_or(0, |r| r.rows);
+    let chosen = s.selected.map_or_else(String::new, |i| {
+        let sr = s.selection_sr.get(i as usize).copied().unwrap_or(f64::NAN);
+        format!(" (iteration {i}'s student, best on the selection episodes: SR {sr:.1} %)")
+    });
     match report.status {
         DaggerStatus::Finished => print_text(&format!(
-            "imitation of {} finished: {} iterations, {rows} decisions in {:.1} s; model in {} (use --strategy dqn --model {})",
+            "imitation of {} finished: {} iterations, {rows} decisions in {:.1} s; model{chosen} in {} (use --strategy dqn --model {})",
             s.teacher,
             s.iterations_done,
             report.wall_s,
