@@ -34,5 +34,8 @@ pub use crate::point_mass::point_mass_step;
 pub use crate::reactive_stop::{ReactiveStopConfig, reactive_stop_step};
 pub use crate::sampler::{Draw, ScenarioSampler};
 pub use crate::scenario::{MAX_OBSTACLES, ObstacleSpec, Scenario};
-pub use crate::scenario_set::{ScenarioSet, SetEpisode, SetObstacle};
+pub use crate::scenario_set::{
+    MAX_SET_BYTES, MAX_SET_EPISODES, MapBounds, ScenarioSet, SetEpisode, SetObstacle,
+    map_fingerprint,
+};
 pub use crate::social_force::{SocialForceConfig, SocialForceState, social_force_step};

@@ -15,13 +15,76 @@
 //! # y, yaw, vx, vy, omega, radius_m
 //! ```
 
+use std::io::Read as _;
 use std::path::{Path, PathBuf};
 
 use crate::error::ScenarioError;
 use crate::map_ref::MapRef;
 use crate::obstacle::{MotionModel, Obstacle};
 use crate::sampler::Draw;
-use nav_world::{Pose, Vec2};
+use crate::scenario::MAX_OBSTACLES;
+use nav_world::{OccupancyGrid, Pose, Vec2};
+
+/// Most episodes a scenario set holds (`replan scenarios --episodes` too). docs/limits.md.
+pub const MAX_SET_EPISODES: usize = 100_000;
+
+/// Largest scenario set file read, bytes (256 MiB: 100,000 episodes of 10 obstacles take
+/// about 200 MB). The file is refused before it is parsed. docs/limits.md.
+pub const MAX_SET_BYTES: u64 = 256 << 20;
+
+/// The fingerprint of a map's occupancy grid as a set stores it (`map_fingerprint`): FNV-1a
+/// (64 bit) over the grid's size, resolution, origin and cells, as `fnv1a64:<16 hex digits>`.
+/// Not a cryptographic hash: it tells a set drawn on another map (or an edited map file) from
+/// its own map, nothing more.
+pub fn map_fingerprint(grid: &OccupancyGrid) -> String {
+    const OFFSET: u64 = 0xcbf2_9ce4_8422_2325;
+    const PRIME: u64 = 0x0000_0100_0000_01b3;
+    let g = &grid.geom;
+    let mut h = OFFSET;
+    let mut eat = |bytes: &[u8]| {
+        for &b in bytes {
+            h = (h ^ u64::from(b)).wrapping_mul(PRIME);
+        }
+    };
+    eat(&(g.width as u64).to_le_bytes());
+    eat(&(g.height as u64).to_le_bytes());
+    eat(&g.resolution.to_bits().to_le_bytes());
+    eat(&g.origin.x.to_bits().to_le_bytes());
+    eat(&g.origin.y.to_bits().to_le_bytes());
+    eat(&grid.cells);
+    format!("fnv1a64:{h:016x}")
+}
+
+/// The rectangle a map covers, metres (`x0 <= x <= x1`, `y0 <= y <= y1`), and its label for
+/// messages: what [`ScenarioSet::check_map`] checks a set against.
+#[derive(Debug, Clone, PartialEq)]
+pub struct MapBounds {
+    /// The map's label in tables (`16`, or the YAML's stem).
+    pub label: String,
+    pub x0: f64,
+    pub x1: f64,
+    pub y0: f64,
+    pub y1: f64,
+}
+
+impl MapBounds {
+    /// The bounds of `grid`, labelled `label`.
+    pub fn of(grid: &OccupancyGrid, label: &str) -> Self {
+        let g = &grid.geom;
+        let ext = g.extent_m();
+        Self {
+            label: label.to_owned(),
+            x0: g.origin.x,
+            x1: g.origin.x + ext.x,
+            y0: g.origin.y,
+            y1: g.origin.y + ext.y,
+        }
+    }
+
+    fn contains(&self, x: f64, y: f64) -> bool {
+        x >= self.x0 && x <= self.x1 && y >= self.y0 && y <= self.y1
+    }
+}
 
 /// A scenario set file.
 #[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
@@ -33,6 +96,11 @@ pub struct ScenarioSet {
     /// evaluation's default random source for the episodes' own draws (Dijkstra ties).
     #[serde(default = "default_rng")]
     pub rng: String,
+    /// [`map_fingerprint`] of the map the scenarios were drawn on (written by `replan
+    /// scenarios`; optional, older sets lack it). When present, evaluating the set on a map
+    /// with another fingerprint is an error.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub map_fingerprint: Option<String>,
     /// One accepted scenario per episode, in evaluation order (required, at least one).
     pub episodes: Vec<SetEpisode>,
 }
@@ -137,6 +205,48 @@ impl SetEpisode {
     }
 }
 
+/// Counts the `[[episodes]]` and `[[episodes.obstacles]]` headers before the file is parsed,
+/// so that a set past the caps is refused without building its document in memory (parsed
+/// TOML takes many times the text's size). Sets written another way (inline tables) are
+/// caught by [`ScenarioSet::validate`] after parsing.
+fn precount(text: &str, path: &Path) -> Result<(), ScenarioError> {
+    let bad = |field: String, problem: String| ScenarioError::Invalid {
+        path: PathBuf::from(path),
+        field,
+        problem,
+    };
+    let (mut episodes, mut obstacles) = (0usize, 0usize);
+    for line in text.lines() {
+        match line.trim() {
+            "[[episodes]]" => {
+                episodes += 1;
+                obstacles = 0;
+                if episodes > MAX_SET_EPISODES {
+                    return Err(bad(
+                        "episodes".into(),
+                        format!(
+                            "more than {MAX_SET_EPISODES} episodes: a scenario set holds at most {MAX_SET_EPISODES}"
+                        ),
+                    ));
+                }
+            }
+            "[[episodes.obstacles]]" => {
+                obstacles += 1;
+                if obstacles > MAX_OBSTACLES as usize {
+                    return Err(bad(
+                        format!("episodes[{}].obstacles", episodes.saturating_sub(1)),
+                        format!(
+                            "more than {MAX_OBSTACLES} obstacles: at most {MAX_OBSTACLES} per episode (as a scenario file's obstacles.count)"
+                        ),
+                    ));
+                }
+            }
+            _ => {}
+        }
+    }
+    Ok(())
+}
+
 impl ScenarioSet {
     /// Reads, parses and validates a scenario set.
     ///
@@ -144,10 +254,29 @@ impl ScenarioSet {
     /// One-line [`ScenarioError`]s naming the file (and the field).
     pub fn from_toml_file(path: impl AsRef<Path>) -> Result<Self, ScenarioError> {
         let path = path.as_ref();
-        let text = std::fs::read_to_string(path).map_err(|source| ScenarioError::Io {
+        let io = |source| ScenarioError::Io {
             path: path.to_path_buf(),
             source,
-        })?;
+        };
+        // A huge file is refused by its size, unread; a device or pipe (no size) is read at
+        // most one byte past the limit.
+        let file = std::fs::File::open(path).map_err(io)?;
+        let size = file.metadata().map_err(io)?.len();
+        let mut text = String::new();
+        if size <= MAX_SET_BYTES {
+            file.take(MAX_SET_BYTES + 1)
+                .read_to_string(&mut text)
+                .map_err(io)?;
+        }
+        if size > MAX_SET_BYTES || text.len() as u64 > MAX_SET_BYTES {
+            return Err(ScenarioError::Invalid {
+                path: path.to_path_buf(),
+                field: "(file)".into(),
+                problem: format!(
+                    "larger than {MAX_SET_BYTES} bytes (256 MiB), the limit of a scenario set"
+                ),
+            });
+        }
         Self::parse(&text, path)
     }
 
@@ -157,6 +286,7 @@ impl ScenarioSet {
     }
 
     fn parse(text: &str, path: &Path) -> Result<Self, ScenarioError> {
+        precount(text, path)?;
         let s: ScenarioSet = toml::from_str(text)
             .map_err(|e| ScenarioError::from_toml(path.to_path_buf(), text, &e))?;
         s.validate(path)?;
@@ -194,6 +324,15 @@ impl ScenarioSet {
         if self.episodes.is_empty() {
             return Err(bad("episodes".into(), "needs at least one episode".into()));
         }
+        if self.episodes.len() > MAX_SET_EPISODES {
+            return Err(bad(
+                "episodes".into(),
+                format!(
+                    "{} episodes: a scenario set holds at most {MAX_SET_EPISODES}",
+                    self.episodes.len()
+                ),
+            ));
+        }
         for (k, e) in self.episodes.iter().enumerate() {
             let field = |f: &str| format!("episodes[{k}].{f}");
             if let Some(j) = self.episodes[..k].iter().position(|o| o.seed == e.seed) {
@@ -204,6 +343,15 @@ impl ScenarioSet {
             }
             if e.start.iter().chain(&e.goal).any(|v| !v.is_finite()) {
                 return Err(bad(field("start/goal"), "must be finite".into()));
+            }
+            if e.obstacles.len() > MAX_OBSTACLES as usize {
+                return Err(bad(
+                    field("obstacles"),
+                    format!(
+                        "{} obstacles: at most {MAX_OBSTACLES} per episode (as a scenario file's obstacles.count)",
+                        e.obstacles.len()
+                    ),
+                ));
             }
             for (n, o) in e.obstacles.iter().enumerate() {
                 let vals = [o.x, o.y, o.yaw, o.vx, o.vy, o.omega, o.radius_m];
@@ -223,6 +371,68 @@ impl ScenarioSet {
         }
         Ok(())
     }
+
+    /// Checks the set against the map it is evaluated on: the stored fingerprint (when the file
+    /// has one) is the map's, and every start, goal and obstacle centre lies on the map.
+    /// `path` is the file named in the errors.
+    ///
+    /// # Errors
+    /// One-line [`ScenarioError::Invalid`]s naming the file, the episode index and the field.
+    pub fn check_map(
+        &self,
+        path: &Path,
+        bounds: &MapBounds,
+        fingerprint: &str,
+    ) -> Result<(), ScenarioError> {
+        let bad = |field: String, problem: String| ScenarioError::Invalid {
+            path: PathBuf::from(path),
+            field,
+            problem,
+        };
+        if let Some(f) = self
+            .map_fingerprint
+            .as_deref()
+            .filter(|f| *f != fingerprint)
+        {
+            return Err(bad(
+                "map_fingerprint".into(),
+                format!(
+                    "{f} is not the fingerprint of map {} ({fingerprint}): the set was drawn on another map",
+                    bounds.label
+                ),
+            ));
+        }
+        let b = bounds;
+        let outside = |field: String, [x, y]: [f64; 2]| {
+            bad(
+                field,
+                format!(
+                    "[{x}, {y}] lies outside map {} (x in [{}, {}], y in [{}, {}] m)",
+                    b.label, b.x0, b.x1, b.y0, b.y1
+                ),
+            )
+        };
+        for (k, e) in self.episodes.iter().enumerate() {
+            if !b.contains(e.start[0], e.start[1]) {
+                return Err(outside(
+                    format!("episodes[{k}].start"),
+                    [e.start[0], e.start[1]],
+                ));
+            }
+            if !b.contains(e.goal[0], e.goal[1]) {
+                return Err(outside(format!("episodes[{k}].goal"), e.goal));
+            }
+            if let Some((n, o)) = e
+                .obstacles
+                .iter()
+                .enumerate()
+                .find(|(_, o)| !b.contains(o.x, o.y))
+            {
+                return Err(outside(format!("episodes[{k}].obstacles[{n}]"), [o.x, o.y]));
+            }
+        }
+        Ok(())
+    }
 }
 
 #[cfg(test)]
@@ -233,6 +443,7 @@ mod tests {
         ScenarioSet {
             map: MapRef::Pillars(16),
             rng: "numpy".into(),
+            map_fingerprint: Some(map_fingerprint(&nav_world::pillar_map(16).unwrap())),
             episodes: vec![SetEpisode {
                 seed: 3,
                 start: [1.0, 24.0, -0.75],
@@ -293,5 +504,111 @@ mod tests {
             assert!(e.contains(want), "{e}");
             assert!(!e.contains('\n'), "{e}");
         }
+    }
+
+    #[test]
+    fn obstacle_and_episode_counts_are_capped() {
+        let mut s = sample();
+        let o = s.episodes[0].obstacles[0];
+        s.episodes[0].obstacles = vec![o; MAX_OBSTACLES as usize];
+        s.validate(Path::new("s.toml")).unwrap();
+        s.episodes[0].obstacles.push(o);
+        let e = s.validate(Path::new("s.toml")).unwrap_err().to_string();
+        assert_eq!(
+            e,
+            "scenario file s.toml: field `episodes[0].obstacles`: 101 obstacles: at most 100 per episode (as a scenario file's obstacles.count)"
+        );
+        let mut s = sample();
+        let one = s.episodes[0].clone();
+        s.episodes = (0..=MAX_SET_EPISODES as u64)
+            .map(|seed| SetEpisode {
+                seed,
+                obstacles: Vec::new(),
+                ..one.clone()
+            })
+            .collect();
+        let e = s.validate(Path::new("s.toml")).unwrap_err().to_string();
+        assert!(
+            e.contains("100001 episodes: a scenario set holds at most 100000"),
+            "{e}"
+        );
+    }
+
+    #[test]
+    fn counts_past_the_caps_are_refused_before_parsing() {
+        let ok = sample().to_toml_string();
+        let obstacle = &ok[ok.find("[[episodes.obstacles]]").unwrap()..];
+        let crowd = format!("{ok}{}", obstacle.repeat(MAX_OBSTACLES as usize));
+        let e = ScenarioSet::from_toml_str(&crowd).unwrap_err().to_string();
+        assert!(
+            e.contains("field `episodes[0].obstacles`: more than 100 obstacles"),
+            "{e}"
+        );
+        let one = "[[episodes]]\nseed = 1\nstart = [1.0, 1.0, 0.0]\ngoal = [2.0, 2.0]\n";
+        let long = format!("map = 16\n{}", one.repeat(MAX_SET_EPISODES + 1));
+        let e = ScenarioSet::from_toml_str(&long).unwrap_err().to_string();
+        assert!(e.contains("more than 100000 episodes"), "{e}");
+    }
+
+    #[test]
+    fn a_file_over_the_size_limit_is_refused_unread() {
+        let dir = tempfile::tempdir().unwrap();
+        let p = dir.path().join("huge.toml");
+        // sparse: no disk space used, and the reader must not read it
+        std::fs::File::create(&p)
+            .unwrap()
+            .set_len(MAX_SET_BYTES + 1)
+            .unwrap();
+        let e = ScenarioSet::from_toml_file(&p).unwrap_err().to_string();
+        assert!(
+            e.contains("huge.toml") && e.contains("larger than 268435456 bytes"),
+            "{e}"
+        );
+    }
+
+    #[test]
+    fn a_set_is_checked_against_the_map_it_runs_on() {
+        let sixteen = nav_world::pillar_map(16).unwrap();
+        let nine = nav_world::pillar_map(9).unwrap();
+        let (fp16, fp9) = (map_fingerprint(&sixteen), map_fingerprint(&nine));
+        assert_ne!(fp16, fp9);
+        assert!(fp16.starts_with("fnv1a64:") && fp16.len() == 24, "{fp16}");
+        let b16 = MapBounds::of(&sixteen, "16");
+        let p = Path::new("set.toml");
+        let s = sample();
+        s.check_map(p, &b16, &fp16).unwrap();
+        let e = s.check_map(p, &b16, &fp9).unwrap_err().to_string();
+        assert!(
+            e.starts_with("scenario file set.toml: field `map_fingerprint`: ")
+                && e.contains("the set was drawn on another map"),
+            "{e}"
+        );
+        // without a stored fingerprint only the bounds are checked
+        let mut old = sample();
+        old.map_fingerprint = None;
+        old.check_map(p, &b16, &fp9).unwrap();
+        let mut off = sample();
+        off.episodes[0].goal = [100.0, -50.0];
+        let e = off.check_map(p, &b16, &fp16).unwrap_err().to_string();
+        assert_eq!(
+            e,
+            "scenario file set.toml: field `episodes[0].goal`: [100, -50] lies outside map 16 (x in [0, 25], y in [0, 25] m)"
+        );
+        let mut off = sample();
+        off.episodes[0].start[1] = 25.5;
+        assert!(
+            off.check_map(p, &b16, &fp16)
+                .unwrap_err()
+                .to_string()
+                .contains("episodes[0].start")
+        );
+        let mut off = sample();
+        off.episodes[0].obstacles[0].x = -1e300;
+        assert!(
+            off.check_map(p, &b16, &fp16)
+                .unwrap_err()
+                .to_string()
+                .contains("episodes[0].obstacles[0]")
+        );
     }
 }

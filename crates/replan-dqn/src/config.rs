@@ -227,6 +227,37 @@ pub const MAX_N_STEP: usize = 100;
 /// Largest accepted `buffer_size` (about 5 GB of observations at 62 values per transition).
 pub const MAX_BUFFER: usize = 10_000_000;
 
+/// The widest hidden layer accepted (a sanity bound: a typo of 100000 would need gigabytes).
+pub const MAX_WIDTH: usize = 4096;
+/// Most hidden layers accepted.
+pub const MAX_LAYERS: usize = 16;
+/// Most network parameters (weights and biases) accepted: 20 M floats are 80 MB, and training
+/// keeps five copies (online, target, gradient, two Adam moments). [4096, 4096] at history 3
+/// (17.8 M) fits. docs/limits.md.
+pub const MAX_PARAMS: u64 = 20_000_000;
+
+/// What is wrong with hidden widths `net_arch` of a network reading `input_dim` values and
+/// giving 2 Q-values (`None`: fine): a width of 0 or above [`MAX_WIDTH`], more than
+/// [`MAX_LAYERS`] layers, more than [`MAX_PARAMS`] parameters. Checked before anything is
+/// allocated or written (`replan train`, `replan imitate`).
+pub fn net_arch_problem(input_dim: usize, net_arch: &[usize]) -> Option<String> {
+    if net_arch.len() > MAX_LAYERS {
+        return Some(format!(
+            "{} hidden layers: expected at most {MAX_LAYERS}",
+            net_arch.len()
+        ));
+    }
+    if let Some(w) = net_arch.iter().find(|&&w| !(1..=MAX_WIDTH).contains(&w)) {
+        return Some(format!("width {w}: expected widths of 1 to {MAX_WIDTH}"));
+    }
+    let mut dims = vec![input_dim as u64];
+    dims.extend(net_arch.iter().map(|&w| w as u64));
+    dims.push(2);
+    let params: u64 = dims.windows(2).map(|d| d[0] * d[1] + d[1]).sum();
+    (params > MAX_PARAMS)
+        .then(|| format!("{net_arch:?} has {params} parameters: expected at most {MAX_PARAMS}"))
+}
+
 impl DqnConfig {
     /// Replay slots (one slot holds one vector step, i.e. n_envs transitions).
     pub fn replay_slots(&self) -> usize {
@@ -262,20 +293,133 @@ impl DqnConfig {
         if self.buffer_size > MAX_BUFFER {
             return bad("buffer_size", &format!("must be <= {MAX_BUFFER}"));
         }
-        if !(0.0..=1.0).contains(&self.exploration_fraction) {
-            return bad("exploration_fraction", "must be in [0, 1]");
-        }
-        if self.learning_rate.is_nan() || self.learning_rate <= 0.0 {
-            return bad("learning_rate", "must be > 0");
-        }
-        if self.max_grad_norm.is_nan() || self.max_grad_norm <= 0.0 {
-            return bad("max_grad_norm", "must be > 0");
-        }
-        if self.net_arch.contains(&0) {
-            return bad("net_arch", "widths must be >= 1");
-        }
-        if self.per_eps.is_nan() || self.per_eps <= 0.0 {
-            return bad("per_eps", "must be > 0");
+        // Every float field: finite and in its range (a value's own range, or a sanity bound).
+        let floats: [(&'static str, f64, bool, f64, f64, bool, &str); 13] = [
+            // (field, value, lower bound inclusive, lo, hi, upper inclusive, expected)
+            (
+                "exploration_fraction",
+                self.exploration_fraction,
+                true,
+                0.0,
+                1.0,
+                true,
+                "must be in [0, 1]",
+            ),
+            (
+                "exploration_initial_eps",
+                self.exploration_initial_eps,
+                true,
+                0.0,
+                1.0,
+                true,
+                "must be in [0, 1]",
+            ),
+            (
+                "exploration_final_eps",
+                self.exploration_final_eps,
+                true,
+                0.0,
+                1.0,
+                true,
+                "must be in [0, 1]",
+            ),
+            (
+                "learning_rate",
+                self.learning_rate,
+                false,
+                0.0,
+                1.0,
+                true,
+                "must be in (0, 1]",
+            ),
+            (
+                "adam_beta1",
+                self.adam_beta1,
+                true,
+                0.0,
+                1.0,
+                false,
+                "must be in [0, 1)",
+            ),
+            (
+                "adam_beta2",
+                self.adam_beta2,
+                true,
+                0.0,
+                1.0,
+                false,
+                "must be in [0, 1)",
+            ),
+            (
+                "adam_eps",
+                self.adam_eps,
+                false,
+                0.0,
+                1.0,
+                true,
+                "must be in (0, 1]",
+            ),
+            (
+                "max_grad_norm",
+                self.max_grad_norm,
+                false,
+                0.0,
+                1e6,
+                true,
+                "must be in (0, 1e6]",
+            ),
+            (
+                "gamma",
+                self.gamma,
+                false,
+                0.0,
+                1.0,
+                true,
+                "must be in (0, 1]",
+            ),
+            (
+                "per_alpha",
+                self.per_alpha,
+                true,
+                0.0,
+                10.0,
+                true,
+                "must be in [0, 10]",
+            ),
+            (
+                "per_beta0",
+                self.per_beta0,
+                true,
+                0.0,
+                1.0,
+                true,
+                "must be in [0, 1]",
+            ),
+            (
+                "per_beta_increment",
+                self.per_beta_increment,
+                true,
+                0.0,
+                1.0,
+                true,
+                "must be in [0, 1]",
+            ),
+            (
+                "per_eps",
+                self.per_eps,
+                false,
+                0.0,
+                1.0,
+                true,
+                "must be in (0, 1]",
+            ),
+        ];
+        for (field, v, lo_in, lo, hi, hi_in, expected) in floats {
+            let above = if lo_in { v >= lo } else { v > lo };
+            let below = if hi_in { v <= hi } else { v < hi };
+            if !(v.is_finite() && above && below) {
+                return bad(field, &format!("{v}: {expected}"));
+            }
         }
         if self.n_step == 0 || self.n_step > MAX_N_STEP {
             return bad("n_step", &format!("must be between 1 and {MAX_N_STEP}"));
@@ -283,9 +427,102 @@ impl DqnConfig {
         if self.history > MAX_HISTORY {
             return bad("history", &format!("must be <= {MAX_HISTORY}"));
         }
+        if let Some(p) = net_arch_problem(crate::pomdp_input_dim(self.history), &self.net_arch) {
+            return bad("net_arch", &p);
+        }
         if self.log_interval == 0 {
             return bad("log_interval", "must be >= 1");
         }
         Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn field_of(c: &DqnConfig) -> Option<&'static str> {
+        match c.validate() {
+            Err(DqnError::Config { field, .. }) => Some(field),
+            _ => None,
+        }
+    }
+
+    #[test]
+    fn float_fields_are_range_checked() {
+        assert_eq!(field_of(&DqnConfig::default()), None);
+        let with = |f: fn(&mut DqnConfig)| {
+            let mut c = DqnConfig::default();
+            f(&mut c);
+            field_of(&c)
+        };
+        assert_eq!(with(|c| c.gamma = 1e308), Some("gamma"));
+        assert_eq!(with(|c| c.gamma = 0.0), Some("gamma"));
+        assert_eq!(with(|c| c.gamma = f64::NAN), Some("gamma"));
+        assert_eq!(with(|c| c.gamma = 1.0), None);
+        assert_eq!(with(|c| c.learning_rate = 2.0), Some("learning_rate"));
+        assert_eq!(
+            with(|c| c.learning_rate = f64::INFINITY),
+            Some("learning_rate")
+        );
+        assert_eq!(with(|c| c.adam_beta1 = 1.0), Some("adam_beta1"));
+        assert_eq!(with(|c| c.adam_beta2 = -0.1), Some("adam_beta2"));
+        assert_eq!(with(|c| c.adam_eps = 0.0), Some("adam_eps"));
+        assert_eq!(
+            with(|c| c.max_grad_norm = f64::INFINITY),
+            Some("max_grad_norm")
+        );
+        assert_eq!(
+            with(|c| c.exploration_initial_eps = 1.5),
+            Some("exploration_initial_eps")
+        );
+        assert_eq!(
+            with(|c| c.exploration_final_eps = -1.0),
+            Some("exploration_final_eps")
+        );
+        assert_eq!(with(|c| c.per_alpha = 1e300), Some("per_alpha"));
+        assert_eq!(with(|c| c.per_beta0 = 2.0), Some("per_beta0"));
+        assert_eq!(
+            with(|c| c.per_beta_increment = f64::NAN),
+            Some("per_beta_increment")
+        );
+        let mut c = DqnConfig::default();
+        c.gamma = 1e308;
+        assert_eq!(
+            c.validate().unwrap_err().to_string(),
+            "config field `gamma`: 1e308: must be in (0, 1]"
+        );
+    }
+
+    #[test]
+    fn network_size_is_capped_before_anything_is_allocated() {
+        let with_arch = |a: Vec<usize>| DqnConfig {
+            net_arch: a,
+            ..DqnConfig::default()
+        };
+        assert_eq!(
+            field_of(&with_arch(vec![100_000, 100_000])),
+            Some("net_arch")
+        );
+        assert_eq!(field_of(&with_arch(vec![0])), Some("net_arch"));
+        assert_eq!(
+            field_of(&with_arch(vec![64; MAX_LAYERS + 1])),
+            Some("net_arch")
+        );
+        assert_eq!(field_of(&with_arch(vec![4096, 4096])), None);
+        assert_eq!(
+            field_of(&with_arch(vec![4096, 4096, 4096])),
+            Some("net_arch")
+        );
+        assert_eq!(field_of(&with_arch(Vec::new())), None);
+        let e = with_arch(vec![4096; 3]).validate().unwrap_err().to_string();
+        assert!(e.contains("parameters: expected at most 20000000"), "{e}");
+        // 62 inputs, two hidden layers of 128, 2 outputs
+        assert_eq!(net_arch_problem(62, &[128, 128]), None);
+        assert!(
+            net_arch_problem(62, &[100_000])
+                .unwrap()
+                .contains("width 100000")
+        );
     }
 }

@@ -37,7 +37,8 @@ pub use crate::checkpoint::{
     write_model,
 };
 pub use crate::config::{
-    DqnConfig, IsWeights, LearnerKind, MAX_BUFFER, MAX_ENVS, MAX_N_STEP, ReplayKind,
+    DqnConfig, IsWeights, LearnerKind, MAX_BUFFER, MAX_ENVS, MAX_LAYERS, MAX_N_STEP, MAX_PARAMS,
+    MAX_WIDTH, ReplayKind, net_arch_problem,
 };
 pub use crate::error::DqnError;
 pub use crate::history::{HistoryEnv, MAX_HISTORY, ObsHistory, history_of_input, pomdp_input_dim};

@@ -41,7 +41,8 @@ pub use crate::counterfactual::{
 };
 pub use crate::episode::{
     CONTROL_DT_S, Cell, DEFAULT_EPISODES, EpisodeRecord, EpisodeRun, Outcome, PolicyFactory,
-    RawEpisode, TimingRecord, episode_record, run_cell, run_episode, sgt_code, sgt_paper, spl,
+    RawEpisode, TimingRecord, episode_record, run_cell, run_episode, sgt_code, sgt_episode,
+    sgt_paper, spl,
 };
 pub use crate::error::{Error, Result};
 pub use crate::metrics::{

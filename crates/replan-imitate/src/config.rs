@@ -27,8 +27,8 @@ impl Loss {
     }
 }
 
-/// The widest hidden layer accepted (a sanity bound: a typo of 100000 would need gigabytes).
-pub const MAX_WIDTH: usize = 4096;
+/// The widest hidden layer accepted (the DQN's bound: a typo of 100000 would need gigabytes).
+pub const MAX_WIDTH: usize = replan_dqn::MAX_WIDTH;
 
 /// DAgger's settings. Iteration 0 is driven by the teacher; iteration i >= 1 by the teacher
 /// with probability `beta^i` at each decision, else by the student of iteration i - 1. The
@@ -111,6 +111,12 @@ impl ImitateConfig {
                 format!("expected one or more hidden widths of 1 to {MAX_WIDTH}"),
             ));
         }
+        // The DQN's caps on layers and parameters (the student is the same network).
+        if let Some(p) =
+            replan_dqn::net_arch_problem(replan_dqn::pomdp_input_dim(self.history), &self.net_arch)
+        {
+            return Err(bad("net_arch", p));
+        }
         if !(self.learning_rate.is_finite()
             && self.learning_rate > 0.0
             && self.learning_rate <= 1.0)
@@ -154,7 +160,7 @@ mod tests {
     #[test]
     fn defaults_validate_and_bad_fields_are_named() {
         ImitateConfig::default().validate().unwrap();
-        let cases: [(&str, ImitateConfig); 5] = [
+        let cases: [(&str, ImitateConfig); 6] = [
             (
                 "iterations",
                 ImitateConfig {
@@ -180,6 +186,14 @@ mod tests {
                 "net_arch",
                 ImitateConfig {
                     net_arch: vec![100_000],
+                    ..Default::default()
+                },
+            ),
+            (
+                // widths within the cap, but 50 M parameters
+                "net_arch",
+                ImitateConfig {
+                    net_arch: vec![4096; 4],
                     ..Default::default()
                 },
             ),

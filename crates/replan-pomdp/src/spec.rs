@@ -27,10 +27,14 @@ use std::path::{Path, PathBuf};
 use std::str::FromStr;
 use std::sync::Arc;
 
-use nav_agents::{MapRef, ObstacleSpec, Scenario, ScenarioError, ScenarioSet};
+use nav_agents::{
+    MapBounds, MapRef, ObstacleSpec, Scenario, ScenarioError, ScenarioSet, map_fingerprint,
+};
 use nav_global::GlobalPlannerKind;
 use nav_local::LocalPlannerKind;
-use nav_world::{MapError, OccupancyGrid, PILLAR_COUNTS, StaticLayer, load_ros_map, pillar_map};
+use nav_world::{
+    MapError, OccupancyGrid, PILLAR_COUNTS, StaticLayer, Vec2, load_ros_map, pillar_map,
+};
 use serde::{Deserialize, Serialize};
 
 use crate::config::{EnvConfig, Fidelity, RngSource};
@@ -134,6 +138,20 @@ pub enum EnvSpecError {
         width_m: f64,
         /// Height in metres.
         height_m: f64,
+    },
+    /// No goal candidate can be reached from any start candidate on the static map.
+    #[error(
+        "scenario {scenario}: none of its {goals} goal candidates is reachable from any of its {starts} start candidates on map {label} (walled off on the static map, inflated by the robot's 1.1 m); every scenario draw would be rejected"
+    )]
+    Unreachable {
+        /// The scenario name.
+        scenario: String,
+        /// The map label.
+        label: String,
+        /// Start candidates.
+        starts: usize,
+        /// Goal candidates.
+        goals: usize,
     },
     /// A start or goal candidate outside the map.
     #[error(
@@ -505,6 +523,15 @@ impl EnvSpec {
         };
         scenario.map = map.source.clone();
         check_inside(&scenario, &map)?;
+        let layer = map.layer();
+        match (&set, &self.scenario_set) {
+            (Some(set), Some(file)) => set.check_map(
+                file,
+                &MapBounds::of(&map.grid, &map.label),
+                &map_fingerprint(&map.grid),
+            )?,
+            _ => self.check_reachable(&scenario, &map.label, &layer)?,
+        }
         let config = EnvConfig {
             global: self.global,
             local: self.local,
@@ -515,7 +542,7 @@ impl EnvSpec {
         };
         Ok(ResolvedEnv {
             label: map.label.clone(),
-            layer: map.layer(),
+            layer,
             map,
             scenario,
             config,
@@ -525,6 +552,37 @@ impl EnvSpec {
 }
 
 impl EnvSpec {
+    /// Refuses a scenario whose every draw would be rejected because no goal candidate is
+    /// connected to any start candidate on the static inflated map: the feasibility loop would
+    /// otherwise spend all its draws (minutes on a large map) to find that out. Skipped for
+    /// PRM and RRT* with a zero minimum path length, the one case in which a draw is accepted
+    /// without a Dijkstra path.
+    fn check_reachable(
+        &self,
+        sc: &Scenario,
+        label: &str,
+        layer: &StaticLayer,
+    ) -> Result<(), EnvSpecError> {
+        if self.global != GlobalPlannerKind::Dijkstra && sc.min_path_length_ratio <= 0.0 {
+            return Ok(());
+        }
+        let regions = nav_global::Regions::of(&layer.inflated);
+        let any = sc.start_candidates.iter().any(|s| {
+            sc.goal_candidates
+                .iter()
+                .any(|g| regions.connected(Vec2::new(s[0], s[1]), Vec2::new(g[0], g[1])))
+        });
+        if any {
+            return Ok(());
+        }
+        Err(EnvSpecError::Unreachable {
+            scenario: sc.name.clone(),
+            label: label.to_owned(),
+            starts: sc.start_candidates.len(),
+            goals: sc.goal_candidates.len(),
+        })
+    }
+
     /// [`EnvSpec::resolve`] with the error about the setting that gave the map: `scenario`
     /// (with the file) when a scenario file is given, else `map`.
     ///

@@ -15,6 +15,63 @@ use replan_strategies::{OracleSpec, StrategySpec, parse_strategy_list, spec_sett
 
 use crate::error::{ArgError, Result};
 use crate::spec::ResolvedEnv;
+use crate::vector::check_threads;
+
+/// Most seeds one evaluation takes: `replan eval`'s cap on episodes per cell
+/// (`replan_run::MAX_EPISODES`), which the bindings do not depend on. docs/limits.md.
+pub const MAX_SEEDS: usize = 1_000_000;
+
+/// Most maps one evaluation takes (a sanity bound: each map loads its own static layer).
+pub const MAX_MAPS: usize = 64;
+
+/// Checks the `map` list as `replan eval --map` does: each map once (`16` and `" 16"` are
+/// one map), at most [`MAX_MAPS`].
+///
+/// # Errors
+/// [`ArgError`] on `map`, with the CLI's wording (`16 listed twice`).
+pub fn check_maps(maps: &[String]) -> Result<(), ArgError> {
+    if maps.len() > MAX_MAPS {
+        return Err(ArgError::new(
+            "map",
+            format!("{} maps: expected at most {MAX_MAPS}", maps.len()),
+        ));
+    }
+    let keys: Vec<_> = maps
+        .iter()
+        .map(|m| replan_pomdp::map_ref_from_arg(m.trim()))
+        .collect();
+    for (i, k) in keys.iter().enumerate() {
+        if keys[..i].contains(k) {
+            return Err(ArgError::new(
+                "map",
+                format!("{} listed twice", maps[i].trim()),
+            ));
+        }
+    }
+    Ok(())
+}
+
+/// Checks `seeds` as an experiment file's `seeds` are checked: each seed once, at least one,
+/// at most [`MAX_SEEDS`].
+///
+/// # Errors
+/// [`ArgError`] on `seeds`, with the experiment file's wording (`seed 3 listed twice`).
+pub fn check_seeds(seeds: &[u64]) -> Result<(), ArgError> {
+    if seeds.is_empty() {
+        return Err(ArgError::new("seeds", "expected at least one seed"));
+    }
+    if seeds.len() > MAX_SEEDS {
+        return Err(ArgError::new(
+            "seeds",
+            format!("{} seeds: expected at most {MAX_SEEDS}", seeds.len()),
+        ));
+    }
+    let mut seen = std::collections::HashSet::with_capacity(seeds.len());
+    if let Some(dup) = seeds.iter().find(|s| !seen.insert(**s)) {
+        return Err(ArgError::new("seeds", format!("seed {dup} listed twice")));
+    }
+    Ok(())
+}
 
 /// One evaluated strategy: its label in the tables and a factory of one policy per worker.
 pub struct Candidate<'a> {
@@ -102,16 +159,16 @@ pub fn model_candidate(path: &Path) -> Result<Candidate<'static>, ArgError> {
 /// and summarises like `replan eval`.
 ///
 /// # Errors
-/// [`ArgError`] for no seeds, no candidates or `threads` = 0; the first environment error.
+/// [`ArgError`] for no seeds, a seed given twice or more than [`MAX_SEEDS`], no candidates,
+/// `threads` of 0 or above [`crate::vector::MAX_THREADS`]; the first environment error.
 pub fn evaluate(
     envs: &[ResolvedEnv],
     candidates: &[Candidate<'_>],
     seeds: &[u64],
     threads: Option<usize>,
 ) -> Result<EvalOutput> {
-    if seeds.is_empty() {
-        return Err(ArgError::new("seeds", "expected at least one seed").into());
-    }
+    check_seeds(seeds)?;
+    check_threads(threads)?;
     for env in envs {
         for &s in seeds {
             env.check_seed("seeds", s)?;
@@ -123,9 +180,6 @@ pub fn evaluate(
             "nothing to evaluate: give strategy names, a policy or a model",
         )
         .into());
-    }
-    if threads == Some(0) {
-        return Err(ArgError::new("threads", "expected at least 1").into());
     }
     let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
     let pool = rayon::ThreadPoolBuilder::new()
@@ -210,7 +264,45 @@ mod tests {
         assert_eq!(a.summaries.len(), 1);
         assert!(a.table_markdown.contains("time-based"));
         assert!(
-            matches!(evaluate(&[env], &c, &[], None), Err(crate::Error::Arg(e)) if e.arg == "seeds")
+            matches!(evaluate(std::slice::from_ref(&env), &c, &[], None), Err(crate::Error::Arg(e)) if e.arg == "seeds")
+        );
+        let e = evaluate(std::slice::from_ref(&env), &c, &[3, 1, 3], None).unwrap_err();
+        assert_eq!(e.to_string(), "seeds: seed 3 listed twice");
+        let e = evaluate(&[env], &c, &[0], Some(100_000)).unwrap_err();
+        assert_eq!(e.to_string(), "threads: 100000: expected at most 1024");
+    }
+
+    #[test]
+    fn maps_and_seeds_follow_the_clis_rules() {
+        let m = |v: &[&str]| check_maps(&v.iter().map(|s| s.to_string()).collect::<Vec<_>>());
+        assert!(m(&["16", "9", "maps/a.yaml"]).is_ok());
+        assert_eq!(
+            m(&["16", "9", "16"]).unwrap_err().to_string(),
+            "map: 16 listed twice"
+        );
+        assert_eq!(
+            m(&["16", " 16"]).unwrap_err().to_string(),
+            "map: 16 listed twice"
+        );
+        assert_eq!(
+            m(&["a.yaml", "a.yaml"]).unwrap_err().to_string(),
+            "map: a.yaml listed twice"
+        );
+        let many: Vec<String> = (0..=MAX_MAPS).map(|k| format!("m{k}.yaml")).collect();
+        assert!(
+            check_maps(&many)
+                .unwrap_err()
+                .to_string()
+                .contains("at most 64")
+        );
+        assert!(check_seeds(&[0, 1, 2]).is_ok());
+        assert!(check_seeds(&[]).is_err());
+        let big: Vec<u64> = (0..=MAX_SEEDS as u64).collect();
+        assert!(
+            check_seeds(&big)
+                .unwrap_err()
+                .to_string()
+                .contains("at most 1000000"),
         );
     }
 }

@@ -108,7 +108,9 @@ impl EnvArgs {
     /// are `scenario`, the rest (the map does not load, is too small, or is not the file's) `map`.
     fn arg_error(&self, e: EnvSpecError) -> ArgError {
         match e {
-            EnvSpecError::Scenario(_) | EnvSpecError::OutsideMap { .. }
+            EnvSpecError::Scenario(_)
+            | EnvSpecError::OutsideMap { .. }
+            | EnvSpecError::Unreachable { .. }
                 if self.scenario.is_some() =>
             {
                 ArgError::new("scenario", e)

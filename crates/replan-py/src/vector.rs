@@ -31,6 +31,31 @@ pub struct StepBuffers<'a> {
     pub truncated: &'a mut [bool],
 }
 
+/// Most environments one [`VecCore`] holds: each keeps its own costmaps and planners (some
+/// megabytes), so a typo of `10**6` would allocate until the OS kills the interpreter. The
+/// DQN trainer's own cap (`replan_dqn::MAX_ENVS`) is lower; a vector env of the bindings also
+/// serves evaluation and data collection. docs/limits.md.
+pub const MAX_ENVS: usize = 4096;
+
+/// Most worker threads of a vector env or an evaluation: the CLI's cap (`replan_run::MAX_THREADS`,
+/// the `threads` setting), which the bindings do not depend on. docs/limits.md.
+pub const MAX_THREADS: usize = 1024;
+
+/// Checks a `threads` argument against [`MAX_THREADS`] (0 is refused too).
+///
+/// # Errors
+/// [`ArgError`] on `threads`.
+pub fn check_threads(threads: Option<usize>) -> Result<(), ArgError> {
+    match threads {
+        Some(0) => Err(ArgError::new("threads", "expected at least 1")),
+        Some(n) if n > MAX_THREADS => Err(ArgError::new(
+            "threads",
+            format!("{n}: expected at most {MAX_THREADS}"),
+        )),
+        _ => Ok(()),
+    }
+}
+
 /// The vectorised environment's state.
 pub struct VecCore {
     envs: Vec<GymEnv>,
@@ -43,14 +68,20 @@ impl VecCore {
     /// (default: one per env, at most the available cores).
     ///
     /// # Errors
-    /// [`ArgError`] for `num_envs` or `threads` of 0.
+    /// [`ArgError`] for `num_envs` of 0 or above [`MAX_ENVS`], `threads` of 0 or above
+    /// [`MAX_THREADS`].
     pub fn new(spec: &ResolvedEnv, num_envs: usize, threads: Option<usize>) -> Result<Self> {
         if num_envs == 0 {
             return Err(ArgError::new("num_envs", "expected at least 1").into());
         }
-        if threads == Some(0) {
-            return Err(ArgError::new("threads", "expected at least 1").into());
+        if num_envs > MAX_ENVS {
+            return Err(ArgError::new(
+                "num_envs",
+                format!("{num_envs}: expected at most {MAX_ENVS}"),
+            )
+            .into());
         }
+        check_threads(threads)?;
         let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
         let threads = threads.unwrap_or_else(|| num_envs.min(cores));
         let pool = rayon::ThreadPoolBuilder::new()
@@ -265,6 +296,22 @@ mod tests {
         let spec = EnvArgs::default().resolve().unwrap();
         assert!(
             matches!(VecCore::new(&spec, 0, None), Err(crate::Error::Arg(a)) if a.arg == "num_envs")
+        );
+        // Refused before anything is allocated or spawned.
+        let e = VecCore::new(&spec, MAX_ENVS + 1, None).err().unwrap();
+        assert!(
+            e.to_string()
+                .starts_with("num_envs: 4097: expected at most 4096"),
+            "{e}"
+        );
+        let e = VecCore::new(&spec, 2, Some(MAX_THREADS + 1)).err().unwrap();
+        assert!(
+            e.to_string()
+                .starts_with("threads: 1025: expected at most 1024"),
+            "{e}"
+        );
+        assert!(
+            matches!(VecCore::new(&spec, 2, Some(0)), Err(crate::Error::Arg(a)) if a.arg == "threads")
         );
         let mut v = VecCore::new(&spec, 2, None).unwrap();
         let mut b = Bufs::new(2);

@@ -8,7 +8,7 @@ use std::time::Instant;
 use replan_pomdp::{EnvConfig, EnvSpec, ResolvedEnv};
 use serde::Serialize;
 
-use crate::eval_job::{OutDir, StrategyRow, check_seed_range, row_factory};
+use crate::eval_job::{OutDir, StrategyRow, check_seed_range, row_factory, seed_range};
 use crate::job::{JobError, Reporter};
 use crate::settings::Settings;
 use replan_eval::Cell;
@@ -138,7 +138,7 @@ impl CounterfactualJob {
             horizon: self.horizon,
             reuse_played: self.reuse_played,
         };
-        let seeds: Vec<u64> = (self.seed..self.seed + self.episodes).collect();
+        let seeds: Vec<u64> = seed_range(self.seed, self.episodes);
         reporter.begin(
             self.episodes,
             &format!("map {} {}", env.label, self.strategy.label),
@@ -252,7 +252,7 @@ impl DatasetJob {
         let env = resolve(&self.env)?;
         let continuation = row_factory(&self.oracle, reporter)?;
         let cell = cell(&env, &self.oracle.label);
-        let seeds: Vec<u64> = (self.seed..self.seed + self.episodes).collect();
+        let seeds: Vec<u64> = seed_range(self.seed, self.episodes);
         reporter.begin(
             self.episodes,
             &format!("map {} {}", env.label, self.oracle.label),

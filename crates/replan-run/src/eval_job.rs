@@ -101,8 +101,11 @@ pub(crate) fn row_factory(
     policy_factory(&row.policy, &model, &no_trained, reporter)
 }
 
-/// Checks a seed range: at least one and at most [`MAX_EPISODES`] episodes, no overflow.
-/// `what` names the inputs in the message (e.g. `--seed/--episodes`).
+/// Checks a seed range: at least one and at most [`MAX_EPISODES`] episodes, the last seed
+/// (`seed + episodes - 1`) at most 2^64 - 1. `what` names the inputs in the message (e.g.
+/// `--seed/--episodes`). Every subcommand's episode count passes here (eval, scenarios,
+/// dataset, counterfactual, sweep and tune overrides), so the cap is stated once:
+/// docs/limits.md.
 ///
 /// # Errors
 /// [`JobError::Input`].
@@ -117,13 +120,20 @@ pub fn check_seed_range(seed: u64, episodes: u64, what: &str) -> Result<(), JobE
             "{what}: {episodes} episodes per cell is more than {MAX_EPISODES}"
         )));
     }
-    if seed.checked_add(episodes).is_none() {
+    if seed.checked_add(episodes - 1).is_none() {
         return Err(JobError::Input(format!(
-            "{what}: seeds {seed} + {episodes} episodes overflow u64 (the last seed must be at most {})",
-            u64::MAX
+            "{what}: the last seed {seed} + {episodes} - 1 is past {}; from seed {seed} at most {} episodes fit",
+            u64::MAX,
+            u64::MAX - seed + 1
         )));
     }
     Ok(())
+}
+
+/// The seeds `seed, seed + 1, .., seed + episodes - 1` of a range [`check_seed_range`] accepted
+/// (written so that a range ending at 2^64 - 1 does not overflow).
+pub fn seed_range(seed: u64, episodes: u64) -> Vec<u64> {
+    (0..episodes).map(|k| seed + k).collect()
 }
 
 /// One cell ready to run: its environment, its row label and its policy.
@@ -262,7 +272,7 @@ impl EvalJob {
     fn seeds(&self, envs: &[ResolvedEnv]) -> Result<Vec<u64>, JobError> {
         let sets: Vec<Vec<u64>> = envs.iter().filter_map(ResolvedEnv::set_seeds).collect();
         let seeds = match sets.as_slice() {
-            [] => (self.seed..self.seed + self.episodes).collect(),
+            [] => seed_range(self.seed, self.episodes),
             [set] if envs.len() == 1 => {
                 if set.first() != Some(&self.seed) || set.len() as u64 != self.episodes {
                     return Err(JobError::Input(format!(
@@ -419,6 +429,11 @@ mod tests {
         };
         assert!(run(&job(u64::MAX, 2, 1)).contains("overflow"));
         assert!(run(&job(0, MAX_EPISODES + 1, 1)).contains("more than"));
+        assert!(check_seed_range(u64::MAX, 1, "s").is_ok());
+        assert_eq!(seed_range(u64::MAX - 1, 2), [u64::MAX - 1, u64::MAX]);
+        let e = check_seed_range(u64::MAX, 2, "⟨seed⟩/⟨episodes⟩").unwrap_err();
+        assert!(e.to_string().contains("at most 1 episodes fit"), "{e}");
+        assert!(check_seed_range(0, MAX_EPISODES, "s").is_ok());
         assert!(run(&job(0, 0, 1)).contains("at least 1"));
         assert!(run(&job(0, 1, 2)).contains("same table label \"16\""));
         assert!(run(&job(0, 1, 0)).contains("at least one map"));

@@ -532,7 +532,7 @@ pub struct EvalJobSpec {
 impl EvalJobSpec {
     /// The episode seeds of the job.
     pub fn seeds(&self) -> Vec<u64> {
-        (self.seed0..self.seed0 + self.episodes).collect()
+        crate::eval_job::seed_range(self.seed0, self.episodes)
     }
 }
 

@@ -35,7 +35,7 @@ pub use crate::cf_job::{
 };
 pub use crate::eval_job::{
     CellRuns, EvalJob, EvalReport, MAX_EPISODES, OutDir, PreparedCell, StrategyRow,
-    check_seed_range, run_cells, write_results,
+    check_seed_range, run_cells, seed_range, write_results,
 };
 pub use crate::eval_request::{
     DEFAULT_EPISODES, DEFAULT_STRATEGY, EvalRequest, default_out, single_env,
@@ -47,7 +47,7 @@ pub use crate::job::{
     TrainReport, TrainRun, named_policy, policy_factory, rule_factory,
 };
 pub use crate::rows::{one_strategy_row, strategy_rows};
-pub use crate::scenario_export::draw_scenario_set;
+pub use crate::scenario_export::{check_set_range, draw_scenario_set, set_file_text};
 pub use crate::settings::{Setting, Settings, Source};
 pub use crate::sweep_run::{MAX_TRAIN_TIMESTEPS, SweepConfig, SweepReport, run_sweep};
 pub use crate::table_job::{TableOutput, TableRequest};

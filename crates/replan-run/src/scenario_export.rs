@@ -3,10 +3,46 @@
 
 use std::sync::Arc;
 
-use nav_agents::{MapRef, Scenario, ScenarioSet, SetEpisode};
+use nav_agents::{
+    MAX_SET_BYTES, MAX_SET_EPISODES, MapRef, Scenario, ScenarioSet, SetEpisode, map_fingerprint,
+};
 use nav_world::StaticLayer;
 use rayon::prelude::*;
 use replan_pomdp::{EnvConfig, EnvError, ReplanEnv};
+
+use crate::eval_job::check_seed_range;
+use crate::job::JobError;
+
+/// Checks the seed range of `replan scenarios`: a seed range of an evaluation
+/// ([`check_seed_range`]) that a set file can hold ([`MAX_SET_EPISODES`]).
+///
+/// # Errors
+/// [`JobError::Input`] naming `⟨seed⟩`/`⟨episodes⟩`.
+pub fn check_set_range(seed: u64, episodes: u64) -> Result<(), JobError> {
+    check_seed_range(seed, episodes, "⟨seed⟩/⟨episodes⟩")?;
+    if episodes > MAX_SET_EPISODES as u64 {
+        return Err(JobError::Input(format!(
+            "⟨episodes⟩: {episodes}: a scenario set holds at most {MAX_SET_EPISODES} episodes"
+        )));
+    }
+    Ok(())
+}
+
+/// The file text of `set`, refused when it would be larger than a set file may be
+/// ([`MAX_SET_BYTES`]), so that every written set reads back.
+///
+/// # Errors
+/// [`JobError::Input`] naming `⟨episodes⟩`.
+pub fn set_file_text(set: &ScenarioSet) -> Result<String, JobError> {
+    let text = set.to_toml_string();
+    if text.len() as u64 > MAX_SET_BYTES {
+        return Err(JobError::Input(format!(
+            "⟨episodes⟩: the set would take {} bytes, more than a scenario set file may hold ({MAX_SET_BYTES}); draw fewer episodes",
+            text.len()
+        )));
+    }
+    Ok(text)
+}
 
 /// The feasibility loop's accepted scenario of every seed of `seeds`, in that order.
 /// `on_seed` is called after each (progress bars).
@@ -45,6 +81,8 @@ pub fn draw_scenario_set(
     Ok(ScenarioSet {
         map,
         rng: env.rng.name().to_owned(),
+        // The layer's grid is the loaded map's: evaluation checks the set against it.
+        map_fingerprint: Some(map_fingerprint(&layer.grid)),
         episodes: episodes.into_iter().collect::<Result<_, _>>()?,
     })
 }

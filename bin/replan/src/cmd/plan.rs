@@ -8,6 +8,7 @@ use nav_global::{build_global, path_length, smoothed_length};
 use serde::Serialize;
 
 use super::{Common, parse_point};
+use crate::failure::bad_input;
 use crate::output::{print_json, print_text};
 
 #[derive(Debug, Args)]
@@ -65,16 +66,26 @@ pub fn run(a: PlanArgs, _common: &Common) -> Result<()> {
         plan_ms,
     };
     if a.json {
-        print_json(&r)
+        print_json(&r)?;
     } else if ok {
         print_text(&format!(
             "{} on map {}: {} points, raw {:.2} m, smoothed {:.2} m, {:.3} ms",
             kind, map.label, r.points, r.raw_length_m, r.smoothed_length_m, r.plan_ms
-        ))
-    } else {
-        print_text(&format!(
-            "{} on map {}: no path ({:.3} ms)",
-            kind, map.label, r.plan_ms
-        ))
+        ))?;
     }
+    if ok {
+        return Ok(());
+    }
+    // No path: the user's goal is unreachable (exit 2), or a sampling planner missed it (1).
+    if !nav_global::reachable(&layer.inflated, a.from, a.to) {
+        return Err(bad_input(format!(
+            "--to {},{}: unreachable from --from {},{} on map {} (walled off on the static map, inflated by 1.1 m)",
+            a.to.x, a.to.y, a.from.x, a.from.y, map.label
+        )));
+    }
+    Err(anyhow::anyhow!(
+        "{kind} on map {}: no path found in {:.3} ms although the goal is reachable (try another --seed)",
+        map.label,
+        r.plan_ms
+    ))
 }

@@ -11,7 +11,7 @@ use replan_run::draw_scenario_set;
 use super::Common;
 use super::env_args::EnvArgs;
 use super::threads::env_pool;
-use crate::failure::{bad_input, setting_error};
+use crate::failure::{bad_input, job_error, setting_error};
 use crate::output::{print_text, progress};
 
 #[derive(Debug, Args)]
@@ -33,13 +33,7 @@ pub struct ScenariosArgs {
 }
 
 pub fn run(a: ScenariosArgs, common: &Common) -> Result<()> {
-    if a.episodes == 0 {
-        return Err(bad_input("--episodes: expected at least 1"));
-    }
-    let end = a
-        .seed
-        .checked_add(a.episodes)
-        .ok_or_else(|| bad_input("--seed + --episodes overflows u64"))?;
+    replan_run::check_set_range(a.seed, a.episodes).map_err(job_error)?;
     if a.out.exists() && !a.force {
         return Err(bad_input(format!(
             "--out {}: file exists (pass --force to overwrite it)",
@@ -51,7 +45,7 @@ pub fn run(a: ScenariosArgs, common: &Common) -> Result<()> {
     let rng = spec.rng;
     let resolved = spec.resolve_named().map_err(setting_error)?;
     let (map, scenario, env) = (&resolved.map, &resolved.scenario, &resolved.config);
-    let seeds: Vec<u64> = (a.seed..end).collect();
+    let seeds = replan_run::seed_range(a.seed, a.episodes);
     let pool = env_pool(common.threads)?;
     let bar = progress(a.episodes, "scenarios", common.quiet);
     let set = draw_scenario_set(
@@ -64,13 +58,14 @@ pub fn run(a: ScenariosArgs, common: &Common) -> Result<()> {
         &|| bar.inc(1),
     )?;
     bar.finish_and_clear();
-    write_atomic(&a.out, set.to_toml_string().as_bytes())?;
+    let text = replan_run::set_file_text(&set).map_err(job_error)?;
+    write_atomic(&a.out, text.as_bytes())?;
     print_text(&format!(
         "{} scenarios of map {} (seeds {}..={}, rng {rng}) in {}",
         set.episodes.len(),
         map.label,
         a.seed,
-        end - 1,
+        a.seed + (a.episodes - 1),
         a.out.display()
     ))
 }

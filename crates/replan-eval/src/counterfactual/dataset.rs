@@ -72,9 +72,11 @@ fn csv_bytes(rows: &[LabelledDecision]) -> Vec<u8> {
             let _ = write!(text, ",{x}");
         }
         let d = &r.decision_info;
+        // The values too in shortest round-trip form (docs/metrics.md §2a): they read back
+        // bit for bit, as the .npz's float64 arrays do.
         let _ = writeln!(
             text,
-            ",{},{},{:.6},{:.6}",
+            ",{},{},{},{}",
             d.action.index(),
             d.continuation_action.index(),
             d.values[0].value,
@@ -193,6 +195,48 @@ mod tests {
                 .unwrap()
                 .contains("'shape': (5,)")
         );
+    }
+
+    #[test]
+    fn csv_values_read_back_bit_for_bit() {
+        use replan_pomdp::{Action, BranchEnd, BranchValue};
+        let value = |v: f64| BranchValue {
+            end: BranchEnd::Horizon,
+            value: v,
+            togo_m: 0.0,
+            end_control_step: 0,
+            end_decision: 0,
+        };
+        let (keep, replan) = (0.1 + 0.2, 1.0 / 3.0 * 1e-7);
+        let row = LabelledDecision {
+            seed: 7,
+            decision: 2,
+            obs: [0.1; OBS_DIM],
+            decision_info: super::super::oracle::OracleDecision {
+                action: Action::Replan,
+                continuation_action: Action::Keep,
+                values: [value(keep), value(replan)],
+            },
+        };
+        let text = String::from_utf8(csv_bytes(&[row])).unwrap();
+        let fields: Vec<&str> = text.lines().nth(1).unwrap().split(',').collect();
+        let back: Vec<f64> = fields[fields.len() - 2..]
+            .iter()
+            .map(|f| f.parse().unwrap())
+            .collect();
+        assert_eq!(
+            back[0].to_bits(),
+            keep.to_bits(),
+            "{}",
+            fields[fields.len() - 2]
+        );
+        assert_eq!(
+            back[1].to_bits(),
+            replan.to_bits(),
+            "{}",
+            fields[fields.len() - 1]
+        );
+        assert_eq!(fields[2].parse::<f32>().unwrap(), 0.1f32);
     }
 
     #[test]

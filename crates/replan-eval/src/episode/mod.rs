@@ -10,4 +10,4 @@ pub use self::record::{CONTROL_DT_S, EpisodeRecord, Outcome, RawEpisode, TimingR
 pub use self::runner::{
     Cell, DEFAULT_EPISODES, EpisodeRun, PolicyFactory, episode_record, run_cell, run_episode,
 };
-pub use self::scores::{sgt_code, sgt_paper, spl};
+pub use self::scores::{sgt_code, sgt_episode, sgt_paper, spl};

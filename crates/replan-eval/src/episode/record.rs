@@ -5,7 +5,7 @@
 
 use serde::{Deserialize, Serialize};
 
-use super::scores::{sgt_code, sgt_paper, spl};
+use super::scores::{sgt_episode, sgt_paper, spl};
 
 pub use replan_pomdp::CONTROL_DT_S;
 /// How an episode ended (the simulator's own decision, one rule for both crates).
@@ -72,7 +72,7 @@ pub struct EpisodeRecord {
     pub ol_m: f64,
     /// Actual travelled length AL, metres.
     pub al_m: f64,
-    /// The code's SGT (see [`sgt_code`]): in {0} U [0.25, 1].
+    /// The code's SGT (see [`sgt_episode`]): in {0} U [0.25, 1].
     pub sgt: f64,
     /// The paper's SGT with alpha = 4, beta = 8 (see [`sgt_paper`]): in {0} U [0.125, 0.25].
     pub sgt_paper: f64,
@@ -99,7 +99,7 @@ impl EpisodeRecord {
     pub fn with_elapsed(raw: RawEpisode, at_s: f64) -> EpisodeRecord {
         let outcome = Outcome::from_flags(raw.reached_goal, raw.collided);
         EpisodeRecord {
-            sgt: sgt_code(raw.collided, at_s, raw.ot_s),
+            sgt: sgt_episode(raw.reached_goal, raw.collided, at_s, raw.ot_s),
             sgt_paper: sgt_paper(raw.reached_goal, raw.collided, at_s, raw.ot_s),
             spl: spl(raw.reached_goal, raw.ol_m, raw.al_m),
             seed: raw.seed,

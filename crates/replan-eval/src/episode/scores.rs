@@ -6,6 +6,19 @@
 
 pub use replan_pomdp::reward::sgt_code;
 
+/// The code's SGT of a finished episode, as the metrics report it: [`sgt_code`], except that a
+/// time-out that ended before its optimal time (AT <= OT: the time limit is shorter than the
+/// optimal path takes, e.g. 50 s on a 90 m map) scores the time-out floor 0.25, not the
+/// 1 the clip to [OT, 4 OT] would give. The original's 25 m maps never meet the case (their
+/// OT is below 25 s), so their numbers are the original's (docs/fidelity.md).
+pub fn sgt_episode(reached_goal: bool, collided: bool, at_s: f64, ot_s: f64) -> f64 {
+    let timed_out = !reached_goal && !collided;
+    if timed_out && at_s <= ot_s && ot_s.is_finite() && ot_s > 0.0 {
+        return 0.25;
+    }
+    sgt_code(collided, at_s, ot_s)
+}
+
 /// The paper's SGT, equation (1) of the paper with its stated alpha = 4, beta = 8:
 ///
 /// `sgt_paper = 1_suc * OT / clip(AT, alpha OT, beta OT) = 1_suc * OT / clip(AT, 4 OT, 8 OT)`,
@@ -53,6 +66,21 @@ mod tests {
         assert_eq!(sgt_code(true, 20.0, 10.0), 0.0);
         assert_eq!(sgt_code(false, 20.0, 0.0), 0.0);
         assert_eq!(sgt_code(false, 20.0, f64::NAN), 0.0);
+    }
+
+    #[test]
+    fn a_time_out_before_the_optimal_time_is_not_a_perfect_score() {
+        // 50 s limit, OT 60 s (a 90 m map): a time-out, never SGT 1
+        assert_eq!(sgt_episode(false, false, 50.0, 60.0), 0.25);
+        assert_eq!(sgt_episode(false, false, 60.0, 60.0), 0.25);
+        // the original's time-outs (AT > OT) and successes are unchanged
+        assert_eq!(sgt_episode(false, false, 50.0, 20.0), 0.4);
+        assert_eq!(sgt_episode(false, false, 50.0, 10.0), 0.25);
+        assert_eq!(sgt_episode(true, false, 5.0, 10.0), 1.0);
+        assert_eq!(sgt_episode(true, false, 20.0, 10.0), 0.5);
+        assert_eq!(sgt_episode(false, true, 20.0, 60.0), 0.0);
+        assert_eq!(sgt_episode(false, false, 20.0, f64::NAN), 0.0);
+        assert_eq!(sgt_episode(false, false, 20.0, 0.0), 0.0);
     }
 
     #[test]

@@ -38,9 +38,11 @@ pub fn map_arg(obj: &Bound<'_, PyAny>) -> Result<String, ArgError> {
 /// One map or a list/tuple of maps.
 pub fn maps_arg(obj: &Bound<'_, PyAny>) -> Result<Vec<String>, ArgError> {
     if obj.is_instance_of::<PyList>() || obj.is_instance_of::<PyTuple>() {
+        // One past the cap is enough for check_maps to refuse a huge list.
         let maps = obj
             .try_iter()
             .map_err(|e| ArgError::new("map", e))?
+            .take(crate::eval::MAX_MAPS + 1)
             .map(|m| map_arg(&m.map_err(|e| ArgError::new("map", e))?))
             .collect::<Result<Vec<_>, _>>()?;
         if maps.is_empty() {

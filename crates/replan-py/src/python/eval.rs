@@ -11,7 +11,10 @@ use replan_pomdp::{Action, PolicyContext, ReplanPolicy};
 use super::args::{env_args, maps_arg, opt_count_arg, seed_arg};
 use super::to_py;
 use crate::error::ArgError;
-use crate::eval::{Candidate, evaluate as run_evaluation, model_candidate, rule_candidates};
+use crate::eval::{
+    Candidate, MAX_SEEDS, check_maps, check_seeds, evaluate as run_evaluation, model_candidate,
+    rule_candidates,
+};
 
 /// A Python callable `obs -> action` as a replanning policy. It is called from the evaluation's
 /// worker threads, one call at a time (each call attaches to the interpreter). The first
@@ -143,7 +146,11 @@ pub fn evaluate(
     let policy = policy.filter(|p| !p.is_none());
     let threads = opt_count_arg("threads", threads).map_err(to_py)?;
     let maps = match map {
-        Some(m) if !m.is_none() => maps_arg(m).map_err(to_py)?.into_iter().map(Some).collect(),
+        Some(m) if !m.is_none() => {
+            let maps = maps_arg(m).map_err(to_py)?;
+            check_maps(&maps).map_err(to_py)?;
+            maps.into_iter().map(Some).collect()
+        }
         _ => vec![None],
     };
     let envs = maps
@@ -191,12 +198,25 @@ pub fn evaluate(
     }
     let seeds: Vec<u64> = match seeds.filter(|s| !s.is_none()) {
         None => (0..replan_eval::DEFAULT_EPISODES).collect(),
+        // At most one past the cap is read, so an endless iterable (itertools.count()) is
+        // refused instead of filling memory.
         Some(s) => s
             .try_iter()
             .map_err(|_| to_py(ArgError::new("seeds", "expected an iterable of integers")))?
+            .take(MAX_SEEDS + 1)
             .map(|x| seed_arg("seeds", &x?).map_err(to_py))
             .collect::<PyResult<_>>()?,
     };
+    check_seeds(&seeds).map_err(|e| {
+        to_py(if seeds.len() > MAX_SEEDS {
+            ArgError::new(
+                "seeds",
+                format!("more than {MAX_SEEDS} seeds: expected at most {MAX_SEEDS}"),
+            )
+        } else {
+            e
+        })
+    })?;
     let out = py.detach(|| run_evaluation(&envs, &candidates, &seeds, threads));
     if let Some(e) = error.lock().ok().and_then(|mut e| e.take()) {
         return Err(e);
