@@ -121,7 +121,7 @@ fn episode_counts_past_the_limit_are_refused_everywhere() {
     // within the cell cap, above what a scenario set holds
     bad(
         &replan(&["scenarios", "--episodes", "200000", "--out", p(&set)]),
-        &["--episodes", "at most 100000"],
+        &["--episodes", "at most 10000"],
     );
     assert!(!set.exists() && !out.exists() && !data.exists());
 }
@@ -327,7 +327,7 @@ fn scenario_sets_are_checked_against_their_map_and_the_caps() {
         ));
     }
     let (o, out) = eval("long.toml", &long);
-    bad(&o, &["long.toml", "more than 100000 episodes"]);
+    bad(&o, &["long.toml", "more than 10000 episodes"]);
     assert!(!out.exists());
 }
 

@@ -26,11 +26,13 @@ use crate::scenario::MAX_OBSTACLES;
 use nav_world::{OccupancyGrid, Pose, Vec2};
 
 /// Most episodes a scenario set holds (`replan scenarios --episodes` too). docs/limits.md.
-pub const MAX_SET_EPISODES: usize = 100_000;
+pub const MAX_SET_EPISODES: usize = 10_000;
 
-/// Largest scenario set file read, bytes (256 MiB: 100,000 episodes of 10 obstacles take
-/// about 200 MB). The file is refused before it is parsed. docs/limits.md.
-pub const MAX_SET_BYTES: u64 = 256 << 20;
+/// Largest scenario set file read, bytes (32 MiB; 10,000 episodes of the paper's 10 obstacles
+/// take 22 MB). Parsing takes about 22 times the file's size in memory (measured: 490 MB for
+/// 22 MB), so this bounds a set's parse below 1 GB. A larger file is refused unread.
+/// docs/limits.md.
+pub const MAX_SET_BYTES: u64 = 32 << 20;
 
 /// The fingerprint of a map's occupancy grid as a set stores it (`map_fingerprint`): FNV-1a
 /// (64 bit) over the grid's size, resolution, origin and cells, as `fnv1a64:<16 hex digits>`.
@@ -273,7 +275,7 @@ impl ScenarioSet {
                 path: path.to_path_buf(),
                 field: "(file)".into(),
                 problem: format!(
-                    "larger than {MAX_SET_BYTES} bytes (256 MiB), the limit of a scenario set"
+                    "larger than {MAX_SET_BYTES} bytes (32 MiB), the limit of a scenario set"
                 ),
             });
         }
@@ -529,7 +531,7 @@ mod tests {
             .collect();
         let e = s.validate(Path::new("s.toml")).unwrap_err().to_string();
         assert!(
-            e.contains("100001 episodes: a scenario set holds at most 100000"),
+            e.contains("10001 episodes: a scenario set holds at most 10000"),
             "{e}"
         );
     }
@@ -547,7 +549,7 @@ mod tests {
         let one = "[[episodes]]\nseed = 1\nstart = [1.0, 1.0, 0.0]\ngoal = [2.0, 2.0]\n";
         let long = format!("map = 16\n{}", one.repeat(MAX_SET_EPISODES + 1));
         let e = ScenarioSet::from_toml_str(&long).unwrap_err().to_string();
-        assert!(e.contains("more than 100000 episodes"), "{e}");
+        assert!(e.contains("more than 10000 episodes"), "{e}");
     }
 
     #[test]
@@ -561,7 +563,7 @@ mod tests {
             .unwrap();
         let e = ScenarioSet::from_toml_file(&p).unwrap_err().to_string();
         assert!(
-            e.contains("huge.toml") && e.contains("larger than 268435456 bytes"),
+            e.contains("huge.toml") && e.contains("larger than 33554432 bytes"),
             "{e}"
         );
     }
@@ -590,9 +592,12 @@ mod tests {
         let mut off = sample();
         off.episodes[0].goal = [100.0, -50.0];
         let e = off.check_map(p, &b16, &fp16).unwrap_err().to_string();
-        assert_eq!(
-            e,
-            "scenario file set.toml: field `episodes[0].goal`: [100, -50] lies outside map 16 (x in [0, 25], y in [0, 25] m)"
+        // (the float32 resolution makes the floor 25.00000037 m wide)
+        assert!(
+            e.starts_with(
+                "scenario file set.toml: field `episodes[0].goal`: [100, -50] lies outside map 16 (x in [0, 25.0000"
+            ),
+            "{e}"
         );
         let mut off = sample();
         off.episodes[0].start[1] = 25.5;
