@@ -146,7 +146,7 @@ fn the_last_seed_may_be_2_pow_64_minus_1() {
         p(&out),
     ]));
     let csv = std::fs::read_to_string(out.join("episodes.csv")).unwrap();
-    assert_eq!(column(&csv, "seed"), [max.clone()]);
+    assert_eq!(column(&csv, "seed"), [max.as_str()]);
     let e = bad(
         &replan(&[
             "eval",

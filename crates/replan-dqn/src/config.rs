@@ -418,7 +418,7 @@ impl DqnConfig {
             let above = if lo_in { v >= lo } else { v > lo };
             let below = if hi_in { v <= hi } else { v < hi };
             if !(v.is_finite() && above && below) {
-                return bad(field, &format!("{v}: {expected}"));
+                return bad(field, &format!("{v:?}: {expected}"));
             }
         }
         if self.n_step == 0 || self.n_step > MAX_N_STEP {

@@ -122,8 +122,7 @@ pub fn check_seed_range(seed: u64, episodes: u64, what: &str) -> Result<(), JobE
     }
     if seed.checked_add(episodes - 1).is_none() {
         return Err(JobError::Input(format!(
-            "{what}: the last seed {seed} + {episodes} - 1 is past {}; from seed {seed} at most {} episodes fit",
-            u64::MAX,
+            "{what}: the last seed {seed} + {episodes} - 1 overflows u64; from seed {seed} at most {} episodes fit",
             u64::MAX - seed + 1
         )));
     }
@@ -427,7 +426,7 @@ mod tests {
             assert!(!out.path.exists(), "{e} wrote the folder");
             e.to_string()
         };
-        assert!(run(&job(u64::MAX, 2, 1)).contains("overflow"));
+        assert!(run(&job(u64::MAX, 2, 1)).contains("- 1 overflows u64"));
         assert!(run(&job(0, MAX_EPISODES + 1, 1)).contains("more than"));
         assert!(check_seed_range(u64::MAX, 1, "s").is_ok());
         assert_eq!(seed_range(u64::MAX - 1, 2), [u64::MAX - 1, u64::MAX]);

@@ -172,7 +172,8 @@ pub(crate) mod tests {
     }
 
     /// The `episodes.csv` columns are this struct's fields, in order (pinned here, next to them:
-    /// a new per-episode metric adds its column to this line).
+    /// a new per-episode metric adds its column to this line). Seed 0 is a time-out at AT = OT:
+    /// SGT 0.25, not 1 (docs/fidelity.md, deviation 7).
     #[test]
     fn episodes_csv_format_is_fixed() {
         let recs: Vec<EpisodeRecord> = (0..2u64)
@@ -193,7 +194,7 @@ pub(crate) mod tests {
         let text = std::fs::read_to_string(rd.file(crate::EPISODES_FILE)).unwrap();
         let expected = "\
 seed,map,global,local,strategy,outcome,collided,at_s,ot_s,ol_m,al_m,sgt,sgt_paper,spl,nr,control_steps,failed_plans
-0,16,dijkstra,dwa,no-replan,timeout,false,15.000000,15.000000,30.000000,31.000000,1.000000,0.000000,0.000000,0,150,0
+0,16,dijkstra,dwa,no-replan,timeout,false,15.000000,15.000000,30.000000,31.000000,0.250000,0.000000,0.000000,0,150,0
 1,16,dijkstra,dwa,no-replan,success,false,18.700000,15.000000,30.000000,31.333333,0.802139,0.250000,0.957447,0,187,0
 ";
         assert_eq!(text, expected);
