@@ -31,11 +31,11 @@ pub struct StepBuffers<'a> {
     pub truncated: &'a mut [bool],
 }
 
-/// Most environments one [`VecCore`] holds: each keeps its own costmaps and planners (some
-/// megabytes), so a typo of `10**6` would allocate until the OS kills the interpreter. The
-/// DQN trainer's own cap (`replan_dqn::MAX_ENVS`) is lower; a vector env of the bindings also
-/// serves evaluation and data collection. docs/limits.md.
-pub const MAX_ENVS: usize = 4096;
+/// Most environments one [`VecCore`] holds: each keeps its own costmaps and planners (about
+/// 2 MB after a reset on 16 pillars, measured), so a typo of `10**6` would allocate until the
+/// OS kills the interpreter; 1024 (about 2 GB) is the DQN trainer's own cap
+/// (`replan_dqn::MAX_ENVS`). docs/limits.md.
+pub const MAX_ENVS: usize = 1024;
 
 /// Most worker threads of a vector env or an evaluation: the CLI's cap (`replan_run::MAX_THREADS`,
 /// the `threads` setting), which the bindings do not depend on. docs/limits.md.
@@ -301,7 +301,7 @@ mod tests {
         let e = VecCore::new(&spec, MAX_ENVS + 1, None).err().unwrap();
         assert!(
             e.to_string()
-                .starts_with("num_envs: 4097: expected at most 4096"),
+                .starts_with("num_envs: 1025: expected at most 1024"),
             "{e}"
         );
         let e = VecCore::new(&spec, 2, Some(MAX_THREADS + 1)).err().unwrap();

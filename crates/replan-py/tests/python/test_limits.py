@@ -11,8 +11,8 @@ import replan
 @pytest.mark.parametrize(
     "kwargs, message",
     [
-        (dict(num_envs=10**6, map=16), r"^num_envs: 1000000: expected at most 4096$"),
-        (dict(num_envs=4097), r"^num_envs: 4097: expected at most 4096$"),
+        (dict(num_envs=10**6, map=16), r"^num_envs: 1000000: expected at most 1024$"),
+        (dict(num_envs=1025), r"^num_envs: 1025: expected at most 1024$"),
         (dict(num_envs=2, threads=10**6), r"^threads: 1000000: expected at most 1024$"),
         (dict(num_envs=2**70), r"^num_envs: "),
     ],
