@@ -5,7 +5,7 @@
 
 use serde::{Deserialize, Serialize};
 
-use super::scores::{sgt_code, sgt_paper, spl};
+use super::scores::{sgt_episode, sgt_paper, spl};
 
 pub use replan_pomdp::CONTROL_DT_S;
 /// How an episode ended (the simulator's own decision, one rule for both crates).
@@ -72,7 +72,7 @@ pub struct EpisodeRecord {
     pub ol_m: f64,
     /// Actual travelled length AL, metres.
     pub al_m: f64,
-    /// The code's SGT (see [`sgt_code`]): in {0} U [0.25, 1].
+    /// The code's SGT (see [`sgt_episode`]): in {0} U [0.25, 1].
     pub sgt: f64,
     /// The paper's SGT with alpha = 4, beta = 8 (see [`sgt_paper`]): in {0} U [0.125, 0.25].
     pub sgt_paper: f64,
@@ -99,7 +99,7 @@ impl EpisodeRecord {
     pub fn with_elapsed(raw: RawEpisode, at_s: f64) -> EpisodeRecord {
         let outcome = Outcome::from_flags(raw.reached_goal, raw.collided);
         EpisodeRecord {
-            sgt: sgt_code(raw.collided, at_s, raw.ot_s),
+            sgt: sgt_episode(raw.reached_goal, raw.collided, at_s, raw.ot_s),
             sgt_paper: sgt_paper(raw.reached_goal, raw.collided, at_s, raw.ot_s),
             spl: spl(raw.reached_goal, raw.ol_m, raw.al_m),
             seed: raw.seed,
@@ -172,7 +172,8 @@ pub(crate) mod tests {
     }
 
     /// The `episodes.csv` columns are this struct's fields, in order (pinned here, next to them:
-    /// a new per-episode metric adds its column to this line).
+    /// a new per-episode metric adds its column to this line). Seed 0 is a time-out at AT = OT:
+    /// SGT 0.25, not 1 (docs/fidelity.md, deviation 7).
     #[test]
     fn episodes_csv_format_is_fixed() {
         let recs: Vec<EpisodeRecord> = (0..2u64)
@@ -193,7 +194,7 @@ pub(crate) mod tests {
         let text = std::fs::read_to_string(rd.file(crate::EPISODES_FILE)).unwrap();
         let expected = "\
 seed,map,global,local,strategy,outcome,collided,at_s,ot_s,ol_m,al_m,sgt,sgt_paper,spl,nr,control_steps,failed_plans
-0,16,dijkstra,dwa,no-replan,timeout,false,15.000000,15.000000,30.000000,31.000000,1.000000,0.000000,0.000000,0,150,0
+0,16,dijkstra,dwa,no-replan,timeout,false,15.000000,15.000000,30.000000,31.000000,0.250000,0.000000,0.000000,0,150,0
 1,16,dijkstra,dwa,no-replan,success,false,18.700000,15.000000,30.000000,31.333333,0.802139,0.250000,0.957447,0,187,0
 ";
         assert_eq!(text, expected);
