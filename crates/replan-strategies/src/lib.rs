@@ -41,4 +41,4 @@ pub mod spec;
 pub use crate::list::{STRATEGY_SETTING, parse_strategy_list, spec_setting_error};
 pub use crate::oracle_spec::{DEFAULT_CONTINUATION, OracleSpec};
 pub use crate::rules::{ALL_BUILTIN, RULE_STRATEGIES, build_rule, build_rule_with, rule_params};
-pub use crate::spec::{Prepared, SpecError, StrategySpec, split_strategies};
+pub use crate::spec::{Prepared, SpecError, StrategySpec, split_strategies, written_params};

@@ -13,6 +13,14 @@ fn bad(name: &str, message: impl Into<String>) -> SpecError {
     }
 }
 
+/// The oracle's options.
+const KEYS: [&str; 2] = ["continue", "horizon"];
+
+/// `part` starts one of the oracle's own options (it ends the continuation's parameters).
+fn is_key(part: &str) -> bool {
+    part.split_once('=').is_some_and(|(k, _)| KEYS.contains(&k))
+}
+
 /// The oracle's continuation when none is named.
 pub const DEFAULT_CONTINUATION: &str = "time-based";
 
@@ -37,13 +45,24 @@ impl OracleSpec {
             horizon: None,
         };
         let mut parts = parts.peekable();
+        let mut seen: Vec<&str> = Vec::new();
         while let Some(part) = parts.next() {
             let (key, value) = part.split_once('=').unwrap_or((part, ""));
+            if KEYS.contains(&key) {
+                // A repeated key would silently win over the first one.
+                if seen.contains(&key) {
+                    return Some(Err(bad(
+                        name,
+                        format!("{key}= given twice (each option at most once)"),
+                    )));
+                }
+                seen.push(key);
+            }
             match key {
                 "continue" if !value.is_empty() && !value.starts_with("oracle") => {
                     // The continuation's own parameters follow it (`stuck-based:stuck_time=5`).
                     let mut name = value.to_owned();
-                    while let Some(p) = parts.next_if(|p| !p.starts_with("horizon=")) {
+                    while let Some(p) = parts.next_if(|p| !is_key(p)) {
                         name.push(':');
                         name.push_str(p);
                     }
@@ -121,8 +140,16 @@ mod tests {
             "oracle:continue=",
             "oracle:continue=oracle",
             "oracle:depth=2",
+            "oracle:horizon=5:horizon=6",
+            "oracle:continue=no-replan:continue=time-based",
+            "oracle:continue=stuck-based:stuck_time=5:horizon=3:continue=no-replan",
         ] {
             assert!(matches!(OracleSpec::parse(bad), Some(Err(_))), "{bad}");
         }
+        let e = OracleSpec::parse("oracle:horizon=5:horizon=6")
+            .unwrap()
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("horizon= given twice"), "{e}");
     }
 }

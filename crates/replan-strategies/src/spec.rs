@@ -149,22 +149,44 @@ impl StrategySpec {
     /// # Errors
     /// An unknown key, a value out of its bound, or a failed cross-parameter check.
     pub fn with_param(&self, key: &str, value: f64) -> Result<StrategySpec, SpecError> {
+        self.with_params(&[(key, value)])
+    }
+
+    /// The same strategy with every `(key, value)` set, then validated: each value against
+    /// its bound, and the checks across parameters (`min_speed` below `max_speed` ...) once,
+    /// after all keys are set, so that neither key is checked against the other's default.
+    ///
+    /// # Errors
+    /// An unknown or repeated key, a value out of its bound, or a failed cross-parameter
+    /// check.
+    pub fn with_params<K: AsRef<str>>(
+        &self,
+        pairs: &[(K, f64)],
+    ) -> Result<StrategySpec, SpecError> {
         let params = self.params();
         if params.is_empty() {
             return Err(param_err(self.name(), "takes no parameters"));
         }
-        let Some(i) = params.iter().position(|p| p.name == key) else {
-            return Err(param_err(
-                self.name(),
-                format!(
-                    "unknown parameter {key:?} (expected {})",
-                    param_names(params)
-                ),
-            ));
-        };
-        check_bound(self.name(), key, value, params[i].bound)?;
         let mut values = self.values().to_vec();
-        values[i] = value;
+        let mut seen: Vec<&str> = Vec::new();
+        for (key, value) in pairs {
+            let key = key.as_ref();
+            let Some(i) = params.iter().position(|p| p.name == key) else {
+                return Err(param_err(
+                    self.name(),
+                    format!(
+                        "unknown parameter {key:?} (expected {})",
+                        param_names(params)
+                    ),
+                ));
+            };
+            if seen.contains(&key) {
+                return Err(param_err(self.name(), format!("{key} given twice")));
+            }
+            seen.push(key);
+            check_bound(self.name(), key, *value, params[i].bound)?;
+            values[i] = *value;
+        }
         Ok(match self {
             StrategySpec::Nav2 { kind, .. } => {
                 kind.check(&values).map_err(|m| param_err(kind.name(), m))?;
@@ -395,7 +417,7 @@ impl FromStr for StrategySpec {
                 )),
             };
         }
-        let mut spec = match (StrategySpec::rule(name), Nav2Kind::from_name(name)) {
+        let spec = match (StrategySpec::rule(name), Nav2Kind::from_name(name)) {
             (Some(rule), _) => rule,
             (None, Some(kind)) => StrategySpec::nav2_default(kind),
             (None, None) => {
@@ -404,30 +426,49 @@ impl FromStr for StrategySpec {
                 });
             }
         };
-        let mut seen: Vec<&str> = Vec::new();
-        for item in rest
-            .unwrap_or("")
-            .split(',')
-            .map(str::trim)
-            .filter(|t| !t.is_empty())
-        {
-            let Some((k, v)) = item.split_once('=') else {
-                return Err(param_err(
-                    spec.name(),
-                    format!("{item:?}: expected key=value"),
-                ));
-            };
-            let (k, v) = (k.trim(), v.trim());
-            if seen.contains(&k) {
-                return Err(param_err(spec.name(), format!("{k} given twice")));
-            }
-            seen.push(k);
-            let value: f64 = v
-                .parse()
-                .map_err(|_| param_err(spec.name(), format!("{k}={v}: expected a number")))?;
-            spec = spec.with_param(k, value)?;
+        let pairs = numeric_items(spec.name(), rest.unwrap_or(""))?;
+        if pairs.is_empty() {
+            return Ok(spec);
         }
-        Ok(spec)
+        spec.with_params(&pairs)
+    }
+}
+
+/// The `key=value` items after `name:` of a rule or Nav2 spelling, as written (trimmed).
+fn param_items<'s>(strategy: &str, rest: &'s str) -> Result<Vec<(&'s str, &'s str)>, SpecError> {
+    rest.split(',')
+        .map(str::trim)
+        .filter(|t| !t.is_empty())
+        .map(|item| {
+            item.split_once('=')
+                .map(|(k, v)| (k.trim(), v.trim()))
+                .ok_or_else(|| param_err(strategy, format!("{item:?}: expected key=value")))
+        })
+        .collect()
+}
+
+/// [`param_items`] with their values as numbers.
+fn numeric_items(strategy: &str, rest: &str) -> Result<Vec<(String, f64)>, SpecError> {
+    param_items(strategy, rest)?
+        .into_iter()
+        .map(|(k, v)| {
+            v.parse()
+                .map(|x| (k.to_owned(), x))
+                .map_err(|_| param_err(strategy, format!("{k}={v}: expected a number")))
+        })
+        .collect()
+}
+
+/// The parameter keys written in a strategy string (`nav2-rate:hz=3` gives `hz`): what the
+/// user fixed, as opposed to defaults. Empty for other spellings or malformed items.
+pub fn written_params(s: &str) -> Vec<String> {
+    match s.trim().split_once(':') {
+        Some((name, rest)) if name.trim() != "bt" && name.trim() != "lookahead" => {
+            param_items(name.trim(), rest)
+                .map(|v| v.into_iter().map(|(k, _)| k.to_owned()).collect())
+                .unwrap_or_default()
+        }
+        _ => Vec::new(),
     }
 }
 
@@ -544,11 +585,28 @@ fn table_to_spec(
     if file.is_some() {
         return Err(param_err(&name, "`file` is only for strategy = \"bt\""));
     }
-    let mut spec: StrategySpec = name.parse()?;
-    for (k, v) in params {
-        spec = spec.with_param(&k, v)?;
+    let written = written_params(&name);
+    if params.is_empty() || written.is_empty() {
+        let spec: StrategySpec = name.parse()?;
+        return if params.is_empty() {
+            Ok(spec)
+        } else {
+            spec.with_params(&params)
+        };
     }
-    Ok(spec)
+    // Parameters in the name (`strategy = "nav2-speed:min_speed=0.5"`) and in the table are
+    // set together, then checked once; a key in both is given twice.
+    let (bare, rest) = name.split_once(':').unwrap_or((&name, ""));
+    let spec: StrategySpec = bare.trim().parse()?;
+    if let Some((k, _)) = params.iter().find(|(k, _)| written.contains(k)) {
+        return Err(param_err(
+            spec.name(),
+            format!("{k} given twice (in `strategy` and as a field)"),
+        ));
+    }
+    let mut pairs = numeric_items(spec.name(), rest)?;
+    pairs.extend(params);
+    spec.with_params(&pairs)
 }
 
 #[cfg(test)]
@@ -635,6 +693,76 @@ mod tests {
         for s in ["nav2-rate:hz=0", "nav2-rat", "nav2-speed:min_rate=2"] {
             assert!(!err(s).contains('\n'));
         }
+    }
+
+    #[test]
+    fn cross_checks_run_once_after_every_key() {
+        // max_speed's default is 0.26: a check after each key refused min_speed=0.5 first.
+        for s in [
+            "nav2-speed:min_speed=0.5,max_speed=1",
+            "nav2-speed:max_speed=1,min_speed=0.5",
+        ] {
+            let p: StrategySpec = s.parse().unwrap();
+            assert_eq!(
+                (p.param("min_speed"), p.param("max_speed")),
+                (Some(0.5), Some(1.0))
+            );
+            assert_eq!(p.to_string(), "nav2-speed:min_speed=0.5,max_speed=1");
+        }
+        // min_rate's default is 0.1, max_rate's 1: both orders of a pair above them.
+        for s in [
+            "nav2-speed:min_rate=2,max_rate=3",
+            "nav2-speed:max_rate=0.05,min_rate=0.01",
+        ] {
+            assert!(s.parse::<StrategySpec>().is_ok(), "{s}");
+        }
+        assert!(
+            err("nav2-speed:max_speed=1,min_speed=1")
+                .contains("min_speed=1 must be below max_speed=1")
+        );
+        assert!(
+            err("nav2-speed:max_rate=2,min_rate=3")
+                .contains("min_rate=3 must not exceed max_rate=2")
+        );
+        let d: Doc = toml::from_str(
+            "s = [{ strategy = \"nav2-speed\", min_speed = 0.5, max_speed = 1.0 }, { strategy = \"nav2-speed\", max_rate = 3.0, min_rate = 2.0 }, { strategy = \"nav2-speed:min_speed=0.5\", max_speed = 1.0 }]",
+        )
+        .unwrap();
+        assert_eq!(d.s[0].to_string(), "nav2-speed:min_speed=0.5,max_speed=1");
+        assert_eq!(d.s[1].to_string(), "nav2-speed:min_rate=2,max_rate=3");
+        assert_eq!(d.s[2], d.s[0]);
+        let base = StrategySpec::nav2_default(Nav2Kind::Speed);
+        let p = base
+            .with_params(&[("min_speed", 0.5), ("max_speed", 1.0)])
+            .unwrap();
+        assert_eq!(p, d.s[0]);
+        assert!(base.with_param("min_speed", 0.5).is_err());
+    }
+
+    #[test]
+    fn repeated_keys_are_refused_in_every_spelling() {
+        assert!(err("nav2-rate:hz=2,hz=3").contains("hz given twice"));
+        assert!(
+            err("nav2-speed:min_speed=0.1,max_speed=1,min_speed=0.2")
+                .contains("min_speed given twice")
+        );
+        assert!(err("stuck-based:stuck_time=2,stuck_time=3").contains("stuck_time given twice"));
+        assert!(err("lookahead:belief=truth:horizon=5:horizon=6").contains("horizon given twice"));
+        let base = StrategySpec::nav2_default(Nav2Kind::Rate);
+        assert!(base.with_params(&[("hz", 2.0), ("hz", 3.0)]).is_err());
+        let bad = |t: &str| toml::from_str::<Doc>(t).unwrap_err().to_string();
+        let m = bad("s = [{ strategy = \"nav2-rate:hz=2\", hz = 3.0 }]");
+        assert!(
+            m.contains("hz given twice (in `strategy` and as a field)"),
+            "{m}"
+        );
+        assert!(bad("s = [{ strategy = \"nav2-rate\", hz = 2.0, hz = 3.0 }]").contains("hz"));
+        assert_eq!(
+            written_params("nav2-consistent: hz=4 , seconds=2"),
+            ["hz", "seconds"]
+        );
+        assert_eq!(written_params("nav2-rate"), Vec::<String>::new());
+        assert_eq!(written_params("bt:a=b.xml"), Vec::<String>::new());
     }
 
     #[test]

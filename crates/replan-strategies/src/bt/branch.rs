@@ -1,9 +1,40 @@
 //! The replanning branch of a tree, converted to [`NodeSpec`].
 
+use std::collections::BTreeSet;
+
 use super::xml::{PLANNER, XNode};
 use crate::nav2::{Nav2Kind, NodeSpec};
 
 type Fail = (Option<u32>, String);
+type X<'a, 'i> = XNode<'a, 'i>;
+
+/// Decorators (BT.CPP's and Nav2's): exactly one child wherever they are, as BT.CPP requires
+/// when it loads a tree; a childless one outside the branch is a mistake, not a node to ignore.
+const DECORATORS: [&str; 15] = [
+    "RateController",
+    "DistanceController",
+    "SpeedController",
+    "Inverter",
+    "GoalUpdatedController",
+    "SingleTrigger",
+    "PathLongerOnApproach",
+    "ForceSuccess",
+    "ForceFailure",
+    "Repeat",
+    "RetryUntilSuccessful",
+    "KeepRunningUntilFailure",
+    "Timeout",
+    "Delay",
+    "RunOnce",
+];
+
+/// The ignored node names, each once, in document order (the set keeps the check linear in
+/// the number of nodes even when every name differs).
+#[derive(Default)]
+struct Ignored {
+    names: Vec<String>,
+    seen: BTreeSet<String>,
+}
 
 /// Leaves that plan.
 const PLANNERS: [&str; 2] = [PLANNER, "ComputePathThroughPoses"];
@@ -32,13 +63,13 @@ const SUPPORTED: [&str; 19] = [
     "ComputePathThroughPoses",
 ];
 
-fn plans(n: &XNode) -> bool {
-    PLANNERS.contains(&n.name.as_str()) || n.children.iter().any(plans)
+fn plans(n: &X<'_, '_>) -> bool {
+    PLANNERS.contains(&n.name) || n.children.iter().any(plans)
 }
 
 /// Child indices from `root` to the first planning leaf (document order).
-fn path_to_planner(n: &XNode, out: &mut Vec<usize>) -> bool {
-    if PLANNERS.contains(&n.name.as_str()) {
+fn path_to_planner(n: &X<'_, '_>, out: &mut Vec<usize>) -> bool {
+    if PLANNERS.contains(&n.name) {
         return true;
     }
     for (i, c) in n.children.iter().enumerate() {
@@ -51,18 +82,27 @@ fn path_to_planner(n: &XNode, out: &mut Vec<usize>) -> bool {
     false
 }
 
-fn note(ignored: &mut Vec<String>, name: &str) {
-    if !ignored.iter().any(|n| n == name) {
-        ignored.push(name.to_owned());
+fn note(ignored: &mut Ignored, name: &str) {
+    if ignored.seen.insert(name.to_owned()) {
+        ignored.names.push(name.to_owned());
     }
 }
 
-fn note_all(ignored: &mut Vec<String>, n: &XNode) {
-    note(ignored, &n.name);
+fn note_all(ignored: &mut Ignored, n: &X<'_, '_>) {
+    note(ignored, n.name);
     n.children.iter().for_each(|c| note_all(ignored, c));
 }
 
-pub(crate) fn replanning_branch(main: &XNode) -> Result<(NodeSpec, Vec<String>), Fail> {
+/// Every decorator of the tree has one child (the tree's depth is bounded by the parser).
+fn check_decorators(n: &X<'_, '_>) -> Result<(), Fail> {
+    if DECORATORS.contains(&n.name) {
+        arity(n, "exactly one child", n.children.len() == 1)?;
+    }
+    n.children.iter().try_for_each(check_decorators)
+}
+
+pub(crate) fn replanning_branch(main: &X<'_, '_>) -> Result<(NodeSpec, Vec<String>), Fail> {
+    check_decorators(main)?;
     let mut path = Vec::new();
     if !path_to_planner(main, &mut path) {
         return Err((
@@ -81,22 +121,22 @@ pub(crate) fn replanning_branch(main: &XNode) -> Result<(NodeSpec, Vec<String>),
         .rposition(|n| n.name == "PipelineSequence")
         .map_or(0, |k| k + 1);
     let branch = chain[start];
-    let mut ignored = Vec::new();
+    let mut ignored = Ignored::default();
     outside(main, branch, &mut ignored);
     let spec = convert(branch, &mut ignored)?;
-    Ok((spec, ignored))
+    Ok((spec, ignored.names))
 }
 
 /// Notes every node of `n` except those of `branch`.
-fn outside(n: &XNode, branch: &XNode, ignored: &mut Vec<String>) {
+fn outside(n: &X<'_, '_>, branch: &X<'_, '_>, ignored: &mut Ignored) {
     if std::ptr::eq(n, branch) {
         return;
     }
-    note(ignored, &n.name);
+    note(ignored, n.name);
     n.children.iter().for_each(|c| outside(c, branch, ignored));
 }
 
-fn number(n: &XNode, key: &str, default: f64) -> Result<f64, Fail> {
+fn number(n: &X<'_, '_>, key: &str, default: f64) -> Result<f64, Fail> {
     let Some(v) = n.attr(key) else {
         return Ok(default);
     };
@@ -116,7 +156,7 @@ fn number(n: &XNode, key: &str, default: f64) -> Result<f64, Fail> {
         .ok_or_else(|| bad("a number"))
 }
 
-fn positive(n: &XNode, key: &str, default: f64) -> Result<f64, Fail> {
+fn positive(n: &X<'_, '_>, key: &str, default: f64) -> Result<f64, Fail> {
     let v = number(n, key, default)?;
     if v > 0.0 {
         Ok(v)
@@ -131,7 +171,7 @@ fn positive(n: &XNode, key: &str, default: f64) -> Result<f64, Fail> {
     }
 }
 
-fn non_negative(n: &XNode, key: &str, default: f64) -> Result<f64, Fail> {
+fn non_negative(n: &X<'_, '_>, key: &str, default: f64) -> Result<f64, Fail> {
     let v = number(n, key, default)?;
     if v >= 0.0 {
         Ok(v)
@@ -143,7 +183,7 @@ fn non_negative(n: &XNode, key: &str, default: f64) -> Result<f64, Fail> {
     }
 }
 
-fn arity(n: &XNode, want: &str, ok: bool) -> Result<(), Fail> {
+fn arity(n: &X<'_, '_>, want: &str, ok: bool) -> Result<(), Fail> {
     if ok {
         Ok(())
     } else {
@@ -158,23 +198,23 @@ fn arity(n: &XNode, want: &str, ok: bool) -> Result<(), Fail> {
     }
 }
 
-fn only_child(n: &XNode, ignored: &mut Vec<String>) -> Result<Box<NodeSpec>, Fail> {
+fn only_child(n: &X<'_, '_>, ignored: &mut Ignored) -> Result<Box<NodeSpec>, Fail> {
     arity(n, "exactly one child", n.children.len() == 1)?;
     Ok(Box::new(convert(&n.children[0], ignored)?))
 }
 
-fn all_children(n: &XNode, ignored: &mut Vec<String>) -> Result<Vec<NodeSpec>, Fail> {
+fn all_children(n: &X<'_, '_>, ignored: &mut Ignored) -> Result<Vec<NodeSpec>, Fail> {
     arity(n, "at least one child", !n.children.is_empty())?;
     n.children.iter().map(|c| convert(c, ignored)).collect()
 }
 
-fn leaf(n: &XNode, spec: NodeSpec) -> Result<NodeSpec, Fail> {
+fn leaf(n: &X<'_, '_>, spec: NodeSpec) -> Result<NodeSpec, Fail> {
     arity(n, "no children", n.children.is_empty())?;
     Ok(spec)
 }
 
-fn convert(n: &XNode, ignored: &mut Vec<String>) -> Result<NodeSpec, Fail> {
-    Ok(match n.name.as_str() {
+fn convert(n: &X<'_, '_>, ignored: &mut Ignored) -> Result<NodeSpec, Fail> {
+    Ok(match n.name {
         "RateController" => NodeSpec::RateController {
             hz: positive(n, "hz", 10.0)?,
             child: only_child(n, ignored)?,
@@ -239,7 +279,7 @@ fn convert(n: &XNode, ignored: &mut Vec<String>) -> Result<NodeSpec, Fail> {
                 children.push(if i == 1 && !plans(c) {
                     // the recovery actions (clear costmaps ...)
                     note_all(ignored, c);
-                    NodeSpec::NoOp(c.name.clone())
+                    NodeSpec::NoOp(c.name.to_owned())
                 } else {
                     convert(c, ignored)?
                 });

@@ -10,7 +10,12 @@
 //! and controller selectors are taken as actions that succeed at once, and listed as ignored.
 //! `SubTree` references are inlined; a SubTree that the file does not define and whose ID is
 //! Nav2's planning subtree `PlanWithLookahead` (it ticks ComputePathToPose from a pose ahead
-//! on the path) is taken as ComputePathToPose.
+//! on the path) is taken as ComputePathToPose; any other undefined SubTree is an error.
+//!
+//! Limits (docs/nav2.md "Limits"), each refused in one line naming the file and the limit: the
+//! file is a regular file of at most [`MAX_FILE_BYTES`]; nodes nest at most [`MAX_DEPTH`]
+//! levels; the main tree has at most [`MAX_NODES`] nodes after SubTree expansion; a SubTree
+//! that includes itself (directly or not) is refused. The import is linear in the file size.
 
 mod branch;
 mod write;
@@ -18,9 +23,23 @@ mod xml;
 
 pub use write::{to_xml, to_xml_file};
 
+use std::io::Read;
 use std::path::{Path, PathBuf};
 
 use crate::nav2::NodeSpec;
+
+/// Largest tree file the importer reads, bytes (4 MiB; Nav2's shipped trees are under 4 KB).
+pub const MAX_FILE_BYTES: u64 = 4 << 20;
+
+/// Deepest nesting of nodes in the main tree, SubTrees inlined (the main tree's root is level
+/// 1). Nav2's shipped trees nest under 10 levels; the walk recurses once per level.
+pub const MAX_DEPTH: usize = 64;
+
+/// Most nodes of the main tree after SubTree expansion: 2^20, so that every file under
+/// [`MAX_FILE_BYTES`] without SubTrees fits (a node takes at least 4 bytes, `<a/>`), while
+/// SubTrees that fan out (each referencing the next twice) stop at it instead of growing
+/// exponentially.
+pub const MAX_NODES: usize = 1 << 20;
 
 /// A tree that cannot be read or imported; one line naming the file (and line).
 #[derive(Debug, thiserror::Error)]
@@ -57,11 +76,55 @@ pub struct Imported {
 /// [`BtError`] when the file cannot be read, is not well-formed XML, or has no supported
 /// replanning branch.
 pub fn import_file(path: &Path) -> Result<Imported, BtError> {
-    let text = std::fs::read_to_string(path).map_err(|source| BtError::Read {
+    let read = |source| BtError::Read {
         path: path.to_path_buf(),
         source,
+    };
+    let fail = |message: String| BtError::Invalid {
+        path: path.to_path_buf(),
+        line: None,
+        message,
+    };
+    // A device or a FIFO (`/dev/urandom`, `/dev/stdin`) is refused before it is opened: it
+    // could block or never end.
+    let meta = std::fs::metadata(path).map_err(read)?;
+    if !meta.is_file() {
+        return Err(fail(
+            "not a regular file (a tree is read from a regular file of at most 4 MiB; docs/nav2.md)"
+                .to_owned(),
+        ));
+    }
+    if meta.len() > MAX_FILE_BYTES {
+        return Err(too_large(path, Some(meta.len())));
+    }
+    // The cap holds even if the file grows after the check.
+    let mut bytes = Vec::new();
+    std::fs::File::open(path)
+        .map_err(read)?
+        .take(MAX_FILE_BYTES + 1)
+        .read_to_end(&mut bytes)
+        .map_err(read)?;
+    if bytes.len() as u64 > MAX_FILE_BYTES {
+        return Err(too_large(path, None));
+    }
+    let text = String::from_utf8(bytes).map_err(|e| {
+        fail(format!(
+            "not UTF-8 text (byte {}): expected an XML file",
+            e.utf8_error().valid_up_to()
+        ))
     })?;
     import_str(&text, path)
+}
+
+fn too_large(path: &Path, len: Option<u64>) -> BtError {
+    BtError::Invalid {
+        path: path.to_path_buf(),
+        line: None,
+        message: format!(
+            "{}larger than the importer's file-size limit of {MAX_FILE_BYTES} bytes (4 MiB; docs/nav2.md)",
+            len.map(|n| format!("{n} bytes: ")).unwrap_or_default()
+        ),
+    }
 }
 
 /// Imports a tree from its text; `path` names it in messages.
@@ -74,7 +137,11 @@ pub fn import_str(text: &str, path: &Path) -> Result<Imported, BtError> {
         line,
         message,
     };
-    let doc = xml::parse(text).map_err(|(line, m)| fail(line, m))?;
+    if text.len() as u64 > MAX_FILE_BYTES {
+        return Err(too_large(path, Some(text.len() as u64)));
+    }
+    let parsed = xml::parse_document(text).map_err(|(line, m)| fail(line, m))?;
+    let doc = xml::parse(&parsed).map_err(|(line, m)| fail(line, m))?;
     let (tree, ignored) =
         branch::replanning_branch(&doc.main).map_err(|(line, m)| fail(line, m))?;
     Ok(Imported {

@@ -169,7 +169,7 @@ fn errors_name_the_file_the_line_and_the_node() {
     assert!(bad(r#"<root main_tree_to_execute="A"><BehaviorTree ID="B"><ComputePathToPose/></BehaviorTree></root>"#).contains("no <BehaviorTree ID=\"A\">"));
     assert!(bad(r#"<root><BehaviorTree><RateController hz="{r}"><ComputePathToPose/></RateController></BehaviorTree></root>"#).contains("blackboard"));
     assert!(
-        bad(r#"<root><BehaviorTree><Inverter/></BehaviorTree></root>"#)
+        bad(r#"<root><BehaviorTree><Inverter><Wait/></Inverter></BehaviorTree></root>"#)
             .contains("no ComputePathToPose")
     );
     assert!(bad(r#"<root><BehaviorTree><Inverter><ComputePathToPose/><ComputePathToPose/></Inverter></BehaviorTree></root>"#).contains("exactly one child"));

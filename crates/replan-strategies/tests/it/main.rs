@@ -2,5 +2,6 @@
 //! Nav2's triggers in whole episodes.
 
 mod bt_import;
+mod bt_limits;
 mod common;
 mod nav2_episodes;
