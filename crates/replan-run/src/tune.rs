@@ -83,22 +83,50 @@ fn round12(v: f64) -> f64 {
 }
 
 /// The strategies of the grid (cartesian product, the first range varying slowest).
+/// `fixed`: the parameter keys written in the strategy (`nav2-rate:hz=3` fixes `hz`, see
+/// [`replan_strategies::written_params`]). Each point sets all its values, then is checked
+/// once (`min_speed` below `max_speed` ...).
 ///
 /// # Errors
-/// A parameter the strategy does not have, or a value it refuses.
-pub fn grid(base: &StrategySpec, ranges: &[ParamRange]) -> Result<Vec<StrategySpec>, String> {
-    let mut out = vec![base.clone()];
-    for r in ranges {
-        let mut next = Vec::with_capacity(out.len() * r.values.len());
-        for s in &out {
-            for &v in &r.values {
-                next.push(s.with_param(&r.name, v).map_err(|e| e.to_string())?);
-            }
+/// A parameter given in two `--param`s, or both fixed in the strategy and tuned; a parameter
+/// the strategy does not have, or a value (or a combination) it refuses.
+pub fn grid(
+    base: &StrategySpec,
+    fixed: &[String],
+    ranges: &[ParamRange],
+) -> Result<Vec<StrategySpec>, String> {
+    for (i, r) in ranges.iter().enumerate() {
+        if ranges[..i].iter().any(|q| q.name == r.name) {
+            return Err(format!(
+                "{} given twice (one --param per parameter; list the values in one: {}=A,B,C)",
+                r.name, r.name
+            ));
         }
-        out = next;
+        if fixed.contains(&r.name) {
+            return Err(format!(
+                "{} is fixed in the strategy ({base}) and tuned at once; drop it from one of them",
+                r.name
+            ));
+        }
     }
-    if out.len() > MAX_GRID {
-        return Err(format!("{} grid points: at most {MAX_GRID}", out.len()));
+    let total = ranges
+        .iter()
+        .try_fold(1usize, |n, r| n.checked_mul(r.values.len()))
+        .filter(|n| *n <= MAX_GRID);
+    let Some(total) = total else {
+        return Err(format!("more than {MAX_GRID} grid points"));
+    };
+    let mut out = Vec::with_capacity(total);
+    // The point's index in mixed radix: the last range varies fastest.
+    for k in 0..total {
+        let mut rest = k;
+        let mut pairs = vec![(String::new(), 0.0); ranges.len()];
+        for (j, r) in ranges.iter().enumerate().rev() {
+            let n = r.values.len();
+            pairs[j] = (r.name.clone(), r.values[rest % n]);
+            rest /= n;
+        }
+        out.push(base.with_params(&pairs).map_err(|e| e.to_string())?);
     }
     Ok(out)
 }
@@ -273,6 +301,7 @@ mod tests {
         let base = StrategySpec::nav2_default(replan_strategies::nav2::Nav2Kind::Consistent);
         let g = grid(
             &base,
+            &[],
             &[
                 ParamRange::parse("hz=1,2").unwrap(),
                 ParamRange::parse("seconds=5:15:5").unwrap(),
@@ -284,9 +313,54 @@ mod tests {
         // hz=2, seconds=10 is the default point: its canonical name has no parameters.
         assert_eq!(names[4], "nav2-consistent");
         assert_eq!(names.len(), 6);
-        let e = grid(&base, &[ParamRange::parse("hz=0:1:1").unwrap()]).unwrap_err();
+        let e = grid(&base, &[], &[ParamRange::parse("hz=0:1:1").unwrap()]).unwrap_err();
         assert!(e.contains("hz=0"), "{e}");
-        let e = grid(&base, &[ParamRange::parse("rate=1").unwrap()]).unwrap_err();
+        let e = grid(&base, &[], &[ParamRange::parse("rate=1").unwrap()]).unwrap_err();
         assert!(e.contains("unknown parameter"), "{e}");
+    }
+
+    fn ranges(v: &[&str]) -> Vec<ParamRange> {
+        v.iter().map(|s| ParamRange::parse(s).unwrap()).collect()
+    }
+
+    #[test]
+    fn grids_check_across_parameters_once_per_point() {
+        // max_speed's default (0.26) is below min_speed=0.5: checking after each key refused it.
+        let base = StrategySpec::nav2_default(replan_strategies::nav2::Nav2Kind::Speed);
+        for order in [
+            ["min_speed=0.5", "max_speed=1,2"],
+            ["max_speed=1,2", "min_speed=0.5"],
+        ] {
+            let g = grid(&base, &[], &ranges(&order)).unwrap();
+            assert_eq!(g.len(), 2, "{order:?}");
+            assert_eq!(g[0].param("min_speed"), Some(0.5));
+            assert!(g.iter().all(|s| s.param("max_speed") >= Some(1.0)));
+        }
+        let e = grid(&base, &[], &ranges(&["min_rate=2", "max_rate=1.5,3"])).unwrap_err();
+        assert!(e.contains("min_rate=2 must not exceed max_rate=1.5"), "{e}");
+        let g = grid(&base, &[], &ranges(&["max_rate=3,4", "min_rate=2"])).unwrap();
+        assert_eq!(g.len(), 2);
+    }
+
+    #[test]
+    fn grids_refuse_a_parameter_given_twice_or_fixed() {
+        let rate = StrategySpec::nav2_default(replan_strategies::nav2::Nav2Kind::Rate);
+        let e = grid(&rate, &[], &ranges(&["hz=1,2", "hz=3"])).unwrap_err();
+        assert!(e.starts_with("hz given twice"), "{e}");
+        let fixed: StrategySpec = "nav2-rate:hz=3".parse().unwrap();
+        let written = replan_strategies::written_params("nav2-rate:hz=3");
+        let e = grid(&fixed, &written, &ranges(&["hz=1,2"])).unwrap_err();
+        assert!(
+            e.starts_with("hz is fixed in the strategy (nav2-rate:hz=3) and tuned at once"),
+            "{e}"
+        );
+        // a fixed key at its default is still fixed
+        let written = replan_strategies::written_params("nav2-rate:hz=1");
+        assert!(grid(&rate, &written, &ranges(&["hz=1,2"])).is_err());
+        // fixing one parameter and tuning another is fine
+        let c: StrategySpec = "nav2-consistent:hz=4".parse().unwrap();
+        let written = replan_strategies::written_params("nav2-consistent:hz=4");
+        let g = grid(&c, &written, &ranges(&["seconds=5,6"])).unwrap();
+        assert_eq!(g[1].to_string(), "nav2-consistent:hz=4,seconds=6");
     }
 }

@@ -162,7 +162,8 @@ impl TuneRequest {
                     .map_err(|e| JobError::Input(format!("{} {e}", SettingError::refer("param"))))
             })
             .collect::<Result<Vec<_>, _>>()?;
-        let points = grid(&base, &ranges).map_err(|e| SettingError::bare("param", e))?;
+        let fixed = replan_strategies::written_params(&self.strategy);
+        let points = grid(&base, &fixed, &ranges).map_err(|e| SettingError::bare("param", e))?;
         if episodes == 0 {
             return Err(SettingError::bare("episodes", "expected at least 1").into());
         }
