@@ -23,14 +23,15 @@
 #SBATCH --time=04:00:00
 #SBATCH --output=replan-sweep-%A_%a.out
 set -euo pipefail
-mode="${1:?usage: sweep-array.sbatch run|merge EXPERIMENT OUT}"
+mode="${1:?usage: sweep-array.sbatch run|merge EXPERIMENT OUT [SWEEP FLAGS...]}"
 experiment="${2:?experiment TOML}"
 out="${3:?output folder}"
 replan="${REPLAN_BIN:-target/release/replan}"
 case "$mode" in
   run)
     # --threads: episodes and training envs on this task's cores only.
-    "$replan" --quiet --threads "${SLURM_CPUS_PER_TASK:-1}" sweep --experiment "$experiment" --out "$out"
+    # Arguments after OUT go to `replan sweep` (e.g. --jobs 1, --cache-only).
+    "$replan" --quiet --threads "${SLURM_CPUS_PER_TASK:-1}" sweep --experiment "$experiment" --out "$out" "${@:4}"
     ;;
   merge)
     "$replan" table "$out" >"$out/table.md"

@@ -17,6 +17,10 @@ pub struct Cli {
     /// Worker threads for episodes (default: all cores).
     #[arg(long, global = true)]
     pub threads: Option<usize>,
+    /// Evaluate DQN models whose training did not finish (`"finished": false` in their
+    /// checkpoint.json); without it such a model is refused (exit 2).
+    #[arg(long, global = true)]
+    pub allow_unfinished: bool,
     #[command(subcommand)]
     pub command: Command,
 }
@@ -67,7 +71,8 @@ pub fn run() -> anyhow::Result<()> {
             e.exit();
         }
     };
-    init_tracing();
+    init_tracing(cli.quiet);
+    replan_run::dqn::allow_unfinished(cli.allow_unfinished);
     let common = cmd::Common {
         quiet: cli.quiet,
         threads: cli.threads,
@@ -92,11 +97,16 @@ pub fn run() -> anyhow::Result<()> {
     }
 }
 
-fn init_tracing() {
+/// Log lines on stderr: warnings (errors only under `--quiet`) unless `REPLAN_LOG` says
+/// otherwise; colour only on a terminal, never in a log file.
+fn init_tracing(quiet: bool) {
+    use std::io::IsTerminal;
+    let level = if quiet { "error" } else { "warn" };
     let filter = tracing_subscriber::EnvFilter::try_from_env("REPLAN_LOG")
-        .unwrap_or_else(|_| tracing_subscriber::EnvFilter::new("warn"));
+        .unwrap_or_else(|_| tracing_subscriber::EnvFilter::new(level));
     let _ = tracing_subscriber::fmt()
         .with_env_filter(filter)
         .with_writer(std::io::stderr)
+        .with_ansi(std::io::stderr().is_terminal())
         .try_init();
 }

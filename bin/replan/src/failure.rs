@@ -65,11 +65,16 @@ pub fn exit_code(r: anyhow::Result<()>) -> ExitCode {
                 eprintln!("replan: {}", s.message);
                 return ExitCode::from(s.code);
             }
+            if is_broken_pipe(&e) {
+                // stdout closed by the reader (`| head`): end quietly, as a tool killed by
+                // SIGPIPE would (128 + 13)
+                return ExitCode::from(141);
+            }
             // The libraries name settings (`⟨strategy⟩`); this is where they become flags.
-            let line = replan_pomdp::spell_refs(&format!("{e:#}"), &flag).replace('\n', " ");
+            let line = replan_pomdp::spell_refs(&one_line(&e), &flag).replace('\n', " ");
             eprintln!("replan: error: {line}");
             if e.chain()
-                .any(|c| c.is::<InputError>() || is_input_env_error(c))
+                .any(|c| c.is::<InputError>() || is_input_env_error(c) || is_access_denied(c))
             {
                 ExitCode::from(2)
             } else {
@@ -91,4 +96,43 @@ fn is_input_env_error(e: &(dyn std::error::Error + 'static)) -> bool {
                 | EnvError::SetInfeasible { .. }
         )
     )
+}
+
+/// The error and its causes as `a: b: c`, leaving out a cause whose text is already in the line
+/// (a message that quotes its source, e.g. "(os error 13)", would show it twice).
+fn one_line(e: &anyhow::Error) -> String {
+    let mut line = String::new();
+    for cause in e.chain() {
+        let text = cause.to_string();
+        if line.contains(&text) {
+            continue;
+        }
+        if !line.is_empty() {
+            line.push_str(": ");
+        }
+        line.push_str(&text);
+    }
+    line
+}
+
+/// Any I/O error of the chain, or the text of one the libraries wrapped in a message.
+fn io_kind_in(e: &anyhow::Error, kind: std::io::ErrorKind, os_text: &str) -> bool {
+    e.chain().any(|c| {
+        c.downcast_ref::<std::io::Error>()
+            .is_some_and(|io| io.kind() == kind)
+    }) || e.chain().any(|c| c.to_string().contains(os_text))
+}
+
+/// Writing stdout failed because its reader went away (EPIPE).
+fn is_broken_pipe(e: &anyhow::Error) -> bool {
+    io_kind_in(e, std::io::ErrorKind::BrokenPipe, "(os error 32)")
+}
+
+/// A file or folder the user named cannot be read or written (EACCES, EPERM): the input is at
+/// fault (another path, or its permissions), so exit 2 from every subcommand.
+fn is_access_denied(e: &(dyn std::error::Error + 'static)) -> bool {
+    e.downcast_ref::<std::io::Error>()
+        .is_some_and(|io| io.kind() == std::io::ErrorKind::PermissionDenied)
+        || e.to_string().contains("(os error 13)")
+        || e.to_string().contains("(os error 1)")
 }

@@ -227,8 +227,10 @@ impl ReplanEnv {
                     required_m: self.required_length_m,
                 });
             }
+            // progress of a long search, not a warning: an infeasible scenario ends in one
+            // error line (shown with REPLAN_LOG=info)
             if rejected > 0 && rejected % PROGRESS_EVERY == 0 {
-                tracing::warn!(
+                tracing::info!(
                     "seed {seed}: {rejected} scenario draws rejected so far ({counts}); giving up at {}",
                     self.cfg.max_reset_attempts
                 );

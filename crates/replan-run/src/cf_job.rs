@@ -132,6 +132,7 @@ impl CounterfactualJob {
         drop(actor()?);
         let probe = continuation();
         drop(replan_eval::clone_policy(probe.as_ref())?);
+        let existed = out.path.exists();
         let dir = ResultsDir::create(&out.path, out.force)?;
         let cell = cell(&env, &self.strategy.label);
         let cfg = CounterfactualConfig {
@@ -153,7 +154,13 @@ impl CounterfactualJob {
             &seeds,
             pool,
             &|| reporter.tick(),
-        )?;
+        )
+        .inspect_err(|_| {
+            // an infeasible seed shows only here: leave no empty folder behind
+            if !existed {
+                let _ = std::fs::remove_dir(&out.path);
+            }
+        })?;
         let wall_s = t0.elapsed().as_secs_f64();
         reporter.end();
         dir.write_config(&ResolvedCounterfactual {

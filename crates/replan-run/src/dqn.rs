@@ -3,6 +3,7 @@
 
 use std::path::Path;
 use std::sync::Arc;
+use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::Instant;
 
 use replan_dqn::{
@@ -19,12 +20,40 @@ use crate::threads::env_pool;
 /// The trainer's progress file in a run's folder.
 const PROGRESS_FILE: &str = "progress.csv";
 
+/// `--allow-unfinished`: evaluate models whose training stopped before its budget. One switch
+/// for the process (the binary sets it from its flag before any job runs), because every path
+/// that opens a model (eval, sweeps, counterfactuals, imitation teachers) goes through
+/// [`load_policy`].
+static ALLOW_UNFINISHED: AtomicBool = AtomicBool::new(false);
+
+/// Lets [`load_policy`] open models whose `checkpoint.json` says `"finished": false`.
+pub fn allow_unfinished(allow: bool) {
+    ALLOW_UNFINISHED.store(allow, Ordering::Relaxed);
+}
+
 /// A factory of the policy stored in `model` (our `model.safetensors` or an SB3 zip).
 ///
 /// # Errors
-/// [`JobError::Input`] naming the file when it does not load.
+/// [`JobError::Input`] naming the file when it does not load, or when its `checkpoint.json`
+/// says the training did not finish (a killed or stopped run) and [`allow_unfinished`] is off.
 pub fn load_policy(model: &Path) -> Result<BoxedFactory, JobError> {
     let policy = Arc::new(DqnPolicy::load(model).map_err(|e| JobError::Input(e.to_string()))?);
+    if let Some(meta) = policy.meta()
+        && !meta.finished
+        && !ALLOW_UNFINISHED.load(Ordering::Relaxed)
+    {
+        let dir = model.parent().filter(|_| model.is_file()).unwrap_or(model);
+        return Err(JobError::Input(format!(
+            "{}: its training did not finish ({} of {} transitions; {} says \"finished\": \
+             false): resume it with `replan train --resume {}`, or pass ⟨allow_unfinished⟩ to \
+             evaluate it anyway",
+            model.display(),
+            meta.counters.num_timesteps,
+            meta.config.total_timesteps,
+            dir.join(META_FILE).display(),
+            dir.display()
+        )));
+    }
     Ok(Box::new(move || {
         Box::new((*policy).clone()) as Box<dyn ReplanPolicy>
     }))

@@ -329,6 +329,7 @@ impl EvalJob {
             .iter()
             .map(|s| row_factory(s, reporter))
             .collect::<Result<Vec<_>, _>>()?;
+        let existed = out.path.exists();
         let dir = ResultsDir::create(&out.path, out.force)?;
         let cells: Vec<PreparedCell<'_>> = envs
             .iter()
@@ -345,7 +346,14 @@ impl EvalJob {
             })
             .collect();
         let t0 = Instant::now();
-        let runs = run_cells(&cells, &seeds, self.replan_metrics, pool, reporter)?;
+        let runs =
+            run_cells(&cells, &seeds, self.replan_metrics, pool, reporter).inspect_err(|_| {
+                // A seed without a feasible scenario shows only here: leave no empty folder behind
+                // (remove_dir removes nothing else).
+                if !existed {
+                    let _ = std::fs::remove_dir(&out.path);
+                }
+            })?;
         let (records, timings) = (runs.records, runs.timings);
         let wall_s = t0.elapsed().as_secs_f64();
         let resolved = ResolvedEval {

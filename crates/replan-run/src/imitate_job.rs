@@ -19,7 +19,7 @@ use replan_strategies::DEFAULT_CONTINUATION;
 use crate::eval_job::{StrategyRow, row_factory};
 use crate::job::{JobError, Reporter};
 use crate::rows::one_strategy_row;
-use crate::train_cache::{TrainCache, imitation_key};
+use crate::train_cache::{Found, IMITATE_DIR, TrainCache, imitation_key};
 
 /// The settings a front end was given; unset ones come from the `config` file, else the
 /// defaults.
@@ -320,9 +320,24 @@ impl ImitateJob {
             )),
             None => None,
         };
-        if let Some((c, (k, _))) = &key
-            && (!resume || same_run)
-            && let Some(entry) = c.lookup_imitation(k)
+        let found = match &key {
+            Some((c, (k, text))) if !resume || same_run => {
+                let found = c.find_imitation(k, text);
+                if let Some(refusal) = c.refusal(k, &found, IMITATE_DIR) {
+                    return Err(JobError::Input(refusal));
+                }
+                if let Found::Broken { entry, .. } = &found {
+                    if let Some(w) = found.warning() {
+                        reporter.note(&w);
+                    }
+                    c.discard(entry);
+                }
+                found
+            }
+            _ => Found::Miss,
+        };
+        if let Some((c, _)) = &key
+            && let Found::Hit(entry) = found
         {
             // Whatever a stopped run of these settings left is replaced by the whole run.
             if out.read_dir().is_ok_and(|mut d| d.next().is_some()) {

@@ -50,10 +50,11 @@ pub use crate::rows::{one_strategy_row, strategy_rows};
 pub use crate::scenario_export::draw_scenario_set;
 pub use crate::settings::{Setting, Settings, Source};
 pub use crate::sweep_run::{MAX_TRAIN_TIMESTEPS, SweepConfig, SweepReport, run_sweep};
-pub use crate::table_job::{TableOutput, TableRequest};
+pub use crate::table_job::{TableOutput, TableRequest, folder_episodes};
 pub use crate::threads::{MAX_THREADS, env_pool};
 pub use crate::train_run::{
-    TRAIN_CONFIG_FILE, TrainOutcome, TrainRequest, TrainStart, run_training, train_job,
+    SWEEP_CHECKPOINT_EVERY, TRAIN_CONFIG_FILE, TrainOutcome, TrainRequest, TrainStart,
+    run_training, train_job,
 };
 pub use crate::train_settings::{Contradiction, DqnFlags, TrainFlags, TrainSettings, TrainerFlag};
 pub use crate::tune_job::{RECOMMENDED_XML, TUNE_FILE, TUNE_MD, TunePlan, TuneReport, TuneRequest};

@@ -41,6 +41,9 @@ pub struct SweepConfig {
     pub jobs: Option<usize>,
     /// The training cache (`None`: every training job trains).
     pub cache: Option<TrainCache>,
+    /// Transitions between a training job's resumable checkpoints (0: none), so that a killed
+    /// sweep run again continues its trainings instead of starting them over.
+    pub checkpoint_every: u64,
 }
 
 /// What a sweep run did.
@@ -151,6 +154,7 @@ pub fn run_sweep(
         dir: &dir,
         reporter,
         cache: options.cache.as_ref(),
+        checkpoint_every: options.checkpoint_every,
         total: plan.run.len(),
     };
     let ran = run_parallel(&ctx, works, options.jobs, pool);
@@ -288,6 +292,7 @@ struct RunCtx<'a> {
     dir: &'a SweepDir,
     reporter: &'a dyn Reporter,
     cache: Option<&'a TrainCache>,
+    checkpoint_every: u64,
     total: usize,
 }
 
@@ -424,7 +429,7 @@ fn run_one(
     threads: Option<usize>,
 ) -> Result<String, JobError> {
     let partial = match &work {
-        Work::Imitate(..) => ctx.dir.begin_resumable(job)?,
+        Work::Imitate(..) | Work::Train(..) => ctx.dir.begin_resumable(job)?,
         _ => ctx.dir.begin(job)?,
     };
     let ticks = JobTicks(ctx.reporter);
@@ -470,6 +475,7 @@ fn run_one(
             let how = JobRun {
                 cache: ctx.cache,
                 threads,
+                checkpoint_every: ctx.checkpoint_every,
                 progress: &ticks,
                 reporter: ctx.reporter,
             };
@@ -483,6 +489,10 @@ fn run_one(
             }
             match trained {
                 Trained::Ran(r) => format!("{} transitions", r.timesteps),
+                Trained::Resumed { report, from } => format!(
+                    "{} transitions (continued from the checkpoint at {from})",
+                    report.timesteps
+                ),
                 Trained::Reused { report, .. } => {
                     format!("{} transitions (from the training cache)", report.timesteps)
                 }

@@ -116,6 +116,23 @@ fn records_of(dir: &Path) -> Result<(Rows, Option<String>), JobError> {
     ))
 }
 
+/// The episodes of a results folder for `replan compare`: an eval folder's `episodes.csv`, or
+/// every finished evaluation job of a sweep folder (with a warning about unfinished ones).
+///
+/// # Errors
+/// [`JobError::Input`] naming the folder and the two kinds it may be, or its unreadable file.
+pub fn folder_episodes(dir: &Path) -> Result<(Vec<EpisodeRecord>, Option<String>), JobError> {
+    if !dir.join(EPISODES_FILE).is_file() && !dir.join(EXPERIMENT_COPY_FILE).is_file() {
+        return Err(bad(format!(
+            "{}: not a results folder: expected the ⟨out⟩ of `replan eval` (with \
+             {EPISODES_FILE}) or of `replan sweep` (with {EXPERIMENT_COPY_FILE})",
+            dir.display()
+        )));
+    }
+    let (rows, warning) = records_of(dir)?;
+    Ok((rows.records, warning))
+}
+
 impl TableRequest {
     /// Reads the folder and renders the table.
     ///

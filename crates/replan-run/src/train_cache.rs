@@ -6,7 +6,11 @@
 //! `ROOT/train/KEY/`; an entry is written in a private temporary folder next to it and renamed into
 //! place in one step, so a reader sees either no entry or a complete one, and of two concurrent
 //! writers of one key the first rename wins while the second discards its copy (both wrote the same
-//! training, so either copy is the answer). Root: `REPLAN_CACHE` if set (`off`: no cache), else
+//! training, so either copy is the answer). Every entry carries a manifest ([`MANIFEST_FILE`]: the
+//! SHA-256 of each of its files), written last before the rename and checked on every hit
+//! ([`TrainCache::find`]): a flipped byte, a truncated or empty file, a missing file, a key file
+//! of another key, or no manifest at all (an entry from before manifests) makes the entry
+//! [`Found::Broken`]: the caller warns, the entry is discarded and the training runs again. Root: `REPLAN_CACHE` if set (`off`: no cache), else
 //! `$XDG_CACHE_HOME/replan`, else `$HOME/.cache/replan`.
 //!
 //! Imitation runs (`replan imitate`, a sweep's `imitate` entries) share the cache in their own
@@ -40,10 +44,14 @@ pub const BEHAVIOUR_VERSION: u32 = 1;
 
 /// File inside each entry holding the canonical key text (for people and for checks).
 pub const KEY_FILE: &str = "cache-key.json";
+/// File inside each entry holding the SHA-256 of every other file of the entry.
+pub const MANIFEST_FILE: &str = "manifest.json";
+/// Format tag of [`MANIFEST_FILE`].
+const MANIFEST_FORMAT: &str = "replan-cache-manifest/1";
 /// File inside each entry holding the run's [`TrainReport`].
 pub const REPORT_FILE: &str = "train-report.json";
 /// Folder (under the root) of the DQN trainings' entries.
-const TRAIN_DIR: &str = "train";
+pub const TRAIN_DIR: &str = "train";
 /// Folder (under the root) of the imitation runs' entries.
 pub const IMITATE_DIR: &str = "imitate";
 /// The files of an imitation run folder kept in its entry (see the module docs).
@@ -203,6 +211,8 @@ fn root_from(var: impl Fn(&str) -> Option<std::ffi::OsString>) -> Option<PathBuf
 #[derive(Debug, Clone, PartialEq, Eq)]
 pub struct TrainCache {
     root: PathBuf,
+    /// `--cache-only`: a missing or broken entry is an error instead of a training.
+    only: bool,
 }
 
 fn io(action: &'static str, path: &Path, source: std::io::Error) -> Error {
@@ -216,7 +226,43 @@ fn io(action: &'static str, path: &Path, source: std::io::Error) -> Error {
 impl TrainCache {
     /// A cache rooted at `root` (created on the first store).
     pub fn at(root: impl Into<PathBuf>) -> Self {
-        TrainCache { root: root.into() }
+        TrainCache {
+            root: root.into(),
+            only: false,
+        }
+    }
+
+    /// The same cache, where a training or imitation without a verified entry is refused
+    /// (`--cache-only`) instead of run.
+    #[must_use]
+    pub fn cache_only(self, only: bool) -> Self {
+        TrainCache { only, ..self }
+    }
+
+    /// True under `--cache-only`.
+    pub fn is_cache_only(&self) -> bool {
+        self.only
+    }
+
+    /// The error of `--cache-only` when `found` is not a hit (`None` for a hit or when the
+    /// cache may train). It names the entry that was wanted.
+    pub fn refusal(&self, key: &CacheKey, found: &Found, kind: &str) -> Option<String> {
+        if !self.only {
+            return None;
+        }
+        match found {
+            Found::Hit(_) => None,
+            Found::Miss => Some(format!(
+                "⟨cache_only⟩: no {kind} cache entry {} (it would have to be trained; drop \
+                 ⟨cache_only⟩ to train it)",
+                self.root.join(kind).join(key.as_str()).display()
+            )),
+            Found::Broken { entry, problem } => Some(format!(
+                "⟨cache_only⟩: the {kind} cache entry {} is broken ({problem}); drop \
+                 ⟨cache_only⟩ to train it again",
+                entry.display()
+            )),
+        }
     }
 
     /// The default root from the environment: `REPLAN_CACHE`, `XDG_CACHE_HOME/replan`, or
@@ -236,14 +282,46 @@ impl TrainCache {
         self.root.join(TRAIN_DIR).join(key.as_str())
     }
 
-    /// The folder of a complete entry, if there is one.
+    /// The folder of a complete entry, if there is one (not verified: see [`TrainCache::find`]).
     pub fn lookup(&self, key: &CacheKey) -> Option<PathBuf> {
         lookup_in(&self.root.join(TRAIN_DIR), key)
     }
 
-    /// The folder of a complete imitation entry, if there is one.
+    /// The folder of a complete imitation entry, if there is one (not verified).
     pub fn lookup_imitation(&self, key: &CacheKey) -> Option<PathBuf> {
         lookup_in(&self.root.join(IMITATE_DIR), key)
+    }
+
+    /// The entry of `key` checked against its manifest: `key_text` must be its key file's text
+    /// and every file of `required` (besides the key file and, for a training, the report) must
+    /// be listed and match its hash.
+    pub fn find(&self, key: &CacheKey, key_text: &str, required: &[&str]) -> Found {
+        let mut all = required.to_vec();
+        all.push(REPORT_FILE);
+        find_in(&self.root.join(TRAIN_DIR), key, key_text, &all)
+    }
+
+    /// [`TrainCache::find`] for an imitation entry (its [`IMITATE_FILES`]).
+    pub fn find_imitation(&self, key: &CacheKey, key_text: &str) -> Found {
+        find_in(&self.root.join(IMITATE_DIR), key, key_text, &IMITATE_FILES)
+    }
+
+    /// Removes a broken entry: it is renamed aside first (one step, so a reader never sees half
+    /// of it), then deleted. An entry already gone (another process discarded it) is no error.
+    pub fn discard(&self, entry: &Path) {
+        static COUNTER: AtomicU64 = AtomicU64::new(0);
+        let Some(parent) = entry.parent() else {
+            return;
+        };
+        let name = entry.file_name().unwrap_or_default().to_string_lossy();
+        let aside = parent.join(format!(
+            ".bad-{name}-{}-{}",
+            std::process::id(),
+            COUNTER.fetch_add(1, Ordering::Relaxed)
+        ));
+        if fs::rename(entry, &aside).is_ok() {
+            let _ = fs::remove_dir_all(&aside);
+        }
     }
 
     /// Stores the finished imitation run in `run_dir` (its [`IMITATE_FILES`]).
@@ -314,7 +392,8 @@ impl TrainCache {
         fs::create_dir(&tmp).map_err(|e| io("create folder", &tmp, e))?;
         let written = fill(&tmp).and_then(|()| {
             let kf = tmp.join(KEY_FILE);
-            fs::write(&kf, key_text).map_err(|e| io("write", &kf, e))
+            fs::write(&kf, key_text).map_err(|e| io("write", &kf, e))?;
+            write_manifest(&tmp)
         });
         if let Err(e) = written {
             let _ = fs::remove_dir_all(&tmp);
@@ -378,6 +457,118 @@ impl TrainCache {
             copy(&entry.join(f), &run_dir.join(f))?;
         }
         Ok(report)
+    }
+}
+
+/// What [`TrainCache::find`] found.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub enum Found {
+    /// No entry.
+    Miss,
+    /// An entry whose every file matches its manifest.
+    Hit(PathBuf),
+    /// An entry that must not be used; `problem` says why (for the warning line).
+    Broken {
+        /// The entry folder.
+        entry: PathBuf,
+        /// What is wrong, e.g. "model.safetensors does not match its manifest".
+        problem: String,
+    },
+}
+
+impl Found {
+    /// The warning line of a broken entry (`None` for a hit or a miss).
+    pub fn warning(&self) -> Option<String> {
+        match self {
+            Found::Broken { entry, problem } => Some(format!(
+                "replan: warning: training cache entry {} is not used ({problem}); it is discarded \
+                 and the run trains again",
+                entry.display()
+            )),
+            _ => None,
+        }
+    }
+}
+
+fn hex(bytes: &[u8]) -> String {
+    bytes.iter().map(|b| format!("{b:02x}")).collect()
+}
+
+/// Writes [`MANIFEST_FILE`] into `dir`: the SHA-256 of every file in it, names sorted.
+fn write_manifest(dir: &Path) -> Result<()> {
+    let mut names = Vec::new();
+    for e in fs::read_dir(dir).map_err(|e| io("list", dir, e))? {
+        let e = e.map_err(|e| io("list", dir, e))?;
+        if e.file_type().is_ok_and(|t| t.is_file()) {
+            names.push(e.file_name().to_string_lossy().into_owned());
+        }
+    }
+    names.sort();
+    let mut files = serde_json::Map::new();
+    for n in names {
+        let p = dir.join(&n);
+        let bytes = fs::read(&p).map_err(|e| io("read", &p, e))?;
+        files.insert(n, Value::String(hex(&Sha256::digest(&bytes))));
+    }
+    let text = serde_json::to_string_pretty(&serde_json::json!({
+        "format": MANIFEST_FORMAT,
+        "sha256": Value::Object(files),
+    }))
+    .map_err(|e| io("serialise", dir, std::io::Error::other(e)))?;
+    let mf = dir.join(MANIFEST_FILE);
+    fs::write(&mf, text).map_err(|e| io("write", &mf, e))
+}
+
+/// Checks the entry `dir` against its manifest; the error says what is wrong.
+fn verify(dir: &Path, key_text: &str, required: &[&str]) -> std::result::Result<(), String> {
+    let mf = dir.join(MANIFEST_FILE);
+    let text = fs::read_to_string(&mf).map_err(|_| {
+        format!("no {MANIFEST_FILE}: written before entries were verified, or damaged")
+    })?;
+    let manifest: Value = serde_json::from_str(&text)
+        .map_err(|e| format!("{MANIFEST_FILE} is not valid JSON: {e}"))?;
+    let sums = match (manifest.get("format"), manifest.get("sha256")) {
+        (Some(Value::String(f)), Some(Value::Object(sums))) if f == MANIFEST_FORMAT => sums,
+        _ => {
+            return Err(format!(
+                "{MANIFEST_FILE} is not a {MANIFEST_FORMAT} manifest"
+            ));
+        }
+    };
+    for f in required.iter().copied().chain([KEY_FILE]) {
+        if !sums.contains_key(f) {
+            return Err(format!("{f} is not in {MANIFEST_FILE}"));
+        }
+    }
+    for (name, sum) in sums {
+        let p = dir.join(name);
+        let bytes = fs::read(&p).map_err(|_| format!("{name} is missing"))?;
+        if bytes.is_empty() {
+            return Err(format!("{name} is empty"));
+        }
+        if sum.as_str() != Some(hex(&Sha256::digest(&bytes)).as_str()) {
+            return Err(format!(
+                "{name} does not match its SHA-256 in {MANIFEST_FILE}"
+            ));
+        }
+    }
+    // Checked after the hashes: a key file that matches its manifest but names another key is
+    // an entry filed under the wrong folder.
+    if fs::read(dir.join(KEY_FILE)).ok().as_deref() != Some(key_text.as_bytes()) {
+        return Err(format!("{KEY_FILE} holds another key"));
+    }
+    Ok(())
+}
+
+/// [`TrainCache::find`] in the folder `parent`.
+fn find_in(parent: &Path, key: &CacheKey, key_text: &str, required: &[&str]) -> Found {
+    let entry = parent.join(key.as_str());
+    if !entry.exists() {
+        return Found::Miss;
+    }
+    match verify(&entry, key_text, required) {
+        Ok(()) => Found::Hit(entry),
+        Err(problem) => Found::Broken { entry, problem },
     }
 }
 
@@ -695,6 +886,147 @@ mod tests {
         assert_eq!(leftovers, 1, "temporary folders left behind");
     }
 
+    /// The run files of a training entry, as `crate::dqn::run_files` names them.
+    const RUN: [&str; 3] = ["model.safetensors", "checkpoint.json", "progress.csv"];
+
+    /// A verified training entry of `base()` with distinct contents in every file.
+    fn stored(cache: &TrainCache) -> (CacheKey, String, PathBuf) {
+        let text = canonical_text(&base()).unwrap();
+        let key = key_of_text(&text);
+        let dir = cache
+            .store(&key, &text, |d| {
+                for f in RUN.iter().chain([&REPORT_FILE]) {
+                    fs::write(d.join(f), format!("contents of {f}").repeat(50))
+                        .map_err(|e| io("write", d, e))?;
+                }
+                Ok(())
+            })
+            .unwrap();
+        (key, text, dir)
+    }
+
+    /// Breaks one entry with `damage` and returns what `find` says (after checking that the
+    /// intact entry is a hit).
+    fn found_after(damage: impl FnOnce(&Path)) -> (Found, TrainCache, PathBuf, tempfile::TempDir) {
+        let tmp = tempfile::tempdir().unwrap();
+        let cache = TrainCache::at(tmp.path());
+        let (key, text, dir) = stored(&cache);
+        assert_eq!(cache.find(&key, &text, &RUN), Found::Hit(dir.clone()));
+        damage(&dir);
+        let found = cache.find(&key, &text, &RUN);
+        (found, cache, dir, tmp)
+    }
+
+    fn problem(found: &Found) -> &str {
+        match found {
+            Found::Broken { problem, .. } => problem,
+            other => panic!("expected a broken entry, got {other:?}"),
+        }
+    }
+
+    #[test]
+    fn every_hit_is_checked_against_the_manifest() {
+        let model = |d: &Path| d.join("model.safetensors");
+        // a flipped byte
+        let (f, ..) = found_after(|d| {
+            let mut b = fs::read(model(d)).unwrap();
+            b[7] ^= 0x01;
+            fs::write(model(d), b).unwrap();
+        });
+        assert!(
+            problem(&f).contains("model.safetensors does not match"),
+            "{f:?}"
+        );
+        // a truncated file
+        let (f, ..) = found_after(|d| {
+            let b = fs::read(model(d)).unwrap();
+            fs::write(model(d), &b[..b.len() / 2]).unwrap();
+        });
+        assert!(
+            problem(&f).contains("model.safetensors does not match"),
+            "{f:?}"
+        );
+        // a zero-size file
+        let (f, ..) = found_after(|d| fs::write(d.join("progress.csv"), b"").unwrap());
+        assert!(problem(&f).contains("progress.csv is empty"), "{f:?}");
+        // a missing checkpoint.json
+        let (f, ..) = found_after(|d| fs::remove_file(d.join("checkpoint.json")).unwrap());
+        assert!(problem(&f).contains("checkpoint.json is missing"), "{f:?}");
+        // the key file of another key, manifest rewritten to match it: filed under a wrong key
+        let (f, ..) = found_after(|d| {
+            fs::write(
+                d.join(KEY_FILE),
+                "{\"behaviour_version\":1,\"training\":{}}",
+            )
+            .unwrap();
+            fs::remove_file(d.join(MANIFEST_FILE)).unwrap();
+            write_manifest(d).unwrap();
+        });
+        assert!(
+            problem(&f).contains("cache-key.json holds another key"),
+            "{f:?}"
+        );
+        // the key file changed without the manifest
+        let (f, ..) = found_after(|d| fs::write(d.join(KEY_FILE), "{}").unwrap());
+        assert!(
+            problem(&f).contains("cache-key.json does not match"),
+            "{f:?}"
+        );
+        // an entry from before manifests: unverified
+        let (f, ..) = found_after(|d| fs::remove_file(d.join(MANIFEST_FILE)).unwrap());
+        assert!(problem(&f).contains("no manifest.json"), "{f:?}");
+        // a manifest that leaves out a file the entry must have
+        let (f, ..) = found_after(|d| {
+            fs::remove_file(d.join(MANIFEST_FILE)).unwrap();
+            fs::remove_file(d.join("progress.csv")).unwrap();
+            write_manifest(d).unwrap();
+        });
+        assert!(
+            problem(&f).contains("progress.csv is not in manifest.json"),
+            "{f:?}"
+        );
+        // the warning names the entry and the problem; discarding leaves nothing
+        let (f, cache, dir, _tmp) = found_after(|d| fs::write(model(d), b"x").unwrap());
+        let w = f.warning().unwrap();
+        assert!(
+            w.contains(&dir.display().to_string()) && w.contains("trains again"),
+            "{w}"
+        );
+        cache.discard(&dir);
+        assert!(!dir.exists());
+        let left: Vec<_> = fs::read_dir(dir.parent().unwrap()).unwrap().collect();
+        assert!(left.is_empty(), "{left:?}");
+    }
+
+    #[test]
+    fn cache_only_refuses_a_miss_or_a_broken_entry_and_names_it() {
+        let tmp = tempfile::tempdir().unwrap();
+        let cache = TrainCache::at(tmp.path()).cache_only(true);
+        assert!(cache.is_cache_only());
+        let text = canonical_text(&base()).unwrap();
+        let key = key_of_text(&text);
+        let miss = cache.find(&key, &text, &RUN);
+        assert_eq!(miss, Found::Miss);
+        let r = cache.refusal(&key, &miss, TRAIN_DIR).unwrap();
+        assert!(
+            r.contains(key.as_str()) && r.contains("⟨cache_only⟩"),
+            "{r}"
+        );
+        let (key, text, dir) = stored(&cache);
+        let hit = cache.find(&key, &text, &RUN);
+        assert_eq!(cache.refusal(&key, &hit, TRAIN_DIR), None);
+        fs::write(dir.join("checkpoint.json"), b"{}").unwrap();
+        let broken = cache.find(&key, &text, &RUN);
+        let r = cache.refusal(&key, &broken, TRAIN_DIR).unwrap();
+        assert!(
+            r.contains("is broken") && r.contains("checkpoint.json"),
+            "{r}"
+        );
+        // without --cache-only nothing is refused
+        let free = TrainCache::at(tmp.path());
+        assert_eq!(free.refusal(&key, &broken, TRAIN_DIR), None);
+    }
+
     #[test]
     fn concurrent_writers_of_one_key_leave_one_complete_entry() {
         let tmp = tempfile::tempdir().unwrap();
@@ -727,6 +1059,11 @@ mod tests {
             let a = fs::read_to_string(dir.join("a")).unwrap();
             let b = fs::read_to_string(dir.join("b")).unwrap();
             assert_eq!(a, b, "files of two writers mixed");
+            assert_eq!(
+                verify(&dir, "k", &["a", "b"]),
+                Ok(()),
+                "manifest of another writer"
+            );
             assert!(a.starts_with("writer ") && a.len() > 10_000);
             let entries: Vec<_> = fs::read_dir(root.join("train")).unwrap().collect();
             assert_eq!(entries.len(), 1, "temporary folders left behind");

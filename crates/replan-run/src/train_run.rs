@@ -12,7 +12,7 @@ use replan_dqn::DqnConfig;
 use replan_pomdp::{EnvSpec, ResolvedEnv, map_text};
 
 use crate::job::{JobError, MODEL_FILE, Reporter, TrainJob, TrainReport, TrainRun};
-use crate::train_cache::{CacheKey, TrainCache, TrainingKey, canonical_text, key_of_text};
+use crate::train_cache::{CacheKey, Found, TrainCache, TrainingKey, canonical_text, key_of_text};
 use crate::train_settings::{Contradiction, TrainFlags, TrainSettings};
 use replan_eval::write_atomic;
 
@@ -86,6 +86,13 @@ pub enum TrainOutcome {
 pub enum Trained {
     /// Trained now (and stored in the cache when it finished and a cache is in use).
     Ran(TrainReport),
+    /// Continued from the checkpoint a killed sweep left, then as [`Trained::Ran`].
+    Resumed {
+        /// The whole run's report.
+        report: TrainReport,
+        /// Transitions of the checkpoint it continued.
+        from: u64,
+    },
     /// Copied from this cache entry.
     Reused {
         /// The cached run's report.
@@ -99,7 +106,9 @@ impl Trained {
     /// The run's report, trained or cached.
     pub fn report(&self) -> &TrainReport {
         match self {
-            Trained::Ran(r) | Trained::Reused { report: r, .. } => r,
+            Trained::Ran(r)
+            | Trained::Resumed { report: r, .. }
+            | Trained::Reused { report: r, .. } => r,
         }
     }
 }
@@ -113,14 +122,29 @@ fn key_of(env: &ResolvedEnv, config: &DqnConfig) -> Result<(CacheKey, String), J
     Ok((key_of_text(&text), text))
 }
 
-/// Copies the cached run of `key` into `dir`, if the cache has one.
+/// Copies the cached run of `key` into `dir`, if the cache has a verified one. A broken entry
+/// is one warning, discarded, and trained again; under `--cache-only` a missing or broken entry
+/// is an input error naming it.
 fn reuse(
     cache: &TrainCache,
-    key: &CacheKey,
+    (key, text): &(CacheKey, String),
     dir: &Path,
+    reporter: &dyn Reporter,
 ) -> Result<Option<(TrainReport, PathBuf)>, JobError> {
-    let Some(entry) = cache.lookup(key) else {
-        return Ok(None);
+    let found = cache.find(key, text, &crate::dqn::run_files());
+    if let Some(refusal) = cache.refusal(key, &found, crate::train_cache::TRAIN_DIR) {
+        return Err(JobError::Input(refusal));
+    }
+    let entry = match found {
+        Found::Miss => return Ok(None),
+        Found::Broken { ref entry, .. } => {
+            if let Some(w) = found.warning() {
+                reporter.note(&w);
+            }
+            cache.discard(entry);
+            return Ok(None);
+        }
+        Found::Hit(entry) => entry,
     };
     let report = cache
         .restore(&entry, dir, &crate::dqn::run_files())
@@ -190,8 +214,8 @@ pub fn run_training(req: &TrainRequest, reporter: &dyn Reporter) -> Result<Train
         Some(p) => {
             prepare_dir(&dir)?;
             write_job(&dir, &job, Some(p))?;
-            if let Some((cache, (key, _))) = &cached
-                && let Some((report, entry)) = reuse(cache, key, &dir)?
+            if let Some((cache, key)) = &cached
+                && let Some((report, entry)) = reuse(cache, key, &dir, reporter)?
             {
                 return Ok(TrainOutcome::Reused {
                     report,
@@ -218,6 +242,10 @@ pub fn run_training(req: &TrainRequest, reporter: &dyn Reporter) -> Result<Train
     Ok(TrainOutcome::Trained { report, model })
 }
 
+/// Transitions between a sweep training's resumable checkpoints, unless the sweep says
+/// otherwise (`replan train`'s default too).
+pub const SWEEP_CHECKPOINT_EVERY: u64 = 10_000;
+
 /// How a sweep runs one training job.
 #[derive(Clone, Copy)]
 pub struct JobRun<'a> {
@@ -225,39 +253,56 @@ pub struct JobRun<'a> {
     pub cache: Option<&'a TrainCache>,
     /// Environment threads of the job (`None`: the trainer's choice).
     pub threads: Option<usize>,
+    /// Transitions between resumable checkpoints (0: none).
+    pub checkpoint_every: u64,
     /// Progress as transitions (a sweep's one bar).
     pub progress: &'a dyn Reporter,
     /// Warnings.
     pub reporter: &'a dyn Reporter,
 }
 
-/// Trains `job` from scratch into `dir` (a sweep's job folder, already empty), or copies the
-/// cached run of the same training: no periodic checkpoints, `train.resolved.toml` without
-/// provenance.
+/// The transitions of the unfinished checkpoint of `job` in `dir`, when a resume can continue
+/// it: written by this very job (same job file, trainer settings and planners). Anything else
+/// (no checkpoint, another run's, a finished one) starts over.
+fn resumable(job: &TrainJob, dir: &Path) -> Option<u64> {
+    let saved = crate::dqn::saved_checkpoint(job, dir).ok().flatten()?;
+    let same_job = read_job(dir).is_ok_and(|j| j == *job);
+    (saved.same_run && !saved.finished && same_job).then_some(saved.timesteps)
+}
+
+/// Trains `job` into `dir` (a sweep's resumable job folder), or copies the cached run of the
+/// same training: periodic resumable checkpoints, `train.resolved.toml` without provenance. A
+/// checkpoint of this job left in `dir` by a killed sweep is continued, which gives the same
+/// bytes as a run that was never stopped (as `replan train --resume`).
 ///
 /// # Errors
 /// The environment does not build; a failure while training; a broken cache entry.
 pub fn train_job(job: &TrainJob, dir: &Path, how: JobRun<'_>) -> Result<Trained, JobError> {
     let env = resolve(&job.env)?;
     probe(&env)?;
-    write_job(dir, job, None)?;
     let cached = match how.cache {
         Some(c) => Some((c, key_of(&env, &job.dqn)?)),
         None => None,
     };
-    if let Some((cache, (key, _))) = &cached
-        && let Some((report, entry)) = reuse(cache, key, dir)?
-    {
-        how.progress.advance(report.timesteps);
-        return Ok(Trained::Reused { report, entry });
+    let resume_from = resumable(job, dir);
+    if resume_from.is_none() {
+        prepare_dir(dir)?;
+        write_job(dir, job, None)?;
+        if let Some((cache, key)) = &cached
+            && let Some((report, entry)) = reuse(cache, key, dir, how.reporter)?
+        {
+            how.progress.advance(report.timesteps);
+            return Ok(Trained::Reused { report, entry });
+        }
     }
+    how.progress.advance(resume_from.unwrap_or(0));
     let report = crate::dqn::train(&TrainRun {
         job,
         env: &env,
         dir,
-        resume: false,
+        resume: resume_from.is_some(),
         stop: None,
-        checkpoint_every: None,
+        checkpoint_every: Some(how.checkpoint_every),
         threads: how.threads,
         progress: how.progress,
         own_bar: false,
@@ -265,7 +310,10 @@ pub fn train_job(job: &TrainJob, dir: &Path, how: JobRun<'_>) -> Result<Trained,
     if let Some((cache, key)) = &cached {
         remember(cache, key, dir, &report, how.reporter);
     }
-    Ok(Trained::Ran(report))
+    Ok(match resume_from {
+        Some(from) => Trained::Resumed { report, from },
+        None => Trained::Ran(report),
+    })
 }
 
 /// Resolves a spec; errors name `map` or `scenario`.

@@ -6,12 +6,10 @@ use std::path::PathBuf;
 
 use anyhow::Result;
 use clap::Args;
-use replan_eval::{
-    EpisodeRecord, PaperTable, ResultsDir, SummaryConfig, render_comparison, summarise_with,
-};
+use replan_eval::{EpisodeRecord, PaperTable, SummaryConfig, render_comparison, summarise_with};
 
 use super::Common;
-use crate::failure::bad_input;
+use crate::failure::{bad_input, job_error};
 use crate::output::print_text;
 
 #[derive(Debug, Args)]
@@ -19,7 +17,8 @@ pub struct CompareArgs {
     /// The paper's table: 1, 2 or 3.
     #[arg(long)]
     pub paper: u8,
-    /// Results folders (of `replan eval`), merged in the order given.
+    /// Results folders (of `replan eval`) or sweep folders (of `replan sweep`), merged in the
+    /// order given.
     #[arg(required = true)]
     pub runs: Vec<PathBuf>,
     /// Relabel a strategy for the lookup, e.g. `dqn-orig=dqn` (repeatable).
@@ -27,6 +26,7 @@ pub struct CompareArgs {
     pub relabel: Vec<String>,
 }
 
+#[allow(clippy::print_stderr)] // a warning beside the table on stdout
 pub fn run(a: CompareArgs, _common: &Common) -> Result<()> {
     let table = match a.paper {
         1 => PaperTable::I,
@@ -45,8 +45,11 @@ pub fn run(a: CompareArgs, _common: &Common) -> Result<()> {
     }
     let mut records: Vec<EpisodeRecord> = Vec::new();
     for dir in &a.runs {
-        let d = ResultsDir::open(dir).map_err(bad_input)?;
-        records.extend(d.read_episodes().map_err(bad_input)?);
+        let (found, warning) = replan_run::folder_episodes(dir).map_err(job_error)?;
+        if let Some(w) = warning {
+            eprintln!("replan: warning: {}: {w}", dir.display());
+        }
+        records.extend(found);
     }
     let summaries = summarise_with(&records, &SummaryConfig::default());
     print_text(&render_comparison(&summaries, table, &relabel))

@@ -65,6 +65,10 @@ pub struct ImitateArgs {
     /// `~/.cache/replan`), and do not store this one.
     #[arg(long)]
     pub no_cache: bool,
+    /// Use only the training cache: a training (or imitation) without a verified cache entry is
+    /// refused with exit 2 naming the entry, instead of run.
+    #[arg(long, conflicts_with = "no_cache")]
+    pub cache_only: bool,
 }
 
 impl ImitateArgs {
@@ -94,7 +98,7 @@ pub fn run(a: ImitateArgs, common: &Common) -> Result<()> {
     };
     let pool = env_pool(common.threads)?;
     let reporter = Bars::new(common.quiet);
-    let cache = super::train::train_cache(a.no_cache);
+    let cache = super::train::train_cache(a.no_cache, a.cache_only)?;
     let how = RunHow {
         force: a.force,
         resume: a.resume,

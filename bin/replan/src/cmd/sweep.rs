@@ -44,6 +44,14 @@ pub struct SweepArgs {
     /// (`REPLAN_CACHE`, else `~/.cache/replan`), and do not store them.
     #[arg(long)]
     pub no_cache: bool,
+    /// Use only the training cache: a training (or imitation) without a verified cache entry is
+    /// refused with exit 2 naming the entry, instead of run.
+    #[arg(long, conflicts_with = "no_cache")]
+    pub cache_only: bool,
+    /// Transitions between a training job's resumable checkpoints (0: none): a killed sweep run
+    /// again continues its trainings from there, with the same results as one never stopped.
+    #[arg(long, default_value_t = replan_run::SWEEP_CHECKPOINT_EVERY)]
+    pub checkpoint_every: u64,
 }
 
 pub fn run(a: SweepArgs, common: &Common) -> Result<()> {
@@ -75,7 +83,8 @@ pub fn run(a: SweepArgs, common: &Common) -> Result<()> {
             Some(0) => return Err(bad_input("--jobs 0: expected at least 1")),
             j => j,
         },
-        cache: super::train::train_cache(a.no_cache),
+        cache: super::train::train_cache(a.no_cache, a.cache_only)?,
+        checkpoint_every: a.checkpoint_every,
     };
     let pool = env_pool(common.threads)?;
     let bars = Bars::new(common.quiet);

@@ -62,6 +62,10 @@ pub struct TrainArgs {
     /// `~/.cache/replan`), and do not store this one.
     #[arg(long)]
     pub no_cache: bool,
+    /// Use only the training cache: a training (or imitation) without a verified cache entry is
+    /// refused with exit 2 naming the entry, instead of run.
+    #[arg(long, conflicts_with = "no_cache")]
+    pub cache_only: bool,
 }
 
 impl TrainArgs {
@@ -89,11 +93,18 @@ impl TrainArgs {
 }
 
 /// The training cache unless `--no-cache` (none either when no cache folder can be named).
-pub fn train_cache(no_cache: bool) -> Option<TrainCache> {
+pub fn train_cache(no_cache: bool, cache_only: bool) -> Result<Option<TrainCache>> {
     if no_cache {
-        return None;
+        return Ok(None);
     }
-    TrainCache::default_root().map(TrainCache::at)
+    match TrainCache::default_root() {
+        Some(root) => Ok(Some(TrainCache::at(root).cache_only(cache_only))),
+        None if cache_only => Err(crate::failure::bad_input(
+            "--cache-only: there is no training cache (REPLAN_CACHE is off, or neither it, \
+             XDG_CACHE_HOME nor HOME is set)",
+        )),
+        None => Ok(None),
+    }
 }
 
 pub fn run(a: TrainArgs, common: &Common) -> Result<()> {
@@ -115,7 +126,7 @@ pub fn run(a: TrainArgs, common: &Common) -> Result<()> {
         start,
         stop: Some(signals.flag()),
         checkpoint_every: Some(a.checkpoint_every),
-        cache: train_cache(a.no_cache),
+        cache: train_cache(a.no_cache, a.cache_only)?,
         threads: common.threads,
     };
     let reporter = Bars::new(common.quiet);

@@ -70,6 +70,8 @@ pub fn run(a: TuneArgs, common: &Common) -> Result<()> {
             train_timesteps: None,
             jobs: None,
             no_cache: false,
+            cache_only: false,
+            checkpoint_every: replan_run::SWEEP_CHECKPOINT_EVERY,
         },
         common,
     )?;
