@@ -212,6 +212,13 @@ pub fn run_training(req: &TrainRequest, reporter: &dyn Reporter) -> Result<Train
             }
         }
         Some(p) => {
+            // --cache-only refuses before anything is written
+            if let Some((cache, (key, text))) = &cached {
+                let found = cache.find(key, text, &crate::dqn::run_files());
+                if let Some(refusal) = cache.refusal(key, &found, crate::train_cache::TRAIN_DIR) {
+                    return Err(JobError::Input(refusal));
+                }
+            }
             prepare_dir(&dir)?;
             write_job(&dir, &job, Some(p))?;
             if let Some((cache, key)) = &cached
