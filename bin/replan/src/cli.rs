@@ -55,6 +55,10 @@ pub enum Command {
     Export(cmd::export::ExportArgs),
     /// Tune a Nav2 trigger's parameters over maps (a sweep), with the Pareto front and a BT snippet.
     Tune(cmd::tune::TuneArgs),
+    /// The episodes of several strategies on one seed as one self-contained HTML page.
+    View(cmd::view::ViewArgs),
+    /// Results folders as one HTML page: tables, paired differences, Pareto view, worst episodes.
+    Report(cmd::report::ReportArgs),
 }
 
 pub fn run() -> anyhow::Result<()> {
@@ -89,6 +93,8 @@ pub fn run() -> anyhow::Result<()> {
         Command::Dataset(a) => cmd::dataset::run(a, &common),
         Command::Imitate(a) => cmd::imitate::run(a, &common),
         Command::Export(a) => cmd::export::run(a),
+        Command::View(a) => cmd::view::run(a),
+        Command::Report(a) => cmd::report::run(a),
     }
 }
 

@@ -17,13 +17,19 @@
 //! ([`write_imitation_curves`]: held-out accuracy, agreement, driven SR / CR and train loss
 //! against the DAgger iteration) come from its `iterations.csv` ([`read_iterations_csv`]) and
 //! are drawn the same way.
+//!
+//! The HTML pages ([`view_html`], [`report_html`]) are self-contained: the episodes' data as
+//! JSON, the script and the style inline (docs/viewer.md, docs/trace.md).
 
 mod curves;
 mod episode_png;
 mod episode_svg;
 mod font;
+mod forest;
 mod gif;
 mod glyphs;
+mod html_report;
+mod html_view;
 mod imitation_curves;
 mod legend;
 mod pareto;
@@ -42,7 +48,13 @@ pub use self::curves::{
 pub use self::episode_png::{episode_png, episode_rgb};
 pub use self::episode_svg::episode_svg;
 pub use self::font::{FONT_CANDIDATES, chart_font};
+pub use self::forest::{ForestPanel, ForestRow, forest_svg};
 pub use self::gif::episode_gif;
+pub use self::html_report::{Est, ReportBlock, ReportData, ReportRow, WorstEpisode, report_html};
+pub use self::html_view::{
+    VIEW_FORMAT, ViewData, ViewDecision, ViewEpisode, ViewEpisodeData, embedded_json,
+    trace_view_episode, view_html,
+};
 pub use self::imitation_curves::{
     IMITATION_CURVES_STEM, IterationPoint, imitation_curves_png, imitation_curves_svg,
     read_iterations_csv, write_imitation_curves,

@@ -376,7 +376,13 @@ impl ReplanEnv {
         self.stuck = StuckDetector::new(StuckConfig::default());
         self.done = false;
         if let Some(t) = self.trace.as_mut() {
-            t.begin(start, goal, self.sim.obstacles(), &self.path);
+            t.begin(
+                start,
+                goal,
+                self.sim.obstacles(),
+                self.sim.observation(),
+                &self.path,
+            );
         }
         let out = self.advance(Action::Replan);
         // The reset plan is not a decision of the policy.
@@ -475,7 +481,11 @@ impl ReplanEnv {
         self.stuck.update(self.o_prev.pose.pos());
         self.last_goal_reached = out.goal_reached;
         if let Some(t) = self.trace.as_mut() {
-            t.control_step(self.sim.robot().pose, self.sim.obstacles());
+            t.control_step(
+                self.sim.robot().pose,
+                self.sim.obstacles(),
+                self.sim.observation(),
+            );
         }
         (self.o_prev.collision, out.goal_reached)
     }

@@ -17,6 +17,7 @@ pub mod experiment;
 mod headroom_table;
 mod imitate_job;
 mod job;
+mod report_job;
 mod rows;
 mod scenario_export;
 mod settings;
@@ -29,6 +30,7 @@ mod train_run;
 mod train_settings;
 pub mod tune;
 mod tune_job;
+mod view_job;
 
 pub use crate::cf_job::{
     CF_SUMMARY_FILE, CounterfactualJob, CounterfactualReport, DatasetJob, DatasetReport,
@@ -46,6 +48,7 @@ pub use crate::job::{
     BoxedFactory, ConfigFault, JobError, MODEL_FILE, Reporter, SavedCheckpoint, Silent, TrainJob,
     TrainReport, TrainRun, named_policy, policy_factory, rule_factory,
 };
+pub use crate::report_job::{ReportOutput, ReportRequest};
 pub use crate::rows::{one_strategy_row, strategy_rows};
 pub use crate::scenario_export::draw_scenario_set;
 pub use crate::settings::{Setting, Settings, Source};
@@ -57,3 +60,4 @@ pub use crate::train_run::{
 };
 pub use crate::train_settings::{Contradiction, DqnFlags, TrainFlags, TrainSettings, TrainerFlag};
 pub use crate::tune_job::{RECOMMENDED_XML, TUNE_FILE, TUNE_MD, TunePlan, TuneReport, TuneRequest};
+pub use crate::view_job::{ViewOutput, ViewRequest};

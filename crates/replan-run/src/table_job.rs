@@ -55,16 +55,16 @@ enum Output {
 }
 
 /// The rows of one folder: its records, per-seed labels in row order and the seed groups.
-struct Rows {
-    records: Vec<EpisodeRecord>,
-    labels: Vec<String>,
-    groups: Vec<SeedGroup>,
+pub(crate) struct Rows {
+    pub(crate) records: Vec<EpisodeRecord>,
+    pub(crate) labels: Vec<String>,
+    pub(crate) groups: Vec<SeedGroup>,
 }
 
 /// The records of `dir` in strategy order: an eval folder's episodes.csv (rows in order of first
 /// appearance, no seed groups), else the merged jobs of a sweep folder (warning about unfinished
 /// jobs).
-fn records_of(dir: &Path) -> Result<(Rows, Option<String>), JobError> {
+pub(crate) fn records_of(dir: &Path) -> Result<(Rows, Option<String>), JobError> {
     let episodes = dir.join(EPISODES_FILE);
     if !dir.join(EXPERIMENT_COPY_FILE).exists() && episodes.is_file() {
         let records = read_episodes_csv(&episodes).map_err(bad)?;

@@ -12,12 +12,14 @@ pub mod map;
 pub mod plan;
 pub mod plot;
 pub mod render;
+pub mod report;
 pub mod scenarios;
 pub mod sweep;
 pub mod table;
 pub mod threads;
 pub mod train;
 pub mod tune;
+pub mod view;
 
 /// Options shared by every subcommand.
 #[derive(Debug, Clone, Copy)]
