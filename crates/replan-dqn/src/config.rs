@@ -486,8 +486,10 @@ mod tests {
             with(|c| c.per_beta_increment = f64::NAN),
             Some("per_beta_increment")
         );
-        let mut c = DqnConfig::default();
-        c.gamma = 1e308;
+        let c = DqnConfig {
+            gamma: 1e308,
+            ..DqnConfig::default()
+        };
         assert_eq!(
             c.validate().unwrap_err().to_string(),
             "config field `gamma`: 1e308: must be in (0, 1]"
