@@ -28,7 +28,7 @@ pub struct ForestRow {
 /// One panel of the plot: a metric and its rows.
 #[derive(Debug, Clone, PartialEq)]
 pub struct ForestPanel {
-    /// e.g. "SR difference [pp]".
+    /// e.g. "SR difference \[pp\]".
     pub title: String,
     /// True when larger is better (SR), false when smaller is (CR): only the caption says so.
     pub higher_is_better: bool,
