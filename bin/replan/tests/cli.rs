@@ -149,15 +149,20 @@ fn plan_reports_the_spec_lengths() {
     let l = v["smoothed_length_m"].as_f64().unwrap();
     assert!((l - 35.73).abs() < 0.2, "{l}");
     assert!(v["points"].as_u64().unwrap() > 200);
-    // A goal inside a pillar is unreachable: one line saying why, exit 2, no JSON.
+    // A goal inside a pillar is unreachable: the JSON record says success false, one line on
+    // stderr says why, exit 2.
     let o = replan(&[
         "plan", "--map", "16", "--from", "1,24", "--to", "21,21", "--json",
     ]);
     assert_eq!(o.status.code(), Some(2), "stderr: {}", stderr(&o));
-    assert!(stdout(&o).is_empty());
+    let v: serde_json::Value = serde_json::from_str(stdout(&o).trim()).expect("one JSON object");
+    assert_eq!(v["success"], false);
     let err = stderr(&o);
     assert_eq!(err.lines().count(), 1, "{err}");
-    assert!(err.contains("--to 21,21") && err.contains("unreachable"), "{err}");
+    assert!(
+        err.contains("--to 21,21") && err.contains("unreachable"),
+        "{err}"
+    );
 }
 
 /// Every accepted corner pair of docs/original-behaviour.md §2.3 (9, 16 and 25 pillars), driven by

@@ -128,7 +128,7 @@ fn bad_scenario_sets_and_flags_get_one_line_errors() {
     );
 }
 
-/// A map cut in two by a wall: the feasibility loop gives up with the rule and its counts.
+/// A map cut in two by a wall: refused at once from the static map, naming the rule.
 #[test]
 fn an_unreachable_goal_is_an_input_error_naming_the_rule() {
     let dir = tempfile::tempdir().unwrap();
@@ -167,12 +167,18 @@ fn an_unreachable_goal_is_an_input_error_naming_the_rule() {
         p(&dir.path().join("out")),
     ]);
     assert_eq!(o.status.code(), Some(2), "stderr: {}", stderr(&o));
-    // Progress lines come first (every 1000 draws); the error is the last line.
+    // The static map alone shows the goal walled off: refused before any draw, in one line
+    // naming the scenario and the rule (docs/limits.md, "Reachability of a scenario").
     let e = stderr(&o);
-    let last = e.trim_end().lines().last().unwrap_or_default();
-    assert!(last.contains("the input cannot give a scenario"), "{e}");
-    assert!(last.contains("goal unreachable 10000"), "{e}");
-    assert!(e.contains("draws rejected so far"), "{e}");
+    assert_eq!(e.trim_end().lines().count(), 1, "{e}");
+    assert!(
+        e.contains("scenario walled") && e.contains("reachable"),
+        "{e}"
+    );
+    assert!(
+        !dir.path().join("out").exists(),
+        "an empty --out was left behind"
+    );
 }
 
 /// The paper's 16-pillar stuck-based row (Table I: 64 / 13 / SGT 0.493 / SPL 0.605 / NR 739) is
