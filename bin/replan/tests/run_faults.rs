@@ -173,6 +173,7 @@ fn an_unfinished_model_is_refused_unless_allowed() {
     std::fs::write(&config, SMALL).unwrap();
     let out = tmp.path().join("run");
     ok(run(&train_args(&config, &out, &[])));
+    let evaluated = tmp.path().join("eval");
     let eval = |extra: &[&str]| {
         let mut v = vec![
             "--quiet",
@@ -185,6 +186,9 @@ fn an_unfinished_model_is_refused_unless_allowed() {
             s(&out),
             "--episodes",
             "1",
+            "--out",
+            s(&evaluated),
+            "--force",
         ];
         v.extend(extra);
         run(&v)
@@ -394,6 +398,8 @@ fn a_closed_stdout_ends_quietly() {
         "all",
         "--episodes",
         "3",
+        "--out",
+        s(&tmp.path().join("piped-eval")),
     ]);
     closed_pipe(&["map", "stats", "--map", "16"]);
     closed_pipe(&["--help"]);
