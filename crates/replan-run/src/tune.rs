@@ -6,6 +6,7 @@
 //! The recommendation maximises the success rate averaged over the maps; ties (within 1e-9)
 //! go to fewer replans per minute.
 
+use replan_pomdp::SettingError;
 use replan_strategies::StrategySpec;
 
 use replan_eval::EpisodeRecord;
@@ -98,8 +99,10 @@ pub fn grid(
     for (i, r) in ranges.iter().enumerate() {
         if ranges[..i].iter().any(|q| q.name == r.name) {
             return Err(format!(
-                "{} given twice (one --param per parameter; list the values in one: {}=A,B,C)",
-                r.name, r.name
+                "{} given twice (one {} per parameter; list the values in one: {}=A,B,C)",
+                r.name,
+                SettingError::refer("param"),
+                r.name
             ));
         }
         if fixed.contains(&r.name) {
