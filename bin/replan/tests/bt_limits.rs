@@ -2,27 +2,14 @@
 //! (docs/nav2.md "Limits"): one line, exit 2, nothing written; valid inputs run.
 
 use std::path::Path;
-use std::process::{Command, Output};
+use std::process::Output;
 
-fn replan(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_replan"))
-        .env("REPLAN_CACHE", "off")
-        .env_remove("RAYON_NUM_THREADS")
-        .args(args)
-        .output()
-        .expect("run replan")
-}
-
-fn stderr(o: &Output) -> String {
-    String::from_utf8_lossy(&o.stderr).into_owned()
-}
+mod common;
+use common::{bad, replan, stderr};
 
 /// Exit 2 with exactly one line on stderr, which is returned.
 fn one_error_line(o: &Output) -> String {
-    assert_eq!(o.status.code(), Some(2), "stderr {}", stderr(o));
-    let e = stderr(o);
-    assert_eq!(e.trim_end().lines().count(), 1, "one line expected: {e}");
-    e
+    bad(o, &[])
 }
 
 /// `replan eval` of one episode on the 9-pillar map into `out`.

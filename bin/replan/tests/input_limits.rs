@@ -3,35 +3,14 @@
 //! (SGT of a time-out, the dataset CSV's floats, the last seed).
 
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
+use std::process::Output;
 
-fn replan(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_replan"))
-        .env("REPLAN_CACHE", "off")
-        .env_remove("RAYON_NUM_THREADS")
-        .args(args)
-        .output()
-        .expect("run replan")
-}
-
-fn stderr(o: &Output) -> String {
-    String::from_utf8_lossy(&o.stderr).into_owned()
-}
+mod common;
+use common::{bad, replan, stderr};
 
 fn ok(o: Output) -> Output {
     assert!(o.status.success(), "stderr: {}", stderr(&o));
     o
-}
-
-/// Exit 2 with one line on stderr containing every `want`.
-fn bad(o: &Output, want: &[&str]) -> String {
-    let e = stderr(o);
-    assert_eq!(o.status.code(), Some(2), "stderr: {e}");
-    assert_eq!(e.trim_end().lines().count(), 1, "{e}");
-    for w in want {
-        assert!(e.contains(w), "want {w:?} in: {e}");
-    }
-    e
 }
 
 fn p(path: &Path) -> &str {

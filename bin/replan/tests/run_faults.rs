@@ -5,7 +5,7 @@
 //! infeasible scenario is one line and leaves no folder. Tiny runs on the 4-pillar map.
 
 use std::path::{Path, PathBuf};
-use std::process::{Child, Command, Output, Stdio};
+use std::process::{Child, Output, Stdio};
 use std::time::{Duration, Instant};
 
 /// A small DqnConfig: training starts early and is cheap, a progress row every 20 transitions.
@@ -16,17 +16,8 @@ target_update_interval = 40\nlog_interval = 20\nnet_arch = [16, 16]\n";
 const SMALL_ENTRY: &str = "envs = 2, buffer = 400, dqn = { learning_starts = 40, batch_size = 16, \
 gradient_steps = 2, target_update_interval = 40, log_interval = 20, net_arch = [16, 16] }";
 
-fn replan_with(cache: &str) -> Command {
-    let mut c = Command::new(env!("CARGO_BIN_EXE_replan"));
-    c.env("REPLAN_CACHE", cache)
-        .env_remove("RAYON_NUM_THREADS")
-        .env_remove("REPLAN_SHARED")
-        .env_remove("REPLAN_LOG")
-        .env_remove("SLURM_ARRAY_TASK_ID")
-        .env_remove("SLURM_ARRAY_TASK_COUNT")
-        .env_remove("SLURM_ARRAY_TASK_MIN");
-    c
-}
+mod common;
+use common::{bad, replan_with, stderr};
 
 fn run_with(cache: &str, args: &[&str]) -> Output {
     replan_with(cache).args(args).output().expect("run replan")
@@ -36,28 +27,9 @@ fn run(args: &[&str]) -> Output {
     run_with("off", args)
 }
 
-fn stderr(o: &Output) -> String {
-    String::from_utf8_lossy(&o.stderr).into_owned()
-}
-
 fn ok(o: Output) -> String {
     assert!(o.status.success(), "stderr: {}", stderr(&o));
     String::from_utf8_lossy(&o.stdout).into_owned()
-}
-
-/// Exit code 2 and one stderr line containing every `needle`; returns the line.
-fn bad(o: &Output, needles: &[&str]) -> String {
-    let err = stderr(o);
-    assert_eq!(o.status.code(), Some(2), "stderr: {err}");
-    assert_eq!(
-        err.trim_end().lines().count(),
-        1,
-        "one line expected: {err}"
-    );
-    for n in needles {
-        assert!(err.contains(n), "{n:?} not in {err}");
-    }
-    err
 }
 
 fn s(p: &Path) -> &str {
