@@ -61,4 +61,4 @@ pub use crate::train_run::{
 };
 pub use crate::train_settings::{Contradiction, DqnFlags, TrainFlags, TrainSettings, TrainerFlag};
 pub use crate::tune_job::{RECOMMENDED_XML, TUNE_FILE, TUNE_MD, TunePlan, TuneReport, TuneRequest};
-pub use crate::view_job::{ViewOutput, ViewRequest};
+pub use crate::view_job::{ViewEpisodeSummary, ViewOutput, ViewRequest};

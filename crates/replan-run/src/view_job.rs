@@ -7,6 +7,7 @@ use std::path::PathBuf;
 use replan_eval::{Actor, Oracle};
 use replan_figures::{ViewData, ViewEpisode, trace_view_episode, view_html};
 use replan_pomdp::{EnvSpec, SettingError};
+use serde::Serialize;
 
 use crate::eval_job::row_factory;
 use crate::job::{JobError, Reporter};
@@ -31,6 +32,41 @@ pub struct ViewOutput {
     pub html: String,
     pub data: ViewData,
     pub episodes: Vec<ViewEpisode>,
+}
+
+/// One episode of a page, as `replan view --json` reports it.
+#[derive(Debug, Clone, Serialize)]
+pub struct ViewEpisodeSummary {
+    pub strategy: String,
+    pub outcome: String,
+    pub control_steps: u64,
+    pub nr: u64,
+    pub decisions_with_values: usize,
+    /// `[x, y]` of the trace at each asked step (the last state when the episode ended before).
+    pub robot_at: Vec<[f64; 2]>,
+}
+
+impl ViewOutput {
+    /// Each episode's summary, with the robot's position at `at_steps`.
+    pub fn summaries(&self, at_steps: &[usize]) -> Vec<ViewEpisodeSummary> {
+        self.episodes
+            .iter()
+            .map(|e| ViewEpisodeSummary {
+                strategy: e.strategy.clone(),
+                outcome: e.record.outcome.as_str().to_owned(),
+                control_steps: e.record.control_steps,
+                nr: e.record.nr,
+                decisions_with_values: e.decisions.len(),
+                robot_at: at_steps
+                    .iter()
+                    .filter_map(|&k| {
+                        let r = &e.trace.robot;
+                        r.get(k.min(r.len().saturating_sub(1))).map(|p| [p.x, p.y])
+                    })
+                    .collect(),
+            })
+            .collect()
+    }
 }
 
 impl ViewRequest {

@@ -6,7 +6,7 @@ use std::path::PathBuf;
 use anyhow::Result;
 use clap::Args;
 use replan_eval::write_atomic;
-use replan_run::ViewRequest;
+use replan_run::{ViewEpisodeSummary, ViewRequest};
 use serde::Serialize;
 
 use super::env_args::EnvArgs;
@@ -40,22 +40,11 @@ pub struct ViewArgs {
 }
 
 #[derive(Debug, Serialize)]
-struct Episode {
-    strategy: String,
-    outcome: String,
-    control_steps: u64,
-    nr: u64,
-    decisions_with_values: usize,
-    /// `[x, y]` of the trace at each --at-step (the last state when the episode ended before).
-    robot_at: Vec<[f64; 2]>,
-}
-
-#[derive(Debug, Serialize)]
 struct ViewReport {
     out: String,
     bytes: usize,
     at_step: Vec<usize>,
-    episodes: Vec<Episode>,
+    episodes: Vec<ViewEpisodeSummary>,
 }
 
 pub fn run(a: ViewArgs) -> Result<()> {
@@ -81,25 +70,7 @@ pub fn run(a: ViewArgs) -> Result<()> {
         out: a.out.display().to_string(),
         bytes: out.html.len(),
         at_step: a.at_step.clone(),
-        episodes: out
-            .episodes
-            .iter()
-            .map(|e| Episode {
-                strategy: e.strategy.clone(),
-                outcome: e.record.outcome.as_str().to_owned(),
-                control_steps: e.record.control_steps,
-                nr: e.record.nr,
-                decisions_with_values: e.decisions.len(),
-                robot_at: a
-                    .at_step
-                    .iter()
-                    .filter_map(|&k| {
-                        let r = &e.trace.robot;
-                        r.get(k.min(r.len().saturating_sub(1))).map(|p| [p.x, p.y])
-                    })
-                    .collect(),
-            })
-            .collect(),
+        episodes: out.summaries(&a.at_step),
     };
     if a.json {
         return print_json(&report);
