@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # Real-browser test of `replan view` and `replan report` (docs/viewer.md): installs Debian's
-# chromium and chromium-driver when absent, builds target/release/replan when absent, writes a
+# chromium and chromium-driver when absent, builds the CLI (in the profile REPLAN_CARGO_PROFILE names, default release), writes a
 # view page and a report page, and drives headless Chromium through chromedriver (Selenium in a
 # venv): no console error, the slider moves the robot to the simulator's positions, a screenshot
 # is not blank. Screenshots go to $BROWSER_TEST_OUT (default: a temporary folder).
@@ -13,10 +13,9 @@ if ! command -v chromium >/dev/null || ! command -v chromedriver >/dev/null; the
   DEBIAN_FRONTEND=noninteractive apt-get install -y -qq chromium chromium-driver >/dev/null
 fi
 target=${CARGO_TARGET_DIR:-target}
-bin=$target/release/replan
-if [ ! -x "$bin" ]; then
-  cargo build --release -p replan
-fi
+profile=${REPLAN_CARGO_PROFILE:-release}
+bin=$target/$([ "$profile" = dev ] && echo debug || echo "$profile")/replan
+cargo build --locked -q --profile "$profile" -p replan   # a no-op when it is up to date
 venv=$target/browser-venv
 if [ ! -x "$venv/bin/python" ] || ! "$venv/bin/python" -c "import selenium, PIL" 2>/dev/null; then
   python3 -m venv "$venv"

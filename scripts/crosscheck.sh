@@ -26,12 +26,17 @@ if [ ! -d "$shared/when2replan/maps" ] || [ ! -f "$shared/when2replan/expected-q
   exit 1
 fi
 shared="$(cd "$shared" && pwd)"
+# Cargo profile of the checks (REPLAN_CARGO_PROFILE, default release); .ci/run takes dev, which
+# reuses the README's test build instead of compiling everything a second time.
+profile="${REPLAN_CARGO_PROFILE:-release}"
+profile_dir=$([ "$profile" = dev ] && echo debug || echo "$profile")
+replan="${CARGO_TARGET_DIR:-target}/$profile_dir/replan"
 echo "== maps (cell by cell)"
-cargo run --locked --release -q -p nav-world --example crosscheck_maps -- "$shared"
+cargo run --locked --profile "$profile" -q -p nav-world --example crosscheck_maps -- "$shared"
 echo "== pretrained models (Q-values)"
-cargo run --locked --release -q -p replan-dqn --example crosscheck_models -- "$shared"
+cargo run --locked --profile "$profile" -q -p replan-dqn --example crosscheck_models -- "$shared"
 echo "== NumPy streams and the original's scenarios (rng = numpy)"
-cargo run --locked --release -q -p replan-pomdp --example crosscheck_numpy -- "$shared"
+cargo run --locked --profile "$profile" -q -p replan-pomdp --example crosscheck_numpy -- "$shared"
 if [ -x scripts/golden.sh ]; then
   echo "== golden table"
   scripts/golden.sh check "$shared"
@@ -42,14 +47,14 @@ if [ ! -d "$shared/nav2-bt" ] || ! ls "$shared/nav2-bt"/*.xml >/dev/null 2>&1; t
   exit 1
 fi
 echo "== Nav2 behaviour trees (import)"
-cargo run --locked --release -q -p replan-strategies --example crosscheck_bt -- "$shared/nav2-bt"
+cargo run --locked --profile "$profile" -q -p replan-strategies --example crosscheck_bt -- "$shared/nav2-bt"
 echo "== Nav2 distance tree = nav2-distance:distance=1.0 (episodes.csv byte for byte, strategy column aside)"
-cargo build --locked --release -q -p replan
+cargo build --locked --profile "$profile" -q -p replan
 bt_tmp="$(mktemp -d)"
 trap 'rm -rf "$bt_tmp"' EXIT
 for s in "bt:$shared/nav2-bt/navigate_w_replanning_distance.xml" "nav2-distance:distance=1.0"; do
   tag="${s%%:*}"
-  target/release/replan --quiet eval --map 16 --episodes 30 --strategy "$s" --out "$bt_tmp/$tag" >/dev/null
+  "$replan" --quiet eval --map 16 --episodes 30 --strategy "$s" --out "$bt_tmp/$tag" >/dev/null
   cut -d, -f1-4,6- "$bt_tmp/$tag/episodes.csv" > "$bt_tmp/$tag.csv"
 done
 cmp "$bt_tmp/bt.csv" "$bt_tmp/nav2-distance.csv"

@@ -7,7 +7,8 @@
 #   scripts/golden.sh update SHARED_DIR   rewrites experiments/golden/table.md (then commit it)
 #
 # SHARED_DIR holds when2replan/ (the original's models); it is what ${SHARED} in golden.toml
-# stands for. Builds the release binary first (CARGO_TARGET_DIR is honoured).
+# stands for. Builds the binary first, in the profile REPLAN_CARGO_PROFILE names (default release;
+# CARGO_TARGET_DIR is honoured).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 mode="${1:-}"
@@ -22,8 +23,9 @@ if [ ! -f "$shared/when2replan/trained_model/DijkstraxDWA/16pillar.zip" ]; then
 fi
 shared="$(cd "$shared" && pwd)"
 committed=experiments/golden/table.md
-cargo build --locked --release -q -p replan
-replan="${CARGO_TARGET_DIR:-target}/release/replan"
+profile="${REPLAN_CARGO_PROFILE:-release}"
+cargo build --locked --profile "$profile" -q -p replan
+replan="${CARGO_TARGET_DIR:-target}/$([ "$profile" = dev ] && echo debug || echo "$profile")/replan"
 tmp="$(mktemp -d)"
 trap 'rm -rf "$tmp"' EXIT
 start=$(date +%s.%N)

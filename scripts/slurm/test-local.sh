@@ -9,7 +9,8 @@
 # different array tasks, which run at the same time on the shared cache folder: exactly one
 # verified cache entry must be left. Everything it started is stopped on exit (trap).
 #
-# Usage: scripts/slurm/test-local.sh   (REPLAN_BIN or CARGO_TARGET_DIR name the release binary;
+# Usage: scripts/slurm/test-local.sh   (REPLAN_BIN names the binary, else it is built in the profile
+# REPLAN_CARGO_PROFILE names, default release, under CARGO_TARGET_DIR;
 # KEEP=1 keeps the temporary folder for a look at the logs)
 set -euo pipefail
 cd "$(dirname "$0")/../.."
@@ -22,12 +23,13 @@ fail() {
 say() { echo "test-local.sh: $* ($(($(date +%s) - t0)) s)"; }
 
 [ "$(id -u)" = 0 ] || fail "run as root: it installs Slurm and starts munged, slurmctld and slurmd"
-replan=${REPLAN_BIN:-${CARGO_TARGET_DIR:-$repo/target}/release/replan}
-if [ ! -x "$replan" ] && [ -z "${REPLAN_BIN:-}" ]; then
-  say "building the release binary"
-  cargo build -q --release --locked -p replan || fail "cargo build --release -p replan failed"
+profile=${REPLAN_CARGO_PROFILE:-release}
+replan=${REPLAN_BIN:-${CARGO_TARGET_DIR:-$repo/target}/$([ "$profile" = dev ] && echo debug || echo "$profile")/replan}
+if [ -z "${REPLAN_BIN:-}" ]; then   # a no-op when the binary is up to date
+  say "building the $profile binary"
+  cargo build -q --profile "$profile" --locked -p replan || fail "cargo build --profile $profile -p replan failed"
 fi
-[ -x "$replan" ] || fail "no release binary at $replan (cargo build --release -p replan, or set REPLAN_BIN)"
+[ -x "$replan" ] || fail "no binary at $replan (cargo build --profile $profile -p replan, or set REPLAN_BIN)"
 replan=$(realpath "$replan")
 
 # --- Slurm and munge from Debian's packages -------------------------------------------------
