@@ -79,11 +79,13 @@ class Runner:
         subprocess.run(cmd, check=True, stdout=subprocess.DEVNULL)
         self.cpu[tag] = round(time.time() - t0, 1)
 
-    def dataset(self, strategy, seed, episodes, out, model=None):
+    def dataset(self, strategy, seed, episodes, out, model=None, tracks=False):
         argv = ["dataset", "--map", self.map, "--strategy", strategy, "--seed", str(seed),
                 "--episodes", str(episodes), "--out", str(out)]
         if model:
             argv += ["--model", str(model)]
+        if tracks:
+            argv += ["--track-features"]
         self.run(f"dataset {strategy} s{seed} n{episodes} ({out.parent.name})", argv, out)
         return load_dataset(out)
 
@@ -288,10 +290,13 @@ def study(teacher, args, runner, out):
     log(f"== {teacher}")
     tdir = out / slug(teacher)
     tdir.mkdir(parents=True, exist_ok=True)
+    trk = "-trk" if args.track_features else ""
     tr = runner.dataset(teacher, args.train_seed, args.train,
-                        tdir / f"train-s{args.train_seed}-n{args.train}.npz")
+                        tdir / f"train-s{args.train_seed}-n{args.train}{trk}.npz",
+                        tracks=args.track_features)
     te = runner.dataset(teacher, args.test_seed, args.test,
-                        tdir / f"test-s{args.test_seed}-n{args.test}.npz")
+                        tdir / f"test-s{args.test_seed}-n{args.test}{trk}.npz",
+                        tracks=args.track_features)
     ytr, yte = tr["label"].astype(np.int64), te["label"].astype(np.int64)
     gap = np.abs(te["keep_value"] - te["replan_value"])
     has_values = bool(np.all(np.isfinite(gap)))
@@ -326,21 +331,28 @@ def study(teacher, args, runner, out):
     val_seeds = rng.permutation(seeds)[:n_val]
     is_val = np.isin(tr["seed"], val_seeds)
     rows = []
-    for k in args.ks:
+    variants = [(k, False) for k in args.ks]
+    if args.track_features:
+        variants += [(k, True) for k in args.ks]
+    for k, with_tracks in variants:
         xtr = with_history(tr["obs"], tr["seed"], k)
         xte = with_history(te["obs"], te["seed"], k)
+        if with_tracks:
+            # the robot's own track summary of the current decision (docs/learnability.md)
+            xtr = np.concatenate([xtr, tr["tracks"].astype(np.float64)], axis=1)
+            xte = np.concatenate([xte, te["tracks"].astype(np.float64)], axis=1)
         mu = xtr[~is_val].mean(0)
         sd = xtr[~is_val].std(0)
         sd = np.where(sd > 1e-6, sd, 1.0)
         nz = lambda x: (x - mu) / sd  # noqa: E731
-        krng = np.random.default_rng([args.np_seed, k])
+        krng = np.random.default_rng([args.np_seed, k] + ([1] if with_tracks else []))
         t0 = time.time()
         p, info = train_mlp(nz(xtr[~is_val]), ytr[~is_val], nz(xtr[is_val]), ytr[is_val],
                             args, krng)
         info["train_s"] = round(time.time() - t0, 1)
         pred = forward(p, nz(xte))[2].argmax(1)
         correct = pred == yte
-        r = dict(base, k=k, **info)
+        r = dict(base, k=k, tracks=with_tracks, **info)
         r["fit_decisions"], r["val_decisions"] = int((~is_val).sum()), int(is_val.sum())
         r["val_episodes"] = n_val
         r["train_acc"] = float(np.mean(forward(p, nz(xtr[~is_val]))[2].argmax(1) == ytr[~is_val]))
@@ -351,9 +363,10 @@ def study(teacher, args, runner, out):
         if has_values:
             r["wacc"] = float(np.sum(gap * correct) / np.sum(gap))
             r["nontie_acc"] = float(np.mean(correct[gap > 0]))
-        log(f"  k={k}: acc {r['acc']:.3f} (majority {r['majority_acc']:.3f}), "
+        log(f"  k={k}{' + tracks' if with_tracks else ''}: acc {r['acc']:.3f} "
+            f"(majority {r['majority_acc']:.3f}), "
             f"epochs {info['epochs']} (best {info['best_epoch']}), {info['train_s']} s")
-        if k == 0:
+        if k == 0 and not with_tracks:
             r.update(as_trigger(teacher, p, mu, sd, pred, te, args, runner, tdir))
         rows.append(r)
     return rows
@@ -421,7 +434,8 @@ def markdown(rows, args):
              f"{100 * r['always_replan_wacc']:.1f})" if "wacc" in r else "–")
         sr = [fmt_sr(r[k]) if k in r else "–" for k in ("sr_cls", "sr_teacher", "sr_time")]
         lines.append(
-            f"| {r['teacher']} | {r['k']} | {r['train_decisions']} ({r['train_episodes']}) "
+            f"| {r['teacher']} | {r['k']}{' + tracks' if r.get('tracks') else ''} "
+            f"| {r['train_decisions']} ({r['train_episodes']}) "
             f"| {r['test_decisions']} ({r['test_episodes']}) | {100 * r['test_replan_share']:.1f} "
             f"| {100 * r['majority_acc']:.1f} | {100 * r['persistence_acc']:.1f} "
             f"| {100 * r['acc']:.1f} [{100 * lo:.1f}, {100 * hi:.1f}] "
@@ -486,6 +500,9 @@ def main():
     ap.add_argument("--bootstrap", type=int, default=2000)
     ap.add_argument("--balanced", action="store_true", help="class-balanced cross-entropy")
     ap.add_argument("--fresh", action="store_true", help="recompute datasets and evals")
+    ap.add_argument("--track-features", action="store_true",
+                    help="also train on the observations plus the robot's own track summary "
+                         "(`replan dataset --track-features`; k + tracks rows, no trigger)")
     args = ap.parse_args()
     args.ks = [int(k) for k in args.ks.split(",")]
     teachers = [t for t in args.teachers.split(",") if t]

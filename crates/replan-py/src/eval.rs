@@ -147,9 +147,33 @@ pub fn rule_candidates(names: &[String]) -> Result<Vec<Candidate<'static>>, ArgE
 /// The greedy DQN of a model file (ours or an SB3 zip), labelled `dqn`.
 ///
 /// # Errors
-/// [`ArgError`] on `model` when the file does not load.
-pub fn model_candidate(path: &Path) -> Result<Candidate<'static>, ArgError> {
+/// [`ArgError`] on `model` when the file does not load, or when its `checkpoint.json` says the
+/// training did not finish (a killed or stopped run) and `allow_unfinished` is false, as
+/// `replan eval` refuses it without `--allow-unfinished`.
+pub fn model_candidate(
+    path: &Path,
+    allow_unfinished: bool,
+) -> Result<Candidate<'static>, ArgError> {
     let policy = Arc::new(DqnPolicy::load(path).map_err(|e| ArgError::new("model", e))?);
+    if let Some(meta) = policy.meta()
+        && !meta.finished
+        && !allow_unfinished
+    {
+        let dir = path.parent().filter(|_| path.is_file()).unwrap_or(path);
+        return Err(ArgError::new(
+            "model",
+            format!(
+                "{}: its training did not finish ({} of {} transitions; {} says \"finished\": \
+                 false): resume it with `replan train --resume {}`, or pass \
+                 allow_unfinished=True to evaluate it anyway",
+                path.display(),
+                meta.counters.num_timesteps,
+                meta.config.total_timesteps,
+                dir.join(replan_dqn::META_FILE).display(),
+                dir.display()
+            ),
+        ));
+    }
     Ok(Candidate {
         label: "dqn".into(),
         factory: Box::new(move || Box::new((*policy).clone()) as Box<dyn ReplanPolicy>),
@@ -252,7 +276,7 @@ mod tests {
             let e = rule_candidates(&[bad.to_string()]).err().unwrap();
             assert_eq!(e.arg, "strategy");
         }
-        let e = model_candidate(Path::new("no/such/model.safetensors"))
+        let e = model_candidate(Path::new("no/such/model.safetensors"), false)
             .err()
             .unwrap();
         assert_eq!(e.arg, "model");

@@ -213,6 +213,8 @@ pub struct DatasetJob {
     pub episodes: u64,
     /// The labelling strategy: an oracle (its policy is the continuation) or any other row.
     pub oracle: StrategyRow,
+    /// Also write the robot's own track summary at each decision (docs/learnability.md).
+    pub track_features: bool,
 }
 
 /// A written dataset.
@@ -267,8 +269,23 @@ impl DatasetJob {
         let t0 = Instant::now();
         let tick = || reporter.tick();
         let rows: Vec<LabelledDecision> = match self.oracle.oracle.as_ref() {
-            Some(spec) => oracle_dataset(&cell, spec, &*continuation, &seeds, pool, &tick)?,
-            None => policy_dataset(&cell, &*continuation, &seeds, pool, &tick)?,
+            Some(spec) => oracle_dataset(
+                &cell,
+                spec,
+                &*continuation,
+                &seeds,
+                self.track_features,
+                pool,
+                &tick,
+            )?,
+            None => policy_dataset(
+                &cell,
+                &*continuation,
+                &seeds,
+                self.track_features,
+                pool,
+                &tick,
+            )?,
         };
         reporter.end();
         write_dataset(out, format, &rows)?;

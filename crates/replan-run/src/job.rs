@@ -236,6 +236,18 @@ pub struct SavedCheckpoint {
     pub timesteps: u64,
 }
 
+/// Names of ignored tree nodes listed in a note: the first few, then how many more, so a tree
+/// of thousands of distinct node names does not become a megabyte-long line.
+const IGNORED_LISTED: usize = 12;
+
+fn ignored_list(names: &[String]) -> String {
+    let shown = names[..names.len().min(IGNORED_LISTED)].join(", ");
+    match names.len().saturating_sub(IGNORED_LISTED) {
+        0 => shown,
+        more => format!("{shown} and {more} more"),
+    }
+}
+
 /// The factory of a non-learned strategy: a rule, a `nav2-*` trigger or a `bt:FILE.xml` tree,
 /// parsed and built by [`StrategySpec`] (a tree file is read once, here). Nodes of an imported
 /// tree outside the replanning decision are listed through `reporter`.
@@ -249,7 +261,7 @@ pub fn rule_factory(name: &str, reporter: &dyn Reporter) -> Result<BoxedFactory,
     if !prepared.ignored().is_empty() {
         reporter.note(&format!(
             "{name}: nodes outside the replanning decision (ignored): {}",
-            prepared.ignored().join(", ")
+            ignored_list(prepared.ignored())
         ));
     }
     // A prepared tree holds built nodes (Send, not Sync): workers clone it under a lock.
@@ -329,3 +341,21 @@ pub trait Reporter: Sync {
 pub struct Silent;
 
 impl Reporter for Silent {}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn ignored_nodes_are_listed_up_to_a_dozen() {
+        let names = |n: usize| (0..n).map(|k| format!("Wait{k}")).collect::<Vec<_>>();
+        assert_eq!(ignored_list(&names(2)), "Wait0, Wait1");
+        assert_eq!(
+            ignored_list(&names(IGNORED_LISTED)).matches(", ").count(),
+            11
+        );
+        let many = ignored_list(&names(130_000));
+        assert!(many.ends_with("Wait11 and 129988 more"), "{many}");
+        assert!(many.len() < 200);
+    }
+}

@@ -62,22 +62,57 @@ pub const IMITATE_FILES: [&str; 3] = [
 ];
 
 /// The key of an imitation run (and its canonical text): the environment as for a training,
-/// and as `trainer` the run folder's format, the teacher's canonical name and the config.
+/// and as `trainer` the run folder's format, the teacher's canonical name and the config; for a
+/// teacher that reads behaviour-tree files (`bt:FILE`, or a lookahead continuing with one), also
+/// the SHA-256 of each file's bytes, so an edited tree does not find the old entry.
 ///
 /// # Errors
-/// A configuration that does not serialise.
+/// A configuration that does not serialise; a teacher's tree file that does not read.
 pub fn imitation_key(
     env: &ResolvedEnv,
     teacher: &str,
     config: &replan_imitate::ImitateConfig,
 ) -> std::result::Result<(CacheKey, String), serde_json::Error> {
-    let trainer = serde_json::json!({
+    let mut trainer = serde_json::json!({
         "format": replan_imitate::FORMAT,
         "teacher": teacher,
         "imitate": serde_json::to_value(config)?,
     });
+    let files = teacher_files(teacher);
+    if !files.is_empty() {
+        let digests = files
+            .iter()
+            .map(|f| {
+                fs::read(f)
+                    .map(|b| Value::String(hex(&Sha256::digest(&b))))
+                    .map_err(|e| {
+                        serde_json::Error::io(std::io::Error::new(
+                            e.kind(),
+                            format!("{}: {e}", f.display()),
+                        ))
+                    })
+            })
+            .collect::<std::result::Result<Vec<_>, _>>()?;
+        trainer["teacher_files_sha256"] = Value::Array(digests);
+    }
     let text = canonical_text(&TrainingKey::of(env, trainer)?)?;
     Ok((key_of_text(&text), text))
+}
+
+/// The tree files a teacher reads (the oracle's continuation included).
+fn teacher_files(teacher: &str) -> Vec<PathBuf> {
+    if let Ok(spec) = teacher.parse::<replan_strategies::StrategySpec>() {
+        return spec.files();
+    }
+    replan_strategies::OracleSpec::parse(teacher)
+        .and_then(|o| o.ok())
+        .and_then(|o| {
+            o.continuation
+                .parse::<replan_strategies::StrategySpec>()
+                .ok()
+        })
+        .map(|c| c.files())
+        .unwrap_or_default()
 }
 
 /// Everything that decides a trained model. The typed configurations of the crates that own them
@@ -793,6 +828,45 @@ mod tests {
      \"target_update_interval\":3000,\"total_timesteps\":100000,\"train_freq\":2}";
     const PINNED_DEFAULT_KEY: &str =
         "a95575a24961cc2e8e24fb56859585d8c6bf506092da1973578fa9215b51076a";
+
+    #[test]
+    fn an_imitation_key_covers_the_bytes_of_a_teachers_tree_file() {
+        let env = replan_pomdp::EnvSpec {
+            map: Some(MapRef::Pillars(9)),
+            ..replan_pomdp::EnvSpec::default()
+        }
+        .resolve()
+        .unwrap();
+        let c = replan_imitate::ImitateConfig::default();
+        let tmp = tempfile::tempdir().unwrap();
+        let tree = tmp.path().join("tree.xml");
+        for teacher in [
+            format!("bt:{}", tree.display()),
+            format!("oracle:continue=bt:{}", tree.display()),
+        ] {
+            fs::write(&tree, "<root>one</root>").unwrap();
+            let (k1, text) = imitation_key(&env, &teacher, &c).unwrap();
+            assert!(text.contains("teacher_files_sha256"), "{teacher}: {text}");
+            fs::write(&tree, "<root>two</root>").unwrap();
+            let (k2, _) = imitation_key(&env, &teacher, &c).unwrap();
+            assert_ne!(
+                k1, k2,
+                "{teacher}: an edited tree must not find the old entry"
+            );
+            fs::write(&tree, "<root>one</root>").unwrap();
+            assert_eq!(
+                imitation_key(&env, &teacher, &c).unwrap().0,
+                k1,
+                "{teacher}"
+            );
+        }
+        // a teacher without files keeps the key it had before the digests were added
+        let (_, text) = imitation_key(&env, "lookahead:belief=tracked", &c).unwrap();
+        assert!(!text.contains("teacher_files_sha256"), "{text}");
+        fs::remove_file(&tree).unwrap();
+        let e = imitation_key(&env, &format!("bt:{}", tree.display()), &c).unwrap_err();
+        assert!(e.to_string().contains("tree.xml"), "{e}");
+    }
 
     #[test]
     fn imitation_keys_cover_teacher_and_config_and_live_apart() {

@@ -202,6 +202,16 @@ impl StrategySpec {
         })
     }
 
+    /// The behaviour-tree files the strategy reads (a lookahead continues with a rule only).
+    pub fn files(&self) -> Vec<PathBuf> {
+        match self {
+            StrategySpec::Bt(p) => vec![p.clone()],
+            StrategySpec::Lookahead(_) | StrategySpec::Rule { .. } | StrategySpec::Nav2 { .. } => {
+                Vec::new()
+            }
+        }
+    }
+
     /// A relative tree path taken from `base` (an experiment's folder); others unchanged.
     pub fn relative_to(&self, base: &Path) -> StrategySpec {
         match self {

@@ -38,6 +38,11 @@ pub struct DatasetArgs {
     /// Overwrite an existing file.
     #[arg(long)]
     pub force: bool,
+    /// Also write the robot's own track summary at each decision (4 tracks x 8 values from the
+    /// lidar tracker, nothing hidden; `tracks` in .npz, `trk_*` columns in .csv;
+    /// docs/learnability.md).
+    #[arg(long)]
+    pub track_features: bool,
 }
 
 pub fn run(a: DatasetArgs, common: &Common) -> Result<()> {
@@ -49,6 +54,7 @@ pub fn run(a: DatasetArgs, common: &Common) -> Result<()> {
         episodes: settings.pick("episodes", a.episodes, None, replan_run::DEFAULT_EPISODES),
         oracle: replan_run::one_strategy_row(&a.strategy, "strategy", a.model.as_deref())
             .map_err(setting_error)?,
+        track_features: a.track_features,
     };
     let pool = env_pool(common.threads)?;
     let report = job

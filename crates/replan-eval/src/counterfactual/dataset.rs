@@ -14,10 +14,12 @@ use crate::results_dir::write_atomic;
 /// The file format of a dataset, told by the extension of its path.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum DatasetFormat {
-    /// `seed,decision,obs_0..obs_61,label,continuation,keep_value,replan_value`.
+    /// `seed,decision,obs_0..obs_61,label,continuation,keep_value,replan_value`, then
+    /// `trk_0..trk_31` where the rows carry track features.
     Csv,
     /// Arrays `seed` (u64), `decision` (u32), `obs` (f32, N x 62), `label` and `continuation`
-    /// (u8: 0 keep, 1 replan), `keep_value` and `replan_value` (f64).
+    /// (u8: 0 keep, 1 replan), `keep_value` and `replan_value` (f64), and `tracks` (f32, N x 32)
+    /// where the rows carry track features.
     Npz,
 }
 
@@ -64,7 +66,12 @@ fn csv_bytes(rows: &[LabelledDecision]) -> Vec<u8> {
     for k in 0..OBS_DIM {
         let _ = write!(text, ",obs_{k}");
     }
-    text.push_str(",label,continuation,keep_value,replan_value\n");
+    text.push_str(",label,continuation,keep_value,replan_value");
+    let n_tracks = rows.first().map_or(0, |r| r.tracks.len());
+    for k in 0..n_tracks {
+        let _ = write!(text, ",trk_{k}");
+    }
+    text.push('\n');
     for r in rows {
         let _ = write!(text, "{},{}", r.seed, r.decision);
         for x in &r.obs {
@@ -74,7 +81,7 @@ fn csv_bytes(rows: &[LabelledDecision]) -> Vec<u8> {
         let d = &r.decision_info;
         // The values too in shortest round-trip form (docs/metrics.md §2a): they read back
         // bit for bit, as the .npz's float64 arrays do.
-        let _ = writeln!(
+        let _ = write!(
             text,
             ",{},{},{},{}",
             d.action.index(),
@@ -82,6 +89,10 @@ fn csv_bytes(rows: &[LabelledDecision]) -> Vec<u8> {
             d.values[0].value,
             d.values[1].value
         );
+        for x in &r.tracks {
+            let _ = write!(text, ",{x}");
+        }
+        text.push('\n');
     }
     text.into_bytes()
 }
@@ -117,7 +128,7 @@ fn npz_bytes(rows: &[LabelledDecision]) -> std::io::Result<Vec<u8>> {
         }
         v
     };
-    let arrays: [(&str, &str, Vec<usize>, Vec<u8>); 7] = [
+    let mut arrays: Vec<(&str, &str, Vec<usize>, Vec<u8>)> = vec![
         (
             "seed",
             "<u8",
@@ -161,6 +172,15 @@ fn npz_bytes(rows: &[LabelledDecision]) -> std::io::Result<Vec<u8>> {
             le(&|r, v| v.extend(r.decision_info.values[1].value.to_le_bytes())),
         ),
     ];
+    let n_tracks = rows.first().map_or(0, |r| r.tracks.len());
+    if n_tracks > 0 {
+        arrays.push((
+            "tracks",
+            "<f4",
+            vec![n, n_tracks],
+            le(&|r, v| r.tracks.iter().for_each(|x| v.extend(x.to_le_bytes()))),
+        ));
+    }
     let mut zip = zip::ZipWriter::new(std::io::Cursor::new(Vec::new()));
     // Stored, with a fixed timestamp: the same rows give the same bytes.
     let options = zip::write::SimpleFileOptions::default()
@@ -217,6 +237,7 @@ mod tests {
                 continuation_action: Action::Keep,
                 values: [value(keep), value(replan)],
             },
+            tracks: Vec::new(),
         };
         let text = String::from_utf8(csv_bytes(&[row])).unwrap();
         let fields: Vec<&str> = text.lines().nth(1).unwrap().split(',').collect();
@@ -237,6 +258,53 @@ mod tests {
             fields[fields.len() - 1]
         );
         assert_eq!(fields[2].parse::<f32>().unwrap(), 0.1f32);
+    }
+
+    #[test]
+    fn track_features_become_columns_and_an_array() {
+        use replan_pomdp::{Action, BranchEnd, BranchValue};
+        let value = BranchValue {
+            end: BranchEnd::Horizon,
+            value: f64::NAN,
+            togo_m: 0.0,
+            end_control_step: 0,
+            end_decision: 0,
+        };
+        let row = |tracks: Vec<f32>| LabelledDecision {
+            seed: 1,
+            decision: 0,
+            obs: [0.5; OBS_DIM],
+            decision_info: super::super::oracle::OracleDecision {
+                action: Action::Keep,
+                continuation_action: Action::Keep,
+                values: [value; 2],
+            },
+            tracks,
+        };
+        let with = [row(vec![1.0, -2.5, 0.125]), row(vec![0.0, 0.0, 3.0])];
+        let text = String::from_utf8(csv_bytes(&with)).unwrap();
+        let mut lines = text.lines();
+        assert!(
+            lines
+                .next()
+                .unwrap()
+                .ends_with(",replan_value,trk_0,trk_1,trk_2")
+        );
+        assert!(
+            lines.next().unwrap().ends_with(",NaN,NaN,1,-2.5,0.125"),
+            "{text}"
+        );
+        let plain = String::from_utf8(csv_bytes(&[row(Vec::new())])).unwrap();
+        assert!(!plain.contains("trk_"));
+        let zip_names = |rows: &[LabelledDecision]| {
+            let bytes = npz_bytes(rows).unwrap();
+            let z = zip::ZipArchive::new(std::io::Cursor::new(bytes)).unwrap();
+            z.file_names()
+                .map(|n| n.unwrap().into_owned())
+                .collect::<Vec<_>>()
+        };
+        assert!(zip_names(&with).contains(&"tracks.npy".to_owned()));
+        assert!(!zip_names(&[row(Vec::new())]).contains(&"tracks.npy".to_owned()));
     }
 
     #[test]

@@ -18,6 +18,7 @@ use std::time::Instant;
 
 use replan_pomdp::{Action, ReplanEnv, ReplanPolicy};
 use replan_strategies::OracleSpec;
+use replan_strategies::lookahead::TrackFeatures;
 
 use super::branch::{BranchValue, ForkError, clone_policy, episode_run, fork_branch, par_episodes};
 use crate::episode::{Cell, EpisodeRun, PolicyFactory};
@@ -243,6 +244,14 @@ pub struct LabelledDecision {
     pub decision: u32,
     pub obs: [f32; replan_pomdp::OBS_DIM],
     pub decision_info: OracleDecision,
+    /// The robot's own track summary at the decision
+    /// ([`replan_strategies::lookahead::TrackFeatures`]), or empty when not asked for.
+    pub tracks: Vec<f32>,
+}
+
+/// The track summary of one episode's decisions, when asked for.
+fn track_summary(on: bool) -> Option<TrackFeatures> {
+    on.then(TrackFeatures::new)
 }
 
 /// Plays the oracle's episodes of `seeds` and returns every decision with its observation, in
@@ -255,6 +264,7 @@ pub fn oracle_dataset(
     spec: &OracleSpec,
     continuation: &PolicyFactory<'_>,
     seeds: &[u64],
+    track_features: bool,
     pool: &rayon::ThreadPool,
     on_episode: &(dyn Fn() + Sync),
 ) -> Result<Vec<LabelledDecision>, ForkError> {
@@ -267,10 +277,12 @@ pub fn oracle_dataset(
         &|env, oracle, seed| {
             oracle.reset(seed);
             env.try_reset(seed)?;
+            let mut tracks = track_summary(track_features);
             let mut out = Vec::new();
             while !env.is_done() {
                 let obs = *env.observation();
                 let decision = env.info().decisions;
+                let summary = tracks.as_mut().map(|t| t.observe(&env.policy_context()));
                 let a = oracle.decide(env)?;
                 if let Some(d) = oracle.last_decision() {
                     out.push(LabelledDecision {
@@ -278,6 +290,7 @@ pub fn oracle_dataset(
                         decision,
                         obs,
                         decision_info: *d,
+                        tracks: summary.map(|s| s.to_vec()).unwrap_or_default(),
                     });
                 }
                 env.step_action(a);
@@ -299,6 +312,7 @@ pub fn policy_dataset(
     cell: &Cell<'_>,
     policy: &PolicyFactory<'_>,
     seeds: &[u64],
+    track_features: bool,
     pool: &rayon::ThreadPool,
     on_episode: &(dyn Fn() + Sync),
 ) -> Result<Vec<LabelledDecision>, ForkError> {
@@ -317,10 +331,12 @@ pub fn policy_dataset(
         &|env, p, seed| {
             p.reset(seed);
             env.try_reset(seed)?;
+            let mut tracks = track_summary(track_features);
             let mut out = Vec::new();
             while !env.is_done() {
                 let obs = *env.observation();
                 let decision = env.info().decisions;
+                let summary = tracks.as_mut().map(|t| t.observe(&env.policy_context()));
                 let a = p.act(&env.policy_context());
                 out.push(LabelledDecision {
                     seed,
@@ -331,6 +347,7 @@ pub fn policy_dataset(
                         continuation_action: a,
                         values: [unknown; 2],
                     },
+                    tracks: summary.map(|s| s.to_vec()).unwrap_or_default(),
                 });
                 env.step_action(a);
             }

@@ -216,6 +216,7 @@ def evaluate(
     threads: Optional[int] = None,
     policy_name: str = "python",
     progress: Optional[bool] = None,
+    allow_unfinished: bool = False,
 ) -> EvalResult:
     """``replan eval`` from Python: each strategy (names as ``replan eval --strategy`` takes
     them: ``"all"``, rule names, ``"nav2-rate:hz=2"``, ``"bt:tree.xml"``; a DQN ``model`` file
@@ -223,7 +224,9 @@ def evaluate(
     the episodes of ``seeds`` on every map; the same seeds give the same numbers as the CLI.
     With neither a policy nor a model, ``strategy`` defaults to ``"all"``; ``seeds`` to
     ``range(100)``; the environment keywords left at ``None`` to the CLI's defaults.
-    ``progress`` draws an episode counter on stderr (default: when stderr is a terminal)."""
+    ``progress`` draws an episode counter on stderr (default: when stderr is a terminal).
+    A ``model`` whose training did not finish (its checkpoint.json says ``"finished": false``)
+    raises ValueError unless ``allow_unfinished=True``, as ``replan eval --allow-unfinished``."""
     summary, episodes, table = _core.evaluate(
         strategy,
         policy=policy,
@@ -238,6 +241,7 @@ def evaluate(
         threads=threads,
         policy_name=policy_name,
         progress=progress,
+        allow_unfinished=allow_unfinished,
     )
     return EvalResult(json.loads(summary), json.loads(episodes), table)
 

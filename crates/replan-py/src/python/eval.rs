@@ -126,7 +126,7 @@ fn callable_candidates(
 /// Returns (summaries JSON, episode records JSON, Markdown table); `replan.evaluate` decodes
 /// the JSON into lists of dicts.
 #[pyfunction]
-#[pyo3(signature = (strategy=None, *, policy=None, model=None, map=None, global_planner=None, local_planner=None, preset=None, rng=None, scenario=None, seeds=None, threads=None, policy_name="python", progress=None))]
+#[pyo3(signature = (strategy=None, *, policy=None, model=None, map=None, global_planner=None, local_planner=None, preset=None, rng=None, scenario=None, seeds=None, threads=None, policy_name="python", progress=None, allow_unfinished=false))]
 #[allow(clippy::too_many_arguments)]
 pub fn evaluate(
     py: Python<'_>,
@@ -143,6 +143,7 @@ pub fn evaluate(
     threads: Option<&Bound<'_, PyAny>>,
     policy_name: &str,
     progress: Option<bool>,
+    allow_unfinished: bool,
 ) -> PyResult<(String, String, String)> {
     // By default the counter shows where a person watches: stderr on a terminal.
     let progress = progress.unwrap_or_else(|| std::io::IsTerminal::is_terminal(&std::io::stderr()));
@@ -186,7 +187,7 @@ pub fn evaluate(
     };
     let mut candidates = rule_candidates(&names).map_err(to_py)?;
     if let Some(path) = &model {
-        candidates.push(model_candidate(path).map_err(to_py)?);
+        candidates.push(model_candidate(path, allow_unfinished).map_err(to_py)?);
     }
     let error = Arc::new(Mutex::new(None));
     if let Some(p) = policy {

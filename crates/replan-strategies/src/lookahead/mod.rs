@@ -7,6 +7,7 @@
 mod belief;
 mod policy;
 mod spec;
+mod track_features;
 mod tracker;
 
 pub use belief::{Sightings, sampled_world, seen_by_scan, tracked_world};
@@ -15,4 +16,5 @@ pub use spec::{
     Belief, DEFAULT_EVERY, DEFAULT_HORIZON_S, DEFAULT_MEMORY_S, DEFAULT_MODEL, DEFAULT_RISK,
     DEFAULT_SAMPLES, LookaheadSpec, Risk, TrackModel,
 };
+pub use track_features::{PER_SLOT, SLOTS, TRACK_FEATURES, TrackFeatures, summarise};
 pub use tracker::{Detection, Track, Tracker, TrackerConfig, detect};

@@ -71,6 +71,24 @@ pub struct Track {
     history: VecDeque<(f64, Vec2)>,
 }
 
+#[cfg(test)]
+impl Track {
+    /// A track seen once at time 0 (tests of other modules).
+    pub(crate) fn at(id: u32, pos: Vec2, vel: Vec2) -> Track {
+        Track {
+            id,
+            pos,
+            vel,
+            omega: 0.0,
+            vel_sd: 0.1,
+            last_seen: 0.0,
+            kind: None,
+            cruise: None,
+            history: VecDeque::new(),
+        }
+    }
+}
+
 impl Track {
     /// The position extrapolated to time `t` with the constant velocity.
     pub fn predict(&self, t: f64) -> Vec2 {
