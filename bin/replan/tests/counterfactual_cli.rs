@@ -330,15 +330,33 @@ fn dataset_of_a_strategy_other_than_the_oracle_labels_its_actions() {
         "2",
         "--out",
         out.to_str().unwrap(),
+        "--track-features",
     ]);
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let text = std::fs::read_to_string(&out).unwrap();
     let mut lines = text.lines();
     let header: Vec<&str> = lines.next().unwrap().split(',').collect();
     let col = |name: &str| header.iter().position(|h| *h == name).unwrap();
-    let (label, cont, keep) = (col("label"), col("continuation"), col("keep_value"));
+    let (label, cont) = (col("label"), col("continuation"));
+    let (keep, replan_v) = (col("keep_value"), col("replan_value"));
     let rows: Vec<Vec<&str>> = lines.map(|l| l.split(',').collect()).collect();
     assert!(rows.len() > 20);
-    assert!(rows.iter().all(|r| r[label] == r[cont] && r[keep] == "NaN"));
+    assert!(rows.iter().all(|r| r[label] == r[cont]));
     assert!(rows.iter().any(|r| r[label] == "1") && rows.iter().any(|r| r[label] == "0"));
+    // The lookahead's own scores where it looked (every third decision), NaN between; where
+    // they differ the label is the better branch.
+    let scored: Vec<&Vec<&str>> = rows.iter().filter(|r| r[keep] != "NaN").collect();
+    assert!(!scored.is_empty() && scored.len() < rows.len());
+    for r in scored {
+        let (k, p): (f64, f64) = (r[keep].parse().unwrap(), r[replan_v].parse().unwrap());
+        if k != p {
+            assert_eq!(r[label], if p > k { "1" } else { "0" }, "{r:?}");
+        }
+    }
+    // --track-features: 32 columns trk_0..trk_31 after the values, slot 0's `present` flag 0 or 1
+    let trk: Vec<&&str> = header.iter().filter(|h| h.starts_with("trk_")).collect();
+    assert_eq!(trk.len(), 32);
+    assert_eq!(header[replan_v + 1], "trk_0");
+    assert!(rows.iter().all(|r| r.len() == header.len()));
+    assert!(rows.iter().any(|r| r[replan_v + 1] == "1"));
 }

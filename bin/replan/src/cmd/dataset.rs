@@ -19,7 +19,8 @@ pub struct DatasetArgs {
     #[command(flatten)]
     pub env: EnvArgs,
     /// The labelling strategy: `oracle[:continue=P][:horizon=H]` (with branch values), or any
-    /// other strategy, e.g. `lookahead:belief=tracked` (its actions; values NaN) [default:
+    /// other strategy, e.g. `lookahead:belief=tracked` (its actions, with a lookahead's own branch
+    /// scores as the values; NaN for strategies that score nothing) [default:
     /// oracle, continued by time-based].
     #[arg(long, default_value = "oracle")]
     pub strategy: String,

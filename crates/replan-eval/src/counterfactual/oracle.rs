@@ -304,7 +304,8 @@ pub fn oracle_dataset(
 
 /// Plays `policy`'s episodes of `seeds` and returns every decision with its observation and the
 /// action taken (in seed then decision order), for imitating a strategy that is not the oracle
-/// (a lookahead, a rule). Branch values are not known: they are NaN, their ends `horizon`.
+/// (a lookahead, a rule). Branch values are the policy's own scores where it gives them (a
+/// lookahead's, [`ReplanPolicy::branch_values`]), else NaN; their ends are `horizon`.
 ///
 /// # Errors
 /// The first error in seed order.
@@ -338,6 +339,9 @@ pub fn policy_dataset(
                 let decision = env.info().decisions;
                 let summary = tracks.as_mut().map(|t| t.observe(&env.policy_context()));
                 let a = p.act(&env.policy_context());
+                let values = p.branch_values().map_or([unknown; 2], |v| {
+                    v.map(|value| BranchValue { value, ..unknown })
+                });
                 out.push(LabelledDecision {
                     seed,
                     decision,
@@ -345,7 +349,7 @@ pub fn policy_dataset(
                     decision_info: OracleDecision {
                         action: a,
                         continuation_action: a,
-                        values: [unknown; 2],
+                        values,
                     },
                     tracks: summary.map(|s| s.to_vec()).unwrap_or_default(),
                 });
