@@ -31,12 +31,17 @@ shared="$(cd "$shared" && pwd)"
 profile="${REPLAN_CARGO_PROFILE:-release}"
 profile_dir=$([ "$profile" = dev ] && echo debug || echo "$profile")
 replan="${CARGO_TARGET_DIR:-target}/$profile_dir/replan"
+# The cross-check examples, built together: one build with the workspace's dev-dependency
+# features, which is the README's `cargo test --workspace` build (so a no-op after it), where
+# `cargo run -p PKG --example` would resolve each package alone and compile its tree again.
+cargo build --locked --profile "$profile" -q --workspace --examples
+example() { local name="$1"; shift; "${CARGO_TARGET_DIR:-target}/$profile_dir/examples/$name" "$@"; }
 echo "== maps (cell by cell)"
-cargo run --locked --profile "$profile" -q -p nav-world --example crosscheck_maps -- "$shared"
+example crosscheck_maps "$shared"
 echo "== pretrained models (Q-values)"
-cargo run --locked --profile "$profile" -q -p replan-dqn --example crosscheck_models -- "$shared"
+example crosscheck_models "$shared"
 echo "== NumPy streams and the original's scenarios (rng = numpy)"
-cargo run --locked --profile "$profile" -q -p replan-pomdp --example crosscheck_numpy -- "$shared"
+example crosscheck_numpy "$shared"
 if [ -x scripts/golden.sh ]; then
   echo "== golden table"
   scripts/golden.sh check "$shared"
@@ -47,7 +52,7 @@ if [ ! -d "$shared/nav2-bt" ] || ! ls "$shared/nav2-bt"/*.xml >/dev/null 2>&1; t
   exit 1
 fi
 echo "== Nav2 behaviour trees (import)"
-cargo run --locked --profile "$profile" -q -p replan-strategies --example crosscheck_bt -- "$shared/nav2-bt"
+example crosscheck_bt "$shared/nav2-bt"
 echo "== Nav2 distance tree = nav2-distance:distance=1.0 (episodes.csv byte for byte, strategy column aside)"
 cargo build --locked --profile "$profile" -q -p replan
 bt_tmp="$(mktemp -d)"
