@@ -3,36 +3,9 @@
 //! and one-line errors.
 
 use std::path::Path;
-use std::process::{Command, Output};
 
-fn replan(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_replan"))
-        .env("REPLAN_CACHE", "off")
-        .args(args)
-        .env_remove("RAYON_NUM_THREADS")
-        .output()
-        .expect("run replan")
-}
-
-fn stderr(o: &Output) -> String {
-    String::from_utf8_lossy(&o.stderr).into_owned()
-}
-
-fn ok(o: Output) -> Output {
-    assert!(o.status.success(), "stderr: {}", stderr(&o));
-    o
-}
-
-fn bad(o: &Output, want: &str) {
-    assert_eq!(o.status.code(), Some(2), "stderr: {}", stderr(o));
-    let e = stderr(o);
-    assert!(e.contains(want), "{e}");
-    assert_eq!(e.trim_end().lines().count(), 1, "{e}");
-}
-
-fn p(path: &Path) -> &str {
-    path.to_str().unwrap()
-}
+mod common;
+use common::{bad, ok, p, replan};
 
 fn read(dir: &Path, file: &str) -> String {
     std::fs::read_to_string(dir.join(file)).unwrap()
@@ -166,7 +139,7 @@ fn oracle_evaluates_like_a_strategy_with_replanning_metrics() {
     );
     bad(
         &replan(&["table", p(&out), "--paired", "no-replan,time-based"]),
-        "no strategy \"time-based\" in this folder",
+        &["no strategy \"time-based\" in this folder"],
     );
 }
 
@@ -224,7 +197,7 @@ fn dataset_writes_npz_and_csv_with_one_row_per_decision() {
     // An existing file is kept without --force.
     bad(
         &replan(&args(&npz).iter().map(String::as_str).collect::<Vec<_>>()),
-        "exists (pass --force",
+        &["exists (pass --force"],
     );
 }
 
@@ -243,7 +216,7 @@ fn bad_counterfactual_inputs_are_one_line_errors() {
             "--out",
             o,
         ]),
-        "--horizon: expected at least 1 POMDP step",
+        &["--horizon: expected at least 1 POMDP step"],
     );
     bad(
         &replan(&[
@@ -253,7 +226,7 @@ fn bad_counterfactual_inputs_are_one_line_errors() {
             "--out",
             o,
         ]),
-        "expected exactly one strategy",
+        &["expected exactly one strategy"],
     );
     bad(
         &replan(&[
@@ -265,7 +238,7 @@ fn bad_counterfactual_inputs_are_one_line_errors() {
             "--out",
             o,
         ]),
-        "an oracle cannot continue a branch",
+        &["an oracle cannot continue a branch"],
     );
     bad(
         &replan(&[
@@ -275,15 +248,15 @@ fn bad_counterfactual_inputs_are_one_line_errors() {
             "--out",
             o,
         ]),
-        "continue=bogus is unknown",
+        &["continue=bogus is unknown"],
     );
     bad(
         &replan(&["eval", "--strategy", "oracle:horizon=0", "--out", o]),
-        "horizon= expects a number of POMDP steps >= 1",
+        &["horizon= expects a number of POMDP steps >= 1"],
     );
     bad(
         &replan(&["counterfactual", "--strategy", "dqn", "--out", o]),
-        "needs --model",
+        &["needs --model"],
     );
     bad(
         &replan(&[
@@ -293,11 +266,11 @@ fn bad_counterfactual_inputs_are_one_line_errors() {
             "--out",
             p(&dir.path().join("d.npz")),
         ]),
-        "expected exactly one strategy",
+        &["expected exactly one strategy"],
     );
     bad(
         &replan(&["dataset", "--out", p(&dir.path().join("d.parquet"))]),
-        "expected a .csv or .npz file",
+        &["expected a .csv or .npz file"],
     );
     bad(
         &replan(&[
@@ -311,7 +284,7 @@ fn bad_counterfactual_inputs_are_one_line_errors() {
             "--out",
             o,
         ]),
-        "overflow",
+        &["overflow"],
     );
     assert!(!out.exists(), "nothing is written on bad input");
 }

@@ -2,20 +2,10 @@
 //! naming the flag and the file, exit 2, nothing written.
 
 use std::path::Path;
-use std::process::{Command, Output};
+use std::process::Output;
 
-fn replan(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_replan"))
-        .env("REPLAN_CACHE", "off")
-        .args(args)
-        .env_remove("RAYON_NUM_THREADS")
-        .output()
-        .expect("run replan")
-}
-
-fn stderr(o: &Output) -> String {
-    String::from_utf8_lossy(&o.stderr).into_owned()
-}
+mod common;
+use common::{p, replan, stderr};
 
 fn bad(o: &Output, want: &[&str]) {
     assert_eq!(o.status.code(), Some(2), "stderr: {}", stderr(o));
@@ -25,10 +15,6 @@ fn bad(o: &Output, want: &[&str]) {
     }
     assert_eq!(e.trim_end().lines().count(), 1, "{e}");
     assert!(o.stdout.is_empty());
-}
-
-fn p(path: &Path) -> &str {
-    path.to_str().unwrap()
 }
 
 fn export(model: &Path, out: &Path) -> Output {

@@ -1,38 +1,11 @@
 //! `replan scenarios` and `replan eval --scenario-set` / `--rng numpy`, end to end.
 
 use std::path::Path;
-use std::process::{Command, Output};
 
 use nav_agents::{MotionModel, ScenarioSet};
 
-fn replan(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_replan"))
-        .env("REPLAN_CACHE", "off")
-        .args(args)
-        .env_remove("RAYON_NUM_THREADS")
-        .output()
-        .expect("run replan")
-}
-
-fn stderr(o: &Output) -> String {
-    String::from_utf8_lossy(&o.stderr).into_owned()
-}
-
-fn ok(o: Output) -> Output {
-    assert!(o.status.success(), "stderr: {}", stderr(&o));
-    o
-}
-
-fn bad(o: &Output, want: &str) {
-    assert_eq!(o.status.code(), Some(2), "stderr: {}", stderr(o));
-    let e = stderr(o);
-    assert!(e.contains(want), "{e}");
-    assert_eq!(e.trim_end().lines().count(), 1, "{e}");
-}
-
-fn p(path: &Path) -> &str {
-    path.to_str().unwrap()
-}
+mod common;
+use common::{bad, ok, p, replan, stderr};
 
 #[test]
 fn exported_numpy_scenarios_are_the_originals_and_evaluate_like_the_seeds() {
@@ -64,7 +37,7 @@ fn exported_numpy_scenarios_are_the_originals_and_evaluate_like_the_seeds() {
     assert_eq!(e.obstacles[0].x, 1.3233589584249725);
     assert_eq!(e.ol_m, Some(28.48310122170467));
     // Refuses to overwrite; --force does.
-    bad(&replan(&a), "file exists");
+    bad(&replan(&a), &["file exists"]);
 
     let from_set = dir.path().join("from-set");
     let from_seeds = dir.path().join("from-seeds");
@@ -98,17 +71,20 @@ fn bad_scenario_sets_and_flags_get_one_line_errors() {
     std::fs::write(&f, "map = 16\nrng = \"numpy\"\n[[episodes]]\nseed = 0\nstart = [1.0, 1.0]\ngoal = [1.0, 24.0]\n").unwrap();
     bad(
         &replan(&["eval", "--scenario-set", p(&f)]),
-        "bad.toml, line 5",
+        &["bad.toml, line 5"],
     );
     std::fs::write(&f, "map = 16\nrng = \"mt\"\nepisodes = []\n").unwrap();
-    bad(&replan(&["eval", "--scenario-set", p(&f)]), "field `rng`");
+    bad(
+        &replan(&["eval", "--scenario-set", p(&f)]),
+        &["field `rng`"],
+    );
     bad(
         &replan(&["eval", "--scenario-set", p(&dir.path().join("none.toml"))]),
-        "cannot read",
+        &["cannot read"],
     );
     bad(
         &replan(&["eval", "--rng", "pcg", "--episodes", "1"]),
-        "--rng: unknown random source",
+        &["--rng: unknown random source"],
     );
     let o = replan(&["eval", "--scenario-set", p(&f), "--map", "9"]);
     assert_eq!(o.status.code(), Some(2));
@@ -124,7 +100,7 @@ fn bad_scenario_sets_and_flags_get_one_line_errors() {
             "--strategy",
             "no-replan",
         ]),
-        "below 2^32",
+        &["below 2^32"],
     );
 }
 

@@ -41,3 +41,14 @@ pub fn bad(o: &Output, needles: &[&str]) -> String {
     }
     err
 }
+
+/// Exit 0, or the test fails showing stderr.
+pub fn ok(o: Output) -> Output {
+    assert!(o.status.success(), "stderr: {}", stderr(&o));
+    o
+}
+
+/// A path as a command-line argument.
+pub fn p(path: &std::path::Path) -> &str {
+    path.to_str().expect("UTF-8 path")
+}
