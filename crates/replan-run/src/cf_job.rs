@@ -268,24 +268,10 @@ impl DatasetJob {
         );
         let t0 = Instant::now();
         let tick = || reporter.tick();
+        let (p, tf) = (&*continuation, self.track_features);
         let rows: Vec<LabelledDecision> = match self.oracle.oracle.as_ref() {
-            Some(spec) => oracle_dataset(
-                &cell,
-                spec,
-                &*continuation,
-                &seeds,
-                self.track_features,
-                pool,
-                &tick,
-            )?,
-            None => policy_dataset(
-                &cell,
-                &*continuation,
-                &seeds,
-                self.track_features,
-                pool,
-                &tick,
-            )?,
+            Some(spec) => oracle_dataset(&cell, spec, p, &seeds, tf, pool, &tick)?,
+            None => policy_dataset(&cell, p, &seeds, tf, pool, &tick)?,
         };
         reporter.end();
         write_dataset(out, format, &rows)?;

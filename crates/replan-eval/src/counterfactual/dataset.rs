@@ -217,16 +217,19 @@ mod tests {
         );
     }
 
-    #[test]
-    fn csv_values_read_back_bit_for_bit() {
-        use replan_pomdp::{Action, BranchEnd, BranchValue};
-        let value = |v: f64| BranchValue {
-            end: BranchEnd::Horizon,
+    fn value(v: f64) -> replan_pomdp::BranchValue {
+        replan_pomdp::BranchValue {
+            end: replan_pomdp::BranchEnd::Horizon,
             value: v,
             togo_m: 0.0,
             end_control_step: 0,
             end_decision: 0,
-        };
+        }
+    }
+
+    #[test]
+    fn csv_values_read_back_bit_for_bit() {
+        use replan_pomdp::Action;
         let (keep, replan) = (0.1 + 0.2, 1.0 / 3.0 * 1e-7);
         let row = LabelledDecision {
             seed: 7,
@@ -262,14 +265,7 @@ mod tests {
 
     #[test]
     fn track_features_become_columns_and_an_array() {
-        use replan_pomdp::{Action, BranchEnd, BranchValue};
-        let value = BranchValue {
-            end: BranchEnd::Horizon,
-            value: f64::NAN,
-            togo_m: 0.0,
-            end_control_step: 0,
-            end_decision: 0,
-        };
+        use replan_pomdp::Action;
         let row = |tracks: Vec<f32>| LabelledDecision {
             seed: 1,
             decision: 0,
@@ -277,7 +273,7 @@ mod tests {
             decision_info: super::super::oracle::OracleDecision {
                 action: Action::Keep,
                 continuation_action: Action::Keep,
-                values: [value; 2],
+                values: [value(f64::NAN); 2],
             },
             tracks,
         };
