@@ -227,21 +227,26 @@ mod tests {
         }
     }
 
-    #[test]
-    fn csv_values_read_back_bit_for_bit() {
+    /// A decision of seed 7 on a constant observation, labelled replan over keep.
+    fn labelled(obs: f32, values: [f64; 2], tracks: Vec<f32>) -> LabelledDecision {
         use replan_pomdp::Action;
-        let (keep, replan) = (0.1 + 0.2, 1.0 / 3.0 * 1e-7);
-        let row = LabelledDecision {
+        LabelledDecision {
             seed: 7,
             decision: 2,
-            obs: [0.1; OBS_DIM],
+            obs: [obs; OBS_DIM],
             decision_info: super::super::oracle::OracleDecision {
                 action: Action::Replan,
                 continuation_action: Action::Keep,
-                values: [value(keep), value(replan)],
+                values: values.map(value),
             },
-            tracks: Vec::new(),
-        };
+            tracks,
+        }
+    }
+
+    #[test]
+    fn csv_values_read_back_bit_for_bit() {
+        let (keep, replan) = (0.1 + 0.2, 1.0 / 3.0 * 1e-7);
+        let row = labelled(0.1, [keep, replan], Vec::new());
         let text = String::from_utf8(csv_bytes(&[row])).unwrap();
         let fields: Vec<&str> = text.lines().nth(1).unwrap().split(',').collect();
         let back: Vec<f64> = fields[fields.len() - 2..]
@@ -265,18 +270,7 @@ mod tests {
 
     #[test]
     fn track_features_become_columns_and_an_array() {
-        use replan_pomdp::Action;
-        let row = |tracks: Vec<f32>| LabelledDecision {
-            seed: 1,
-            decision: 0,
-            obs: [0.5; OBS_DIM],
-            decision_info: super::super::oracle::OracleDecision {
-                action: Action::Keep,
-                continuation_action: Action::Keep,
-                values: [value(f64::NAN); 2],
-            },
-            tracks,
-        };
+        let row = |tracks: Vec<f32>| labelled(0.5, [f64::NAN; 2], tracks);
         let with = [row(vec![1.0, -2.5, 0.125]), row(vec![0.0, 0.0, 3.0])];
         let text = String::from_utf8(csv_bytes(&with)).unwrap();
         let mut lines = text.lines();
