@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
 """The ladder tables of docs/findings.md from the folders of `scripts/ladder.sh`.
 
-    python3 scripts/ladder_summary.py RUN_DIR
+    python3 scripts/ladder_summary.py RUN_DIR [--steps A,B,C,...]
 
 For every folder (one map and planner pair): each row's SR, CR, SGT and replans per episode,
 the paired SR difference with the best rule of the folder (highest SR, then lowest CR, among
@@ -9,6 +9,12 @@ the five rules) on common seeds with a 95 % percentile bootstrap interval (2000 
 seeds, fixed seed), the headroom share (SR_x - SR_rule) / (SR_oracle - SR_rule) with the same
 resamples, and the strategy's own cost per decision (timings.csv: decide_ms / decisions, wall
 time on this host). Prints Markdown on stdout.
+
+With --steps, each folder also gets the paired SR difference of each strategy of the list with
+the one before it (a path up the ladder: A -> B, B -> C, ...), with the same resamples and the
+episodes won and lost, so a decomposition of one gap into steps adds up on common seeds.
+Strategies are separated by semicolons or by commas followed by "lookahead" or "oracle", as
+names hold colons and commas may not.
 """
 
 import csv
@@ -47,7 +53,7 @@ def pct(xs, q):
     return xs[min(len(xs) - 1, int(q * len(xs)))]
 
 
-def block(folder):
+def block(folder, steps=None):
     eps, cost = load(folder)
     names = list(eps)
     rules = [n for n in RULES if n in eps]
@@ -88,6 +94,19 @@ def block(folder):
         c = cost[n]
         ms = f"{c[0] / c[1]:.2f}" if c[1] else "-"
         lines.append(f"| {n} | {sr:.1f} | {cr:.1f} | {sgt:.3f} | {nr:.1f} | {d_txt} | {share_txt} | {ms} |")
+    if steps:
+        missing = [n for n in steps if n not in eps]
+        if missing:
+            sys.exit(f"ladder_summary: --steps: {folder} has no {', '.join(missing)}")
+        lines += ["", "| step | SR % | paired difference, pp [95 %] | episodes won / lost |",
+                  "|:--|--:|--:|--:|"]
+        for a, b in zip(steps, steps[1:]):
+            diff = [100 * (y - x) for x, y in zip(s[a], s[b])]
+            boot = [mean([diff[i] for i in d]) for d in draws]
+            won = sum(1 for x in diff if x > 0)
+            lost = sum(1 for x in diff if x < 0)
+            lines.append(f"| {a} -> {b} | {100 * mean(s[a]):.1f} -> {100 * mean(s[b]):.1f} | "
+                         f"{mean(diff):+.1f} [{pct(boot, 0.025):+.1f}, {pct(boot, 0.975):+.1f}] | {won} / {lost} |")
     return "\n".join(lines)
 
 
@@ -95,12 +114,31 @@ def folder_first(eps):
     return next(iter(eps))
 
 
+def parse_steps(text):
+    import re
+    parts = re.split(r";|,(?=lookahead|oracle|no-replan|distance-based|stuck-based|time-based|time-with-patience)", text)
+    steps = [p.strip() for p in parts if p.strip()]
+    if len(steps) < 2:
+        sys.exit("ladder_summary: --steps expects at least two strategies")
+    return steps
+
+
 def main():
-    run = Path(sys.argv[1])
+    args = sys.argv[1:]
+    steps = None
+    if "--steps" in args:
+        i = args.index("--steps")
+        if i + 1 >= len(args):
+            sys.exit("ladder_summary: --steps expects a list of strategies")
+        steps = parse_steps(args[i + 1])
+        del args[i:i + 2]
+    if len(args) != 1:
+        sys.exit("usage: ladder_summary.py RUN_DIR [--steps A,B,C,...]")
+    run = Path(args[0])
     folders = sorted(p.parent for p in run.glob("*/episodes.csv"))
     if not folders:
         sys.exit(f"ladder_summary: no */episodes.csv under {run}")
-    print("\n\n".join(block(f) for f in folders))
+    print("\n\n".join(block(f, steps) for f in folders))
 
 
 if __name__ == "__main__":

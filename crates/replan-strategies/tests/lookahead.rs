@@ -104,6 +104,11 @@ fn the_scramble_is_seen_by_the_rungs_that_may_read_the_truth() {
     for name in [
         "lookahead:belief=truth:horizon=2",
         "lookahead:belief=visible:horizon=2",
+        // The diagnostics that borrow the truth for the tracks (docs/metrics.md §6.1, given=).
+        "lookahead:belief=tracked:given=kind:horizon=2",
+        "lookahead:belief=tracked:given=velocity:horizon=2",
+        "lookahead:belief=tracked:given=motion:horizon=2",
+        "lookahead:belief=tracked:given=state:horizon=2",
     ] {
         let found = [3u64, 11, 19]
             .iter()
@@ -176,6 +181,7 @@ fn the_tracker_follows_the_true_obstacles() {
     let mut env = env16();
     let mut pos_err = Vec::new();
     let mut vel_err = Vec::new();
+    let mut omega_err = Vec::new();
     let mut well_seen = Vec::new();
     let mut kinds = std::collections::BTreeMap::new();
     for seed in 0..6u64 {
@@ -233,6 +239,10 @@ fn the_tracker_follows_the_true_obstacles() {
                 if t.detections() >= 5 {
                     let true_vel = true_velocity(o);
                     vel_err.push((t.vel - true_vel).length());
+                    // A moving obstacle's turn rate (a frozen reactive-stop one has none).
+                    if true_vel.length() > 0.3 {
+                        omega_err.push((t.omega - o.omega).abs());
+                    }
                 }
             }
             // Keep 1 step mostly, replan now and then: scans at 0.1 s and 1 s spacing.
@@ -260,6 +270,7 @@ fn the_tracker_follows_the_true_obstacles() {
     );
     pos_err.sort_by(f64::total_cmp);
     vel_err.sort_by(f64::total_cmp);
+    omega_err.sort_by(f64::total_cmp);
     well_seen.sort_by(f64::total_cmp);
     assert!(
         pos_err.len() > 100 && vel_err.len() > 50,
@@ -269,7 +280,7 @@ fn the_tracker_follows_the_true_obstacles() {
     );
     let q = |v: &[f64], f: f64| v[((v.len() as f64 * f) as usize).min(v.len() - 1)];
     eprintln!(
-        "tracker: {} position pairs, error p50 {:.3} p90 {:.3} p99 {:.3} m; {} of them with >= 4 hits: p50 {:.3} p90 {:.3} m; {} velocity pairs, error p50 {:.3} p80 {:.3} p90 {:.3} m/s",
+        "tracker: {} position pairs, error p50 {:.3} p90 {:.3} p99 {:.3} m; {} of them with >= 4 hits: p50 {:.3} p90 {:.3} m; {} velocity pairs, error p50 {:.3} p80 {:.3} p90 {:.3} m/s; {} turn-rate pairs, error p50 {:.3} p90 {:.3} rad/s",
         pos_err.len(),
         q(&pos_err, 0.5),
         q(&pos_err, 0.9),
@@ -280,7 +291,10 @@ fn the_tracker_follows_the_true_obstacles() {
         vel_err.len(),
         q(&vel_err, 0.5),
         q(&vel_err, 0.8),
-        q(&vel_err, 0.9)
+        q(&vel_err, 0.9),
+        omega_err.len(),
+        q(&omega_err, 0.5),
+        q(&omega_err, 0.9)
     );
     // Bounds a little above the measured (docs/metrics.md §6.2), so a regression fails.
     assert!(

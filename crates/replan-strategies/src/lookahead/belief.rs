@@ -6,7 +6,7 @@ use nav_agents::{MotionModel, Obstacle};
 use nav_world::rng::{SimRng, normal, uniform01};
 use nav_world::{Cell, GridGeometry, OccupancyGrid, Vec2, occ};
 
-use super::spec::TrackModel;
+use super::spec::{Given, TrackModel};
 use super::tracker::Track;
 
 /// Which of `obstacles` the scan `hits` touches: a hit on a statically free cell inside the
@@ -228,4 +228,201 @@ pub fn sampled_world(
             track_obstacle(tr, pos, vel, omega, m, radius, static_speed)
         })
         .collect()
+}
+
+/// How far a track's predicted centre may be from the painted centre of the true obstacle it is
+/// taken for (one obstacle radius).
+const MATCH_M: f64 = 1.5;
+
+/// Which true obstacle each track is (`None`: a ghost, or one the tracker misplaced by more than
+/// an obstacle radius): pairs taken greedily, the closest first, each obstacle at most once.
+/// Distances run to the obstacle's painted centre (its clipped cell), as the tracker sees it.
+pub fn match_truth(
+    tracks: &[Track],
+    t: f64,
+    truth: &[Obstacle],
+    geom: GridGeometry,
+) -> Vec<Option<usize>> {
+    let centres: Vec<Vec2> = truth
+        .iter()
+        .map(|o| geom.cell_center(geom.world_to_cell(o.pos)))
+        .collect();
+    let mut pairs: Vec<(f64, usize, usize)> = Vec::new();
+    for (i, tr) in tracks.iter().enumerate() {
+        let p = tr.predict(t);
+        for (j, c) in centres.iter().enumerate() {
+            let d = (p - *c).length();
+            if d <= MATCH_M {
+                pairs.push((d, i, j));
+            }
+        }
+    }
+    pairs.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)).then(a.2.cmp(&b.2)));
+    let mut of_track = vec![None; tracks.len()];
+    let mut taken = vec![false; truth.len()];
+    for (_, i, j) in pairs {
+        if of_track[i].is_none() && !taken[j] {
+            of_track[i] = Some(j);
+            taken[j] = true;
+        }
+    }
+    of_track
+}
+
+/// The diagnostic `given=` rung: `world` (one obstacle per track, from the estimates) with each
+/// matched track's obstacle lent what `given` names of its true obstacle. Reads the hidden
+/// state: a measuring device for the ladder, not a rung a robot could run.
+pub fn lend_truth(
+    world: &mut [Obstacle],
+    tracks: &[Track],
+    t: f64,
+    truth: &[Obstacle],
+    geom: GridGeometry,
+    given: Given,
+    static_speed: f64,
+) {
+    let matches = match_truth(tracks, t, truth, geom);
+    for ((o, tr), m) in world.iter_mut().zip(tracks).zip(matches) {
+        let Some(j) = m else { continue };
+        let true_o = truth[j];
+        *o = match given {
+            Given::State => true_o,
+            Given::Motion => Obstacle {
+                pos: o.pos,
+                ..true_o
+            },
+            Given::Kind | Given::Velocity => {
+                let kind = match true_o.model {
+                    MotionModel::SocialForce => TrackModel::SocialForce,
+                    MotionModel::ReactiveStop => TrackModel::ReactiveStop,
+                    // The scenarios' point-mass obstacles stand still.
+                    MotionModel::PointMass => {
+                        *o = Obstacle::new(
+                            o.pos,
+                            0.0,
+                            Vec2::ZERO,
+                            0.0,
+                            o.radius,
+                            MotionModel::PointMass,
+                        );
+                        continue;
+                    }
+                };
+                let standing = tr.vel.length() < static_speed;
+                // What a perfect velocity estimate would measure now: a social-force obstacle's
+                // current (perhaps pushed) velocity, a moving reactive-stop one's cruise.
+                let (vel, omega) = match (given, true_o.model) {
+                    (Given::Velocity, MotionModel::SocialForce) => (true_o.vel, true_o.omega),
+                    (Given::Velocity, _) if !standing => (
+                        nav_world::math::rotate(true_o.target_vel, true_o.yaw),
+                        true_o.omega,
+                    ),
+                    _ => (tr.vel, tr.omega),
+                };
+                match (kind, tr.cruise) {
+                    // A frozen reactive-stop obstacle resumes its last moving velocity.
+                    (TrackModel::ReactiveStop, Some((v, w))) if standing => Obstacle::new(
+                        o.pos,
+                        libm::atan2(v.y, v.x),
+                        Vec2::new(v.length(), 0.0),
+                        w,
+                        o.radius,
+                        MotionModel::ReactiveStop,
+                    ),
+                    _ => obstacle_of(o.pos, vel, omega, kind, o.radius, static_speed),
+                }
+            }
+        };
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn geom() -> GridGeometry {
+        nav_world::pillar_map(16).unwrap().geom
+    }
+
+    #[test]
+    fn tracks_borrow_what_given_names_from_the_obstacle_they_match() {
+        let truth = [
+            Obstacle {
+                pos: Vec2::new(5.3, 5.0),
+                yaw: 1.0,
+                target_vel: Vec2::new(0.7, 0.0),
+                vel: Vec2::new(0.2, 0.6),
+                omega: -0.4,
+                radius: 1.5,
+                model: MotionModel::SocialForce,
+            },
+            Obstacle::new(
+                Vec2::new(12.0, 3.0),
+                0.5,
+                Vec2::new(0.5, 0.0),
+                0.2,
+                1.5,
+                MotionModel::ReactiveStop,
+            ),
+        ];
+        // The first track is the social-force obstacle; the second a ghost far from both.
+        let tracks = [
+            Track::at(0, Vec2::new(5.0, 5.0), Vec2::new(0.5, 0.0)),
+            Track::at(1, Vec2::new(20.0, 20.0), Vec2::new(0.0, 0.5)),
+        ];
+        assert_eq!(
+            match_truth(&tracks, 0.0, &truth, geom()),
+            vec![Some(0), None]
+        );
+        let own = tracked_world(&tracks, 0.0, TrackModel::Ctrv, 1.5, 0.1);
+        let lent = |given| {
+            let mut w = own.clone();
+            lend_truth(&mut w, &tracks, 0.0, &truth, geom(), given, 0.1);
+            w
+        };
+        let state = lent(Given::State);
+        assert_eq!(state[0], truth[0]);
+        assert_eq!(state[1], own[1], "a ghost keeps its estimate");
+        let motion = lent(Given::Motion);
+        assert_eq!(
+            motion[0],
+            Obstacle {
+                pos: own[0].pos,
+                ..truth[0]
+            }
+        );
+        let kind = lent(Given::Kind);
+        assert_eq!(kind[0].model, MotionModel::SocialForce);
+        assert_eq!((kind[0].pos, kind[0].vel), (own[0].pos, tracks[0].vel));
+        assert_eq!(kind[1], own[1]);
+        // Velocity: the true current velocity and turn rate, the target along that velocity.
+        let velocity = lent(Given::Velocity);
+        assert_eq!(velocity[0].model, MotionModel::SocialForce);
+        assert_eq!(velocity[0].pos, own[0].pos);
+        assert_eq!(
+            (velocity[0].vel, velocity[0].omega),
+            (truth[0].vel, truth[0].omega)
+        );
+        assert!((velocity[0].target_vel.x - truth[0].vel.length()).abs() < 1e-12);
+    }
+
+    #[test]
+    fn one_obstacle_is_matched_to_one_track_the_closest() {
+        let truth = [Obstacle::new(
+            Vec2::new(8.0, 8.0),
+            0.0,
+            Vec2::ZERO,
+            0.0,
+            1.5,
+            MotionModel::PointMass,
+        )];
+        let tracks = [
+            Track::at(0, Vec2::new(8.9, 8.0), Vec2::ZERO),
+            Track::at(1, Vec2::new(8.2, 8.1), Vec2::ZERO),
+        ];
+        assert_eq!(
+            match_truth(&tracks, 0.0, &truth, geom()),
+            vec![None, Some(0)]
+        );
+    }
 }

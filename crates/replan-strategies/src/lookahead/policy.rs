@@ -17,7 +17,7 @@ use replan_pomdp::{
     play_branch_until,
 };
 
-use super::belief::{Sightings, restated, sampled_world, seen_by_scan, tracked_world};
+use super::belief::{Sightings, lend_truth, restated, sampled_world, seen_by_scan, tracked_world};
 use super::spec::{Belief, DEFAULT_MODEL, LookaheadSpec, Risk, TrackModel};
 use super::tracker::{Tracker, TrackerConfig};
 
@@ -95,8 +95,33 @@ impl Lookahead {
         }
     }
 
-    /// The predicted worlds of this decision: `None` is the true world.
+    /// The predicted worlds of this decision: `None` is the true world. A `given=` diagnostic
+    /// lends each tracked world's obstacles what it names of their true obstacles.
     fn worlds(
+        &self,
+        ctx: &PolicyContext<'_>,
+        access: &EnvAccess<'_>,
+    ) -> Vec<Option<Vec<Obstacle>>> {
+        let mut worlds = self.own_worlds(ctx, access);
+        if let (Belief::Tracked, Some(given)) = (self.spec.belief, self.spec.given) {
+            let geom = ctx.costmap.layer.grid.geom;
+            for w in worlds.iter_mut().flatten() {
+                lend_truth(
+                    w,
+                    self.tracker.tracks(),
+                    ctx.time_s,
+                    access.true_obstacles(),
+                    geom,
+                    given,
+                    self.tracker.config().static_speed,
+                );
+            }
+        }
+        worlds
+    }
+
+    /// The predicted worlds of the belief itself.
+    fn own_worlds(
         &self,
         ctx: &PolicyContext<'_>,
         access: &EnvAccess<'_>,

@@ -6,6 +6,11 @@
 //! - `model=cv|ctrv|social-force|reactive-stop|mixed`: how tracked obstacles move (tracked), or the model that
 //!   replaces the true one for the obstacles in view (visible: separates model error from state
 //!   error);
+//! - `given=kind|velocity|motion|state`: a diagnostic, not deployable (tracked only): each track the
+//!   true obstacle it matches lends it its motion model (`kind`), with its current velocity and
+//!   turn rate (`velocity`), its whole motion state but
+//!   the position (`motion`), or everything (`state`), so the ladder can say which part of the
+//!   estimate costs what;
 //! - `samples=K`, `risk=mean|worst`: K sampled futures of the estimate, scored by their mean or
 //!   their worst (tracked only);
 //! - `memory=T`: seconds an obstacle out of sight stays in the belief (visible, tracked);
@@ -88,6 +93,38 @@ impl TrackModel {
     }
 }
 
+/// What a diagnostic tracked rung takes from the true obstacle each track matches
+/// (`given=`): it reads the hidden state, so it is a measuring device, not a deployable rung.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Given {
+    /// The true motion model (static, social-force or reactive-stop); the state is estimated.
+    Kind,
+    /// The true model, current velocity and turn rate (what a perfect velocity estimate would
+    /// measure now), not the intent behind them: a social-force obstacle's target is taken
+    /// along its (perhaps pushed) velocity, a frozen reactive-stop one resumes the cruise the
+    /// tracker saw.
+    Velocity,
+    /// The true model and motion state (heading, velocities, turn rate); the position is
+    /// estimated.
+    Motion,
+    /// The true obstacle itself: only which obstacles the tracker holds is its own.
+    State,
+}
+
+impl Given {
+    pub const ALL: [Given; 4] = [Given::Kind, Given::Velocity, Given::Motion, Given::State];
+
+    pub fn name(self) -> &'static str {
+        match self {
+            Given::Kind => "kind",
+            Given::Velocity => "velocity",
+            Given::Motion => "motion",
+            Given::State => "state",
+        }
+    }
+}
+
 /// How the K sampled futures of one action make its score.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize)]
 #[serde(rename_all = "kebab-case")]
@@ -114,6 +151,8 @@ pub struct LookaheadSpec {
     /// How believed obstacles move: always set for `tracked`; for `visible`, `None` keeps the
     /// true model; never set for `truth`.
     pub model: Option<TrackModel>,
+    /// A diagnostic's borrowed truth (tracked only); `None` for every deployable rung.
+    pub given: Option<Given>,
     /// Sampled futures per action, >= 1.
     pub samples: u32,
     pub risk: Risk,
@@ -136,8 +175,8 @@ pub const DEFAULT_HORIZON_S: Option<f64> = Some(8.0);
 pub const DEFAULT_EVERY: u32 = 1;
 
 /// The keys of the name, in canonical order.
-const KEYS: [&str; 8] = [
-    "belief", "model", "samples", "risk", "memory", "horizon", "every", "continue",
+const KEYS: [&str; 9] = [
+    "belief", "model", "given", "samples", "risk", "memory", "horizon", "every", "continue",
 ];
 
 /// Most sampled futures, horizon seconds and period (a decision must stay affordable).
@@ -201,6 +240,7 @@ impl LookaheadSpec {
         let mut spec = LookaheadSpec {
             belief: Belief::Tracked,
             model: None,
+            given: None,
             samples: DEFAULT_SAMPLES,
             risk: DEFAULT_RISK,
             memory_s: DEFAULT_MEMORY_S,
@@ -233,6 +273,7 @@ impl LookaheadSpec {
                 "model" => {
                     spec.model = Some(pick(key, value, &TrackModel::ALL, TrackModel::name)?);
                 }
+                "given" => spec.given = Some(pick(key, value, &Given::ALL, Given::name)?),
                 "risk" => spec.risk = pick(key, value, &Risk::ALL, Risk::name)?,
                 "samples" => spec.samples = count(key, value, MAX_SAMPLES)?,
                 "every" => spec.every = count(key, value, MAX_EVERY)?,
@@ -278,7 +319,7 @@ impl LookaheadSpec {
             return Err(bad("model= applies to belief=visible or tracked only"));
         }
         if spec.belief != Belief::Tracked {
-            for key in ["samples", "risk"] {
+            for key in ["samples", "risk", "given"] {
                 if seen.contains(&key) {
                     return Err(bad(format!(
                         "{key}= applies to belief=tracked only (belief={})",
@@ -312,6 +353,9 @@ impl fmt::Display for LookaheadSpec {
                 write!(f, ":model={}", m.name())?;
             }
             _ => {}
+        }
+        if let Some(g) = self.given {
+            write!(f, ":given={}", g.name())?;
         }
         if self.belief == Belief::Tracked {
             if self.samples != DEFAULT_SAMPLES {
@@ -366,6 +410,8 @@ mod tests {
             "lookahead:belief=visible:model=ctrv",
             "lookahead:belief=tracked:model=cv:samples=8:risk=worst:every=5",
             "lookahead:belief=tracked:model=ctrv:continue=stuck-based:stuck_time=5",
+            "lookahead:belief=tracked:given=kind",
+            "lookahead:belief=tracked:model=auto:given=motion:samples=2",
         ] {
             let s = parse(name);
             assert_eq!(s.to_string(), name);
@@ -397,6 +443,11 @@ mod tests {
         assert!(err("lookahead:belief=tracked:memory=-1").contains("memory"));
         assert!(err("lookahead:belief=truth:model=cv").contains("visible or tracked only"));
         assert!(err("lookahead:belief=visible:samples=2").contains("belief=tracked only"));
+        assert!(err("lookahead:belief=visible:given=kind").contains("belief=tracked only"));
+        assert!(
+            err("lookahead:belief=tracked:given=all")
+                .contains("expected one of kind, velocity, motion, state")
+        );
         assert!(err("lookahead:belief=truth:memory=1").contains("visible or tracked"));
         assert!(err("lookahead:belief=tracked:belief=truth").contains("given twice"));
         assert!(err("lookahead:belief=tracked:depth=2").contains("unknown option \"depth\""));
