@@ -364,3 +364,72 @@ fn lookahead_names_build_through_the_strategy_parser() {
     }
     let _ = Belief::ALL;
 }
+
+/// Over the scans of six episodes (as above): obstacle-decisions the visible rung remembers
+/// (seen within its 2 s memory), how many of them a track is taken for, track-decisions, and
+/// how many tracks are taken for no obstacle (ghosts).
+fn visible_set_agreement(merge_m: f64) -> (u32, u32, u32, u32) {
+    use replan_strategies::lookahead::{Sightings, match_truth, seen_by_scan};
+    let mut env = env16();
+    let (mut remembered, mut held, mut tracks, mut ghosts) = (0u32, 0u32, 0u32, 0u32);
+    for seed in 0..6u64 {
+        env.try_reset(seed).unwrap();
+        let mut tracker = Tracker::new(TrackerConfig {
+            merge_m,
+            ..TrackerConfig::default()
+        });
+        let mut sightings = Sightings::default();
+        let mut n = 0;
+        while !env.is_done() && n < 150 {
+            let ctx = env.policy_context();
+            let map = &ctx.costmap.layer.grid;
+            tracker.update(ctx.time_s, ctx.pose.pos(), ctx.costmap.hits, map);
+            let obstacles = env.simulator().obstacles();
+            let radius = env.simulator().merged().radius_px();
+            sightings.update(
+                ctx.time_s,
+                &seen_by_scan(obstacles, ctx.costmap.hits, map, radius),
+            );
+            let of_track = match_truth(tracker.tracks(), ctx.time_s, obstacles, map.geom);
+            for o in sightings.remembered(ctx.time_s, 2.0, obstacles) {
+                remembered += 1;
+                let j = obstacles.iter().position(|x| *x == o).unwrap();
+                held += u32::from(of_track.contains(&Some(j)));
+            }
+            tracks += of_track.len() as u32;
+            ghosts += of_track.iter().filter(|m| m.is_none()).count() as u32;
+            let a = if n % 15 == 14 {
+                Action::Replan
+            } else {
+                Action::Keep
+            };
+            env.step_action(a);
+            n += 1;
+        }
+    }
+    (remembered, held, tracks, ghosts)
+}
+
+#[test]
+fn the_tracks_hold_most_of_the_visible_rungs_obstacles() {
+    // What separates `given=state` from `belief=visible` (docs/findings.md, "Where the tracked
+    // rung loses"): remembered obstacles no track is taken for, and ghosts, mostly a second
+    // track beside a real obstacle; `merge` removes most of those.
+    let mut ghost_share = Vec::new();
+    for merge in [0.0, 2.0, 2.5, 3.0] {
+        let (remembered, held, tracks, ghosts) = visible_set_agreement(merge);
+        let share = f64::from(ghosts) / f64::from(tracks);
+        eprintln!(
+            "merge {merge}: {remembered} remembered obstacle-decisions, {held} held by a track ({:.1} %); {tracks} track-decisions, {ghosts} ghosts ({:.1} %)",
+            100.0 * f64::from(held) / f64::from(remembered),
+            100.0 * share
+        );
+        assert!(remembered > 500, "{remembered}");
+        assert!(
+            held * 10 >= remembered * 8,
+            "merge {merge}: {held} of {remembered}"
+        );
+        ghost_share.push(share);
+    }
+    assert!(ghost_share[2] < 0.5 * ghost_share[0], "{ghost_share:?}");
+}

@@ -13,8 +13,8 @@ mod tracker;
 pub use belief::{Sightings, lend_truth, match_truth, sampled_world, seen_by_scan, tracked_world};
 pub use policy::{LOOKAHEAD_STREAM, Lookahead, LookaheadDecision};
 pub use spec::{
-    Belief, DEFAULT_EVERY, DEFAULT_HORIZON_S, DEFAULT_MEMORY_S, DEFAULT_MODEL, DEFAULT_RISK,
-    DEFAULT_SAMPLES, Given, LookaheadSpec, Risk, TrackModel,
+    Belief, DEFAULT_EVERY, DEFAULT_HORIZON_S, DEFAULT_MEMORY_S, DEFAULT_MERGE_M, DEFAULT_MODEL,
+    DEFAULT_RISK, DEFAULT_SAMPLES, Given, LookaheadSpec, Risk, TrackModel,
 };
 pub use track_features::{PER_SLOT, SLOTS, TRACK_FEATURES, TrackFeatures, summarise};
 pub use tracker::{Detection, Track, Tracker, TrackerConfig, detect};

@@ -53,6 +53,7 @@ impl Lookahead {
         drop(continuation.box_clone()?);
         let tracker = Tracker::new(TrackerConfig {
             memory_s: spec.memory_s,
+            merge_m: spec.merge_m,
             ..TrackerConfig::default()
         });
         Some(Lookahead {

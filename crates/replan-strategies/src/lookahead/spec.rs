@@ -14,6 +14,8 @@
 //! - `samples=K`, `risk=mean|worst`: K sampled futures of the estimate, scored by their mean or
 //!   their worst (tracked only);
 //! - `memory=T`: seconds an obstacle out of sight stays in the belief (visible, tracked);
+//! - `merge=M`: metres within which the tracker takes a second detection, or an older unseen
+//!   track, for the obstacle a scan just saw (tracked; 0 keeps every track);
 //! - `horizon=S`: simulated seconds per branch, or `end` (to the episode's end);
 //! - `every=k`: look ahead at most every k control steps; between, P decides;
 //! - `continue=P`: the continuation policy (default `time-based`).
@@ -158,6 +160,8 @@ pub struct LookaheadSpec {
     pub risk: Risk,
     /// Seconds an unseen obstacle stays in the belief.
     pub memory_s: f64,
+    /// The tracker's duplicate distance, metres (tracked only; 0: off).
+    pub merge_m: f64,
     /// Simulated seconds per branch; `None`: to the episode's end.
     pub horizon_s: Option<f64>,
     /// Look ahead at most every this many control steps, >= 1.
@@ -171,12 +175,15 @@ pub const DEFAULT_MODEL: TrackModel = TrackModel::SocialForce;
 pub const DEFAULT_SAMPLES: u32 = 1;
 pub const DEFAULT_RISK: Risk = Risk::Mean;
 pub const DEFAULT_MEMORY_S: f64 = 2.0;
+pub const DEFAULT_MERGE_M: f64 = 0.0;
+const MAX_MERGE_M: f64 = 10.0;
 pub const DEFAULT_HORIZON_S: Option<f64> = Some(8.0);
 pub const DEFAULT_EVERY: u32 = 1;
 
 /// The keys of the name, in canonical order.
-const KEYS: [&str; 9] = [
-    "belief", "model", "given", "samples", "risk", "memory", "horizon", "every", "continue",
+const KEYS: [&str; 10] = [
+    "belief", "model", "given", "samples", "risk", "memory", "merge", "horizon", "every",
+    "continue",
 ];
 
 /// Most sampled futures, horizon seconds and period (a decision must stay affordable).
@@ -244,6 +251,7 @@ impl LookaheadSpec {
             samples: DEFAULT_SAMPLES,
             risk: DEFAULT_RISK,
             memory_s: DEFAULT_MEMORY_S,
+            merge_m: DEFAULT_MERGE_M,
             horizon_s: DEFAULT_HORIZON_S,
             every: DEFAULT_EVERY,
             continuation: DEFAULT_CONTINUATION.to_owned(),
@@ -279,6 +287,10 @@ impl LookaheadSpec {
                 "every" => spec.every = count(key, value, MAX_EVERY)?,
                 "memory" => {
                     spec.memory_s = number(key, value, "seconds >= 0", |v| v >= 0.0)?;
+                }
+                "merge" => {
+                    let what = format!("metres from 0 to {MAX_MERGE_M}");
+                    spec.merge_m = number(key, value, &what, |v| (0.0..=MAX_MERGE_M).contains(&v))?;
                 }
                 "horizon" if value == "end" => spec.horizon_s = None,
                 "horizon" => {
@@ -319,7 +331,7 @@ impl LookaheadSpec {
             return Err(bad("model= applies to belief=visible or tracked only"));
         }
         if spec.belief != Belief::Tracked {
-            for key in ["samples", "risk", "given"] {
+            for key in ["samples", "risk", "given", "merge"] {
                 if seen.contains(&key) {
                     return Err(bad(format!(
                         "{key}= applies to belief=tracked only (belief={})",
@@ -368,6 +380,9 @@ impl fmt::Display for LookaheadSpec {
         if self.belief != Belief::Truth && self.memory_s != DEFAULT_MEMORY_S {
             write!(f, ":memory={}", self.memory_s)?;
         }
+        if self.belief == Belief::Tracked && self.merge_m != DEFAULT_MERGE_M {
+            write!(f, ":merge={}", self.merge_m)?;
+        }
         if self.horizon_s != DEFAULT_HORIZON_S {
             match self.horizon_s {
                 Some(h) => write!(f, ":horizon={h}")?,
@@ -411,6 +426,7 @@ mod tests {
             "lookahead:belief=tracked:model=cv:samples=8:risk=worst:every=5",
             "lookahead:belief=tracked:model=ctrv:continue=stuck-based:stuck_time=5",
             "lookahead:belief=tracked:given=kind",
+            "lookahead:belief=tracked:memory=3:merge=2.5",
             "lookahead:belief=tracked:model=auto:given=motion:samples=2",
         ] {
             let s = parse(name);
@@ -444,6 +460,8 @@ mod tests {
         assert!(err("lookahead:belief=truth:model=cv").contains("visible or tracked only"));
         assert!(err("lookahead:belief=visible:samples=2").contains("belief=tracked only"));
         assert!(err("lookahead:belief=visible:given=kind").contains("belief=tracked only"));
+        assert!(err("lookahead:belief=visible:merge=2").contains("belief=tracked only"));
+        assert!(err("lookahead:belief=tracked:merge=-1").contains("metres from 0 to 10"));
         assert!(
             err("lookahead:belief=tracked:given=all")
                 .contains("expected one of kind, velocity, motion, state")
