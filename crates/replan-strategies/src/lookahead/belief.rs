@@ -273,7 +273,7 @@ pub fn match_truth(
 /// matched track's obstacle lent what `given` names of its true obstacle. Reads the hidden
 /// state: a measuring device for the ladder, not a rung a robot could run.
 pub fn lend_truth(
-    world: &mut [Obstacle],
+    world: &mut Vec<Obstacle>,
     tracks: &[Track],
     t: f64,
     truth: &[Obstacle],
@@ -282,11 +282,22 @@ pub fn lend_truth(
     static_speed: f64,
 ) {
     let matches = match_truth(tracks, t, truth, geom);
+    if given == Given::Real {
+        // The matched tracks with their own estimates: a perfect ghost filter.
+        let mut m = matches.iter();
+        world.retain(|_| m.next().is_some_and(Option::is_some));
+        return;
+    }
+    if given == Given::Exact {
+        // The matched tracks' true obstacles only: no ghost, no misplaced track.
+        *world = matches.iter().flatten().map(|&j| truth[j]).collect();
+        return;
+    }
     for ((o, tr), m) in world.iter_mut().zip(tracks).zip(matches) {
         let Some(j) = m else { continue };
         let true_o = truth[j];
         *o = match given {
-            Given::State => true_o,
+            Given::State | Given::Exact | Given::Real => true_o,
             Given::Motion => Obstacle {
                 pos: o.pos,
                 ..true_o
@@ -383,6 +394,12 @@ mod tests {
         let state = lent(Given::State);
         assert_eq!(state[0], truth[0]);
         assert_eq!(state[1], own[1], "a ghost keeps its estimate");
+        assert_eq!(lent(Given::Exact), vec![truth[0]], "exact drops the ghost");
+        assert_eq!(
+            lent(Given::Real),
+            vec![own[0]],
+            "real drops the ghost, keeps the estimate"
+        );
         let motion = lent(Given::Motion);
         assert_eq!(
             motion[0],

@@ -6,10 +6,10 @@
 //! - `model=cv|ctrv|social-force|reactive-stop|mixed`: how tracked obstacles move (tracked), or the model that
 //!   replaces the true one for the obstacles in view (visible: separates model error from state
 //!   error);
-//! - `given=kind|velocity|motion|state`: a diagnostic, not deployable (tracked only): each track the
+//! - `given=kind|velocity|motion|state|exact|real`: a diagnostic, not deployable (tracked only): each track the
 //!   true obstacle it matches lends it its motion model (`kind`), with its current velocity and
 //!   turn rate (`velocity`), its whole motion state but
-//!   the position (`motion`), or everything (`state`), so the ladder can say which part of the
+//!   the position (`motion`), or everything (`state`; `exact` also drops the ghosts; `real` drops the ghosts only), so the ladder can say which part of the
 //!   estimate costs what;
 //! - `samples=K`, `risk=mean|worst`: K sampled futures of the estimate, scored by their mean or
 //!   their worst (tracked only);
@@ -110,12 +110,24 @@ pub enum Given {
     /// The true model and motion state (heading, velocities, turn rate); the position is
     /// estimated.
     Motion,
-    /// The true obstacle itself: only which obstacles the tracker holds is its own.
+    /// The true obstacle itself: only which obstacles the tracker holds is its own, ghosts
+    /// (tracks of no obstacle) included.
     State,
+    /// The true obstacles of the matched tracks, and no ghost.
+    Exact,
+    /// The matched tracks with their own estimates, and no ghost: a perfect ghost filter.
+    Real,
 }
 
 impl Given {
-    pub const ALL: [Given; 4] = [Given::Kind, Given::Velocity, Given::Motion, Given::State];
+    pub const ALL: [Given; 6] = [
+        Given::Kind,
+        Given::Velocity,
+        Given::Motion,
+        Given::State,
+        Given::Exact,
+        Given::Real,
+    ];
 
     pub fn name(self) -> &'static str {
         match self {
@@ -123,6 +135,8 @@ impl Given {
             Given::Velocity => "velocity",
             Given::Motion => "motion",
             Given::State => "state",
+            Given::Exact => "exact",
+            Given::Real => "real",
         }
     }
 }
@@ -464,7 +478,7 @@ mod tests {
         assert!(err("lookahead:belief=tracked:merge=-1").contains("metres from 0 to 10"));
         assert!(
             err("lookahead:belief=tracked:given=all")
-                .contains("expected one of kind, velocity, motion, state")
+                .contains("expected one of kind, velocity, motion, state, exact, real")
         );
         assert!(err("lookahead:belief=truth:memory=1").contains("visible or tracked"));
         assert!(err("lookahead:belief=tracked:belief=truth").contains("given twice"));

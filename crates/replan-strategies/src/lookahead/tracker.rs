@@ -27,9 +27,8 @@ pub struct TrackerConfig {
     pub window_s: f64,
     /// Below this speed (m/s) a track is taken as static.
     pub static_speed: f64,
-    /// Duplicates: a detection within this distance (metres) of a track the scan updated is the
-    /// same obstacle's other arc and makes no track, and a track the scan did not see within it
-    /// of one the scan saw is that obstacle's older track and is dropped; 0 turns this off.
+    /// Stale twins: a track the scan did not see, closer than this (metres) to one it saw, is
+    /// dropped as that obstacle's older track; 0 turns this off.
     pub merge_m: f64,
     /// The robot's lidar: rays over the full turn (both ends at -pi and pi) and range, metres;
     /// a track whose predicted place the rays see through is dropped.
@@ -267,38 +266,13 @@ impl Tracker {
             tr.refit();
             tr.identify(robot);
         }
-        let merge = self.cfg.merge_m;
-        let mut fresh: Vec<Vec2> = Vec::new();
-        if merge > 0.0 {
-            fresh.extend(
-                self.tracks
-                    .iter()
-                    .zip(&updated)
-                    .filter(|(_, u)| **u)
-                    .map(|(tr, _)| tr.pos),
-            );
-            let near = |fresh: &[Vec2], p: Vec2| fresh.iter().any(|f| (*f - p).length() < merge);
-            for (di, d) in detections.iter().enumerate() {
-                if !taken[di] && near(&fresh[..], d.centre) {
-                    taken[di] = true;
-                }
-            }
-            for (di, d) in detections.iter().enumerate() {
-                if !taken[di] {
-                    fresh.push(d.centre);
-                }
-            }
-        }
         let memory = self.cfg.memory_s;
         let free = RayFree::new(hits, map, robot, &self.cfg);
         let r_fit = detections.first().map_or(self.cfg.radius_m, |d| d.radius);
         let mut k = 0;
         self.tracks.retain(|tr| {
-            let p = tr.predict(t);
             let keep = updated[k]
-                || (t - tr.last_seen <= memory + 1e-9
-                    && !free.sees_through(p, r_fit)
-                    && !fresh.iter().any(|f| (*f - p).length() < merge));
+                || (t - tr.last_seen <= memory + 1e-9 && !free.sees_through(tr.predict(t), r_fit));
             k += 1;
             keep
         });
@@ -320,6 +294,28 @@ impl Tracker {
                 self.tracks.push(tr);
             }
         }
+        if self.cfg.merge_m > 0.0 {
+            self.drop_duplicates(t);
+        }
+    }
+
+    /// A track this scan did not see whose predicted centre is within `merge_m` of one it saw
+    /// is taken for a stale twin of that obstacle (left behind when its detections moved out
+    /// of the gate) and dropped.
+    fn drop_duplicates(&mut self, t: f64) {
+        let seen: Vec<Vec2> = self
+            .tracks
+            .iter()
+            .filter(|tr| tr.last_seen == t)
+            .map(|tr| tr.pos)
+            .collect();
+        let merge = self.cfg.merge_m;
+        self.tracks.retain(|tr| {
+            tr.last_seen == t || {
+                let p = tr.predict(t);
+                seen.iter().all(|s| (*s - p).length() >= merge)
+            }
+        });
     }
 }
 
