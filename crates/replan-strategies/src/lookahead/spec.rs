@@ -104,8 +104,8 @@ pub enum Given {
     Kind,
     /// The true model, current velocity and turn rate (what a perfect velocity estimate would
     /// measure now), not the intent behind them: a social-force obstacle's target is taken
-    /// along its (perhaps pushed) velocity, a frozen reactive-stop one resumes the cruise the
-    /// tracker saw.
+    /// along its (perhaps pushed) velocity; a reactive-stop track the tracker sees standing
+    /// (frozen, or too young for a velocity) keeps the tracker's reading.
     Velocity,
     /// The true model and motion state (heading, velocities, turn rate); the position is
     /// estimated.
