@@ -176,6 +176,16 @@ fn visible_truth_is_truth_without_the_unseen_obstacles() {
     );
 }
 
+/// The tracker tests' driver: keep mostly, replan every 15th decision, so scans come 0.1 s and
+/// 1 s apart.
+fn probe_action(n: u32) -> Action {
+    if n % 15 == 14 {
+        Action::Replan
+    } else {
+        Action::Keep
+    }
+}
+
 #[test]
 fn the_tracker_follows_the_true_obstacles() {
     // On the scans of six episodes (keep, with a replan every 15 decisions): the track nearest
@@ -247,13 +257,7 @@ fn the_tracker_follows_the_true_obstacles() {
                     }
                 }
             }
-            // Keep 1 step mostly, replan now and then: scans at 0.1 s and 1 s spacing.
-            let a = if n % 15 == 14 {
-                Action::Replan
-            } else {
-                Action::Keep
-            };
-            env.step_action(a);
+            env.step_action(probe_action(n));
             n += 1;
         }
     }
@@ -400,12 +404,7 @@ fn visible_set_agreement(merge_m: f64) -> (u32, u32, u32, u32) {
             }
             tracks += of_track.len() as u32;
             ghosts += of_track.iter().filter(|m| m.is_none()).count() as u32;
-            let a = if n % 15 == 14 {
-                Action::Replan
-            } else {
-                Action::Keep
-            };
-            env.step_action(a);
+            env.step_action(probe_action(n));
             n += 1;
         }
     }
