@@ -14,8 +14,8 @@
 //! - `samples=K`, `risk=mean|worst`: K sampled futures of the estimate, scored by their mean or
 //!   their worst (tracked only);
 //! - `memory=T`: seconds an obstacle out of sight stays in the belief (visible, tracked);
-//! - `merge=M`: metres within which the tracker takes a second detection, or an older unseen
-//!   track, for the obstacle a scan just saw (tracked; 0 keeps every track);
+//! - `merge=M`: metres within which a track the scan did not see is dropped as the stale twin
+//!   of one it saw (tracked; 0 keeps every track);
 //! - `horizon=S`: simulated seconds per branch, or `end` (to the episode's end);
 //! - `every=k`: look ahead at most every k control steps; between, P decides;
 //! - `continue=P`: the continuation policy (default `time-based`).
