@@ -415,7 +415,7 @@ fn visible_set_agreement(merge_m: f64) -> (u32, u32, u32, u32) {
 fn the_tracks_hold_most_of_the_visible_rungs_obstacles() {
     // What separates `given=state` from `belief=visible` (docs/findings.md, "Where the tracked
     // rung loses"): remembered obstacles no track is taken for, and ghosts, mostly a second
-    // track beside a real obstacle; `merge` removes most of those.
+    // track beside a real obstacle; `merge` drops the stale ones among them.
     let mut ghost_share = Vec::new();
     for merge in [0.0, 2.0, 2.5, 3.0] {
         let (remembered, held, tracks, ghosts) = visible_set_agreement(merge);
