@@ -617,6 +617,12 @@ impl ReplanEnv {
         self.sim.replace_obstacles(obstacles);
     }
 
+    /// Counts coming within `margin_m` beyond an obstacle's collision reach as a collision
+    /// from the next step on (a predicted world's safety margin, [`EnvAccess::believing_with_margin`]).
+    pub(crate) fn set_obstacle_margin(&mut self, margin_m: f64) {
+        self.sim.set_obstacle_margin(margin_m);
+    }
+
     /// The local planner's maximum speed, m/s (OT = OL / this).
     pub fn max_speed(&self) -> f64 {
         self.local.max_speed()

@@ -29,6 +29,14 @@ impl<'a> EnvAccess<'a> {
         e
     }
 
+    /// [`Self::believing`], where passing within `margin_m` of an obstacle's collision reach
+    /// counts as a collision (a cautious reading of an uncertain estimate).
+    pub fn believing_with_margin(&self, obstacles: &[Obstacle], margin_m: f64) -> ReplanEnv {
+        let mut e = self.believing(obstacles);
+        e.set_obstacle_margin(margin_m);
+        e
+    }
+
     /// A fork of the true episode (hidden state included).
     pub fn truth(&self) -> ReplanEnv {
         self.env.fork()

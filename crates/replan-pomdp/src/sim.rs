@@ -28,6 +28,9 @@ pub struct Simulator {
     robot_radius_m: f64,
     obs: SimObservation,
     centres: Vec<Vec2>,
+    /// Extra reach (metres) of a collision with an obstacle, on top of the painted one; 0 in
+    /// every real episode, set only in a lookahead's predicted world (a safety margin).
+    obstacle_margin_m: f64,
 }
 
 impl Simulator {
@@ -41,6 +44,7 @@ impl Simulator {
             robot_radius_m,
             obs: SimObservation::default(),
             centres: Vec::new(),
+            obstacle_margin_m: 0.0,
         }
     }
 
@@ -88,7 +92,31 @@ impl Simulator {
         self.obs.pose = self.robot.pose;
         self.obs.velocity = self.robot.velocity;
         self.lidar.scan(&self.merged, pos, &mut self.obs.hits);
-        self.obs.collision = self.merged.collision(pos, self.robot_radius_m);
+        self.obs.collision =
+            self.merged.collision(pos, self.robot_radius_m) || self.within_margin(pos);
+    }
+
+    /// Sets the obstacle collision margin (see the field); observes nothing.
+    pub fn set_obstacle_margin(&mut self, margin_m: f64) {
+        self.obstacle_margin_m = margin_m;
+    }
+
+    /// The robot at `pos` is within the margin beyond an obstacle's painted collision reach:
+    /// its disk's radius plus the robot's collision distance, both in cells, from the painted
+    /// centre cell.
+    fn within_margin(&self, pos: Vec2) -> bool {
+        if self.obstacle_margin_m <= 0.0 {
+            return false;
+        }
+        let g = self.merged.geom();
+        let res = g.res();
+        let robot_d2 = nav_world::collision_max_d2(g.resolution, self.robot_radius_m) as f64;
+        let reach =
+            (self.merged.radius_px() as f64 + robot_d2.sqrt()) * res + self.obstacle_margin_m;
+        let p = g.cell_center(g.world_to_cell(pos));
+        self.centres
+            .iter()
+            .any(|c| (g.cell_center(g.world_to_cell(*c)) - p).length() < reach)
     }
 
     /// The observation of the current state.

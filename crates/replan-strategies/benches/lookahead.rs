@@ -46,6 +46,7 @@ fn states(name: &str) -> Vec<(ReplanEnv, Box<dyn ReplanPolicy>)> {
 #[divan::bench(args = [
     "lookahead:belief=tracked",
     "lookahead:belief=tracked:horizon=8",
+    "lookahead:belief=tracked:horizon=5",
     "lookahead:belief=visible",
     "lookahead:belief=truth",
     "lookahead:belief=tracked:samples=4",

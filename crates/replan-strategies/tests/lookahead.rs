@@ -371,19 +371,29 @@ fn lookahead_names_build_through_the_strategy_parser() {
     let _ = Belief::ALL;
 }
 
-/// Over the scans of six episodes (as above): obstacle-decisions the visible rung remembers
-/// (seen within its 2 s memory), how many of them a track is taken for, track-decisions, and
-/// how many tracks are taken for no obstacle (ghosts).
-fn visible_set_agreement(merge_m: f64) -> (u32, u32, u32, u32) {
+/// What the tracks of six episodes (as above) hold, for one tracker configuration.
+#[derive(Debug, Default)]
+struct Agreement {
+    /// Obstacle-decisions the visible rung remembers (seen within its 2 s memory), and how many
+    /// of them a track is taken for.
+    remembered: u32,
+    held: u32,
+    /// Track-decisions, and how many are taken for no obstacle (ghosts).
+    tracks: u32,
+    ghosts: u32,
+    /// Track-decisions of matched standing obstacles, and how many of them move at 0.1 m/s or
+    /// more in the track.
+    standing: u32,
+    standing_moving: u32,
+}
+
+fn visible_set_agreement(cfg: TrackerConfig) -> Agreement {
     use replan_strategies::lookahead::{Sightings, match_truth, seen_by_scan};
     let mut env = env16();
-    let (mut remembered, mut held, mut tracks, mut ghosts) = (0u32, 0u32, 0u32, 0u32);
+    let mut a = Agreement::default();
     for seed in 0..6u64 {
         env.try_reset(seed).unwrap();
-        let mut tracker = Tracker::new(TrackerConfig {
-            merge_m,
-            ..TrackerConfig::default()
-        });
+        let mut tracker = Tracker::new(cfg);
         let mut sightings = Sightings::default();
         let mut n = 0;
         while !env.is_done() && n < 150 {
@@ -398,39 +408,76 @@ fn visible_set_agreement(merge_m: f64) -> (u32, u32, u32, u32) {
             );
             let of_track = match_truth(tracker.tracks(), ctx.time_s, obstacles, map.geom);
             for o in sightings.remembered(ctx.time_s, 2.0, obstacles) {
-                remembered += 1;
+                a.remembered += 1;
                 let j = obstacles.iter().position(|x| *x == o).unwrap();
-                held += u32::from(of_track.contains(&Some(j)));
+                a.held += u32::from(of_track.contains(&Some(j)));
             }
-            tracks += of_track.len() as u32;
-            ghosts += of_track.iter().filter(|m| m.is_none()).count() as u32;
+            a.tracks += of_track.len() as u32;
+            a.ghosts += of_track.iter().filter(|m| m.is_none()).count() as u32;
+            for (tr, m) in tracker.tracks().iter().zip(&of_track) {
+                if let Some(j) = m
+                    && true_velocity(&obstacles[*j]).length() < 0.1
+                {
+                    a.standing += 1;
+                    a.standing_moving += u32::from(tr.vel.length() >= 0.1);
+                }
+            }
             env.step_action(probe_action(n));
             n += 1;
         }
     }
-    (remembered, held, tracks, ghosts)
+    a
 }
 
 #[test]
 fn the_tracks_hold_most_of_the_visible_rungs_obstacles() {
     // What separates `given=state` from `belief=visible` (docs/findings.md, "Where the tracked
     // rung loses"): remembered obstacles no track is taken for, and ghosts, mostly a second
-    // track beside a real obstacle; `merge` drops the stale ones among them.
+    // track beside a real obstacle. `merge` drops the stale ones among them, `fuse` folds
+    // twins, `join` fits split arcs as one, and `still` holds standing obstacles still
+    // (docs/metrics.md §6.1).
+    let d = TrackerConfig::default();
+    let configs = [
+        ("default", d),
+        ("merge=2", TrackerConfig { merge_m: 2.0, ..d }),
+        ("merge=2.5", TrackerConfig { merge_m: 2.5, ..d }),
+        ("merge=3", TrackerConfig { merge_m: 3.0, ..d }),
+        ("fuse=2", TrackerConfig { fuse_m: 2.0, ..d }),
+        (
+            "join=1.5:fuse=2.5",
+            TrackerConfig {
+                join_m: 1.5,
+                fuse_m: 2.5,
+                ..d
+            },
+        ),
+        ("still=0.05", TrackerConfig { still_m: 0.05, ..d }),
+    ];
     let mut ghost_share = Vec::new();
-    for merge in [0.0, 2.0, 2.5, 3.0] {
-        let (remembered, held, tracks, ghosts) = visible_set_agreement(merge);
-        let share = f64::from(ghosts) / f64::from(tracks);
+    let mut moving_share = Vec::new();
+    for (name, cfg) in configs {
+        let a = visible_set_agreement(cfg);
+        let share = f64::from(a.ghosts) / f64::from(a.tracks);
+        let moving = f64::from(a.standing_moving) / f64::from(a.standing);
         eprintln!(
-            "merge {merge}: {remembered} remembered obstacle-decisions, {held} held by a track ({:.1} %); {tracks} track-decisions, {ghosts} ghosts ({:.1} %)",
-            100.0 * f64::from(held) / f64::from(remembered),
-            100.0 * share
+            "{name}: {} remembered obstacle-decisions, {} held by a track ({:.1} %); {} track-decisions, {} ghosts ({:.1} %); standing obstacles' tracks moving {} of {} ({:.1} %)",
+            a.remembered,
+            a.held,
+            100.0 * f64::from(a.held) / f64::from(a.remembered),
+            a.tracks,
+            a.ghosts,
+            100.0 * share,
+            a.standing_moving,
+            a.standing,
+            100.0 * moving
         );
-        assert!(remembered > 500, "{remembered}");
-        assert!(
-            held * 10 >= remembered * 8,
-            "merge {merge}: {held} of {remembered}"
-        );
+        assert!(a.remembered > 500 && a.standing > 100, "{a:?}");
+        assert!(a.held * 10 >= a.remembered * 8, "{name}: {a:?}");
         ghost_share.push(share);
+        moving_share.push(moving);
     }
     assert!(ghost_share[2] < 0.75 * ghost_share[0], "{ghost_share:?}");
+    assert!(ghost_share[4] < 0.5 * ghost_share[0], "{ghost_share:?}");
+    assert!(ghost_share[5] < ghost_share[4], "{ghost_share:?}");
+    assert!(moving_share[6] < 0.8 * moving_share[0], "{moving_share:?}");
 }

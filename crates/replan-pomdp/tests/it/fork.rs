@@ -133,3 +133,36 @@ fn forks_with_different_actions_do_not_interfere() {
     assert_eq!(fb, fc);
     assert_eq!(drive(&mut base, &keep), fa);
 }
+
+/// A predicted world with a collision margin ends in a collision no later than the same world
+/// without one, and sooner where the robot passes an obstacle closer than the margin; a zero
+/// margin is the plain predicted world.
+#[test]
+fn a_collision_margin_ends_near_misses() {
+    let mut earlier = 0;
+    for seed in 0..6 {
+        let mut base = env(16, EnvConfig::default());
+        base.try_reset(seed).unwrap();
+        let keep = vec![Action::Keep; 120];
+        let ctx = base.policy_context();
+        let access = ctx.env.expect("a live episode gives access");
+        let obstacles = access.true_obstacles().to_vec();
+        let plain = drive(&mut access.believing(&obstacles), &keep);
+        let zero = drive(&mut access.believing_with_margin(&obstacles, 0.0), &keep);
+        assert_eq!(plain, zero, "seed {seed}");
+        let mut wide = access.believing_with_margin(&obstacles, 1.0);
+        let margin = drive(&mut wide, &keep);
+        assert!(margin.len() <= plain.len(), "seed {seed}");
+        if margin.len() < plain.len() {
+            assert!(
+                wide.info().collision,
+                "seed {seed}: ended early without a collision"
+            );
+            earlier += 1;
+        }
+    }
+    assert!(
+        earlier > 0,
+        "no episode came within 1 m of an obstacle's reach"
+    );
+}

@@ -54,6 +54,9 @@ impl Lookahead {
         let tracker = Tracker::new(TrackerConfig {
             memory_s: spec.memory_s,
             merge_m: spec.merge_m,
+            join_m: spec.join_m,
+            fuse_m: spec.fuse_m,
+            still_m: spec.still_m,
             ..TrackerConfig::default()
         });
         Some(Lookahead {
@@ -251,7 +254,7 @@ impl ReplanPolicy for Lookahead {
             for a in [Action::Keep, Action::Replan] {
                 let mut env = match world {
                     None => access.truth(),
-                    Some(obstacles) => access.believing(obstacles),
+                    Some(obstacles) => access.believing_with_margin(obstacles, self.spec.margin_m),
                 };
                 scores[a.index()].push(self.branch(ctx, &mut env, a));
             }
@@ -264,7 +267,7 @@ impl ReplanPolicy for Lookahead {
             Action::Keep => Action::Replan,
             Action::Replan => Action::Keep,
         };
-        let action = if s[other.index()] > s[p.index()] {
+        let action = if s[other.index()] > s[p.index()] + self.spec.edge {
             other
         } else {
             p

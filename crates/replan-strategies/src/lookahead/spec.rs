@@ -16,6 +16,13 @@
 //! - `memory=T`: seconds an obstacle out of sight stays in the belief (visible, tracked);
 //! - `merge=M`: metres within which a track the scan did not see is dropped as the stale twin
 //!   of one it saw (tracked; 0 keeps every track);
+//! - `join=J`, `fuse=F`, `still=S`: the tracker's association options (tracked; 0 is off):
+//!   detections within J metres are fitted as one obstacle, tracks within F metres are fused
+//!   into one keeping the longer velocity history, and a track whose hits stay within S metres
+//!   (mean radial residual) of its anchor's circle for half a second stands still;
+//! - `margin=M`: metres beyond an obstacle's collision reach that count as a collision in the
+//!   predicted worlds (visible, tracked);
+//! - `edge=E`: the score by which the other action must beat the continuation's to be taken;
 //! - `horizon=S`: simulated seconds per branch, or `end` (to the episode's end);
 //! - `every=k`: look ahead at most every k control steps; between, P decides;
 //! - `continue=P`: the continuation policy (default `time-based`).
@@ -176,6 +183,17 @@ pub struct LookaheadSpec {
     pub memory_s: f64,
     /// The tracker's duplicate distance, metres (tracked only; 0: off).
     pub merge_m: f64,
+    /// Metres beyond an obstacle's collision reach that count as a collision in the predicted
+    /// worlds (`margin=M`).
+    pub margin_m: f64,
+    /// Score by which the other action must beat the continuation's to be taken (`edge=E`).
+    pub edge: f64,
+    /// Mean rim residual (metres) within which a detection is its track standing still (`still=S`).
+    pub still_m: f64,
+    /// Metres within which two detections are fitted as one obstacle (`join=J`).
+    pub join_m: f64,
+    /// Metres within which two tracks are fused into one (`fuse=F`).
+    pub fuse_m: f64,
     /// Simulated seconds per branch; `None`: to the episode's end.
     pub horizon_s: Option<f64>,
     /// Look ahead at most every this many control steps, >= 1.
@@ -190,14 +208,19 @@ pub const DEFAULT_SAMPLES: u32 = 1;
 pub const DEFAULT_RISK: Risk = Risk::Mean;
 pub const DEFAULT_MEMORY_S: f64 = 2.0;
 pub const DEFAULT_MERGE_M: f64 = 0.0;
+pub const DEFAULT_JOIN_M: f64 = 0.0;
+pub const DEFAULT_EDGE: f64 = 0.0;
+pub const DEFAULT_STILL_M: f64 = 0.0;
+pub const DEFAULT_MARGIN_M: f64 = 0.0;
+pub const DEFAULT_FUSE_M: f64 = 0.0;
 const MAX_MERGE_M: f64 = 10.0;
 pub const DEFAULT_HORIZON_S: Option<f64> = Some(8.0);
 pub const DEFAULT_EVERY: u32 = 1;
 
 /// The keys of the name, in canonical order.
-const KEYS: [&str; 10] = [
-    "belief", "model", "given", "samples", "risk", "memory", "merge", "horizon", "every",
-    "continue",
+const KEYS: [&str; 15] = [
+    "belief", "model", "given", "samples", "risk", "memory", "merge", "join", "fuse", "still",
+    "margin", "edge", "horizon", "every", "continue",
 ];
 
 /// Most sampled futures, horizon seconds and period (a decision must stay affordable).
@@ -266,6 +289,11 @@ impl LookaheadSpec {
             risk: DEFAULT_RISK,
             memory_s: DEFAULT_MEMORY_S,
             merge_m: DEFAULT_MERGE_M,
+            join_m: DEFAULT_JOIN_M,
+            edge: DEFAULT_EDGE,
+            still_m: DEFAULT_STILL_M,
+            margin_m: DEFAULT_MARGIN_M,
+            fuse_m: DEFAULT_FUSE_M,
             horizon_s: DEFAULT_HORIZON_S,
             every: DEFAULT_EVERY,
             continuation: DEFAULT_CONTINUATION.to_owned(),
@@ -306,6 +334,30 @@ impl LookaheadSpec {
                     let what = format!("metres from 0 to {MAX_MERGE_M}");
                     spec.merge_m = number(key, value, &what, |v| (0.0..=MAX_MERGE_M).contains(&v))?;
                 }
+                "margin" => {
+                    spec.margin_m = number(key, value, "metres from 0 to 2", |v| {
+                        (0.0..=2.0).contains(&v)
+                    })?;
+                }
+                "edge" => {
+                    spec.edge = number(key, value, "a score from 0 to 20", |v| {
+                        (0.0..=20.0).contains(&v)
+                    })?;
+                }
+                "still" => {
+                    spec.still_m = number(key, value, "metres from 0 to 1", |v| {
+                        (0.0..=1.0).contains(&v)
+                    })?;
+                }
+                "join" | "fuse" => {
+                    let what = format!("metres from 0 to {MAX_MERGE_M}");
+                    let v = number(key, value, &what, |v| (0.0..=MAX_MERGE_M).contains(&v))?;
+                    if key == "join" {
+                        spec.join_m = v;
+                    } else {
+                        spec.fuse_m = v;
+                    }
+                }
                 "horizon" if value == "end" => spec.horizon_s = None,
                 "horizon" => {
                     let what = format!("seconds > 0 and <= {MAX_HORIZON_S}, or end");
@@ -345,7 +397,7 @@ impl LookaheadSpec {
             return Err(bad("model= applies to belief=visible or tracked only"));
         }
         if spec.belief != Belief::Tracked {
-            for key in ["samples", "risk", "given", "merge"] {
+            for key in ["samples", "risk", "given", "merge", "join", "fuse", "still"] {
                 if seen.contains(&key) {
                     return Err(bad(format!(
                         "{key}= applies to belief=tracked only (belief={})",
@@ -353,6 +405,9 @@ impl LookaheadSpec {
                     )));
                 }
             }
+        }
+        if spec.belief == Belief::Truth && seen.contains(&"margin") {
+            return Err(bad("margin= applies to belief=visible or tracked only"));
         }
         if spec.belief == Belief::Truth && seen.contains(&"memory") {
             return Err(bad("memory= applies to belief=visible or tracked only"));
@@ -396,6 +451,23 @@ impl fmt::Display for LookaheadSpec {
         }
         if self.belief == Belief::Tracked && self.merge_m != DEFAULT_MERGE_M {
             write!(f, ":merge={}", self.merge_m)?;
+        }
+        if self.belief == Belief::Tracked {
+            for (key, v, default) in [
+                ("join", self.join_m, DEFAULT_JOIN_M),
+                ("fuse", self.fuse_m, DEFAULT_FUSE_M),
+                ("still", self.still_m, DEFAULT_STILL_M),
+            ] {
+                if v != default {
+                    write!(f, ":{key}={v}")?;
+                }
+            }
+        }
+        if self.belief != Belief::Truth && self.margin_m != DEFAULT_MARGIN_M {
+            write!(f, ":margin={}", self.margin_m)?;
+        }
+        if self.edge != DEFAULT_EDGE {
+            write!(f, ":edge={}", self.edge)?;
         }
         if self.horizon_s != DEFAULT_HORIZON_S {
             match self.horizon_s {
@@ -441,6 +513,9 @@ mod tests {
             "lookahead:belief=tracked:model=ctrv:continue=stuck-based:stuck_time=5",
             "lookahead:belief=tracked:given=kind",
             "lookahead:belief=tracked:memory=3:merge=2.5",
+            "lookahead:belief=tracked:join=1.5:fuse=2:still=0.05:margin=0.3:edge=0.1",
+            "lookahead:belief=visible:margin=0.5",
+            "lookahead:belief=truth:edge=1",
             "lookahead:belief=tracked:model=auto:given=motion:samples=2",
         ] {
             let s = parse(name);
@@ -476,6 +551,12 @@ mod tests {
         assert!(err("lookahead:belief=visible:given=kind").contains("belief=tracked only"));
         assert!(err("lookahead:belief=visible:merge=2").contains("belief=tracked only"));
         assert!(err("lookahead:belief=tracked:merge=-1").contains("metres from 0 to 10"));
+        assert!(err("lookahead:belief=visible:fuse=2").contains("belief=tracked only"));
+        assert!(err("lookahead:belief=tracked:join=11").contains("metres from 0 to 10"));
+        assert!(err("lookahead:belief=tracked:still=2").contains("metres from 0 to 1"));
+        assert!(err("lookahead:belief=truth:margin=0.3").contains("visible or tracked only"));
+        assert!(err("lookahead:belief=tracked:margin=3").contains("metres from 0 to 2"));
+        assert!(err("lookahead:belief=tracked:edge=-1").contains("a score from 0 to 20"));
         assert!(
             err("lookahead:belief=tracked:given=all")
                 .contains("expected one of kind, velocity, motion, state, exact, real")

@@ -30,6 +30,19 @@ pub struct TrackerConfig {
     /// Stale twins: a track the scan did not see, closer than this (metres) to one it saw, is
     /// dropped as that obstacle's older track; 0 turns this off.
     pub merge_m: f64,
+    /// Detections whose centres are closer than this (metres) are arcs of one obstacle and are
+    /// fitted as one; 0 turns this off.
+    pub join_m: f64,
+    /// Twin tracks: two tracks closer than this (metres) after an update are one obstacle's;
+    /// the one the scan saw stays, with the longer of the two velocity histories; 0 turns this
+    /// off.
+    pub fuse_m: f64,
+    /// Standing obstacles: once a track's anchor (where it was when last found moving) is
+    /// `still_s` old, a detection whose hits lie on the anchor's circle within this mean radial
+    /// residual (metres) is the obstacle standing where it was: the track stays at the anchor
+    /// with zero velocity. 0 turns this off.
+    pub still_m: f64,
+    pub still_s: f64,
     /// The robot's lidar: rays over the full turn (both ends at -pi and pi) and range, metres;
     /// a track whose predicted place the rays see through is dropped.
     pub lidar_rays: usize,
@@ -47,6 +60,10 @@ impl Default for TrackerConfig {
             window_s: 1.0,
             static_speed: 0.1,
             merge_m: 0.0,
+            join_m: 0.0,
+            fuse_m: 0.0,
+            still_m: 0.0,
+            still_s: 0.5,
             lidar_rays: 200,
             lidar_range_m: 10.0,
         }
@@ -72,6 +89,8 @@ pub struct Track {
     pub kind: Option<nav_agents::MotionModel>,
     /// Velocity and turn rate when it last moved (a frozen reactive-stop obstacle resumes them).
     pub cruise: Option<(Vec2, f64)>,
+    /// Where and when the track was last found moving (see `TrackerConfig::still_m`).
+    anchor: (f64, Vec2),
     history: VecDeque<(f64, Vec2)>,
 }
 
@@ -88,6 +107,7 @@ impl Track {
             last_seen: 0.0,
             kind: None,
             cruise: None,
+            anchor: (0.0, pos),
             history: VecDeque::new(),
         }
     }
@@ -227,7 +247,7 @@ impl Tracker {
             return;
         }
         self.last_time = Some(t);
-        let detections = detect(hits, map, robot, &self.cfg);
+        let (detections, members) = detect_with_hits(hits, map, robot, &self.cfg);
         let mut taken = vec![false; detections.len()];
         // Greedy association, closest pairs first. A short arc says little about where the
         // centre is, only that the rim passes through it: such a detection is measured by how
@@ -252,8 +272,25 @@ impl Tracker {
             updated[ti] = true;
             taken[di] = true;
             let tr = &mut self.tracks[ti];
-            tr.pos = detections[di].centre_near(tr.predict(t));
+            let det = &detections[di];
+            tr.pos = det.centre_near(tr.predict(t));
             tr.last_seen = t;
+            let mut still = false;
+            if self.cfg.still_m > 0.0 {
+                let (t0, anchor) = tr.anchor;
+                if rim_residual(&members[di], anchor, det.radius) <= self.cfg.still_m {
+                    still = t - t0 >= self.cfg.still_s - 1e-9;
+                } else {
+                    tr.anchor = (t, tr.pos);
+                }
+            }
+            if still {
+                // Standing where it was: every position of the window is the anchor's.
+                tr.pos = tr.anchor.1;
+                for h in tr.history.iter_mut() {
+                    h.1 = tr.pos;
+                }
+            }
             tr.history.push_back((t, tr.pos));
             while tr
                 .history
@@ -287,6 +324,7 @@ impl Tracker {
                     last_seen: t,
                     kind: None,
                     cruise: None,
+                    anchor: (t, d.centre),
                     history: VecDeque::from([(t, d.centre)]),
                 };
                 tr.refit();
@@ -296,6 +334,63 @@ impl Tracker {
         }
         if self.cfg.merge_m > 0.0 {
             self.drop_duplicates(t);
+        }
+        if self.cfg.fuse_m > 0.0 {
+            self.fuse_twins(t);
+        }
+    }
+
+    /// Folds every pair of tracks closer than `fuse_m` into one: the survivor is the one seen
+    /// now (of two seen, the one with the longer history), and it keeps the longer history,
+    /// shifted onto its own position so the velocity carries over the jump.
+    fn fuse_twins(&mut self, t: f64) {
+        let fuse = self.cfg.fuse_m;
+        loop {
+            let n = self.tracks.len();
+            let mut best: Option<(f64, usize, usize)> = None;
+            for a in 0..n {
+                for b in a + 1..n {
+                    let d = (self.tracks[a].predict(t) - self.tracks[b].predict(t)).length();
+                    if d < fuse && best.is_none_or(|(bd, _, _)| d < bd) {
+                        best = Some((d, a, b));
+                    }
+                }
+            }
+            let Some((_, a, b)) = best else { break };
+            let rank = |tr: &Track| {
+                (
+                    tr.last_seen == t,
+                    tr.history.len(),
+                    std::cmp::Reverse(tr.id),
+                )
+            };
+            let (keep, gone) = if rank(&self.tracks[a]) >= rank(&self.tracks[b]) {
+                (a, b)
+            } else {
+                (b, a)
+            };
+            let other = self.tracks.remove(gone);
+            let keep = if keep > gone { keep - 1 } else { keep };
+            let tr = &mut self.tracks[keep];
+            if other.history.len() > tr.history.len() {
+                let shift = tr.predict(t) - other.predict(t);
+                let first = tr.history.front().map_or(f64::INFINITY, |(t0, _)| *t0);
+                let mut merged: VecDeque<(f64, Vec2)> = other
+                    .history
+                    .iter()
+                    .filter(|(t0, _)| *t0 < first - 1e-9)
+                    .map(|(t0, p)| (*t0, *p + shift))
+                    .collect();
+                merged.extend(tr.history.iter().copied());
+                tr.history = merged;
+                if tr.kind.is_none() {
+                    tr.kind = other.kind;
+                }
+                if tr.cruise.is_none() {
+                    tr.cruise = other.cruise;
+                }
+                tr.refit();
+            }
         }
     }
 
@@ -425,6 +520,24 @@ pub fn detect(
     robot: Vec2,
     cfg: &TrackerConfig,
 ) -> Vec<Detection> {
+    detect_with_hits(hits, map, robot, cfg).0
+}
+
+/// The mean distance of `pts` from the circle of radius `r` around `c`, metres.
+fn rim_residual(pts: &[Vec2], c: Vec2, r: f64) -> f64 {
+    pts.iter()
+        .map(|p| ((*p - c).length() - r).abs())
+        .sum::<f64>()
+        / pts.len().max(1) as f64
+}
+
+/// [`detect`], with each detection's hit points.
+fn detect_with_hits(
+    hits: &[Cell],
+    map: &OccupancyGrid,
+    robot: Vec2,
+    cfg: &TrackerConfig,
+) -> (Vec<Detection>, Vec<Vec<Vec2>>) {
     let g = map.geom;
     let pts: Vec<Vec2> = hits
         .iter()
@@ -437,23 +550,45 @@ pub fn detect(
     // half a cell inside the true rim.
     let r_px = g.metres_to_pixels(cfg.radius_m) as f64;
     let r_fit = (r_px - 0.5).max(0.5) * g.res();
-    (0..n)
+    let mut groups: Vec<Vec<Vec2>> = (0..n)
         .map(|k| {
-            let members: Vec<Vec2> = pts
-                .iter()
+            pts.iter()
                 .zip(&labels)
                 .filter(|(_, l)| **l == k)
                 .map(|(p, _)| *p)
-                .collect();
-            let mean = members.iter().fold(Vec2::ZERO, |a, p| a + *p) / members.len() as f64;
-            Detection {
-                centre: fit_circle(&members, robot, r_fit),
-                mean,
-                radius: r_fit,
-                short_arc: members.len() < ARC_HITS,
-            }
+                .collect()
         })
-        .collect()
+        .collect();
+    let fit = |members: &[Vec2]| {
+        let mean = members.iter().fold(Vec2::ZERO, |a, p| a + *p) / members.len() as f64;
+        Detection {
+            centre: fit_circle(members, robot, r_fit),
+            mean,
+            radius: r_fit,
+            short_arc: members.len() < ARC_HITS,
+        }
+    };
+    let mut out: Vec<Detection> = groups.iter().map(|m| fit(m)).collect();
+    if cfg.join_m > 0.0 {
+        // Arcs of one obstacle split by an occluder or a grazing gap: joined closest first.
+        loop {
+            let mut best: Option<(f64, usize, usize)> = None;
+            for a in 0..out.len() {
+                for b in a + 1..out.len() {
+                    let d = (out[a].centre - out[b].centre).length();
+                    if d < cfg.join_m && best.is_none_or(|(bd, _, _)| d < bd) {
+                        best = Some((d, a, b));
+                    }
+                }
+            }
+            let Some((_, a, b)) = best else { break };
+            let moved = groups.remove(b);
+            out.remove(b);
+            groups[a].extend(moved);
+            out[a] = fit(&groups[a]);
+        }
+    }
+    (out, groups)
 }
 
 /// Single-linkage clusters (labels in order of first member), by union-find.
@@ -640,5 +775,93 @@ mod tests {
         hits.extend(rim_hits(&map, Vec2::new(5.0, 12.0), robot));
         let d = detect(&hits, &map, robot, &TrackerConfig::default());
         assert_eq!(d.len(), 2);
+    }
+
+    #[test]
+    fn join_fits_two_arcs_of_one_obstacle_as_one() {
+        let map = free_map();
+        let robot = Vec2::new(5.0, 5.0);
+        let c = Vec2::new(12.0, 5.0);
+        // An occluder hides the middle of the rim: two arcs 0.8 m apart.
+        let hits: Vec<Cell> = rim_hits(&map, c, robot)
+            .into_iter()
+            .filter(|h| (map.geom.cell_center(*h).y - c.y).abs() > 0.4)
+            .collect();
+        let apart = detect(&hits, &map, robot, &TrackerConfig::default());
+        assert_eq!(apart.len(), 2);
+        let cfg = TrackerConfig {
+            join_m: 1.5,
+            ..TrackerConfig::default()
+        };
+        let joined = detect(&hits, &map, robot, &cfg);
+        assert_eq!(joined.len(), 1);
+        assert!(
+            (joined[0].centre - c).length() < 0.15,
+            "{}",
+            joined[0].centre
+        );
+    }
+
+    #[test]
+    fn fuse_keeps_one_track_and_its_velocity_through_a_jump() {
+        let map = free_map();
+        let robot = Vec2::new(5.0, 5.0);
+        let v = Vec2::new(0.0, 0.5);
+        let run = |fuse_m: f64| {
+            let mut tracker = Tracker::new(TrackerConfig {
+                fuse_m,
+                ..TrackerConfig::default()
+            });
+            for k in 0..14 {
+                let t = k as f64 * 0.1;
+                // From 1 s on the detections sit 1 m nearer (out of the 0.8 m gate), as when a
+                // short arc's guessed centre gives way to a full circle's; the nearer rim hides
+                // the old place, so the old track is kept.
+                let jump = if k >= 10 {
+                    Vec2::new(-1.0, 0.0)
+                } else {
+                    Vec2::ZERO
+                };
+                let c = Vec2::new(12.0, 4.0) + v * t + jump;
+                tracker.update(t, robot, &rim_hits(&map, c, robot), &map);
+            }
+            tracker.tracks().to_vec()
+        };
+        assert_eq!(
+            run(0.0).len(),
+            2,
+            "the stale track stays beside the new one"
+        );
+        let fused = run(1.5);
+        assert_eq!(fused.len(), 1);
+        assert!((fused[0].vel - v).length() < 0.15, "{}", fused[0].vel);
+        assert!((fused[0].pos - (Vec2::new(11.0, 4.0) + v * 1.3)).length() < 0.15);
+    }
+
+    #[test]
+    fn still_holds_a_standing_obstacle_seen_from_a_moving_robot() {
+        let map = free_map();
+        let c = Vec2::new(12.03, 9.07);
+        let track_of = |still_m: f64, v: Vec2| {
+            let mut tracker = Tracker::new(TrackerConfig {
+                still_m,
+                ..TrackerConfig::default()
+            });
+            for k in 0..12 {
+                let t = k as f64 * 0.1;
+                // The robot drives past, so the seen arc and its fit change.
+                let robot = Vec2::new(4.0 + 0.4 * k as f64, 5.0);
+                tracker.update(t, robot, &rim_hits(&map, c + v * t, robot), &map);
+            }
+            assert_eq!(tracker.tracks().len(), 1);
+            tracker.tracks()[0].clone()
+        };
+        let standing = track_of(0.05, Vec2::ZERO);
+        assert!(standing.vel.length() < 1e-9, "{}", standing.vel);
+        assert!((standing.pos - c).length() < 0.12, "{}", standing.pos);
+        // A moving one is not held: its hits leave the anchor's circle.
+        let v = Vec2::new(0.5, -0.3);
+        let moving = track_of(0.05, v);
+        assert!((moving.vel - v).length() < 0.15, "{}", moving.vel);
     }
 }
