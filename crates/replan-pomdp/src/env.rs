@@ -121,8 +121,21 @@ pub struct ReplanEnv {
     info: EpisodeInfo,
     done: bool,
     trace: Option<EpisodeTrace>,
+    /// The observations of the control steps of the last POMDP step (the first `scans_len` of
+    /// `scans`; the buffers are reused).
+    scans: Vec<TimedScan>,
+    scans_len: usize,
     /// Wall time spent in the global planner this episode (reporting only, never in results).
     plan_wall: std::time::Duration,
+}
+
+/// One control step's scan: the robot's own lidar hits and pose at a time (what a robot's
+/// trigger node would receive at 10 Hz, between its decisions).
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct TimedScan {
+    pub time_s: f64,
+    pub pose: nav_world::Pose,
+    pub hits: Vec<nav_world::Cell>,
 }
 
 impl ReplanEnv {
@@ -169,6 +182,8 @@ impl ReplanEnv {
             info: empty_info(0),
             done: true,
             trace: None,
+            scans: Vec::new(),
+            scans_len: 0,
             plan_wall: std::time::Duration::ZERO,
             cfg,
         })
@@ -406,6 +421,7 @@ impl ReplanEnv {
 
     fn advance(&mut self, action: Action) -> StepOutcome {
         debug_assert!(!self.done, "step after the episode ended");
+        self.scans_len = 0;
         let mut lost_guard = false;
         let mut prerollout_collision = false;
         match action {
@@ -480,6 +496,7 @@ impl ReplanEnv {
             self.trajectory.pop_front();
         }
         self.trajectory.push_back(p_new);
+        self.record_scan();
         self.stuck.update(self.o_prev.pose.pos());
         self.last_goal_reached = out.goal_reached;
         if let Some(t) = self.trace.as_mut() {
@@ -548,6 +565,24 @@ impl ReplanEnv {
     }
 
     /// The context a replanning policy decides on.
+    fn record_scan(&mut self) {
+        if self.scans_len == self.scans.len() {
+            self.scans.push(TimedScan::default());
+        }
+        let o = self.sim.observation();
+        let r = &mut self.scans[self.scans_len];
+        r.time_s = f64::from(self.info.control_steps) * CONTROL_DT_S;
+        r.pose = o.pose;
+        r.hits.clone_from(&o.hits);
+        self.scans_len += 1;
+    }
+
+    /// The scans of every control step of the last POMDP step, oldest first; the last is the
+    /// current observation's. A keep has one, a replan `replan_steps`.
+    pub fn scans_since_decision(&self) -> &[TimedScan] {
+        &self.scans[..self.scans_len]
+    }
+
     pub fn policy_context(&self) -> PolicyContext<'_> {
         PolicyContext {
             obs: &self.obs,

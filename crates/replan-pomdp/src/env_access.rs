@@ -47,6 +47,12 @@ impl<'a> EnvAccess<'a> {
         self.env.simulator().obstacles()
     }
 
+    /// The robot's own scans of the control steps since the last decision (its lidar runs every
+    /// control step; a replan's steps pass without a decision).
+    pub fn scans_since_decision(&self) -> &'a [crate::env::TimedScan] {
+        self.env.scans_since_decision()
+    }
+
     /// The robot's goal.
     pub fn goal(&self) -> nav_world::Vec2 {
         self.env.goal()

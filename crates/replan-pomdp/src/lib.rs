@@ -56,7 +56,7 @@ mod stuck;
 mod trace;
 
 pub use crate::config::{CONTROL_DT_S, EnvConfig, Fidelity, RngSource, UnknownRngSource};
-pub use crate::env::{Accepted, EpisodeInfo, ReplanEnv, StepOutcome};
+pub use crate::env::{Accepted, EpisodeInfo, ReplanEnv, StepOutcome, TimedScan};
 pub use crate::env_access::EnvAccess;
 pub use crate::env_api::{Action, Env, OBS_DIM, Step};
 pub use crate::error::{EnvError, RejectRule, Rejections};

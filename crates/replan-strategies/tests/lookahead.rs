@@ -94,6 +94,13 @@ fn the_tracked_rung_never_reads_the_hidden_state() {
             differ, 0,
             "seed {seed}: sampled rung 3 read the hidden state"
         );
+        // Every control step's scan, the tracker options, a margin: still the robot's own data.
+        let (differ, _) = scrambled_twin(
+            "lookahead:belief=tracked:scans=all:join=1.5:fuse=2:still=0.05:margin=0.3:edge=0.05:horizon=2",
+            seed,
+            30,
+        );
+        assert_eq!(differ, 0, "seed {seed}: scans=all read the hidden state");
     }
 }
 

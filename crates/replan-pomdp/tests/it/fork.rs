@@ -166,3 +166,38 @@ fn a_collision_margin_ends_near_misses() {
         "no episode came within 1 m of an obstacle's reach"
     );
 }
+
+/// The scans between decisions: one per control step of the last POMDP step, consecutive in
+/// time, the last the current observation's.
+#[test]
+fn the_scans_since_a_decision_are_every_control_step_of_it() {
+    let mut e = env(16, EnvConfig::default());
+    e.try_reset(4).unwrap();
+    for a in [Action::Keep, Action::Replan, Action::Keep, Action::Replan] {
+        let before = e.policy_context().time_s;
+        e.step_action(a);
+        let ctx = e.policy_context();
+        let scans = ctx.env.unwrap().scans_since_decision();
+        let want = match a {
+            Action::Keep => 1,
+            Action::Replan => e.config().replan_steps as usize,
+        };
+        assert_eq!(scans.len(), want, "{a:?}");
+        for (k, s) in scans.iter().enumerate() {
+            let t = before + (k + 1) as f64 * replan_pomdp::CONTROL_DT_S;
+            assert!(
+                (s.time_s - t).abs() < 1e-9,
+                "{a:?} scan {k}: {} vs {t}",
+                s.time_s
+            );
+        }
+        let last = scans.last().unwrap();
+        assert_eq!(last.time_s, ctx.time_s);
+        assert_eq!(last.pose, ctx.pose);
+        assert_eq!(last.hits, ctx.costmap.hits);
+        // The scans of a replan are the robot's own views along its way: they change.
+        if a == Action::Replan {
+            assert_ne!(scans[0].pose, last.pose);
+        }
+    }
+}

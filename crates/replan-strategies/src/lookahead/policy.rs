@@ -57,6 +57,7 @@ impl Lookahead {
             join_m: spec.join_m,
             fuse_m: spec.fuse_m,
             still_m: spec.still_m,
+            turn_rate: spec.turn_rate,
             ..TrackerConfig::default()
         });
         Some(Lookahead {
@@ -93,6 +94,13 @@ impl Lookahead {
                 self.sightings.update(ctx.time_s, &seen);
             }
             Belief::Tracked => {
+                if self.spec.every_scan {
+                    // The lidar runs every control step; a replan's steps pass without a
+                    // decision, and the tracker should not be blind for them.
+                    for s in access.scans_since_decision() {
+                        self.tracker.update(s.time_s, s.pose.pos(), &s.hits, map);
+                    }
+                }
                 self.tracker
                     .update(ctx.time_s, ctx.pose.pos(), ctx.costmap.hits, map)
             }

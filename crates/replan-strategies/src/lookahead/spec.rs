@@ -186,6 +186,10 @@ pub struct LookaheadSpec {
     /// Metres beyond an obstacle's collision reach that count as a collision in the predicted
     /// worlds (`margin=M`).
     pub margin_m: f64,
+    /// The tracker estimates turn rates (`turn=on`, the default) or moves tracks straight.
+    pub turn_rate: bool,
+    /// The tracker takes in the scan of every control step, not only the decisions' (`scans=all`).
+    pub every_scan: bool,
     /// Score by which the other action must beat the continuation's to be taken (`edge=E`).
     pub edge: f64,
     /// Mean rim residual (metres) within which a detection is its track standing still (`still=S`).
@@ -210,6 +214,8 @@ pub const DEFAULT_MEMORY_S: f64 = 2.0;
 pub const DEFAULT_MERGE_M: f64 = 0.0;
 pub const DEFAULT_JOIN_M: f64 = 0.0;
 pub const DEFAULT_EDGE: f64 = 0.0;
+pub const DEFAULT_EVERY_SCAN: bool = false;
+pub const DEFAULT_TURN_RATE: bool = true;
 pub const DEFAULT_STILL_M: f64 = 0.0;
 pub const DEFAULT_MARGIN_M: f64 = 0.0;
 pub const DEFAULT_FUSE_M: f64 = 0.0;
@@ -218,9 +224,9 @@ pub const DEFAULT_HORIZON_S: Option<f64> = Some(8.0);
 pub const DEFAULT_EVERY: u32 = 1;
 
 /// The keys of the name, in canonical order.
-const KEYS: [&str; 15] = [
+const KEYS: [&str; 17] = [
     "belief", "model", "given", "samples", "risk", "memory", "merge", "join", "fuse", "still",
-    "margin", "edge", "horizon", "every", "continue",
+    "margin", "edge", "scans", "turn", "horizon", "every", "continue",
 ];
 
 /// Most sampled futures, horizon seconds and period (a decision must stay affordable).
@@ -291,6 +297,8 @@ impl LookaheadSpec {
             merge_m: DEFAULT_MERGE_M,
             join_m: DEFAULT_JOIN_M,
             edge: DEFAULT_EDGE,
+            every_scan: DEFAULT_EVERY_SCAN,
+            turn_rate: DEFAULT_TURN_RATE,
             still_m: DEFAULT_STILL_M,
             margin_m: DEFAULT_MARGIN_M,
             fuse_m: DEFAULT_FUSE_M,
@@ -338,6 +346,24 @@ impl LookaheadSpec {
                     spec.margin_m = number(key, value, "metres from 0 to 2", |v| {
                         (0.0..=2.0).contains(&v)
                     })?;
+                }
+                "turn" => {
+                    spec.turn_rate = match value {
+                        "on" => true,
+                        "off" => false,
+                        _ => return Err(bad(format!("turn=\"{value}\": expected on or off"))),
+                    };
+                }
+                "scans" => {
+                    spec.every_scan = match value {
+                        "all" => true,
+                        "decisions" => false,
+                        _ => {
+                            return Err(bad(format!(
+                                "scans=\"{value}\": expected all or decisions"
+                            )));
+                        }
+                    };
                 }
                 "edge" => {
                     spec.edge = number(key, value, "a score from 0 to 20", |v| {
@@ -397,7 +423,9 @@ impl LookaheadSpec {
             return Err(bad("model= applies to belief=visible or tracked only"));
         }
         if spec.belief != Belief::Tracked {
-            for key in ["samples", "risk", "given", "merge", "join", "fuse", "still"] {
+            for key in [
+                "samples", "risk", "given", "merge", "join", "fuse", "still", "scans", "turn",
+            ] {
                 if seen.contains(&key) {
                     return Err(bad(format!(
                         "{key}= applies to belief=tracked only (belief={})",
@@ -451,6 +479,13 @@ impl fmt::Display for LookaheadSpec {
         }
         if self.belief == Belief::Tracked && self.merge_m != DEFAULT_MERGE_M {
             write!(f, ":merge={}", self.merge_m)?;
+        }
+        if self.belief == Belief::Tracked && self.every_scan != DEFAULT_EVERY_SCAN {
+            let v = if self.every_scan { "all" } else { "decisions" };
+            write!(f, ":scans={v}")?;
+        }
+        if self.belief == Belief::Tracked && self.turn_rate != DEFAULT_TURN_RATE {
+            write!(f, ":turn={}", if self.turn_rate { "on" } else { "off" })?;
         }
         if self.belief == Belief::Tracked {
             for (key, v, default) in [
@@ -514,6 +549,8 @@ mod tests {
             "lookahead:belief=tracked:given=kind",
             "lookahead:belief=tracked:memory=3:merge=2.5",
             "lookahead:belief=tracked:join=1.5:fuse=2:still=0.05:margin=0.3:edge=0.1",
+            "lookahead:belief=tracked:scans=all:fuse=2",
+            "lookahead:belief=tracked:scans=all:turn=off",
             "lookahead:belief=visible:margin=0.5",
             "lookahead:belief=truth:edge=1",
             "lookahead:belief=tracked:model=auto:given=motion:samples=2",
@@ -557,6 +594,9 @@ mod tests {
         assert!(err("lookahead:belief=truth:margin=0.3").contains("visible or tracked only"));
         assert!(err("lookahead:belief=tracked:margin=3").contains("metres from 0 to 2"));
         assert!(err("lookahead:belief=tracked:edge=-1").contains("a score from 0 to 20"));
+        assert!(err("lookahead:belief=tracked:scans=some").contains("expected all or decisions"));
+        assert!(err("lookahead:belief=visible:scans=all").contains("belief=tracked only"));
+        assert!(err("lookahead:belief=tracked:turn=maybe").contains("expected on or off"));
         assert!(
             err("lookahead:belief=tracked:given=all")
                 .contains("expected one of kind, velocity, motion, state, exact, real")

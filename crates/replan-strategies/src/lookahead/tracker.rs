@@ -43,6 +43,9 @@ pub struct TrackerConfig {
     /// with zero velocity. 0 turns this off.
     pub still_m: f64,
     pub still_s: f64,
+    /// Estimate a turn rate (from the two halves of the velocity window); off, every track
+    /// moves straight.
+    pub turn_rate: bool,
     /// The robot's lidar: rays over the full turn (both ends at -pi and pi) and range, metres;
     /// a track whose predicted place the rays see through is dropped.
     pub lidar_rays: usize,
@@ -64,6 +67,7 @@ impl Default for TrackerConfig {
             fuse_m: 0.0,
             still_m: 0.0,
             still_s: 0.5,
+            turn_rate: true,
             lidar_rays: 200,
             lidar_range_m: 10.0,
         }
@@ -143,7 +147,7 @@ impl Track {
         }
     }
 
-    fn refit(&mut self) {
+    fn refit(&mut self, turn_rate: bool) {
         let n = self.history.len();
         if n < 2 {
             self.vel = Vec2::ZERO;
@@ -155,7 +159,7 @@ impl Track {
         self.vel = vel;
         self.vel_sd = if n >= 3 { sd.max(0.02) } else { 0.3 };
         self.omega = 0.0;
-        if n >= 4 {
+        if n >= 4 && turn_rate {
             let half = n / 2;
             let (v1, _) = slope(self.history.iter().take(half + 1).copied());
             let (v2, _) = slope(self.history.iter().skip(half).copied());
@@ -300,7 +304,7 @@ impl Tracker {
             {
                 tr.history.pop_front();
             }
-            tr.refit();
+            tr.refit(self.cfg.turn_rate);
             tr.identify(robot);
         }
         let memory = self.cfg.memory_s;
@@ -327,7 +331,7 @@ impl Tracker {
                     anchor: (t, d.centre),
                     history: VecDeque::from([(t, d.centre)]),
                 };
-                tr.refit();
+                tr.refit(self.cfg.turn_rate);
                 self.next_id += 1;
                 self.tracks.push(tr);
             }
@@ -389,7 +393,7 @@ impl Tracker {
                 if tr.cruise.is_none() {
                     tr.cruise = other.cruise;
                 }
-                tr.refit();
+                tr.refit(self.cfg.turn_rate);
             }
         }
     }
@@ -863,5 +867,27 @@ mod tests {
         let v = Vec2::new(0.5, -0.3);
         let moving = track_of(0.05, v);
         assert!((moving.vel - v).length() < 0.15, "{}", moving.vel);
+    }
+
+    #[test]
+    fn turn_off_moves_a_turning_obstacle_straight() {
+        let map = free_map();
+        let robot = Vec2::new(5.0, 5.0);
+        let omega_of = |turn_rate: bool| {
+            let mut tracker = Tracker::new(TrackerConfig {
+                turn_rate,
+                ..TrackerConfig::default()
+            });
+            // 0.8 m/s on a circle of radius 1.6 m: 0.5 rad/s.
+            for k in 0..10 {
+                let t = k as f64 * 0.1;
+                let a = 0.5 * t;
+                let c = Vec2::new(12.0, 9.0) + Vec2::new(libm::sin(a), 1.0 - libm::cos(a)) * 1.6;
+                tracker.update(t, robot, &rim_hits(&map, c, robot), &map);
+            }
+            tracker.tracks()[0].omega
+        };
+        assert!(omega_of(true) > 0.1, "{}", omega_of(true));
+        assert_eq!(omega_of(false), 0.0);
     }
 }
