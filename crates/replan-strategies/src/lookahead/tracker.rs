@@ -711,6 +711,18 @@ mod tests {
         out
     }
 
+    /// A tracker with `cfg` fed `n` scans 0.1 s apart of one painted obstacle, scan k taken
+    /// from robot `at(k).0` with the obstacle at `at(k).1`.
+    fn follow(cfg: TrackerConfig, n: usize, at: impl Fn(usize) -> (Vec2, Vec2)) -> Tracker {
+        let map = free_map();
+        let mut tracker = Tracker::new(cfg);
+        for k in 0..n {
+            let (robot, c) = at(k);
+            tracker.update(k as f64 * 0.1, robot, &rim_hits(&map, c, robot), &map);
+        }
+        tracker
+    }
+
     #[test]
     fn a_circle_is_found_within_a_cell_and_a_moving_one_gets_its_velocity() {
         let map = free_map();
@@ -808,27 +820,20 @@ mod tests {
 
     #[test]
     fn fuse_keeps_one_track_and_its_velocity_through_a_jump() {
-        let map = free_map();
-        let robot = Vec2::new(5.0, 5.0);
         let v = Vec2::new(0.0, 0.5);
         let run = |fuse_m: f64| {
-            let mut tracker = Tracker::new(TrackerConfig {
+            let cfg = TrackerConfig {
                 fuse_m,
                 ..TrackerConfig::default()
+            };
+            // From 1 s on the detections sit 1 m nearer (out of the 0.8 m gate), as when a
+            // short arc's guessed centre gives way to a full circle's; the nearer rim hides the
+            // old place, so the old track is kept.
+            let tracker = follow(cfg, 14, |k| {
+                let jump = if k >= 10 { -1.0 } else { 0.0 };
+                let c = Vec2::new(12.0 + jump, 4.0) + v * (k as f64 * 0.1);
+                (Vec2::new(5.0, 5.0), c)
             });
-            for k in 0..14 {
-                let t = k as f64 * 0.1;
-                // From 1 s on the detections sit 1 m nearer (out of the 0.8 m gate), as when a
-                // short arc's guessed centre gives way to a full circle's; the nearer rim hides
-                // the old place, so the old track is kept.
-                let jump = if k >= 10 {
-                    Vec2::new(-1.0, 0.0)
-                } else {
-                    Vec2::ZERO
-                };
-                let c = Vec2::new(12.0, 4.0) + v * t + jump;
-                tracker.update(t, robot, &rim_hits(&map, c, robot), &map);
-            }
             tracker.tracks().to_vec()
         };
         assert_eq!(
@@ -844,19 +849,17 @@ mod tests {
 
     #[test]
     fn still_holds_a_standing_obstacle_seen_from_a_moving_robot() {
-        let map = free_map();
         let c = Vec2::new(12.03, 9.07);
         let track_of = |still_m: f64, v: Vec2| {
-            let mut tracker = Tracker::new(TrackerConfig {
+            let cfg = TrackerConfig {
                 still_m,
                 ..TrackerConfig::default()
-            });
-            for k in 0..12 {
-                let t = k as f64 * 0.1;
-                // The robot drives past, so the seen arc and its fit change.
+            };
+            // The robot drives past, so the seen arc and its fit change.
+            let tracker = follow(cfg, 12, |k| {
                 let robot = Vec2::new(4.0 + 0.4 * k as f64, 5.0);
-                tracker.update(t, robot, &rim_hits(&map, c + v * t, robot), &map);
-            }
+                (robot, c + v * (k as f64 * 0.1))
+            });
             assert_eq!(tracker.tracks().len(), 1);
             tracker.tracks()[0].clone()
         };
@@ -871,20 +874,17 @@ mod tests {
 
     #[test]
     fn turn_off_moves_a_turning_obstacle_straight() {
-        let map = free_map();
-        let robot = Vec2::new(5.0, 5.0);
         let omega_of = |turn_rate: bool| {
-            let mut tracker = Tracker::new(TrackerConfig {
+            let cfg = TrackerConfig {
                 turn_rate,
                 ..TrackerConfig::default()
-            });
+            };
             // 0.8 m/s on a circle of radius 1.6 m: 0.5 rad/s.
-            for k in 0..10 {
-                let t = k as f64 * 0.1;
-                let a = 0.5 * t;
+            let tracker = follow(cfg, 10, |k| {
+                let a = 0.05 * k as f64;
                 let c = Vec2::new(12.0, 9.0) + Vec2::new(libm::sin(a), 1.0 - libm::cos(a)) * 1.6;
-                tracker.update(t, robot, &rim_hits(&map, c, robot), &map);
-            }
+                (Vec2::new(5.0, 5.0), c)
+            });
             tracker.tracks()[0].omega
         };
         assert!(omega_of(true) > 0.1, "{}", omega_of(true));
