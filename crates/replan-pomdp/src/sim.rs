@@ -28,9 +28,10 @@ pub struct Simulator {
     robot_radius_m: f64,
     obs: SimObservation,
     centres: Vec<Vec2>,
-    /// Extra reach (metres) of a collision with an obstacle, on top of the painted one; 0 in
-    /// every real episode, set only in a lookahead's predicted world (a safety margin).
-    obstacle_margin_m: f64,
+    /// The centre distance (metres) within which the robot collides with an obstacle under a
+    /// safety margin (its painted reach plus the margin); 0 in every real episode, set only in
+    /// a lookahead's predicted world.
+    margin_reach_m: f64,
 }
 
 impl Simulator {
@@ -44,7 +45,7 @@ impl Simulator {
             robot_radius_m,
             obs: SimObservation::default(),
             centres: Vec::new(),
-            obstacle_margin_m: 0.0,
+            margin_reach_m: 0.0,
         }
     }
 
@@ -96,27 +97,29 @@ impl Simulator {
             self.merged.collision(pos, self.robot_radius_m) || self.within_margin(pos);
     }
 
-    /// Sets the obstacle collision margin (see the field); observes nothing.
+    /// Sets the obstacle collision margin (see the field); observes nothing. The reach is the
+    /// obstacle disk's radius plus the robot's collision distance, both in cells, plus the
+    /// margin, computed once here rather than at every control step.
     pub fn set_obstacle_margin(&mut self, margin_m: f64) {
-        self.obstacle_margin_m = margin_m;
+        self.margin_reach_m = if margin_m > 0.0 {
+            let g = self.merged.geom();
+            let robot_d2 = nav_world::collision_max_d2(g.resolution, self.robot_radius_m) as f64;
+            (self.merged.radius_px() as f64 + robot_d2.sqrt()) * g.res() + margin_m
+        } else {
+            0.0
+        };
     }
 
-    /// The robot at `pos` is within the margin beyond an obstacle's painted collision reach:
-    /// its disk's radius plus the robot's collision distance, both in cells, from the painted
-    /// centre cell.
+    /// The robot at `pos` is within the margin reach of an obstacle's painted centre cell.
     fn within_margin(&self, pos: Vec2) -> bool {
-        if self.obstacle_margin_m <= 0.0 {
+        if self.margin_reach_m <= 0.0 {
             return false;
         }
         let g = self.merged.geom();
-        let res = g.res();
-        let robot_d2 = nav_world::collision_max_d2(g.resolution, self.robot_radius_m) as f64;
-        let reach =
-            (self.merged.radius_px() as f64 + robot_d2.sqrt()) * res + self.obstacle_margin_m;
         let p = g.cell_center(g.world_to_cell(pos));
         self.centres
             .iter()
-            .any(|c| (g.cell_center(g.world_to_cell(*c)) - p).length() < reach)
+            .any(|c| (g.cell_center(g.world_to_cell(*c)) - p).length() < self.margin_reach_m)
     }
 
     /// The observation of the current state.
