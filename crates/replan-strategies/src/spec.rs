@@ -77,7 +77,7 @@ impl StrategySpec {
         let mut v: Vec<&'static str> = ALL_BUILTIN.to_vec();
         v.extend(Nav2Kind::ALL.iter().map(|k| k.name()));
         v.push("bt:FILE.xml");
-        v.push("lookahead:belief=truth|visible|tracked");
+        v.push("lookahead:belief=truth|visible|tracked|none");
         v
     }
 

@@ -101,6 +101,10 @@ fn the_tracked_rung_never_reads_the_hidden_state() {
             30,
         );
         assert_eq!(differ, 0, "seed {seed}: scans=all read the hidden state");
+        // No obstacle at all: only the paths, which are the robot's own.
+        let (differ, n) = scrambled_twin("lookahead:belief=none:horizon=2", seed, 60);
+        assert!(n >= 20, "seed {seed}: only {n} decisions");
+        assert_eq!(differ, 0, "seed {seed}: belief=none read the hidden state");
     }
 }
 

@@ -87,7 +87,7 @@ impl Lookahead {
     fn observe(&mut self, ctx: &PolicyContext<'_>, access: &EnvAccess<'_>) {
         let map = &ctx.costmap.layer.grid;
         match self.spec.belief {
-            Belief::Truth => {}
+            Belief::Truth | Belief::None => {}
             Belief::Visible => {
                 let radius_px = map.geom.metres_to_pixels(nav_world::OBSTACLE_RADIUS_M);
                 let seen = seen_by_scan(access.true_obstacles(), ctx.costmap.hits, map, radius_px);
@@ -142,6 +142,7 @@ impl Lookahead {
         let cfg = self.tracker.config();
         match self.spec.belief {
             Belief::Truth => vec![None],
+            Belief::None => vec![Some(Vec::new())],
             Belief::Visible => {
                 let seen =
                     self.sightings

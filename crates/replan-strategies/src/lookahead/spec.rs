@@ -2,7 +2,9 @@
 //! options because strategy lists are split at commas. P's own parameters follow it
 //! (`continue=stuck-based:stuck_time=5`). Keys (docs/metrics.md §6):
 //!
-//! - `belief=truth|visible|tracked`: what the predicted world holds (required);
+//! - `belief=truth|visible|tracked|none`: what the predicted world holds (required); `none`
+//!   holds no obstacle at all, so the branches differ only in the path each follows (what a
+//!   replan's plan would be against the current path, on the static map);
 //! - `model=cv|ctrv|social-force|reactive-stop|mixed`: how tracked obstacles move (tracked), or the model that
 //!   replaces the true one for the obstacles in view (visible: separates model error from state
 //!   error);
@@ -44,16 +46,24 @@ pub enum Belief {
     Visible,
     /// Obstacles estimated from the robot's own scans (`Tracker`), moved by `model`.
     Tracked,
+    /// No obstacle: the branches compare the current path with the one a replan would plan.
+    None,
 }
 
 impl Belief {
-    pub const ALL: [Belief; 3] = [Belief::Truth, Belief::Visible, Belief::Tracked];
+    pub const ALL: [Belief; 4] = [
+        Belief::Truth,
+        Belief::Visible,
+        Belief::Tracked,
+        Belief::None,
+    ];
 
     pub fn name(self) -> &'static str {
         match self {
             Belief::Truth => "truth",
             Belief::Visible => "visible",
             Belief::Tracked => "tracked",
+            Belief::None => "none",
         }
     }
 }
@@ -419,7 +429,7 @@ impl LookaheadSpec {
         if spec.belief == Belief::Tracked && spec.model.is_none() {
             spec.model = Some(DEFAULT_MODEL);
         }
-        if spec.belief == Belief::Truth && spec.model.is_some() {
+        if matches!(spec.belief, Belief::Truth | Belief::None) && spec.model.is_some() {
             return Err(bad("model= applies to belief=visible or tracked only"));
         }
         if spec.belief != Belief::Tracked {
@@ -434,11 +444,12 @@ impl LookaheadSpec {
                 }
             }
         }
-        if spec.belief == Belief::Truth && seen.contains(&"margin") {
-            return Err(bad("margin= applies to belief=visible or tracked only"));
-        }
-        if spec.belief == Belief::Truth && seen.contains(&"memory") {
-            return Err(bad("memory= applies to belief=visible or tracked only"));
+        for key in ["margin", "memory"] {
+            if matches!(spec.belief, Belief::Truth | Belief::None) && seen.contains(&key) {
+                return Err(bad(format!(
+                    "{key}= applies to belief=visible or tracked only"
+                )));
+            }
         }
         Ok(spec)
     }
@@ -474,7 +485,8 @@ impl fmt::Display for LookaheadSpec {
                 write!(f, ":risk={}", self.risk.name())?;
             }
         }
-        if self.belief != Belief::Truth && self.memory_s != DEFAULT_MEMORY_S {
+        let obstacles = matches!(self.belief, Belief::Visible | Belief::Tracked);
+        if obstacles && self.memory_s != DEFAULT_MEMORY_S {
             write!(f, ":memory={}", self.memory_s)?;
         }
         if self.belief == Belief::Tracked && self.merge_m != DEFAULT_MERGE_M {
@@ -498,7 +510,7 @@ impl fmt::Display for LookaheadSpec {
                 }
             }
         }
-        if self.belief != Belief::Truth && self.margin_m != DEFAULT_MARGIN_M {
+        if obstacles && self.margin_m != DEFAULT_MARGIN_M {
             write!(f, ":margin={}", self.margin_m)?;
         }
         if self.edge != DEFAULT_EDGE {
@@ -554,6 +566,8 @@ mod tests {
             "lookahead:belief=visible:margin=0.5",
             "lookahead:belief=truth:edge=1",
             "lookahead:belief=tracked:model=auto:given=motion:samples=2",
+            "lookahead:belief=none",
+            "lookahead:belief=none:edge=0.1:horizon=4:every=2:continue=stuck-based",
         ] {
             let s = parse(name);
             assert_eq!(s.to_string(), name);
@@ -572,7 +586,8 @@ mod tests {
     fn bad_names_say_what_is_expected() {
         assert!(err("lookahead").contains("needs belief="));
         assert!(
-            err("lookahead:belief=psychic").contains("expected one of truth, visible, tracked")
+            err("lookahead:belief=psychic")
+                .contains("expected one of truth, visible, tracked, none")
         );
         assert!(
             err("lookahead:belief=tracked:model=kalman")
@@ -602,6 +617,11 @@ mod tests {
                 .contains("expected one of kind, velocity, motion, state, exact, real")
         );
         assert!(err("lookahead:belief=truth:memory=1").contains("visible or tracked"));
+        // A world of no obstacles has none to move, remember, track or keep clear of.
+        assert!(err("lookahead:belief=none:model=cv").contains("visible or tracked only"));
+        assert!(err("lookahead:belief=none:memory=1").contains("visible or tracked only"));
+        assert!(err("lookahead:belief=none:margin=0.3").contains("visible or tracked only"));
+        assert!(err("lookahead:belief=none:samples=2").contains("belief=tracked only"));
         assert!(err("lookahead:belief=tracked:belief=truth").contains("given twice"));
         assert!(err("lookahead:belief=tracked:depth=2").contains("unknown option \"depth\""));
         assert!(err("lookahead:belief=tracked:continue=oracle").contains("continue="));
