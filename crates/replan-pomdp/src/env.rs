@@ -639,6 +639,20 @@ impl ReplanEnv {
         &self.sim
     }
 
+    /// The path a replan decided now would follow: the robot's own global planner, with its
+    /// random stream as it stands, on the global costmap updated with the current scan, from
+    /// the current pose to the goal (what [`Action::Replan`] plans). Changes nothing: the
+    /// planner and map are copies, so the real replan, if taken, plans the same path. `None`
+    /// when the plan fails.
+    pub fn preview_plan(&self) -> Option<Vec<Vec2>> {
+        let o = self.sim.observation();
+        let mut map = self.global_map.clone();
+        map.update(&o.hits);
+        let mut planner = self.global.clone();
+        let plan = planner.plan(map.grid(), o.pose.pos(), self.goal);
+        plan.success().then_some(plan.path)
+    }
+
     /// A fork that records no trace (branches that are only scored need none).
     pub fn fork(&self) -> ReplanEnv {
         let mut e = self.clone();

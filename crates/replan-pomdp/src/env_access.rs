@@ -53,6 +53,12 @@ impl<'a> EnvAccess<'a> {
         self.env.scans_since_decision()
     }
 
+    /// The path a replan now would plan, from the robot's own planner, stream, map and scan
+    /// ([`ReplanEnv::preview_plan`]); reads nothing hidden.
+    pub fn preview_plan(&self) -> Option<Vec<nav_world::Vec2>> {
+        self.env.preview_plan()
+    }
+
     /// The robot's goal.
     pub fn goal(&self) -> nav_world::Vec2 {
         self.env.goal()

@@ -201,3 +201,58 @@ fn the_scans_since_a_decision_are_every_control_step_of_it() {
         }
     }
 }
+
+#[test]
+fn a_previewed_plan_is_the_path_the_replan_takes() {
+    // The preview copies the planner and its stream, so it changes nothing and a replan at the
+    // same decision plans the very path shown, with each global planner (PRM and RRT* draw).
+    for global in [
+        GlobalPlannerKind::Dijkstra,
+        GlobalPlannerKind::Prm,
+        GlobalPlannerKind::RrtStar,
+    ] {
+        let cfg = EnvConfig {
+            global,
+            ..EnvConfig::default()
+        };
+        let mut e = env(16, cfg);
+        e.try_reset(7).unwrap();
+        let mut previews = 0;
+        for (k, a) in actions(7, 60, 0.3).into_iter().enumerate() {
+            if e.is_done() {
+                break;
+            }
+            let twin = e.fork();
+            let shown = e.preview_plan();
+            assert_eq!(
+                e.preview_plan(),
+                shown,
+                "{global:?}: a preview changed the planner"
+            );
+            if a == Action::Replan {
+                let plans_before = e.info().failed_plans;
+                e.step_action(Action::Replan);
+                if let Some(p) = &shown {
+                    assert_eq!(e.path(), p.as_slice(), "{global:?} step {k}");
+                    previews += 1;
+                } else {
+                    assert_eq!(
+                        e.info().failed_plans,
+                        plans_before + 1,
+                        "{global:?} step {k}"
+                    );
+                }
+            } else {
+                e.step_action(a);
+            }
+            // And the twin that never previewed lives the same episode.
+            let mut twin = twin;
+            twin.step_action(a);
+            assert_eq!(twin.path(), e.path(), "{global:?} step {k}");
+        }
+        assert!(
+            previews >= 5,
+            "{global:?}: only {previews} replans previewed"
+        );
+    }
+}

@@ -4,6 +4,7 @@
 mod distance;
 mod no_replan;
 mod patience;
+mod preview;
 mod random;
 mod stuck;
 mod time;
@@ -11,6 +12,7 @@ mod time;
 pub use distance::DistanceBased;
 pub use no_replan::NoReplan;
 pub use patience::TimeWithPatience;
+pub use preview::{Preview, remaining_length};
 pub use random::RandomReplan;
 pub use stuck::StuckBased;
 pub use time::TimeBased;
@@ -27,14 +29,15 @@ pub const RULE_STRATEGIES: [&str; 5] = [
     "time-with-patience",
 ];
 
-/// Every built-in non-learned strategy name.
-pub const ALL_BUILTIN: [&str; 6] = [
+/// Every built-in non-learned strategy name (`random` and `preview` are not the paper's).
+pub const ALL_BUILTIN: [&str; 7] = [
     "no-replan",
     "distance-based",
     "stuck-based",
     "time-based",
     "time-with-patience",
     "random",
+    "preview",
 ];
 
 const fn param(name: &'static str, default: f64, about: &'static str) -> Param {
@@ -56,6 +59,11 @@ const STUCK_TIME: Param = param(
     3.0,
     "seconds of accumulated stuck time (stuck_replan_time_threshold)",
 );
+const PREVIEW_GAIN: Param = param(
+    "gain",
+    0.0,
+    "metres by which the previewed path must be shorter than the rest of the current one",
+);
 const PATIENCE_DISTANCE: Param = param(
     "distance",
     3.0,
@@ -74,6 +82,7 @@ pub fn rule_params(name: &str) -> &'static [Param] {
         "distance-based" => &[DISTANCE],
         "stuck-based" => &[STUCK_TIME],
         "time-with-patience" => &[PATIENCE_DISTANCE, PATIENCE_STUCK_TIME],
+        "preview" => &[PREVIEW_GAIN],
         _ => &[],
     }
 }
@@ -97,6 +106,7 @@ pub fn build_rule_with(name: &str, values: &[f64]) -> Option<Box<dyn ReplanPolic
         "time-based" => Box::new(TimeBased::new(10)),
         "time-with-patience" => Box::new(TimeWithPatience::new(10, values[0], values[1])),
         "random" => Box::new(RandomReplan::default()),
+        "preview" => Box::new(Preview::new(values[0])),
         _ => return None,
     })
 }
