@@ -417,6 +417,9 @@ fn lookahead_names_are_checked_before_anything_is_written() {
             "rule strategy",
         ),
         ("lookahead", "needs belief="),
+        ("lookahead:belief=none:model=cv", "visible or tracked only"),
+        ("preview:gain=-1", "gain=-1"),
+        ("preview:gian=1", "unknown parameter \"gian\""),
     ] {
         let o = replan(&[
             "eval",

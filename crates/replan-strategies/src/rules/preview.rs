@@ -4,7 +4,7 @@ use replan_pomdp::{Action, PolicyContext, ReplanPolicy};
 
 use crate::nav2::path_is_valid;
 
-/// `preview` (not one of the paper's rules; docs/metrics.md §6.2): at every decision it asks
+/// `preview` (not one of the paper's rules; docs/metrics.md §6.3): at every decision it asks
 /// the robot's own global planner which path a replan now would give
 /// (`EnvAccess::preview_plan`: its planner and random stream as they stand, on its own scan)
 /// and replans when the current path is blocked by the scan (Nav2's IsPathValid check), or
