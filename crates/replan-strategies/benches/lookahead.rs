@@ -15,11 +15,16 @@ fn main() {
     divan::main();
 }
 
-/// (environment, the strategy's state) at recorded decisions.
+/// (environment, the strategy's state) at recorded decisions, with the default planners.
 fn states(name: &str) -> Vec<(ReplanEnv, Box<dyn ReplanPolicy>)> {
+    states_with(name, EnvConfig::default())
+}
+
+/// [`states`] with the planners of `cfg`.
+fn states_with(name: &str, cfg: EnvConfig) -> Vec<(ReplanEnv, Box<dyn ReplanPolicy>)> {
     let layer = Arc::new(StaticLayer::new(pillar_map(16).unwrap()));
     let sc = Scenario::builtin_for_pillars(16).unwrap();
-    let mut env = ReplanEnv::new(EnvConfig::default(), &sc, layer).unwrap();
+    let mut env = ReplanEnv::new(cfg, &sc, layer).unwrap();
     let spec: StrategySpec = name.parse().unwrap();
     let mut out = Vec::new();
     for seed in 0..4 {
@@ -52,7 +57,25 @@ fn states(name: &str) -> Vec<(ReplanEnv, Box<dyn ReplanPolicy>)> {
     "lookahead:belief=tracked:samples=4",
 ], sample_count = 10, sample_size = 1)]
 fn one_decision(bencher: divan::Bencher<'_, '_>, name: &str) {
-    let states = states(name);
+    decide(bencher, name, states(name));
+}
+
+/// One `preview` decision (docs/metrics.md §6.3: one plan of the robot's own global planner)
+/// with each global planner and DWA, at the same recorded decisions.
+#[divan::bench(args = ["dijkstra", "prm", "rrt-star"], sample_count = 10, sample_size = 1)]
+fn one_preview(bencher: divan::Bencher<'_, '_>, global: &str) {
+    let cfg = EnvConfig {
+        global: global.parse().unwrap(),
+        ..EnvConfig::default()
+    };
+    decide(bencher, "preview", states_with("preview", cfg));
+}
+
+fn decide(
+    bencher: divan::Bencher<'_, '_>,
+    name: &str,
+    states: Vec<(ReplanEnv, Box<dyn ReplanPolicy>)>,
+) {
     eprintln!("{name}: {} recorded decisions per sample", states.len());
     bencher.bench_local(|| {
         let mut acts = 0;
