@@ -222,7 +222,7 @@ fn a_previewed_plan_is_the_path_the_replan_takes() {
             if e.is_done() {
                 break;
             }
-            let twin = e.fork();
+            let mut twin = e.fork();
             let shown = e.preview_plan();
             assert_eq!(
                 e.preview_plan(),
@@ -246,7 +246,6 @@ fn a_previewed_plan_is_the_path_the_replan_takes() {
                 e.step_action(a);
             }
             // And the twin that never previewed lives the same episode.
-            let mut twin = twin;
             twin.step_action(a);
             assert_eq!(twin.path(), e.path(), "{global:?} step {k}");
         }

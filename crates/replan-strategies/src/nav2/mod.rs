@@ -27,6 +27,7 @@ mod speed_controller;
 mod strategy;
 mod throttle;
 
+pub(crate) use is_goal_nearby::remaining_length;
 pub use is_path_valid::path_is_valid;
 pub use speed_controller::scaled_rate;
 pub use strategy::{Bound, Nav2Kind, Param};

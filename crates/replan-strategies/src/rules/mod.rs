@@ -12,7 +12,7 @@ mod time;
 pub use distance::DistanceBased;
 pub use no_replan::NoReplan;
 pub use patience::TimeWithPatience;
-pub use preview::{Preview, remaining_length};
+pub use preview::Preview;
 pub use random::RandomReplan;
 pub use stuck::StuckBased;
 pub use time::TimeBased;

@@ -1,8 +1,9 @@
 use nav_global::path_length;
+use nav_world::math::norm;
 use replan_pomdp::observation::nearest_index;
 use replan_pomdp::{Action, PolicyContext, ReplanPolicy};
 
-use crate::nav2::path_is_valid;
+use crate::nav2::{path_is_valid, remaining_length};
 
 /// `preview` (not one of the paper's rules; docs/metrics.md §6.3): at every decision it asks
 /// the robot's own global planner which path a replan now would give
@@ -22,13 +23,13 @@ impl Preview {
     }
 }
 
-/// What is left of `path` from its point nearest `pos`, reached from `pos`, metres.
-pub fn remaining_length(path: &[nav_world::Vec2], pos: nav_world::Vec2) -> f64 {
+/// What is left of `path` from its point nearest `pos`, reached from `pos`, metres (Nav2's
+/// remaining length plus the way to the path).
+fn left_of(path: &[nav_world::Vec2], pos: nav_world::Vec2) -> f64 {
     if path.is_empty() {
         return f64::INFINITY;
     }
-    let k = nearest_index(path, pos);
-    (path[k] - pos).length() + path_length(&path[k..])
+    norm(path[nearest_index(path, pos)] - pos) + remaining_length(path, pos, -1.0)
 }
 
 impl ReplanPolicy for Preview {
@@ -44,9 +45,7 @@ impl ReplanPolicy for Preview {
             return Action::Replan;
         }
         match env.preview_plan() {
-            Some(p)
-                if path_length(&p) + self.gain_m < remaining_length(ctx.path, ctx.pose.pos()) =>
-            {
+            Some(p) if path_length(&p) + self.gain_m < left_of(ctx.path, ctx.pose.pos()) => {
                 Action::Replan
             }
             _ => Action::Keep,
@@ -66,9 +65,9 @@ mod tests {
     #[test]
     fn what_is_left_of_a_path_is_measured_from_the_robot() {
         let path: Vec<Vec2> = (0..=10).map(|k| Vec2::new(f64::from(k), 0.0)).collect();
-        assert!((remaining_length(&path, Vec2::new(3.0, 1.0)) - 8.0).abs() < 1e-12);
-        assert!((remaining_length(&path, Vec2::new(-1.0, 0.0)) - 11.0).abs() < 1e-12);
-        assert_eq!(remaining_length(&[], Vec2::ZERO), f64::INFINITY);
+        assert!((left_of(&path, Vec2::new(3.0, 1.0)) - 8.0).abs() < 1e-12);
+        assert!((left_of(&path, Vec2::new(-1.0, 0.0)) - 11.0).abs() < 1e-12);
+        assert_eq!(left_of(&[], Vec2::ZERO), f64::INFINITY);
     }
 
     #[test]
