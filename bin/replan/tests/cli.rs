@@ -420,6 +420,9 @@ fn lookahead_names_are_checked_before_anything_is_written() {
         ("lookahead:belief=none:model=cv", "visible or tracked only"),
         ("preview:gain=-1", "gain=-1"),
         ("preview:gian=1", "unknown parameter \"gian\""),
+        ("preview:screen=-1", "screen=-1"),
+        ("preview:screen=4,speed=0", "speed=0"),
+        ("preview:screen=4:base=1", "expected a number"),
     ] {
         let o = replan(&[
             "eval",

@@ -109,6 +109,48 @@ fn the_tracked_rung_never_reads_the_hidden_state() {
 }
 
 #[test]
+fn the_screened_preview_never_reads_the_hidden_state() {
+    // The preview asks the robot's own planner on its own scan, and the screen moves the
+    // robot's own tracks: a world scrambled behind the scan changes no decision.
+    let build = || {
+        "preview:screen=8,base=1"
+            .parse::<StrategySpec>()
+            .unwrap()
+            .build()
+            .unwrap()
+    };
+    let mut refused = 0;
+    for seed in [3, 11] {
+        let mut env = env16();
+        let (mut real, mut twin) = (build(), build());
+        real.reset(seed);
+        twin.reset(seed);
+        env.try_reset(seed).unwrap();
+        let mut rng = rng_from_u64(seed ^ 0x5C4A_4B1E);
+        let mut n = 0;
+        while !env.is_done() && n < 80 {
+            let ctx = env.policy_context();
+            let fake = ctx
+                .env
+                .unwrap()
+                .believing(&scrambled(env.simulator().obstacles(), &mut rng));
+            let a = real.act(&env.policy_context());
+            assert_eq!(
+                a,
+                twin.act(&fake.policy_context()),
+                "seed {seed} decision {n}: the screened preview read the hidden state"
+            );
+            refused += u32::from(a == Action::Keep);
+            env.step_action(a);
+            n += 1;
+        }
+        assert!(n >= 20, "seed {seed}: only {n} decisions");
+    }
+    // On the time base every keep is the screen refusing a path: the check saw it act.
+    assert!(refused > 0, "the screen never refused a path");
+}
+
+#[test]
 fn the_scramble_is_seen_by_the_rungs_that_may_read_the_truth() {
     // The negative control: the same check fails for the rungs that read the true state, so a
     // pass above is evidence, not an accident of the scramble.

@@ -6,12 +6,14 @@
 
 mod belief;
 mod policy;
+mod screen;
 mod spec;
 mod track_features;
 mod tracker;
 
 pub use belief::{Sightings, lend_truth, match_truth, sampled_world, seen_by_scan, tracked_world};
 pub use policy::{LOOKAHEAD_STREAM, Lookahead, LookaheadDecision};
+pub use screen::Screen;
 pub use spec::{
     Belief, DEFAULT_EVERY, DEFAULT_HORIZON_S, DEFAULT_MEMORY_S, DEFAULT_MERGE_M, DEFAULT_MODEL,
     DEFAULT_RISK, DEFAULT_SAMPLES, Given, LookaheadSpec, Risk, TrackModel,

@@ -12,7 +12,7 @@ mod time;
 pub use distance::DistanceBased;
 pub use no_replan::NoReplan;
 pub use patience::TimeWithPatience;
-pub use preview::Preview;
+pub use preview::{Preview, PreviewScreen};
 pub use random::RandomReplan;
 pub use stuck::StuckBased;
 pub use time::TimeBased;
@@ -64,6 +64,34 @@ const PREVIEW_GAIN: Param = param(
     0.0,
     "metres by which the previewed path must be shorter than the rest of the current one",
 );
+const PREVIEW_SCREEN: Param = param(
+    "screen",
+    0.0,
+    "seconds ahead a path is screened against the robot's own tracks (0: no screen)",
+);
+const PREVIEW_SPEED: Param = Param {
+    bound: Bound::Positive,
+    ..param(
+        "speed",
+        1.5,
+        "robot speed along a path when it is screened, m/s",
+    )
+};
+const PREVIEW_MARGIN: Param = param(
+    "margin",
+    0.0,
+    "metres beyond touching at which a track meets the robot",
+);
+const PREVIEW_PENALTY: Param = param(
+    "penalty",
+    20.0,
+    "metres added to the length of a path a track meets",
+);
+const PREVIEW_BASE: Param = param(
+    "base",
+    0.0,
+    "0: replan for a shorter path; 1: replan at every decision unless only the new path meets a track",
+);
 const PATIENCE_DISTANCE: Param = param(
     "distance",
     3.0,
@@ -82,7 +110,14 @@ pub fn rule_params(name: &str) -> &'static [Param] {
         "distance-based" => &[DISTANCE],
         "stuck-based" => &[STUCK_TIME],
         "time-with-patience" => &[PATIENCE_DISTANCE, PATIENCE_STUCK_TIME],
-        "preview" => &[PREVIEW_GAIN],
+        "preview" => &[
+            PREVIEW_GAIN,
+            PREVIEW_SCREEN,
+            PREVIEW_SPEED,
+            PREVIEW_MARGIN,
+            PREVIEW_PENALTY,
+            PREVIEW_BASE,
+        ],
         _ => &[],
     }
 }
@@ -106,7 +141,16 @@ pub fn build_rule_with(name: &str, values: &[f64]) -> Option<Box<dyn ReplanPolic
         "time-based" => Box::new(TimeBased::new(10)),
         "time-with-patience" => Box::new(TimeWithPatience::new(10, values[0], values[1])),
         "random" => Box::new(RandomReplan::default()),
-        "preview" => Box::new(Preview::new(values[0])),
+        "preview" => Box::new(Preview::screened(
+            values[0],
+            values[5] > 0.0,
+            (values[1] > 0.0).then(|| PreviewScreen {
+                horizon_s: values[1],
+                speed: values[2],
+                margin_m: values[3],
+                penalty_m: values[4],
+            }),
+        )),
         _ => return None,
     })
 }
