@@ -55,6 +55,8 @@ fn states_with(name: &str, cfg: EnvConfig) -> Vec<(ReplanEnv, Box<dyn ReplanPoli
     "lookahead:belief=visible",
     "lookahead:belief=truth",
     "lookahead:belief=tracked:samples=4",
+    "lookahead:belief=tracked:continue=stuck-based",
+    "lookahead:belief=tracked:continue=no-replan",
 ], sample_count = 10, sample_size = 1)]
 fn one_decision(bencher: divan::Bencher<'_, '_>, name: &str) {
     decide(bencher, name, states(name));
@@ -69,6 +71,21 @@ fn one_preview(bencher: divan::Bencher<'_, '_>, global: &str) {
         ..EnvConfig::default()
     };
     decide(bencher, "preview", states_with("preview", cfg));
+}
+
+/// One tracked-rung decision with RRT\* + DWA, by the continuation its branches play (time-based
+/// replans RRT\* once a second in each branch).
+#[divan::bench(args = [
+    "lookahead:belief=tracked",
+    "lookahead:belief=tracked:continue=stuck-based",
+    "lookahead:belief=tracked:continue=no-replan",
+], sample_count = 10, sample_size = 1)]
+fn one_tracked_rrt_star(bencher: divan::Bencher<'_, '_>, name: &str) {
+    let cfg = EnvConfig {
+        global: "rrt-star".parse().unwrap(),
+        ..EnvConfig::default()
+    };
+    decide(bencher, name, states_with(name, cfg));
 }
 
 fn decide(
