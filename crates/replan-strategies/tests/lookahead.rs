@@ -8,7 +8,7 @@ use std::sync::Arc;
 use nav_agents::{MotionModel, Obstacle, Scenario};
 use nav_world::rng::{SimRng, rng_from_u64, uniform};
 use nav_world::{StaticLayer, Vec2, pillar_map};
-use replan_pomdp::{Action, EnvConfig, ReplanEnv, ReplanPolicy};
+use replan_pomdp::{Action, EnvConfig, PolicyContext, ReplanEnv, ReplanPolicy};
 use replan_strategies::StrategySpec;
 use replan_strategies::lookahead::{Belief, Lookahead, LookaheadSpec, Tracker, TrackerConfig};
 
@@ -45,34 +45,52 @@ fn rng_word(rng: &mut SimRng) -> u64 {
     rng.next_u64()
 }
 
-/// Plays `seed` with `name`, and at every decision asks a twin of the strategy on a fork whose
-/// obstacles are scrambled (the scan it sees is the true one). Returns the decisions where the
-/// twin's scores differ, and the decisions taken.
-fn scrambled_twin(name: &str, seed: u64, max_decisions: u32) -> (u32, u32) {
+/// Plays `seed` for at most `max_decisions` decisions; at each, `decide` gets the real policy
+/// context and one of a fork whose obstacles are scrambled (the scan it sees is the true one)
+/// and returns the action to take, or `None` to stop. Returns the decisions taken.
+fn play_scrambled(
+    seed: u64,
+    max_decisions: u32,
+    mut decide: impl FnMut(&PolicyContext<'_>, &PolicyContext<'_>) -> Option<Action>,
+) -> u32 {
     let mut env = env16();
-    let mut real = lookahead(name);
-    let mut twin = lookahead(name);
-    real.reset(seed);
-    twin.reset(seed);
     env.try_reset(seed).unwrap();
     let mut rng = rng_from_u64(seed ^ 0x5C4A_4B1E);
-    let (mut differ, mut n) = (0, 0);
+    let mut n = 0;
     while !env.is_done() && n < max_decisions {
         let ctx = env.policy_context();
         let fake = ctx
             .env
             .unwrap()
             .believing(&scrambled(env.simulator().obstacles(), &mut rng));
-        let a = real.act(&env.policy_context());
-        let b = twin.act(&fake.policy_context());
-        let (ra, rb) = (real.last_decision().copied(), twin.last_decision().copied());
-        if a != b || ra.map(|d| d.scores) != rb.map(|d| d.scores) {
-            differ += 1;
+        let Some(a) = decide(&env.policy_context(), &fake.policy_context()) else {
             break;
-        }
+        };
         env.step_action(a);
         n += 1;
     }
+    n
+}
+
+/// Plays `seed` with `name`, and at every decision asks a twin of the strategy on a scrambled
+/// fork. Returns the decisions where the twin's action or scores differ (the play stops at the
+/// first), and the decisions taken.
+fn scrambled_twin(name: &str, seed: u64, max_decisions: u32) -> (u32, u32) {
+    let mut real = lookahead(name);
+    let mut twin = lookahead(name);
+    real.reset(seed);
+    twin.reset(seed);
+    let mut differ = 0;
+    let n = play_scrambled(seed, max_decisions, |ctx, fake| {
+        let a = real.act(ctx);
+        let b = twin.act(fake);
+        let (ra, rb) = (real.last_decision().copied(), twin.last_decision().copied());
+        if a != b || ra.map(|d| d.scores) != rb.map(|d| d.scores) {
+            differ += 1;
+            return None;
+        }
+        Some(a)
+    });
     (differ, n)
 }
 
@@ -121,29 +139,19 @@ fn the_screened_preview_never_reads_the_hidden_state() {
     };
     let mut refused = 0;
     for seed in [3, 11] {
-        let mut env = env16();
         let (mut real, mut twin) = (build(), build());
         real.reset(seed);
         twin.reset(seed);
-        env.try_reset(seed).unwrap();
-        let mut rng = rng_from_u64(seed ^ 0x5C4A_4B1E);
-        let mut n = 0;
-        while !env.is_done() && n < 80 {
-            let ctx = env.policy_context();
-            let fake = ctx
-                .env
-                .unwrap()
-                .believing(&scrambled(env.simulator().obstacles(), &mut rng));
-            let a = real.act(&env.policy_context());
+        let n = play_scrambled(seed, 80, |ctx, fake| {
+            let a = real.act(ctx);
             assert_eq!(
                 a,
-                twin.act(&fake.policy_context()),
-                "seed {seed} decision {n}: the screened preview read the hidden state"
+                twin.act(fake),
+                "seed {seed}: the screened preview read the hidden state"
             );
             refused += u32::from(a == Action::Keep);
-            env.step_action(a);
-            n += 1;
-        }
+            Some(a)
+        });
         assert!(n >= 20, "seed {seed}: only {n} decisions");
     }
     // On the time base every keep is the screen refusing a path: the check saw it act.
