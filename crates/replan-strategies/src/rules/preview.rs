@@ -127,7 +127,10 @@ impl ReplanPolicy for Preview {
                 &ctx.costmap.layer.grid,
             );
         }
-        if !path_is_valid(ctx.path, ctx.pose.pos(), &ctx.costmap) {
+        // Without a screen nothing can refuse on the time base: no preview to plan.
+        if !path_is_valid(ctx.path, ctx.pose.pos(), &ctx.costmap)
+            || (self.time_base && self.screen.is_none())
+        {
             return Action::Replan;
         }
         let Some(p) = env.preview_plan() else {
