@@ -1,6 +1,8 @@
 #!/usr/bin/env bash
 # The information ladder (docs/findings.md, "The ladder"): every rule, the hindsight oracle and
-# the three lookahead rungs (truth, visible, tracked at their defaults) over the same seeds, on
+# the three lookahead rungs over the same seeds (truth, visible and tracked continued by
+# time-based, as the oracle, so they differ only in what they know; and the tracked rung at its
+# deployable default, continued by no-replan), on
 # 9, 16 and 25 pillars with Dijkstra + DWA and on 16 pillars with the other planner pairs; then
 # scripts/ladder_summary.py prints the ladder (SR, CR, SGT, NR/ep, paired difference with the
 # best rule, headroom share, decision cost).
@@ -12,7 +14,7 @@ run="${1:-runs/ladder}"
 episodes="${2:-1000}"
 pair_episodes="${3:-500}"
 extra="${4:-}"
-rungs="lookahead:belief=truth,lookahead:belief=visible,lookahead:belief=tracked"
+rungs="lookahead:belief=truth,lookahead:belief=visible,lookahead:belief=tracked:continue=time-based,lookahead:belief=tracked"
 strategies="all,oracle,$rungs${extra:+,$extra}"
 cargo build --locked --release -q -p replan
 bin=target/release/replan

@@ -46,7 +46,8 @@ from pathlib import Path
 
 import numpy as np
 
-TEACHERS = ["oracle", "lookahead:belief=visible", "lookahead:belief=tracked"]
+# The tracked teacher as docs/learnability.md measured it (time-based branches).
+TEACHERS = ["oracle", "lookahead:belief=visible", "lookahead:belief=tracked:continue=time-based"]
 OBS_DIM = 62
 HIDDEN = 64
 Z95 = 1.959963984540054

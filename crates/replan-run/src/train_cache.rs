@@ -78,6 +78,12 @@ pub fn imitation_key(
         "teacher": teacher,
         "imitate": serde_json::to_value(config)?,
     });
+    // A lookahead teacher's continuation is named in the key: the tracked rung's default
+    // changed from time-based to no-replan, and a name that leaves it out must not reuse a
+    // student the other continuation taught.
+    if let Some(Ok(spec)) = replan_strategies::lookahead::LookaheadSpec::parse(teacher) {
+        trainer["teacher_continue"] = Value::String(spec.continuation.clone());
+    }
     let files = teacher_files(teacher);
     if !files.is_empty() {
         let digests = files
@@ -910,6 +916,11 @@ mod tests {
             .0,
         ];
         assert!(others.iter().all(|k| *k != k0));
+        // The tracked rung's default continuation is spelled into the key: leaving it out and
+        // naming it are the same teacher, another continuation is not.
+        assert!(text.contains("\"teacher_continue\":\"no-replan\""), "{text}");
+        let named = imitation_key(&env, "lookahead:belief=tracked:continue=time-based", &c);
+        assert!(named.unwrap().1.contains("\"teacher_continue\":\"time-based\""));
         // An imitation entry is not a training entry of the same key, and back.
         let tmp = tempfile::tempdir().unwrap();
         let cache = TrainCache::at(tmp.path());

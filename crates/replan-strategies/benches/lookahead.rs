@@ -50,13 +50,12 @@ fn states_with(name: &str, cfg: EnvConfig) -> Vec<(ReplanEnv, Box<dyn ReplanPoli
 
 #[divan::bench(args = [
     "lookahead:belief=tracked",
-    "lookahead:belief=tracked:horizon=8",
     "lookahead:belief=tracked:horizon=5",
     "lookahead:belief=visible",
     "lookahead:belief=truth",
     "lookahead:belief=tracked:samples=4",
     "lookahead:belief=tracked:continue=stuck-based",
-    "lookahead:belief=tracked:continue=no-replan",
+    "lookahead:belief=tracked:continue=time-based",
 ], sample_count = 10, sample_size = 1)]
 fn one_decision(bencher: divan::Bencher<'_, '_>, name: &str) {
     decide(bencher, name, states(name));
@@ -73,12 +72,13 @@ fn one_preview(bencher: divan::Bencher<'_, '_>, global: &str) {
     decide(bencher, "preview", states_with("preview", cfg));
 }
 
-/// One tracked-rung decision with RRT\* + DWA, by the continuation its branches play (time-based
-/// replans RRT\* once a second in each branch).
+/// One tracked-rung decision with RRT\* + DWA, by the continuation its branches play (the
+/// default no-replan plans at most once per branch; time-based replans RRT\* once a second in
+/// each branch).
 #[divan::bench(args = [
     "lookahead:belief=tracked",
     "lookahead:belief=tracked:continue=stuck-based",
-    "lookahead:belief=tracked:continue=no-replan",
+    "lookahead:belief=tracked:continue=time-based",
 ], sample_count = 10, sample_size = 1)]
 fn one_tracked_rrt_star(bencher: divan::Bencher<'_, '_>, name: &str) {
     let cfg = EnvConfig {

@@ -27,7 +27,9 @@
 //! - `edge=E`: the score by which the other action must beat the continuation's to be taken;
 //! - `horizon=S`: simulated seconds per branch, or `end` (to the episode's end);
 //! - `every=k`: look ahead at most every k control steps; between, P decides;
-//! - `continue=P`: the continuation policy (default `time-based`).
+//! - `continue=P`: the continuation policy: `no-replan` for `belief=tracked` (measured cheaper
+//!   and as good, docs/findings.md "The branches' continuation"), `time-based` for the other
+//!   beliefs, as the oracle, so the information rungs differ only in what they know.
 //!
 //! The canonical form leaves out keys at their default.
 
@@ -232,6 +234,20 @@ pub const DEFAULT_FUSE_M: f64 = 0.0;
 const MAX_MERGE_M: f64 = 10.0;
 pub const DEFAULT_HORIZON_S: Option<f64> = Some(8.0);
 pub const DEFAULT_EVERY: u32 = 1;
+/// The deployable rung's continuation when none is named: its branches plan at most once,
+/// which costs 0.58x (Dijkstra) and 0.16x (RRT*) the time-based continuation's decision for
+/// the same or a better SR (docs/findings.md).
+pub const TRACKED_CONTINUATION: &str = "no-replan";
+
+impl Belief {
+    /// The continuation a lookahead of this belief plays when `continue=` is not given.
+    pub fn default_continuation(self) -> &'static str {
+        match self {
+            Belief::Tracked => TRACKED_CONTINUATION,
+            Belief::Truth | Belief::Visible | Belief::None => DEFAULT_CONTINUATION,
+        }
+    }
+}
 
 /// The keys of the name, in canonical order.
 const KEYS: [&str; 17] = [
@@ -314,7 +330,7 @@ impl LookaheadSpec {
             fuse_m: DEFAULT_FUSE_M,
             horizon_s: DEFAULT_HORIZON_S,
             every: DEFAULT_EVERY,
-            continuation: DEFAULT_CONTINUATION.to_owned(),
+            continuation: String::new(),
         };
         let mut seen: Vec<&str> = Vec::new();
         let mut parts = parts.map(str::trim).peekable();
@@ -426,6 +442,9 @@ impl LookaheadSpec {
                 Belief::ALL.map(Belief::name).join(", ")
             )));
         }
+        if spec.continuation.is_empty() {
+            spec.continuation = spec.belief.default_continuation().to_owned();
+        }
         if spec.belief == Belief::Tracked && spec.model.is_none() {
             spec.model = Some(DEFAULT_MODEL);
         }
@@ -525,7 +544,7 @@ impl fmt::Display for LookaheadSpec {
         if self.every != DEFAULT_EVERY {
             write!(f, ":every={}", self.every)?;
         }
-        if self.continuation != DEFAULT_CONTINUATION {
+        if self.continuation != self.belief.default_continuation() {
             write!(f, ":continue={}", self.continuation)?;
         }
         Ok(())
@@ -568,6 +587,8 @@ mod tests {
             "lookahead:belief=tracked:model=auto:given=motion:samples=2",
             "lookahead:belief=none",
             "lookahead:belief=none:edge=0.1:horizon=4:every=2:continue=stuck-based",
+            "lookahead:belief=tracked:continue=time-based",
+            "lookahead:belief=visible:continue=no-replan",
         ] {
             let s = parse(name);
             assert_eq!(s.to_string(), name);
@@ -579,6 +600,15 @@ mod tests {
         assert_eq!(
             s.to_string(),
             "lookahead:belief=tracked:continue=stuck-based:stuck_time=5"
+        );
+        // The deployable rung's branches do not replan after their first step unless told;
+        // the information rungs continue as the oracle.
+        assert_eq!(parse("lookahead:belief=tracked").continuation, "no-replan");
+        assert_eq!(parse("lookahead:belief=visible").continuation, "time-based");
+        assert_eq!(parse("lookahead:belief=truth").continuation, "time-based");
+        assert_eq!(
+            parse("lookahead:belief=tracked:continue=no-replan").to_string(),
+            "lookahead:belief=tracked"
         );
     }
 
