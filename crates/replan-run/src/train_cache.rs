@@ -918,9 +918,17 @@ mod tests {
         assert!(others.iter().all(|k| *k != k0));
         // The tracked rung's default continuation is spelled into the key: leaving it out and
         // naming it are the same teacher, another continuation is not.
-        assert!(text.contains("\"teacher_continue\":\"no-replan\""), "{text}");
+        assert!(
+            text.contains("\"teacher_continue\":\"no-replan\""),
+            "{text}"
+        );
         let named = imitation_key(&env, "lookahead:belief=tracked:continue=time-based", &c);
-        assert!(named.unwrap().1.contains("\"teacher_continue\":\"time-based\""));
+        assert!(
+            named
+                .unwrap()
+                .1
+                .contains("\"teacher_continue\":\"time-based\"")
+        );
         // An imitation entry is not a training entry of the same key, and back.
         let tmp = tempfile::tempdir().unwrap();
         let cache = TrainCache::at(tmp.path());
