@@ -411,6 +411,10 @@ fn lookahead_names_are_checked_before_anything_is_written() {
         ("lookahead:belief=tracked:horizon=-1", "horizon"),
         ("lookahead:belief=tracked:every=-3", "every"),
         ("lookahead:belief=tracked:every=0", "every"),
+        (
+            "lookahead:belief=tracked:ties=both",
+            "expected keep or replan",
+        ),
         ("lookahead:belief=visible:samples=2", "belief=tracked only"),
         (
             "lookahead:belief=tracked:continue=nav2-rate",

@@ -411,6 +411,43 @@ fn truth_to_the_end_is_the_oracle() {
 }
 
 #[test]
+fn ties_take_the_named_action_and_nothing_else_changes() {
+    // Exact ties (both branches collide at the same step, or end with the same progress) go
+    // to the continuation by default (no-replan: keep); ties=replan replans there and decides
+    // every other decision the same. Both see the same scans, so their tracks agree.
+    let mut env = env16();
+    let (mut ties, mut others) = (0, 0);
+    for seed in 0..4 {
+        let mut keep = lookahead("lookahead:belief=tracked:horizon=2");
+        let mut replan = lookahead("lookahead:belief=tracked:horizon=2:ties=replan");
+        keep.reset(seed);
+        replan.reset(seed);
+        env.try_reset(seed).unwrap();
+        for _ in 0..60 {
+            if env.is_done() {
+                break;
+            }
+            let a = keep.act(&env.policy_context());
+            let b = replan.act(&env.policy_context());
+            let (da, db) = (
+                *keep.last_decision().unwrap(),
+                *replan.last_decision().unwrap(),
+            );
+            assert_eq!(da.scores, db.scores);
+            if da.scores[0] == da.scores[1] {
+                ties += 1;
+                assert_eq!((a, b), (Action::Keep, Action::Replan));
+            } else {
+                others += 1;
+                assert_eq!(a, b);
+            }
+            env.step_action(a);
+        }
+    }
+    assert!(ties > 0 && others > 0, "ties {ties}, others {others}");
+}
+
+#[test]
 fn lookahead_names_build_through_the_strategy_parser() {
     let s: StrategySpec = "lookahead:belief=tracked:model=cv:continue=stuck-based:stuck_time=5.0"
         .parse()

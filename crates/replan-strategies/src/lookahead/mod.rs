@@ -16,7 +16,8 @@ pub use policy::{LOOKAHEAD_STREAM, Lookahead, LookaheadDecision};
 pub use screen::Screen;
 pub use spec::{
     Belief, DEFAULT_EVERY, DEFAULT_HORIZON_S, DEFAULT_MEMORY_S, DEFAULT_MERGE_M, DEFAULT_MODEL,
-    DEFAULT_RISK, DEFAULT_SAMPLES, Given, LookaheadSpec, Risk, TRACKED_CONTINUATION, TrackModel,
+    DEFAULT_RISK, DEFAULT_SAMPLES, Given, LookaheadSpec, Risk, TRACKED_CONTINUATION, Tie,
+    TrackModel,
 };
 pub use track_features::{PER_SLOT, SLOTS, TRACK_FEATURES, TrackFeatures, summarise};
 pub use tracker::{Detection, Track, Tracker, TrackerConfig, detect};

@@ -18,7 +18,7 @@ use replan_pomdp::{
 };
 
 use super::belief::{Sightings, lend_truth, restated, sampled_world, seen_by_scan, tracked_world};
-use super::spec::{Belief, DEFAULT_MODEL, LookaheadSpec, Risk, TrackModel};
+use super::spec::{Belief, DEFAULT_MODEL, LookaheadSpec, Risk, Tie, TrackModel};
 use super::tracker::{Tracker, TrackerConfig};
 
 /// The random stream of the sampled futures (`nav_world::rng::stream` numbers are taken up to
@@ -276,10 +276,15 @@ impl ReplanPolicy for Lookahead {
             Action::Keep => Action::Replan,
             Action::Replan => Action::Keep,
         };
-        let action = if s[other.index()] > s[p.index()] + self.spec.edge {
-            other
-        } else {
-            p
+        let action = match self.spec.ties {
+            // Identical branches (the replan's path is the current one, or nothing differs
+            // within the horizon): the named action, not the continuation's.
+            Some(t) if s[0] == s[1] => match t {
+                Tie::Keep => Action::Keep,
+                Tie::Replan => Action::Replan,
+            },
+            _ if s[other.index()] > s[p.index()] + self.spec.edge => other,
+            _ => p,
         };
         self.last = Some(LookaheadDecision {
             action,

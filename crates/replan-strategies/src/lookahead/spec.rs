@@ -25,6 +25,8 @@
 //! - `margin=M`: metres beyond an obstacle's collision reach that count as a collision in the
 //!   predicted worlds (visible, tracked);
 //! - `edge=E`: the score by which the other action must beat the continuation's to be taken;
+//! - `ties=keep|replan`: the action taken when both branches score exactly the same (default:
+//!   the continuation's, so `no-replan` keeps and `time-based` replans);
 //! - `horizon=S`: simulated seconds per branch, or `end` (to the episode's end);
 //! - `every=k`: look ahead at most every k control steps; between, P decides;
 //! - `continue=P`: the continuation policy: `no-replan` for `belief=tracked` (measured cheaper
@@ -179,6 +181,14 @@ impl Risk {
     }
 }
 
+/// The action a tie of the two branches' scores takes (`ties=`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Tie {
+    Keep,
+    Replan,
+}
+
 /// A parsed `lookahead:...` strategy name.
 #[derive(Debug, Clone, PartialEq, serde::Serialize)]
 pub struct LookaheadSpec {
@@ -204,6 +214,8 @@ pub struct LookaheadSpec {
     pub every_scan: bool,
     /// Score by which the other action must beat the continuation's to be taken (`edge=E`).
     pub edge: f64,
+    /// The action of an exact tie of the two branches (`ties=`); `None`: the continuation's.
+    pub ties: Option<Tie>,
     /// Mean rim residual (metres) within which a detection is its track standing still (`still=S`).
     pub still_m: f64,
     /// Metres within which two detections are fitted as one obstacle (`join=J`).
@@ -250,9 +262,9 @@ impl Belief {
 }
 
 /// The keys of the name, in canonical order.
-const KEYS: [&str; 17] = [
+const KEYS: [&str; 18] = [
     "belief", "model", "given", "samples", "risk", "memory", "merge", "join", "fuse", "still",
-    "margin", "edge", "scans", "turn", "horizon", "every", "continue",
+    "margin", "edge", "ties", "scans", "turn", "horizon", "every", "continue",
 ];
 
 /// Most sampled futures, horizon seconds and period (a decision must stay affordable).
@@ -323,6 +335,7 @@ impl LookaheadSpec {
             merge_m: DEFAULT_MERGE_M,
             join_m: DEFAULT_JOIN_M,
             edge: DEFAULT_EDGE,
+            ties: None,
             every_scan: DEFAULT_EVERY_SCAN,
             turn_rate: DEFAULT_TURN_RATE,
             still_m: DEFAULT_STILL_M,
@@ -390,6 +403,13 @@ impl LookaheadSpec {
                             )));
                         }
                     };
+                }
+                "ties" => {
+                    spec.ties = Some(match value {
+                        "keep" => Tie::Keep,
+                        "replan" => Tie::Replan,
+                        _ => return Err(bad(format!("ties={value:?}: expected keep or replan"))),
+                    });
                 }
                 "edge" => {
                     spec.edge = number(key, value, "a score from 0 to 20", |v| {
@@ -535,6 +555,11 @@ impl fmt::Display for LookaheadSpec {
         if self.edge != DEFAULT_EDGE {
             write!(f, ":edge={}", self.edge)?;
         }
+        match self.ties {
+            Some(Tie::Keep) => f.write_str(":ties=keep")?,
+            Some(Tie::Replan) => f.write_str(":ties=replan")?,
+            None => {}
+        }
         if self.horizon_s != DEFAULT_HORIZON_S {
             match self.horizon_s {
                 Some(h) => write!(f, ":horizon={h}")?,
@@ -584,6 +609,8 @@ mod tests {
             "lookahead:belief=tracked:scans=all:turn=off",
             "lookahead:belief=visible:margin=0.5",
             "lookahead:belief=truth:edge=1",
+            "lookahead:belief=tracked:edge=0.1:ties=replan",
+            "lookahead:belief=visible:ties=keep",
             "lookahead:belief=tracked:model=auto:given=motion:samples=2",
             "lookahead:belief=none",
             "lookahead:belief=none:edge=0.1:horizon=4:every=2:continue=stuck-based",
@@ -639,6 +666,7 @@ mod tests {
         assert!(err("lookahead:belief=truth:margin=0.3").contains("visible or tracked only"));
         assert!(err("lookahead:belief=tracked:margin=3").contains("metres from 0 to 2"));
         assert!(err("lookahead:belief=tracked:edge=-1").contains("a score from 0 to 20"));
+        assert!(err("lookahead:belief=tracked:ties=both").contains("expected keep or replan"));
         assert!(err("lookahead:belief=tracked:scans=some").contains("expected all or decisions"));
         assert!(err("lookahead:belief=visible:scans=all").contains("belief=tracked only"));
         assert!(err("lookahead:belief=tracked:turn=maybe").contains("expected on or off"));
