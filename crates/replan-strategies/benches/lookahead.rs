@@ -88,6 +88,20 @@ fn one_tracked_rrt_star(bencher: divan::Bencher<'_, '_>, name: &str) {
     decide(bencher, name, states_with(name, cfg));
 }
 
+/// One tracked-rung decision with PRM + DWA (the replan branch builds a roadmap), by the
+/// continuation its branches play.
+#[divan::bench(args = [
+    "lookahead:belief=tracked",
+    "lookahead:belief=tracked:continue=time-based",
+], sample_count = 10, sample_size = 1)]
+fn one_tracked_prm(bencher: divan::Bencher<'_, '_>, name: &str) {
+    let cfg = EnvConfig {
+        global: "prm".parse().unwrap(),
+        ..EnvConfig::default()
+    };
+    decide(bencher, name, states_with(name, cfg));
+}
+
 fn decide(
     bencher: divan::Bencher<'_, '_>,
     name: &str,
