@@ -65,11 +65,7 @@ fn one_decision(bencher: divan::Bencher<'_, '_>, name: &str) {
 /// with each global planner and DWA, at the same recorded decisions.
 #[divan::bench(args = ["dijkstra", "prm", "rrt-star"], sample_count = 10, sample_size = 1)]
 fn one_preview(bencher: divan::Bencher<'_, '_>, global: &str) {
-    let cfg = EnvConfig {
-        global: global.parse().unwrap(),
-        ..EnvConfig::default()
-    };
-    decide(bencher, "preview", states_with("preview", cfg));
+    decide_with(bencher, "preview", global);
 }
 
 /// One tracked-rung decision with RRT\* + DWA, by the continuation its branches play (the
@@ -81,11 +77,7 @@ fn one_preview(bencher: divan::Bencher<'_, '_>, global: &str) {
     "lookahead:belief=tracked:continue=time-based",
 ], sample_count = 10, sample_size = 1)]
 fn one_tracked_rrt_star(bencher: divan::Bencher<'_, '_>, name: &str) {
-    let cfg = EnvConfig {
-        global: "rrt-star".parse().unwrap(),
-        ..EnvConfig::default()
-    };
-    decide(bencher, name, states_with(name, cfg));
+    decide_with(bencher, name, "rrt-star");
 }
 
 /// One tracked-rung decision with PRM + DWA (the replan branch builds a roadmap), by the
@@ -95,8 +87,13 @@ fn one_tracked_rrt_star(bencher: divan::Bencher<'_, '_>, name: &str) {
     "lookahead:belief=tracked:continue=time-based",
 ], sample_count = 10, sample_size = 1)]
 fn one_tracked_prm(bencher: divan::Bencher<'_, '_>, name: &str) {
+    decide_with(bencher, name, "prm");
+}
+
+/// `name`'s decisions with the global planner `global` and DWA.
+fn decide_with(bencher: divan::Bencher<'_, '_>, name: &str, global: &str) {
     let cfg = EnvConfig {
-        global: "prm".parse().unwrap(),
+        global: global.parse().unwrap(),
         ..EnvConfig::default()
     };
     decide(bencher, name, states_with(name, cfg));
