@@ -277,8 +277,8 @@ impl ReplanPolicy for Lookahead {
             Action::Replan => Action::Keep,
         };
         let action = match self.spec.ties {
-            // Identical branches (the replan's path is the current one, or nothing differs
-            // within the horizon): the named action, not the continuation's.
+            // An exact tie (both branches collide at the same step, or end with the same
+            // progress): the named action, not the continuation's.
             Some(t) if s[0] == s[1] => match t {
                 Tie::Keep => Action::Keep,
                 Tie::Replan => Action::Replan,
