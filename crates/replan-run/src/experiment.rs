@@ -11,7 +11,7 @@
 //!     "bt:trees/my_tree.xml",                          # a Nav2 behaviour tree (relative to this file)
 //!     { model = "${SHARED}/when2replan/trained_model/DijkstraxDWA/16pillar.zip" },
 //!     { train = { seeds = [0], timesteps = 100000, replay = "per-q" }, label = "dqn" },
-//!     { imitate = { teacher = "lookahead:belief=tracked", seeds = [0, 1], iterations = 6 }, label = "dagger" },
+//!     { imitate = { teacher = "lookahead:belief=tracked:continue=time-based", seeds = [0, 1], iterations = 6 }, label = "dagger" },
 //! ]
 //! episodes = 100                       # evaluation episodes per cell (default 100)
 //! seed0 = 0                            # first evaluation seed (default 0): seeds seed0 .. seed0+episodes-1
