@@ -22,10 +22,8 @@ use crate::signals::StopSignals;
 pub struct ImitateArgs {
     #[command(flatten)]
     pub env: EnvArgs,
-    /// The teacher that labels every visited decision:
-    /// `lookahead:belief=tracked:continue=time-based` (deployable; the tracked rung's default
-    /// no-replan branches teach students to keep, docs/imitation.md), `oracle[:continue=P]`
-    /// (hindsight), any lookahead, rule or Nav2 trigger.
+    /// The teacher of every visited decision: `lookahead:belief=tracked:continue=time-based`
+    /// (deployable; docs/imitation.md), `oracle[:continue=P]`, any lookahead, rule or trigger.
     #[arg(long)]
     pub teacher: String,
     /// DAgger iterations; iteration 0 is the teacher's own episodes [default: 6].

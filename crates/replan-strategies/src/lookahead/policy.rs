@@ -18,7 +18,7 @@ use replan_pomdp::{
 };
 
 use super::belief::{Sightings, lend_truth, restated, sampled_world, seen_by_scan, tracked_world};
-use super::spec::{Belief, DEFAULT_MODEL, LookaheadSpec, Risk, Tie, TrackModel};
+use super::spec::{Belief, DEFAULT_MODEL, LookaheadSpec, Risk, TrackModel};
 use super::tracker::{Tracker, TrackerConfig};
 
 /// The random stream of the sampled futures (`nav_world::rng::stream` numbers are taken up to
@@ -279,10 +279,7 @@ impl ReplanPolicy for Lookahead {
         let action = match self.spec.ties {
             // An exact tie (both branches collide at the same step, or end with the same
             // progress): the named action, not the continuation's.
-            Some(t) if s[0] == s[1] => match t {
-                Tie::Keep => Action::Keep,
-                Tie::Replan => Action::Replan,
-            },
+            Some(t) if s[0] == s[1] => t.action(),
             _ if s[other.index()] > s[p.index()] + self.spec.edge => other,
             _ => p,
         };

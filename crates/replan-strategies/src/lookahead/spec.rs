@@ -189,6 +189,15 @@ pub enum Tie {
     Replan,
 }
 
+impl Tie {
+    pub fn action(self) -> replan_pomdp::Action {
+        match self {
+            Tie::Keep => replan_pomdp::Action::Keep,
+            Tie::Replan => replan_pomdp::Action::Replan,
+        }
+    }
+}
+
 /// A parsed `lookahead:...` strategy name.
 #[derive(Debug, Clone, PartialEq, serde::Serialize)]
 pub struct LookaheadSpec {
